@@ -1,0 +1,18 @@
+# meshprep_library(NAME DIR [EXCLUDE regex] LINKS ...): a static library of DIR/*.cpp.
+# While a module has no sources yet it is an INTERFACE library, so the tree always configures.
+function(meshprep_library name dir)
+  cmake_parse_arguments(ARG "" "EXCLUDE" "PUBLIC_LINKS" ${ARGN})
+  file(GLOB _src CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(ARG_EXCLUDE)
+    list(FILTER _src EXCLUDE REGEX "${ARG_EXCLUDE}")
+  endif()
+  if(_src)
+    add_library(${name} STATIC ${_src})
+    target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_LINKS} PRIVATE meshprep_warnings)
+    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  else()
+    add_library(${name} INTERFACE)
+    target_link_libraries(${name} INTERFACE ${ARG_PUBLIC_LINKS})
+    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})
+  endif()
+endfunction()

@@ -1,0 +1,6 @@
+# pipeline/core: mesh type, errors, context, parallel helper, Embree wrapper, mesh building.
+meshprep_library(meshprep_core ${CMAKE_CURRENT_SOURCE_DIR}/core
+  PUBLIC_LINKS meshprep_openmesh embree TBB::tbb spdlog::spdlog Eigen3::Eigen)
+target_compile_definitions(meshprep_core PUBLIC MESHPREP_VERSION="${PROJECT_VERSION}")
+# pipeline stages and quality metrics: one stage per .h/.cpp pair.
+meshprep_library(meshprep_pipeline ${CMAKE_CURRENT_SOURCE_DIR} PUBLIC_LINKS meshprep_core)

@@ -1,0 +1,43 @@
+// Errors inside the library are exceptions of one type; the job boundary (service/) turns them
+// into a structured job error and one of the documented exit codes. Nothing else escapes a job.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace meshprep {
+
+// Values are the CLI exit codes of the contract (DESIGN.md).
+enum class ExitCode : int {
+  Ok = 0,
+  GatesFailed = 1,
+  InvalidJob = 2,      // usage or invalid job spec
+  InvalidInput = 3,    // unreadable or invalid input data
+  Processing = 4,      // processing failure
+  ResourceLimit = 5,   // resource limit exceeded (size caps, memory, time)
+};
+
+class Error : public std::runtime_error {
+ public:
+  // `where` is a place a user can find: "file.stl: byte 84", "file.obj: line 12",
+  // "job.json: /stages/2/target_edge_length".
+  Error(ExitCode code, std::string where, const std::string& reason)
+      : std::runtime_error(where.empty() ? reason : where + ": " + reason),
+        code_(code), where_(std::move(where)), reason_(reason) {}
+  ExitCode code() const { return code_; }
+  const std::string& where() const { return where_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  ExitCode code_;
+  std::string where_;
+  std::string reason_;
+};
+
+// Thrown when Context::check_cancel() sees a cancellation request.
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error(ExitCode::Processing, "", "cancelled") {}
+};
+
+}  // namespace meshprep

@@ -1,0 +1,60 @@
+// The reference surface: an immutable copy of a triangle mesh held in an Embree BVH, answering
+// closest-point queries (rtcPointQuery) and rays. It is built once per job from the cleaned
+// input (or the job's `reference` file) and shared read-only by every stage and metric; all
+// query methods are thread-safe.
+#pragma once
+
+#include "pipeline/core/mesh.h"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace meshprep {
+
+struct ClosestPoint {
+  Vec3 point{0, 0, 0};
+  Vec3 normal{0, 0, 0};     // unit normal of the reference face that holds `point`
+  double distance = 0;      // Euclidean distance from the query point
+  std::uint32_t face = ~0u; // index of that face in the reference (0-based, compact)
+  bool found = false;
+};
+
+struct RayHit {
+  double t = 0;
+  std::uint32_t face = ~0u;
+  Vec3 normal{0, 0, 0};
+  bool hit = false;
+};
+
+class ReferenceSurface {
+ public:
+  explicit ReferenceSurface(const Mesh& mesh);
+  ReferenceSurface(std::vector<double> positions, std::vector<std::uint32_t> triangles);
+  ~ReferenceSurface();
+  ReferenceSurface(const ReferenceSurface&) = delete;
+  ReferenceSurface& operator=(const ReferenceSurface&) = delete;
+
+  // Closest point on the surface within max_distance (infinite by default).
+  ClosestPoint closest_point(const Vec3& p, double max_distance = -1) const;
+  // First hit along origin + t*dir, t in [t_min, t_max].
+  RayHit intersect(const Vec3& origin, const Vec3& dir, double t_min = 0, double t_max = -1) const;
+
+  std::size_t face_count() const { return triangles_.size() / 3; }
+  Vec3 face_normal(std::uint32_t f) const { return face_normals_[f]; }
+  double bbox_diagonal() const { return bbox_diagonal_; }
+  const std::vector<double>& positions() const { return positions_; }
+  const std::vector<std::uint32_t>& triangles() const { return triangles_; }
+
+ private:
+  void build();
+  std::vector<double> positions_;
+  std::vector<std::uint32_t> triangles_;
+  std::vector<Vec3> face_normals_;
+  double bbox_diagonal_ = 0;
+  struct Embree;
+  std::unique_ptr<Embree> embree_;
+};
+
+}  // namespace meshprep

@@ -1,0 +1,37 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Shapes with known answers (boxes, cylinders, spheres), generated in code, shared by all tests.
+add_library(meshprep_test_support STATIC support/shapes.cpp)
+target_link_libraries(meshprep_test_support PUBLIC meshprep_core PRIVATE meshprep_warnings)
+
+set(MESHPREP_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH
+    "Folder of real test meshes; tests that need it skip when it is absent")
+
+# One executable per tests/<module>_test.cpp; each links only what its module needs, so a
+# module under construction does not stop the others' tests from building.
+function(meshprep_add_test name)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+    return()
+  endif()
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} meshprep_test_support GTest::gtest_main meshprep_warnings)
+  target_compile_definitions(${name} PRIVATE
+    MESHPREP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    MESHPREP_SHARED_MESHES="${MESHPREP_SHARED_MESHES}"
+    MESHPREP_BINARY="$<TARGET_FILE:meshprep>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+meshprep_add_test(core_test meshprep_core)
+meshprep_add_test(io_test meshprep_io)
+meshprep_add_test(clean_test meshprep_pipeline)
+meshprep_add_test(quality_test meshprep_pipeline)
+meshprep_add_test(config_test meshprep_config)
+meshprep_add_test(service_test meshprep_service)
+meshprep_add_test(cli_test meshprep_service)
+meshprep_add_test(integration_test meshprep_service)
+
+if(MESHPREP_FUZZ)
+  add_subdirectory(fuzz)
+endif()

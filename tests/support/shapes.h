@@ -1,0 +1,22 @@
+// Analytic test shapes with known normals, areas and volumes. Each returns a TriangleSoup with
+// shared vertices and outward (counter-clockwise seen from outside) orientation.
+#pragma once
+
+#include "pipeline/core/mesh.h"
+#include "pipeline/core/soup.h"
+
+namespace meshprep::test {
+
+// Axis-aligned box [lo, hi], each face split into n x n quads (2 triangles each).
+TriangleSoup box(Vec3 lo = {0, 0, 0}, Vec3 hi = {1, 1, 1}, int n = 1);
+// Closed cylinder along z from z0 to z1, `segments` around, `rings` along; caps fanned to a centre.
+TriangleSoup cylinder(double radius = 1, double z0 = 0, double z1 = 2, int segments = 32, int rings = 4);
+// Icosphere (subdivided icosahedron projected to the sphere): nearly uniform triangles.
+TriangleSoup sphere(Vec3 center = {0, 0, 0}, double radius = 1, int subdivisions = 3);
+// A regular planar grid in z=0 over [0,w]x[0,h] with nx x ny quads: an open surface.
+TriangleSoup grid(double w = 1, double h = 1, int nx = 4, int ny = 4);
+
+// Build a Mesh directly (uses build_mesh).
+Mesh to_mesh(const TriangleSoup& soup);
+
+}  // namespace meshprep::test
