@@ -38,10 +38,26 @@ class ReferenceSurface {
 
   // Closest point on the surface within max_distance (infinite by default).
   ClosestPoint closest_point(const Vec3& p, double max_distance = -1) const;
+
+  // Options for the closest-point query. `hint_face` (a face believed near p, e.g. the answer
+  // for a neighbouring sample) seeds the search radius with its exact distance, which makes
+  // runs of nearby queries much cheaper; the answer is the same. `preferred_normal` breaks ties
+  // between faces at (nearly, within tie_tolerance) equal distance — a point in front of a sharp
+  // edge is equally close to both sides — in favour of the face whose normal is closest to it.
+  struct QueryOptions {
+    double max_distance = -1;               // search radius; < 0 = unbounded
+    std::uint32_t hint_face = ~0u;          // ~0u = no hint
+    const Vec3* preferred_normal = nullptr; // null = plain nearest
+  };
+  ClosestPoint closest_point(const Vec3& p, const QueryOptions& options) const;
+  // Distance window inside which two candidate faces count as equally close (1e-9 · bbox diagonal).
+  double tie_tolerance() const { return tie_tolerance_; }
   // First hit along origin + t*dir, t in [t_min, t_max].
   RayHit intersect(const Vec3& origin, const Vec3& dir, double t_min = 0, double t_max = -1) const;
 
   std::size_t face_count() const { return triangles_.size() / 3; }
+  std::size_t vertex_count() const { return positions_.size() / 3; }
+  Vec3 vertex(std::uint32_t v) const { return {positions_[3 * v], positions_[3 * v + 1], positions_[3 * v + 2]}; }
   Vec3 face_normal(std::uint32_t f) const { return face_normals_[f]; }
   double bbox_diagonal() const { return bbox_diagonal_; }
   const std::vector<double>& positions() const { return positions_; }
@@ -53,6 +69,8 @@ class ReferenceSurface {
   std::vector<std::uint32_t> triangles_;
   std::vector<Vec3> face_normals_;
   double bbox_diagonal_ = 0;
+  double tie_tolerance_ = 0;
+  double float_margin_ = 0;  // bound on the float BVH's rounding, added to search radii
   struct Embree;
   std::unique_ptr<Embree> embree_;
 };
