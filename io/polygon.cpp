@@ -1,0 +1,66 @@
+// Polygon triangulation by ear clipping (Meisters 1975, "Polygons have ears") in the plane of
+// the polygon's Newell normal. Convex polygons come out as a fan; a polygon with no valid ear
+// (self-intersecting or degenerate) falls back to the fan so no face is lost.
+#include <cmath>
+
+#include "io/formats.h"
+
+namespace meshprep::io {
+
+namespace {
+// Beyond this, O(n^2) ear clipping could stall on a hostile file; a fan is used instead.
+constexpr std::size_t kMaxEarClipCorners = 512;
+
+void fan(const std::uint32_t* ids, std::size_t n, std::vector<std::uint32_t>& out) {
+  for (std::size_t i = 1; i + 1 < n; ++i) out.insert(out.end(), {ids[0], ids[i], ids[i + 1]});
+}
+}  // namespace
+
+void SoupBuilder::triangulate_polygon(const std::vector<double>& positions, const std::uint32_t* ids,
+                                      std::size_t n, std::vector<std::uint32_t>& out,
+                                      std::vector<std::uint32_t>& scratch) {
+  if (n > kMaxEarClipCorners) return fan(ids, n, out);
+  // Newell normal, then a 2D frame: drop the dominant axis.
+  double nx = 0, ny = 0, nz = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* a = &positions[3 * ids[i]];
+    const double* b = &positions[3 * ids[(i + 1) % n]];
+    nx += (a[1] - b[1]) * (a[2] + b[2]);
+    ny += (a[2] - b[2]) * (a[0] + b[0]);
+    nz += (a[0] - b[0]) * (a[1] + b[1]);
+  }
+  const double ax = std::fabs(nx), ay = std::fabs(ny), az = std::fabs(nz);
+  int u = 0, v = 1;
+  double sign = nz;
+  if (ax >= ay && ax >= az) u = 1, v = 2, sign = nx;
+  else if (ay >= az) u = 2, v = 0, sign = ny;
+  if (sign == 0) return fan(ids, n, out);
+  const double orient = sign > 0 ? 1.0 : -1.0;
+  auto P = [&](std::uint32_t id, int k) { return positions[3 * id + static_cast<std::size_t>(k)]; };
+  auto cross = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    return orient * ((P(b, u) - P(a, u)) * (P(c, v) - P(a, v)) - (P(b, v) - P(a, v)) * (P(c, u) - P(a, u)));
+  };
+  scratch.assign(ids, ids + n);
+  while (scratch.size() > 3) {
+    const std::size_t m = scratch.size();
+    bool clipped = false;
+    for (std::size_t i = 0; i < m && !clipped; ++i) {
+      const std::uint32_t a = scratch[(i + m - 1) % m], b = scratch[i], c = scratch[(i + 1) % m];
+      if (cross(a, b, c) <= 0) continue;  // reflex or flat corner
+      bool inside = false;
+      for (std::size_t j = 0; j < m && !inside; ++j) {
+        const std::uint32_t q = scratch[j];
+        if (q == a || q == b || q == c) continue;
+        inside = cross(a, b, q) >= 0 && cross(b, c, q) >= 0 && cross(c, a, q) >= 0;
+      }
+      if (inside) continue;
+      out.insert(out.end(), {a, b, c});
+      scratch.erase(scratch.begin() + static_cast<std::ptrdiff_t>(i));
+      clipped = true;
+    }
+    if (!clipped) break;  // no ear: not a simple polygon; fan over what is left
+  }
+  fan(scratch.data(), scratch.size(), out);
+}
+
+}  // namespace meshprep::io
