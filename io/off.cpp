@@ -51,9 +51,6 @@ TriangleSoup read_off(std::string_view bytes, const ReadContext& ctx) {
   const std::int64_t nf = s.read_int_token("face count");
   if (nv < 0 || nf < 0) s.fail("negative vertex or face count");
   s.skip_line();  // edge count, unused
-  if (static_cast<std::uint64_t>(nf) > ctx.options.max_triangles)
-    s.fail(ExitCode::ResourceLimit, "header says " + std::to_string(nf) + " faces, more than max_triangles = " +
-                                        std::to_string(ctx.options.max_triangles));
   // Each vertex line needs >= 6 bytes ("0 0 0\n"), each face >= 8 ("3 0 1 2\n"): a header that
   // promises more than the data can hold is rejected before anything is allocated.
   const std::uint64_t left = bytes.size() - std::min(bytes.size(), s.next_offset(bytes.data()));
@@ -61,6 +58,9 @@ TriangleSoup read_off(std::string_view bytes, const ReadContext& ctx) {
       static_cast<std::uint64_t>(nv) * 6 + static_cast<std::uint64_t>(nf) * 8 > left + 2)
     s.fail("header counts (" + std::to_string(nv) + " vertices, " + std::to_string(nf) +
            " faces) are larger than the remaining " + std::to_string(left) + " bytes can hold (truncated?)");
+  if (static_cast<std::uint64_t>(nf) > ctx.options.max_triangles)
+    s.fail(ExitCode::ResourceLimit, "header says " + std::to_string(nf) + " faces, more than max_triangles = " +
+                                        std::to_string(ctx.options.max_triangles));
   if (nv >= 0xFFFFFFFF) s.fail(ExitCode::ResourceLimit, "more than 2^32 - 1 vertices");
   SoupBuilder b(ctx);
   b.soup.positions.resize(3 * static_cast<std::size_t>(nv));

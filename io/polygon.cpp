@@ -44,7 +44,9 @@ void SoupBuilder::triangulate_polygon(const std::vector<double>& positions, cons
   while (scratch.size() > 3) {
     const std::size_t m = scratch.size();
     bool clipped = false;
-    for (std::size_t i = 0; i < m && !clipped; ++i) {
+    // Starting at corner 1 makes a convex polygon come out as the fan from corner 0.
+    for (std::size_t step = 0; step < m && !clipped; ++step) {
+      const std::size_t i = (step + 1) % m;
       const std::uint32_t a = scratch[(i + m - 1) % m], b = scratch[i], c = scratch[(i + 1) % m];
       if (cross(a, b, c) <= 0) continue;  // reflex or flat corner
       bool inside = false;
