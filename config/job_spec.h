@@ -1,0 +1,78 @@
+// The typed job spec: what `meshprep run` executes. config/ turns JSON into this (with every
+// problem reported by JSON Pointer); nothing downstream sees JSON.
+#pragma once
+
+#include "config/stages.h"
+#include "config/validation.h"
+#include "pipeline/quality.h"
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace meshprep::config {
+
+inline constexpr int kJobVersion = 1;
+inline constexpr std::size_t kMaxJobBytes = 1 << 20;  // a job spec larger than 1 MiB is refused
+inline constexpr int kMaxJobDepth = 64;               // nesting deeper than this is refused
+
+struct OutputSpec {
+  std::filesystem::path mesh;                 // resolved, inside the output root
+  std::filesystem::path report;               // JSON report
+  std::optional<std::filesystem::path> html;  // self-contained HTML report
+  std::string format = "auto";                // auto (from the extension) | stl | stl_ascii | obj | ply | off
+};
+
+// A quality gate: a report value compared with a limit. `pointer` is the JSON Pointer into the
+// report; kind says how it is compared.
+struct Gate {
+  enum class Kind { Max, Min, True };
+  std::string name;     // the job's key, e.g. "max_normal_deviation_p95_deg"
+  std::string pointer;  // e.g. "/normal_deviation/p95_deg"
+  Kind kind = Kind::Max;
+  double limit = 0;     // for Max/Min
+  bool required = true; // for True: the value must be true (a gate "closed": false is no gate)
+};
+
+struct JobSpec {
+  int version = kJobVersion;
+  std::string name;
+  std::filesystem::path job_file;     // absolute
+  std::filesystem::path output_root;  // the job file's folder, or --output-dir
+  std::filesystem::path input;        // resolved mesh path
+  std::optional<std::filesystem::path> reference;
+  std::vector<StageSpec> stages;
+  QualityParams quality;              // the report's own parameters (`quality` key)
+  OutputSpec output;
+  std::vector<Gate> gates;
+  std::string canonical_json;         // the spec as parsed, dumped canonically (for the job hash)
+};
+
+struct ParseOptions {
+  std::optional<std::filesystem::path> output_dir;  // overrides the output root
+};
+
+// Thrown when a job spec is invalid; carries every diagnostic. Exit code 2.
+class JobSpecError : public Error {
+ public:
+  JobSpecError(const std::string& file, Diagnostics diag)
+      : Error(ExitCode::InvalidJob, file, "invalid job spec:\n" + diag.summary()), diag_(std::move(diag)) {}
+  const Diagnostics& diagnostics() const { return diag_; }
+
+ private:
+  Diagnostics diag_;
+};
+
+// Parse and validate. `job_file` is used for error messages and to resolve relative paths.
+JobSpec parse_job(std::string_view text, const std::filesystem::path& job_file, const ParseOptions& options = {});
+// Read the file (size-capped) and parse it. Unreadable file: Error InvalidJob.
+JobSpec load_job(const std::filesystem::path& job_file, const ParseOptions& options = {});
+
+// The names of all gates a job may use, with the report value each reads.
+const std::vector<Gate>& gate_catalogue();
+
+// JSON Schema (draft 2020-12) of the job spec, generated from the same tables the parser uses.
+nlohmann::json job_schema();
+
+}  // namespace meshprep::config

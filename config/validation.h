@@ -1,0 +1,38 @@
+// Diagnostics for job-spec validation: every problem is collected with its JSON Pointer so a
+// user sees all of them at once ("/stages/2/target_edge_length: must be > 0").
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace meshprep::config {
+
+struct Diagnostic {
+  std::string pointer;  // JSON Pointer into the job document ("" = the whole document)
+  std::string message;
+};
+
+class Diagnostics {
+ public:
+  void error(const std::string& pointer, const std::string& message) { items_.push_back({pointer, message}); }
+  // "unknown key 'iteratons' (did you mean 'iterations'?)"
+  void unknown_key(const std::string& pointer, const std::string& key, const std::vector<std::string>& known);
+  // "unknown value 'cleen' (did you mean 'clean'?); expected one of: ..."
+  void unknown_value(const std::string& pointer, const std::string& value, const std::vector<std::string>& known);
+  bool ok() const { return items_.empty(); }
+  const std::vector<Diagnostic>& items() const { return items_; }
+  std::string summary() const;  // one line per diagnostic
+
+ private:
+  std::vector<Diagnostic> items_;
+};
+
+std::string escape_pointer(const std::string& key);  // RFC 6901: ~ -> ~0, / -> ~1
+std::string type_name(const nlohmann::json& v);       // "a string", "an array", ...
+std::string format_number(double v);                  // shortest form, "inf" for infinity
+// The closest candidate by edit distance, or "" when none is close enough to be a likely typo.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace meshprep::config

@@ -1,0 +1,223 @@
+// Job-spec parsing and validation: every problem reported with its JSON Pointer, unknown keys
+// with a did-you-mean, ranges and types checked, paths resolved and kept inside the output root,
+// hostile documents (deep nesting, oversize) refused cleanly.
+#include "config/job_spec.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+using meshprep::config::Diagnostics;
+using meshprep::config::JobSpec;
+using meshprep::config::JobSpecError;
+using meshprep::config::parse_job;
+
+namespace {
+
+const fs::path kJob = fs::path("/jobs/car/job.json");
+
+std::string minimal(const std::string& stages = "[]", const std::string& extra = "") {
+  return R"({"version": 1, "input": {"path": "body.stl"}, "stages": )" + stages +
+         R"(, "output": {"mesh": "out/body.stl", "report": "out/report.json"})" + extra + "}";
+}
+
+// The diagnostics of an invalid job (fails the test if the job parses).
+Diagnostics errors_of(const std::string& text, const fs::path& job = kJob) {
+  try {
+    parse_job(text, job);
+  } catch (const JobSpecError& e) {
+    EXPECT_EQ(e.code(), meshprep::ExitCode::InvalidJob);
+    return e.diagnostics();
+  }
+  ADD_FAILURE() << "job parsed but should not have: " << text.substr(0, 200);
+  return {};
+}
+
+bool has(const Diagnostics& d, const std::string& pointer, const std::string& fragment) {
+  for (const auto& item : d.items())
+    if (item.pointer == pointer && item.message.find(fragment) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(JobSpec, MinimalJobParsesAndResolvesPaths) {
+  const JobSpec spec = parse_job(minimal(), kJob);
+  EXPECT_EQ(spec.version, 1);
+  EXPECT_EQ(spec.name, "job");  // the job file's stem
+  EXPECT_EQ(spec.input, fs::path("/jobs/car/body.stl"));
+  EXPECT_EQ(spec.output.mesh, fs::path("/jobs/car/out/body.stl"));
+  EXPECT_EQ(spec.output.report, fs::path("/jobs/car/out/report.json"));
+  EXPECT_FALSE(spec.output.html);
+  EXPECT_TRUE(spec.stages.empty());
+  EXPECT_FALSE(spec.canonical_json.empty());
+}
+
+TEST(JobSpec, CanonicalJsonIgnoresKeyOrderAndWhitespace) {
+  const JobSpec a = parse_job(minimal(), kJob);
+  const JobSpec b = parse_job(R"({"output": {"report": "out/report.json", "mesh": "out/body.stl"},
+      "stages": [], "input": {"path": "body.stl"},   "version": 1})", kJob);
+  EXPECT_EQ(a.canonical_json, b.canonical_json);
+}
+
+TEST(JobSpec, CleanStageParamsAreRead) {
+  const JobSpec spec = parse_job(
+      minimal(R"([{"type": "clean", "weld_tolerance": 0.01, "min_component_faces": 20, "fill_holes": true}])"), kJob);
+  ASSERT_EQ(spec.stages.size(), 1u);
+  EXPECT_EQ(spec.stages[0].type, "clean");
+  EXPECT_EQ(spec.stages[0].pointer, "/stages/0");
+  const auto& p = std::get<meshprep::CleanParams>(spec.stages[0].params);
+  EXPECT_DOUBLE_EQ(p.weld_tolerance, 0.01);
+  EXPECT_EQ(p.min_component_faces, 20u);
+  EXPECT_TRUE(p.fill_holes);
+}
+
+TEST(JobSpec, EveryErrorIsReportedWithItsPointer) {
+  const Diagnostics d = errors_of(
+      R"({"version": 1, "input": {"path": "a.stl"}, "output": {"mesh": "m.stl", "report": "r.json"},
+          "stages": [{"type": "clean"}, {"type": "clean", "weld_tolerance": -1},
+                     {"type": "clean", "fill_holes": "yes"}, {"type": "cleen"}, {"weld_tolerance": 1}]})");
+  EXPECT_TRUE(has(d, "/stages/1/weld_tolerance", "must be in")) << d.summary();
+  EXPECT_TRUE(has(d, "/stages/2/fill_holes", "must be true or false")) << d.summary();
+  EXPECT_TRUE(has(d, "/stages/3/type", "did you mean 'clean'")) << d.summary();
+  EXPECT_TRUE(has(d, "/stages/4", "missing required key 'type'")) << d.summary();
+  EXPECT_EQ(d.items().size(), 4u) << d.summary();
+}
+
+TEST(JobSpec, UnknownKeysGetDidYouMean) {
+  Diagnostics d = errors_of(minimal(R"([{"type": "clean", "weld_tolerence": 0.1}])"));
+  EXPECT_TRUE(has(d, "/stages/0/weld_tolerence", "did you mean 'weld_tolerance'")) << d.summary();
+  d = errors_of(minimal("[]", R"(, "gatez": {})"));
+  EXPECT_TRUE(has(d, "/gatez", "did you mean 'gates'")) << d.summary();
+  d = errors_of(minimal("[]", R"(, "gates": {"min_angle": 20})"));
+  EXPECT_TRUE(has(d, "/gates/min_angle", "did you mean 'min_angle_deg'")) << d.summary();
+}
+
+TEST(JobSpec, MissingAndMistypedTopLevelKeys) {
+  Diagnostics d = errors_of(R"({"input": 3, "stages": {}, "version": "1"})");
+  EXPECT_TRUE(has(d, "/input", "must be an object")) << d.summary();
+  EXPECT_TRUE(has(d, "/stages", "must be an array")) << d.summary();
+  EXPECT_TRUE(has(d, "/version", "must be an integer")) << d.summary();
+  EXPECT_TRUE(has(d, "", "missing required key 'output'")) << d.summary();
+  d = errors_of(R"([1, 2])");
+  EXPECT_TRUE(has(d, "", "must be a JSON object")) << d.summary();
+  d = errors_of(minimal().replace(minimal().find("\"version\": 1"), 12, "\"version\": 7"));
+  EXPECT_TRUE(has(d, "/version", "unsupported version 7")) << d.summary();
+}
+
+TEST(JobSpec, SyntaxErrorsGiveLineAndColumn) {
+  const Diagnostics d = errors_of("{\n  \"version\": 1,\n  \"input\": [\n}");
+  ASSERT_EQ(d.items().size(), 1u);
+  EXPECT_NE(d.items()[0].message.find("line 4"), std::string::npos) << d.summary();
+}
+
+TEST(JobSpec, OutputPathsThatLeaveTheRootAreRefused) {
+  for (const char* bad : {"../x.stl", "out/../../x.stl", "/tmp/x.stl", "/jobs/carx/x.stl", "."}) {
+    const std::string text = R"({"version": 1, "input": "a.stl", "stages": [], "output": {"mesh": ")" +
+                             std::string(bad) + R"(", "report": "r.json"}})";
+    const Diagnostics d = errors_of(text);
+    EXPECT_TRUE(has(d, "/output/mesh", "leaves the output root")) << bad << ": " << d.summary();
+  }
+  // Inside the root, also when spelled absolutely.
+  const JobSpec ok = parse_job(R"({"version": 1, "input": "a.stl", "stages": [],
+      "output": {"mesh": "/jobs/car/deep/x.stl", "report": "./r.json"}})", kJob);
+  EXPECT_EQ(ok.output.mesh, fs::path("/jobs/car/deep/x.stl"));
+  // --output-dir moves the root.
+  meshprep::config::ParseOptions opts;
+  opts.output_dir = "/results/nightly";
+  const JobSpec moved = parse_job(minimal(), kJob, opts);
+  EXPECT_EQ(moved.output.mesh, fs::path("/results/nightly/out/body.stl"));
+  EXPECT_EQ(moved.input, fs::path("/jobs/car/body.stl"));  // inputs stay relative to the job
+}
+
+TEST(JobSpec, SymlinkOutOfTheRootIsRefused) {
+  const fs::path dir = fs::temp_directory_path() / "meshprep_config_symlink";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "root");
+  fs::create_symlink(fs::temp_directory_path(), dir / "root" / "escape");
+  const Diagnostics d = errors_of(
+      R"({"version": 1, "input": "a.stl", "stages": [], "output": {"mesh": "escape/x.stl", "report": "r.json"}})",
+      dir / "root" / "job.json");
+  EXPECT_TRUE(has(d, "/output/mesh", "leaves the output root")) << d.summary();
+  fs::remove_all(dir);
+}
+
+TEST(JobSpec, OutputFormatAndExtensionsAreChecked) {
+  Diagnostics d = errors_of(R"({"version": 1, "input": "a.stl", "stages": [],
+      "output": {"mesh": "m.step", "report": "r.json", "format": "stp"}})");
+  EXPECT_TRUE(has(d, "/output/mesh", "extension")) << d.summary();
+  EXPECT_TRUE(has(d, "/output/format", "unknown value 'stp' (did you mean 'stl'?)")) << d.summary();
+  d = errors_of(R"({"version": 1, "input": "a.stl", "stages": [],
+      "output": {"mesh": "m.obj", "report": "r.json", "format": "stl_ascii"}})");
+  EXPECT_TRUE(has(d, "/output/format", "does not match")) << d.summary();
+  d = errors_of(R"({"version": 1, "input": "a.stl", "stages": [], "output": {"mesh": "m.stl", "report": "m.stl"}})");
+  EXPECT_TRUE(has(d, "/output/report", "same file")) << d.summary();
+}
+
+TEST(JobSpec, GatesAreTyped) {
+  const JobSpec spec = parse_job(minimal("[]", R"(, "gates": {"closed": true, "manifold": false,
+      "min_angle_deg": 20, "max_normal_deviation_p95_deg": 2.5})"), kJob);
+  ASSERT_EQ(spec.gates.size(), 3u);  // "manifold": false asks for nothing
+  bool saw_min_angle = false;
+  for (const auto& g : spec.gates)
+    if (g.name == "min_angle_deg") {
+      saw_min_angle = true;
+      EXPECT_EQ(g.kind, meshprep::config::Gate::Kind::Min);
+      EXPECT_EQ(g.limit, 20);
+      EXPECT_EQ(g.pointer, "/triangle_quality/min_angle_deg");
+    }
+  EXPECT_TRUE(saw_min_angle);
+  const Diagnostics d = errors_of(minimal("[]", R"(, "gates": {"closed": 1, "min_angle_deg": "20"})"));
+  EXPECT_TRUE(has(d, "/gates/closed", "must be true or false")) << d.summary();
+  EXPECT_TRUE(has(d, "/gates/min_angle_deg", "must be a number")) << d.summary();
+}
+
+TEST(JobSpec, HostileDocumentsAreRefusedCheaply) {
+  // 100k-deep nesting: refused by the pre-scan, no recursion, no crash.
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  Diagnostics d = errors_of(deep);
+  EXPECT_TRUE(has(d, "", "nested deeper than 64")) << d.summary();
+  // Over the size cap.
+  const std::string big = minimal("[]", R"(, "name": ")" + std::string(2 << 20, 'x') + "\"");
+  d = errors_of(big);
+  EXPECT_TRUE(has(d, "", "limit is")) << d.summary();
+  // Brackets inside strings do not count as nesting.
+  const JobSpec spec = parse_job(minimal("[]", R"(, "name": ")" + std::string(1000, '[') + "\""), kJob);
+  EXPECT_EQ(spec.name.size(), 1000u);
+  // Not UTF-8, NUL bytes, empty document.
+  for (std::string text : {std::string("{\"name\": \"\xff\xfe\"}"), std::string("{\"a\"\0:1}", 9), std::string()}) {
+    d = errors_of(text);
+    EXPECT_FALSE(d.ok());
+  }
+}
+
+TEST(JobSpec, LoadJobReportsUnreadableFiles) {
+  try {
+    meshprep::config::load_job("/nonexistent/job.json");
+    FAIL();
+  } catch (const meshprep::Error& e) {
+    EXPECT_EQ(e.code(), meshprep::ExitCode::InvalidJob);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/job.json"), std::string::npos);
+  }
+}
+
+TEST(JobSchema, DescribesEveryStageParameterWithDefaults) {
+  const auto schema = meshprep::config::job_schema();
+  EXPECT_EQ(schema["$id"], "meshprep.job/1");
+  const auto& stages = schema["properties"]["stages"]["items"];
+  const std::string dump = stages.dump();
+  EXPECT_NE(dump.find("weld_tolerance_rel"), std::string::npos);
+  EXPECT_NE(dump.find("\"default\""), std::string::npos);
+  EXPECT_TRUE(schema["properties"]["gates"]["properties"].contains("max_normal_deviation_p95_deg"));
+}
+
+TEST(JobSchema, ShippedSchemaFileMatchesTheParser) {
+  const fs::path shipped = fs::path(MESHPREP_TEST_DATA).parent_path().parent_path() / "config" / "job.schema.json";
+  std::ifstream in(shipped);
+  ASSERT_TRUE(in) << shipped;
+  const auto file = nlohmann::json::parse(in);
+  EXPECT_EQ(file, meshprep::config::job_schema())
+      << "config/job.schema.json is stale: regenerate with `meshprep schema job > config/job.schema.json`";
+}
