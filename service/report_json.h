@@ -1,0 +1,22 @@
+// The quality report as JSON (schema config/report.schema.json, "meshprep.report/1"). The job
+// runner wraps this object into the full report (tool, job, input, stages, gates) and reads its
+// keys for the quality gates, so key names are part of the contract. Non-finite numbers are
+// written as null.
+#pragma once
+
+#include "pipeline/quality.h"
+
+#include <nlohmann/json.hpp>
+
+namespace meshprep::service {
+
+inline constexpr const char* kReportSchemaVersion = "meshprep.report/1";
+
+// {topology, normal_jump, normal_deviation (null without reference), distance (null without
+// reference), triangle_quality, valence, time_s}.
+nlohmann::json quality_to_json(const QualityReport& report);
+
+// A finite number, or null for NaN / infinity (JSON has neither).
+nlohmann::json finite_or_null(double x);
+
+}  // namespace meshprep::service
