@@ -22,8 +22,13 @@ AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)
   if (dir.empty()) dir = ".";
   // Several jobs may write into one folder: pid + counter keep temp names apart, O_EXCL makes sure.
   for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
-    temp_ = dir / ("." + target_.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-                   std::to_string(g_counter.fetch_add(1)));
+    std::string name = ".";
+    name += target_.filename().string();
+    name += ".tmp.";
+    name += std::to_string(::getpid());
+    name += '.';
+    name += std::to_string(g_counter.fetch_add(1));
+    temp_ = dir / name;
     fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd_ < 0 && errno != EEXIST) break;
   }

@@ -65,8 +65,9 @@ class SoupBuilder {
 
 // Final checks shared by all readers: faces present, at least one with non-zero area, region
 // arrays consistent; then the optional exact weld and the info counts. `end_where` is the
-// place reported for "no faces" (end of the file).
-void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& end_where);
+// place reported for "no faces" (end of the file). `welded`: the reader already welded exactly
+// (and set info.vertices_welded).
+void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& end_where, bool welded = false);
 
 // Readers: parse `bytes` (already decompressed) into a soup (not yet welded or checked).
 TriangleSoup read_stl(std::string_view bytes, const ReadContext& ctx);

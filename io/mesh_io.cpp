@@ -123,7 +123,7 @@ int SoupBuilder::region_id(std::string_view name) {
   return it->second;
 }
 
-void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& end_where) {
+void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& end_where, bool welded) {
   const std::size_t m = soup.triangle_count();
   if (m == 0)
     throw Error(ExitCode::InvalidInput, end_where,
@@ -145,7 +145,7 @@ void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& 
   if (!any_area)
     throw Error(ExitCode::InvalidInput, end_where,
                 "no non-degenerate faces: all " + std::to_string(m) + " faces have zero area");
-  if (ctx.options.weld) ctx.info.vertices_welded = weld_exact(soup);
+  if (ctx.options.weld && !welded) ctx.info.vertices_welded = weld_exact(soup);
   ctx.info.triangles = m;
   ctx.info.vertices = soup.vertex_count();
   ctx.info.regions = soup.region_names.size();
@@ -177,7 +177,7 @@ std::vector<std::string> sanitized_region_names(const TriangleSoup& soup) {
     if (s.empty()) s = "patch" + std::to_string(r);
     // Two names that sanitise alike would merge on reading: keep them apart.
     if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(r), s) != names.begin() + static_cast<std::ptrdiff_t>(r))
-      s += "_" + std::to_string(r);
+      s.append(1, '_').append(std::to_string(r));
     names[r] = std::move(s);
   }
   return names;

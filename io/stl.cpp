@@ -28,36 +28,95 @@ bool starts_with_solid(std::string_view bytes) {
   return bytes.substr(i, 5) == "solid";
 }
 
+inline std::uint64_t mix64(std::uint64_t h) {
+  h ^= h >> 33;
+  h *= 0xff51afd7ed558ccdULL;
+  h ^= h >> 33;
+  h *= 0xc4ceb9fe1a85ec53ULL;
+  h ^= h >> 33;
+  return h;
+}
+
+[[noreturn]] void fail_non_finite(const ReadContext& ctx, std::uint64_t t, const float* f) {
+  for (int k = 0; k < 9; ++k)
+    if (!std::isfinite(f[k]))
+      ctx.fail_byte(kHeader + kRecord * t + 12 + 4 * static_cast<std::uint64_t>(k),
+                    "non-finite coordinate in triangle " + std::to_string(t));
+  ctx.fail_byte(kHeader + kRecord * t, "non-finite coordinate in triangle " + std::to_string(t));
+}
+
+// Loads the 9 corner floats of record t (the stored normal is skipped, attribute bytes ignored).
+inline bool load_record(const char* rec, float f[9]) {
+  std::memcpy(f, rec + 12, 9 * sizeof(float));
+  if constexpr (std::endian::native == std::endian::big)
+    for (int k = 0; k < 9; ++k) f[k] = std::bit_cast<float>(__builtin_bswap32(std::bit_cast<std::uint32_t>(f[k])));
+  bool finite = true;
+  for (int k = 0; k < 9; ++k) finite &= std::isfinite(f[k]);
+  return finite;
+}
+
+// Welds while parsing: float corners are hashed by their bits (-0 as +0), so only unique
+// vertices are converted to double. Float -> double is exact and injective, so the result is
+// identical to weld_exact on the doubles (same vertices, same first-occurrence order).
+void read_stl_binary_welded(const char* data, std::uint64_t n, TriangleSoup& soup, const ReadContext& ctx) {
+  const std::uint64_t corners = 3 * n;
+  std::size_t cap = 16;
+  while (cap < corners + corners / 4) cap <<= 1;
+  std::vector<std::uint32_t> table(cap, ~0u);
+  std::vector<float> unique;
+  unique.reserve(static_cast<std::size_t>(corners / 2 + 3));
+  const char* rec = data + kHeader;
+  for (std::uint64_t t = 0; t < n; ++t, rec += kRecord) {
+    float f[9];
+    if (!load_record(rec, f)) fail_non_finite(ctx, t, f);
+    for (int k = 0; k < 3; ++k) {
+      float* c = f + 3 * k;
+      for (int a = 0; a < 3; ++a) c[a] = c[a] == 0.0f ? 0.0f : c[a];
+      const std::uint32_t x = std::bit_cast<std::uint32_t>(c[0]), y = std::bit_cast<std::uint32_t>(c[1]),
+                          z = std::bit_cast<std::uint32_t>(c[2]);
+      std::size_t slot = mix64((std::uint64_t{x} << 32 | y) ^ (std::uint64_t{z} * 0x9e3779b97f4a7c15ULL)) & (cap - 1);
+      for (;;) {
+        std::uint32_t id = table[slot];
+        if (id == ~0u) {
+          id = static_cast<std::uint32_t>(unique.size() / 3);
+          table[slot] = id;
+          unique.insert(unique.end(), c, c + 3);
+          soup.triangles[3 * t + static_cast<std::uint64_t>(k)] = id;
+          break;
+        }
+        if (std::memcmp(&unique[3 * std::size_t{id}], c, 12) == 0) {
+          soup.triangles[3 * t + static_cast<std::uint64_t>(k)] = id;
+          break;
+        }
+        slot = (slot + 1) & (cap - 1);
+      }
+    }
+  }
+  soup.positions.assign(unique.begin(), unique.end());
+  ctx.info.vertices_welded = corners - unique.size() / 3;
+}
+
 TriangleSoup read_stl_binary(std::string_view bytes, const ReadContext& ctx) {
   const std::uint64_t n = le32(bytes.data() + 80);
   if (n > ctx.options.max_triangles)
     ctx.fail_byte(80, "binary STL has " + std::to_string(n) + " triangles, more than max_triangles = " +
                           std::to_string(ctx.options.max_triangles), ExitCode::ResourceLimit);
+  ctx.info.binary = true;
   TriangleSoup soup;
-  soup.positions.resize(9 * n);
   soup.triangles.resize(3 * n);
+  if (ctx.options.weld) {
+    read_stl_binary_welded(bytes.data(), n, soup, ctx);
+    finish_soup(soup, ctx, ctx.at_byte(bytes.size()), /*welded=*/true);
+    return soup;
+  }
+  soup.positions.resize(9 * n);
   const char* rec = bytes.data() + kHeader;
-  double* out = soup.positions.data();
   for (std::uint64_t t = 0; t < n; ++t, rec += kRecord) {
     float f[9];
-    std::memcpy(f, rec + 12, sizeof f);  // skip the stored normal; attribute bytes are ignored
-    if constexpr (std::endian::native == std::endian::big)
-      for (float& x : f) x = std::bit_cast<float>(__builtin_bswap32(std::bit_cast<std::uint32_t>(x)));
-    bool finite = true;
-    for (int k = 0; k < 9; ++k) {
-      finite &= std::isfinite(f[k]);
-      out[k] = f[k];
-    }
-    if (!finite) {
-      for (int k = 0; k < 9; ++k)
-        if (!std::isfinite(f[k]))
-          ctx.fail_byte(kHeader + kRecord * t + 12 + 4 * k,
-                        "non-finite coordinate in triangle " + std::to_string(t));
-    }
-    out += 9;
+    if (!load_record(rec, f)) fail_non_finite(ctx, t, f);
+    std::copy(f, f + 9, soup.positions.begin() + static_cast<std::ptrdiff_t>(9 * t));
   }
   for (std::uint32_t i = 0; i < 3 * n; ++i) soup.triangles[i] = i;
-  ctx.info.binary = true;
   finish_soup(soup, ctx, ctx.at_byte(bytes.size()));
   return soup;
 }
