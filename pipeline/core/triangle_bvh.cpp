@@ -1,9 +1,11 @@
 // Flat BVH over faces in Morton order (Karras 2012's sort-then-split idea with median splits,
 // so the tree is balanced and needs no bit tricks) and the self-intersection test on top of it.
 // The triangle-triangle test is Möller's interval test (JGT 1997) in double with a length
-// tolerance: both triangles must strictly straddle the other's plane, and their intervals on
-// the planes' intersection line must overlap by more than the tolerance; coplanar pairs are
-// decided in 2D (proper edge crossings or an interior point of one inside the other).
+// tolerance: neither triangle may lie strictly on one side of the other's plane, and their
+// intervals on the planes' intersection line must overlap by more than the tolerance, so point
+// contact does not count but crossing or contact along a segment does (two walls crossing along
+// a mesh edge touch pairwise along segments); coplanar pairs are decided in 2D (proper edge
+// crossings or an interior point of one inside the other).
 #include "pipeline/core/triangle_bvh.h"
 
 #include "pipeline/core/geometry.h"
@@ -96,10 +98,9 @@ namespace {
 
 double snap(double d, double eps) { return std::abs(d) <= eps ? 0.0 : d; }
 
-bool straddles(const double d[3]) {
-  const bool pos = d[0] > 0 || d[1] > 0 || d[2] > 0;
-  const bool neg = d[0] < 0 || d[1] < 0 || d[2] < 0;
-  return pos && neg;
+// All three vertices strictly on one side of the other plane: no contact at all.
+bool one_sided(const double d[3]) {
+  return (d[0] > 0 && d[1] > 0 && d[2] > 0) || (d[0] < 0 && d[1] < 0 && d[2] < 0);
 }
 
 // Interval of triangle t (signed distances d to the other plane) on the line direction dir.
@@ -257,7 +258,7 @@ bool triangles_cross(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q,
     dp[k] = snap(OpenMesh::dot(n2, p[k] - q[0]), eps);
   }
   if (dq[0] == 0 && dq[1] == 0 && dq[2] == 0) return coplanar_overlap(p, q, n1, eps);
-  if (!straddles(dq) || !straddles(dp)) return false;
+  if (one_sided(dq) || one_sided(dp)) return false;
   Vec3 dir = OpenMesh::cross(n1, n2);
   const double len = dir.norm();
   if (len < 1e-12) return coplanar_overlap(p, q, n1, eps);

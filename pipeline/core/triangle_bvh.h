@@ -63,8 +63,8 @@ class TriangleBvh {
   std::vector<Node> nodes_;
 };
 
-// True when the interiors of triangles p and q cross (transversally, or overlap with positive
-// area when coplanar). Contact within `eps` (a length) does not count. Vertices shared by index
+// True when triangles p and q cross or touch along a segment longer than `eps` (a length), or
+// overlap with positive area when coplanar. Point contact does not count. Vertices shared by index
 // are described by the caller through find_self_intersections; this is the general test.
 bool triangles_cross(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q, double eps);
 

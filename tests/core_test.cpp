@@ -1,0 +1,234 @@
+// Tests of the mesh core's geometric services: the Embree reference surface (closest points,
+// rays, tie-breaking at sharp edges, bad input) and the triangle BVH / self-intersection test.
+#include "pipeline/core/error.h"
+#include "pipeline/core/geometry.h"
+#include "pipeline/core/parallel.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/core/triangle_bvh.h"
+#include "tests/support/shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+using namespace meshprep;
+
+namespace {
+
+ReferenceSurface from_soup(const TriangleSoup& s) { return ReferenceSurface(s.positions, s.triangles); }
+
+// Exact distance from p to the surface of the box [lo, hi].
+double box_distance(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  bool inside = true;
+  double outside2 = 0, inside_min = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const double below = lo[k] - p[k], above = p[k] - hi[k];
+    if (below > 0 || above > 0) inside = false;
+    const double out = std::max({below, above, 0.0});
+    outside2 += out * out;
+    inside_min = std::min({inside_min, p[k] - lo[k], hi[k] - p[k]});
+  }
+  return inside ? inside_min : std::sqrt(outside2);
+}
+
+TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b) {
+  TriangleSoup s = a;
+  const auto off = static_cast<std::uint32_t>(a.vertex_count());
+  s.positions.insert(s.positions.end(), b.positions.begin(), b.positions.end());
+  for (std::uint32_t i : b.triangles) s.triangles.push_back(i + off);
+  return s;
+}
+
+}  // namespace
+
+TEST(ReferenceSurface, BoxClosestPointIsExact) {
+  const Vec3 lo(-0.5, 0.25, 1), hi(1.5, 2, 3.5);
+  const ReferenceSurface ref = from_soup(test::box(lo, hi, 3));
+  EXPECT_EQ(ref.face_count(), 6u * 9 * 2);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3, 6);
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const ClosestPoint cp = ref.closest_point(p);
+    ASSERT_TRUE(cp.found);
+    const double expected = box_distance(p, lo, hi);
+    EXPECT_NEAR(cp.distance, expected, 1e-9 * std::max(1.0, expected)) << p;
+    EXPECT_NEAR((cp.point - p).norm(), cp.distance, 1e-12);
+    EXPECT_NEAR(box_distance(cp.point, lo, hi), 0.0, 1e-12);  // the answer lies on the box
+    EXPECT_NEAR(cp.normal.norm(), 1.0, 1e-12);
+  }
+}
+
+TEST(ReferenceSurface, HintAndBoundAgreeWithPlainQuery) {
+  const ReferenceSurface ref = from_soup(test::sphere({0, 0, 0}, 1, 3));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const ClosestPoint plain = ref.closest_point(p);
+    ReferenceSurface::QueryOptions opt;
+    opt.hint_face = static_cast<std::uint32_t>(i % ref.face_count());
+    const ClosestPoint hinted = ref.closest_point(p, opt);
+    EXPECT_NEAR(hinted.distance, plain.distance, 1e-12);
+    const ClosestPoint bounded = ref.closest_point(p, plain.distance * 0.5);
+    EXPECT_EQ(bounded.found, plain.distance == 0.0);
+    EXPECT_TRUE(ref.closest_point(p, plain.distance * 1.01 + 1e-9).found);
+  }
+}
+
+TEST(ReferenceSurface, SphereWithinTessellationError) {
+  const int subdiv = 4;
+  const ReferenceSurface ref = from_soup(test::sphere({1, 2, 3}, 2, subdiv));
+  // The icosphere lies between its inradius and the sphere; its faces' angular radius is below
+  // the edge length, so both distance and normal are within the tessellation error.
+  double max_edge = 0;
+  const auto& t = ref.triangles();
+  for (std::size_t f = 0; f < ref.face_count(); ++f)
+    for (int k = 0; k < 3; ++k) max_edge = std::max(max_edge, (ref.vertex(t[3 * f + k]) - ref.vertex(t[3 * f + (k + 1) % 3])).norm());
+  const double sagitta = 2 - std::sqrt(4 - max_edge * max_edge / 3);  // circumradius of an equilateral face
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0, 1);
+  std::uniform_real_distribution<double> r(0.5, 6);
+  for (int i = 0; i < 1000; ++i) {
+    Vec3 dir(g(rng), g(rng), g(rng));
+    dir.normalize();
+    const double radius = r(rng);
+    const ClosestPoint cp = ref.closest_point(Vec3(1, 2, 3) + radius * dir);
+    ASSERT_TRUE(cp.found);
+    EXPECT_NEAR(cp.distance, std::abs(radius - 2), sagitta + 1e-12);
+    EXPECT_LT(geom::rad_to_deg(geom::angle_between(cp.normal, dir)), geom::rad_to_deg(max_edge / 2) * 1.5);
+  }
+}
+
+TEST(ReferenceSurface, RaysHitBoxAtAnalyticT) {
+  const ReferenceSurface ref = from_soup(test::box({0, 0, 0}, {1, 1, 1}, 2));
+  RayHit h = ref.intersect({0.3, 0.4, -1}, {0, 0, 1});
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.t, 1.0, 1e-12);
+  EXPECT_NEAR(h.normal[2], -1.0, 1e-12);
+  h = ref.intersect({0.3, 0.4, 0.5}, {1, 0, 0});
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.t, 0.7, 1e-12);
+  EXPECT_NEAR(h.normal[0], 1.0, 1e-12);
+  h = ref.intersect({0.3, 0.4, 0.5}, {0, 0, 2});  // t is in units of the direction
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.t, 0.25, 1e-12);
+  EXPECT_FALSE(ref.intersect({5, 5, 5}, {1, 0, 0}).hit);
+  EXPECT_FALSE(ref.intersect({0.3, 0.4, -1}, {0, 0, 1}, 0, 0.5).hit);  // beyond t_max
+}
+
+TEST(ReferenceSurface, SharpEdgeTieTakesPreferredNormal) {
+  const ReferenceSurface ref = from_soup(test::box({0, 0, 0}, {1, 1, 1}, 1));
+  const Vec3 p(1.5, 1.5, 0.5);  // equally close to the x = 1 and y = 1 faces
+  const Vec3 nx(1, 0, 0), ny(0, 1, 0);
+  ReferenceSurface::QueryOptions opt;
+  opt.preferred_normal = &nx;
+  ClosestPoint cp = ref.closest_point(p, opt);
+  EXPECT_NEAR(cp.distance, std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(cp.normal[0], 1.0, 1e-12);
+  opt.preferred_normal = &ny;
+  cp = ref.closest_point(p, opt);
+  EXPECT_NEAR(cp.normal[1], 1.0, 1e-12);
+}
+
+TEST(ReferenceSurface, ConcurrentQueriesMatchSerial) {
+  const ReferenceSurface ref = from_soup(test::sphere({0, 0, 0}, 1, 4));
+  const std::size_t n = 20000;
+  std::vector<double> serial(n), parallel(n);
+  auto point = [](std::size_t i) {
+    const double a = 0.001 * static_cast<double>(i);
+    return Vec3(1.7 * std::cos(a), 1.3 * std::sin(1.3 * a), 0.4 * std::cos(2.1 * a));
+  };
+  for (std::size_t i = 0; i < n; ++i) serial[i] = ref.closest_point(point(i)).distance;
+  parallel_for_each_index(n, [&](std::size_t i) { parallel[i] = ref.closest_point(point(i)).distance; }, 64);
+  EXPECT_EQ(serial, parallel);
+}
+
+TEST(ReferenceSurface, MeshConstructorSkipsDeletedFaces) {
+  Mesh mesh = test::to_mesh(test::box({0, 0, 0}, {1, 1, 1}, 1));
+  mesh.delete_face(*mesh.faces().begin(), false);
+  const ReferenceSurface ref(mesh);
+  EXPECT_EQ(ref.face_count(), 11u);
+  EXPECT_NEAR(ref.bbox_diagonal(), std::sqrt(3.0), 1e-12);
+}
+
+TEST(ReferenceSurface, EmptyAndBadInput) {
+  const ReferenceSurface empty(std::vector<double>{}, std::vector<std::uint32_t>{});
+  EXPECT_FALSE(empty.closest_point({0, 0, 0}).found);
+  EXPECT_FALSE(empty.intersect({0, 0, 0}, {1, 0, 0}).hit);
+  try {
+    ReferenceSurface bad({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 1, 3});
+    FAIL() << "index out of range accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::InvalidInput);
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos);
+  }
+  EXPECT_THROW(ReferenceSurface({0, 0, std::nan(""), 1, 0, 0, 0, 1, 0}, {0, 1, 2}), Error);
+  EXPECT_THROW(ReferenceSurface({0, 0, 0, 1, 0}, {0, 1, 2}), Error);
+}
+
+TEST(TriangleBvh, OverlapQueryMatchesBruteForce) {
+  const TriangleSoup s = test::sphere({0, 0, 0}, 1, 3);
+  const TriangleBvh bvh(s.positions, s.triangles);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.2, 1.2);
+  for (int q = 0; q < 100; ++q) {
+    Aabb box;
+    for (int k = 0; k < 3; ++k) {
+      const double a = u(rng), b = u(rng);
+      box.lo[k] = std::min(a, b);
+      box.hi[k] = std::min(a, b) + 0.3 * std::abs(a - b);
+    }
+    std::size_t found = 0, expected = 0;
+    bvh.for_each_overlap(box, [&](std::uint32_t) { ++found; });
+    for (std::uint32_t f = 0; f < bvh.face_count(); ++f) expected += bvh.face_box(f).overlaps(box);
+    EXPECT_EQ(found, expected);
+  }
+}
+
+TEST(TriangleBvh, TriangleTriangleCases) {
+  const double eps = 1e-10;
+  using T = std::array<Vec3, 3>;
+  const T base{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  EXPECT_TRUE(triangles_cross(base, T{Vec3(0.2, 0.2, -1), Vec3(0.2, 0.2, 1), Vec3(0.3, 0.8, 0)}, eps));   // pierces
+  EXPECT_FALSE(triangles_cross(base, T{Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(0, 1, 1)}, eps));           // parallel above
+  EXPECT_FALSE(triangles_cross(base, T{Vec3(2, 2, -1), Vec3(2, 2, 1), Vec3(3, 2, 0)}, eps));          // far away
+  EXPECT_FALSE(triangles_cross(base, T{Vec3(0.2, 0.2, 0), Vec3(0.2, 0.3, 1), Vec3(0.3, 0.2, 1)}, eps));  // touches
+  EXPECT_TRUE(triangles_cross(base, T{Vec3(0.2, 0.2, 0), Vec3(2, 0.2, 0), Vec3(0.2, 2, 0)}, eps));    // coplanar overlap
+  EXPECT_FALSE(triangles_cross(base, T{Vec3(1, 1, 0), Vec3(2, 1, 0), Vec3(1, 2, 0)}, eps));           // coplanar apart
+  EXPECT_TRUE(triangles_cross(base, base, eps));                                                     // identical
+}
+
+TEST(TriangleBvh, SelfIntersections) {
+  const TriangleSoup box = test::box({0, 0, 0}, {1, 1, 1}, 2);
+  EXPECT_EQ(find_self_intersections(box.positions, box.triangles).pairs, 0u);
+  const TriangleSoup sphere = test::sphere({0, 0, 0}, 1, 3);
+  EXPECT_EQ(find_self_intersections(sphere.positions, sphere.triangles).pairs, 0u);
+  // Two boxes overlapping in a corner region: their walls cross.
+  const TriangleSoup two = concat(box, test::box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}, 2));
+  const SelfIntersections si = find_self_intersections(two.positions, two.triangles);
+  EXPECT_GT(si.pairs, 0u);
+  ASSERT_FALSE(si.examples.empty());
+  EXPECT_LT(si.examples[0].first, box.triangle_count());  // pairs are (first box, second box)
+  EXPECT_GE(si.examples[0].second, box.triangle_count());
+  // A grid with one vertex dragged across its neighbours folds over coplanar-ly.
+  TriangleSoup grid = test::grid(4, 4, 4, 4);
+  EXPECT_EQ(find_self_intersections(grid.positions, grid.triangles).pairs, 0u);
+  const std::size_t v = 1 * 5 + 1;
+  grid.positions[3 * v] = 2.6;
+  grid.positions[3 * v + 1] = 2.4;
+  EXPECT_GT(find_self_intersections(grid.positions, grid.triangles).pairs, 0u);
+  // A strip swept along the self-crossing curve (t² - 1, t³ - t) in the xz-plane passes
+  // through itself along the y axis (t = ±1; the samples avoid t = ±1 exactly).
+  TriangleSoup strip;
+  const int n = 31;
+  for (int i = 0; i < n; ++i) {
+    const double t = -1.55 + 0.1 * i;
+    for (double y : {0.0, 1.0}) strip.positions.insert(strip.positions.end(), {t * t - 1, y, t * t * t - t});
+  }
+  for (std::uint32_t i = 0; i + 1 < n; ++i)
+    strip.triangles.insert(strip.triangles.end(), {2 * i, 2 * i + 2, 2 * i + 3, 2 * i, 2 * i + 3, 2 * i + 1});
+  EXPECT_GT(find_self_intersections(strip.positions, strip.triangles).pairs, 0u);
+}
