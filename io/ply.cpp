@@ -96,9 +96,17 @@ std::uint64_t min_record_bytes(const Element& e, Encoding enc) {
   return n;
 }
 
-void check_counts(const Header& h, std::uint64_t body_bytes, TextScanner& s, const ReadContext& ctx) {
+void check_counts(const Header& h, std::uint64_t body_bytes, const ReadContext& ctx) {
   std::uint64_t need = 0;
   for (const Element& e : h.elements) {
+    if (e.name == "vertex") {
+      int xyz = 0;
+      for (const Property& p : e.props)
+        if (!p.list && (p.name == "x" || p.name == "y" || p.name == "z")) ++xyz;
+      if (xyz != 3)
+        throw Error(ExitCode::InvalidInput, ctx.name + ": line " + std::to_string(e.line),
+                    "element 'vertex' needs exactly one scalar x, y and z property");
+    }
     const std::uint64_t rec = min_record_bytes(e, h.encoding);
     if (rec > 0 && e.count > (body_bytes + 1) / rec)
       throw Error(ExitCode::InvalidInput, ctx.name + ": line " + std::to_string(e.line),
@@ -110,7 +118,6 @@ void check_counts(const Header& h, std::uint64_t body_bytes, TextScanner& s, con
                   "element counts need at least " + std::to_string(need) + " bytes, the data has " +
                       std::to_string(body_bytes) + " (truncated?)");
   }
-  (void)s;
 }
 
 }  // namespace
@@ -121,7 +128,7 @@ TriangleSoup read_ply(std::string_view bytes, const ReadContext& ctx) {
   TextScanner s(bytes, ctx.name);
   const ply::Header h = ply::parse_header(s);
   const std::size_t body = std::min(bytes.size(), s.next_offset(bytes.data()));
-  ply::check_counts(h, bytes.size() - body, s, ctx);
+  ply::check_counts(h, bytes.size() - body, ctx);
   ctx.info.binary = h.encoding != ply::Encoding::Ascii;
   SoupBuilder b(ctx);
   if (h.encoding == ply::Encoding::Ascii) {

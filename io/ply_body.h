@@ -260,7 +260,7 @@ void read_body(const Header& h, Src& src, SoupBuilder& b, const ReadContext& ctx
                              std::to_string(ctx.options.max_triangles), ExitCode::ResourceLimit);
       b.soup.triangles.reserve(3 * e.count);
       read_faces(h, e, src, b, nv);
-    } else {
+    } else if (!e.props.empty()) {  // an element without properties takes no bytes
       for (std::uint64_t r = 0; r < e.count; ++r)
         for (const Property& p : e.props) p.list ? src.skip(p.type, list_count(src, p)) : src.skip(p.type);
     }

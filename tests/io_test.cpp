@@ -553,3 +553,56 @@ TEST(IoRealMeshes, AllSharedMeshesRead) {
   }
   EXPECT_GE(read, 10);
 }
+
+// ---------------------------------------------------------------- welding and seeds
+
+TEST(IoStl, BinaryWeldMatchesWeldExactAndMergesSignedZero) {
+  std::vector<std::array<float, 9>> tris = kTwoTris;
+  tris[1][0] = 1.0f;  // (1, -0, 0) is the same point as (1, 0, 0)
+  tris[1][1] = -0.0f;
+  const std::string bytes = binary_stl(tris, 2);
+  io::ReadOptions raw;
+  raw.weld = false;
+  io::ReadInfo info;
+  TriangleSoup unwelded = read_mesh_bytes(bytes, "w.stl", raw, &info);
+  EXPECT_EQ(unwelded.vertex_count(), 6u);
+  EXPECT_EQ(info.vertices_welded, 0u);
+  const TriangleSoup welded = read_mesh_bytes(bytes, "w.stl", {}, &info);
+  EXPECT_EQ(welded.vertex_count(), 4u);
+  EXPECT_EQ(info.vertices_welded, 2u);
+  weld_exact(unwelded);
+  EXPECT_EQ(welded.triangles, unwelded.triangles);
+  EXPECT_EQ(welded.positions, unwelded.positions);
+}
+
+TEST(IoFuzzSeeds, EverySeedReads) {
+  const fs::path dir = fs::path(MESHPREP_TEST_DATA).parent_path() / "fuzz" / "corpus";
+  if (!fs::exists(dir)) GTEST_SKIP() << "no seed corpus at " << dir;
+  int seeds = 0;
+  for (const char* fmt : {"stl", "obj", "ply", "off", "gz"}) {
+    for (const auto& e : fs::directory_iterator(dir / fmt)) {
+      std::string bytes = slurp(e.path());
+      std::string name = "seed." + std::string(fmt);
+      if (std::string(fmt) == "gz") {  // first byte picks the inner format, as in the fuzzer
+        static const char* const inner[] = {"seed.stl.gz", "seed.obj.gz", "seed.ply.gz", "seed.off.gz"};
+        name = inner[static_cast<unsigned char>(bytes[0]) % 4];
+        bytes.erase(0, 1);
+      }
+      const TriangleSoup s = read_mesh_bytes(bytes, name);
+      EXPECT_GE(s.triangle_count(), 1u) << e.path();
+      ++seeds;
+    }
+  }
+  EXPECT_GE(seeds, 12);
+}
+
+TEST(IoBadInput, PlyVertexWithoutCoordinatesOrHugeEmptyElements) {
+  expect_bad("ply\nformat ascii 1.0\nelement vertex 99999999999\nelement face 0\nend_header\n", "noxyz.ply",
+             "line 3", "x, y and z");
+  // An element without properties takes no bytes: its count must not make the reader loop.
+  const TriangleSoup s = read_mesh_bytes(
+      "ply\nformat ascii 1.0\nelement junk 999999999999999\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+      "empty_elem.ply");
+  EXPECT_EQ(s.triangle_count(), 1u);
+}

@@ -1,0 +1,10 @@
+# libFuzzer targets, one per reader (-DMESHPREP_FUZZ=ON with clang; see run.sh). The top-level
+# CMakeLists adds -fsanitize=fuzzer-no-link,address,undefined to every compile; only these
+# executables link the fuzzer runtime.
+foreach(_fmt stl obj ply off gz)
+  add_executable(fuzz_${_fmt} fuzz_reader.cpp)
+  target_compile_definitions(fuzz_${_fmt} PRIVATE MESHPREP_FUZZ_FORMAT="${_fmt}")
+  target_link_libraries(fuzz_${_fmt} PRIVATE meshprep_io meshprep_warnings)
+  target_link_options(fuzz_${_fmt} PRIVATE -fsanitize=fuzzer)
+endforeach()
+add_custom_target(fuzz_readers DEPENDS fuzz_stl fuzz_obj fuzz_ply fuzz_off fuzz_gz)
