@@ -18,7 +18,7 @@ class ReferenceSurface;
 
 struct QualityParams {
   double feature_angle_deg = 30;   // edges whose normal jump exceeds this are feature edges (deg, default 30, [0,180]); an "e:feature" property decides instead when present
-  double flat_angle_deg = 1;       // reference faces whose edges all bend less than this are "flat", else "blend" (deg, default 1, [0, feature_angle_deg])
+  double flat_angle_deg = 1;       // reference faces where the normal turns less than this over 1% of the bbox diagonal are "flat", else "blend" (deg, default 1, [0, feature_angle_deg])
   int samples_per_face = 7;        // sample points per face for deviation / distance (default 7, [1,64]; above 7 rounded up to a square k², sub-triangle centroids)
   bool self_intersections = true;  // BVH check of face pairs for self-intersection (default on)
   double histogram_bin_deg = 1;    // bin width of the angle histograms (deg, default 1, (0,180])

@@ -52,7 +52,8 @@ std::vector<std::array<double, 3>> sample_barycentrics(int samples_per_face);
 // queried once, from its owner face, which also supplies the search hint.
 std::vector<std::uint32_t> vertex_owner_faces(const std::vector<std::uint32_t>& triangles, std::size_t vertex_count);
 
-// Region class of every reference face (flat / blend / feature neighbourhood) from its dihedral angles.
+// Region class of every reference face: feature neighbourhood (a vertex on a feature, boundary or
+// non-manifold edge), else flat or blend by its scaled bend (see quality_reference.cpp).
 std::vector<RegionClass> reference_face_classes(const ReferenceSurface& reference, double feature_angle_deg,
                                                 double flat_angle_deg);
 

@@ -105,6 +105,7 @@ NormalDeviationReport normal_deviation(ForwardSamples& forward, const QualityPar
   r.all = deviation_stats(forward.deviation, params.histogram_bin_deg);
   // Stored angles are floats for the selection; the maximum is kept in double.
   r.all.max_deg = forward.max_deviation_deg;
+  r.all.area = forward.weight;
   return r;
 }
 

@@ -46,9 +46,16 @@ std::vector<RegionClass> reference_face_classes(const ReferenceSurface& referenc
       edges[fill[std::min(a, b)]++] = {std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(i / 3)};
     }
   }
-  std::vector<double> max_bend(nf, 0.0);        // largest dihedral (deg) over a face's edges
+  // Bend of a face: the largest normal turn across its edges, scaled from the local spacing
+  // (centroid distance) to a fixed length, 1% of the bbox diagonal, so that the class does not
+  // depend on the tessellation density: a finely tessellated cylinder is a blend, not flat.
+  std::vector<double> max_bend(nf, 0.0);
   std::vector<std::uint8_t> feature_vertex(nv, 0);
   const double feature_rad = geom::deg_to_rad(feature_angle_deg);
+  const double scale_length = 0.01 * reference.bbox_diagonal();
+  auto centroid = [&](std::uint32_t f) {
+    return (reference.vertex(tris[3 * f]) + reference.vertex(tris[3 * f + 1]) + reference.vertex(tris[3 * f + 2])) / 3.0;
+  };
   for (std::size_t v = 0; v < nv; ++v) {
     auto* first = edges.data() + start[v];
     auto* last = edges.data() + start[v + 1];
@@ -60,7 +67,9 @@ std::vector<RegionClass> reference_face_classes(const ReferenceSurface& referenc
       if (!feature) {
         const double bend = geom::angle_between(reference.face_normal(g[0].face), reference.face_normal(g[1].face));
         feature = bend > feature_rad;
-        for (int k = 0; k < 2; ++k) max_bend[g[k].face] = std::max(max_bend[g[k].face], geom::rad_to_deg(bend));
+        const double spacing = (centroid(g[0].face) - centroid(g[1].face)).norm();
+        const double scaled = spacing > 0 ? geom::rad_to_deg(bend) * scale_length / spacing : 0.0;
+        for (int k = 0; k < 2; ++k) max_bend[g[k].face] = std::max(max_bend[g[k].face], scaled);
       }
       if (feature) feature_vertex[g->a] = feature_vertex[g->b] = 1;
       g = g_end;

@@ -4,9 +4,11 @@
 // that intersect (BVH, pipeline/core/triangle_bvh.h).
 //
 // A halfedge mesh cannot hold an edge with three faces, so mesh building splits such edges and
-// vertices into copies at the same position. Non-manifold edges are therefore counted
-// geometrically: edges whose endpoint *positions* are shared by more than two faces. A vertex
-// is non-manifold when its one-ring has more than one boundary gap (several fans).
+// vertices into copies at the same position. Non-manifold configurations are therefore counted
+// geometrically as well: an edge is non-manifold when its endpoint *positions* are shared by
+// more than two faces; a vertex is non-manifold when its one-ring has more than one boundary
+// gap (several fans), and every position held by several vertices counts once as a
+// non-manifold vertex (split fans, or an unwelded seam — both illegal for CFD).
 #include "pipeline/core/triangle_bvh.h"
 #include "pipeline/quality_detail.h"
 
@@ -52,8 +54,14 @@ std::size_t count_boundary_loops(const Mesh& mesh) {
   return loops;
 }
 
-// Edges whose endpoint positions are shared by more than two faces (see the file comment).
-std::size_t geometric_nonmanifold_edges(const FlatMesh& flat) {
+struct GeometricCounts {
+  std::size_t shared_positions = 0;  // positions held by more than one vertex
+  std::size_t nonmanifold_edges = 0; // edges (by position) with more than two faces
+};
+
+// See the file comment.
+GeometricCounts geometric_nonmanifold(const FlatMesh& flat) {
+  GeometricCounts out;
   const std::size_t nv = flat.vertex_count();
   std::vector<std::uint32_t> order(nv);
   std::iota(order.begin(), order.end(), 0u);
@@ -67,9 +75,10 @@ std::size_t geometric_nonmanifold_edges(const FlatMesh& flat) {
   std::size_t distinct = 0;
   for (std::size_t i = 0; i < nv; ++i) {
     if (i > 0 && less(order[i - 1], order[i])) ++distinct;
+    else if (i > 0 && (i == 1 || less(order[i - 2], order[i - 1]))) ++out.shared_positions;
     canon[order[i]] = static_cast<std::uint32_t>(distinct);
   }
-  if (nv == 0 || distinct + 1 == nv) return 0;  // no coincident vertices: the halfedge mesh is the truth
+  if (nv == 0 || distinct + 1 == nv) return out;  // no coincident vertices: the halfedge mesh is the truth
   std::vector<std::uint64_t> keys;
   keys.reserve(flat.triangles.size());
   for (std::size_t i = 0; i < flat.triangles.size(); ++i) {
@@ -77,14 +86,13 @@ std::size_t geometric_nonmanifold_edges(const FlatMesh& flat) {
     keys.push_back((std::uint64_t{std::min(a, b)} << 32) | std::max(a, b));
   }
   std::sort(keys.begin(), keys.end());
-  std::size_t count = 0;
   for (std::size_t i = 0; i < keys.size();) {
     std::size_t j = i;
     while (j < keys.size() && keys[j] == keys[i]) ++j;
-    count += j - i > 2;
+    out.nonmanifold_edges += j - i > 2;
     i = j;
   }
-  return count;
+  return out;
 }
 
 void components_and_euler(const Mesh& mesh, const FlatMesh& flat, TopologyReport& r) {
@@ -153,7 +161,9 @@ TopologyReport topology(const Mesh& mesh, const FlatMesh& flat, const QualityPar
     r.nonmanifold_vertices += gaps > 1;
   }
   r.boundary_loops = count_boundary_loops(mesh);
-  r.nonmanifold_edges = geometric_nonmanifold_edges(flat);
+  const GeometricCounts geo = geometric_nonmanifold(flat);
+  r.nonmanifold_edges = geo.nonmanifold_edges;
+  r.nonmanifold_vertices += geo.shared_positions;
   components_and_euler(mesh, flat, r);
   r.closed = r.faces > 0 && r.boundary_edges == 0;
   r.manifold = r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0;
