@@ -180,6 +180,14 @@ bool would_be_refused(const Mesh& mesh, const VertexHandle v[3]) {
   return false;
 }
 
+// Unit normal from the soup's flat arrays (cache-hot while adding the face); zero when degenerate.
+Vec3 face_normal(const double* p, const std::uint32_t* t) {
+  const Vec3 a(p + 3 * t[0]), b(p + 3 * t[1]), c(p + 3 * t[2]);
+  Vec3 n = OpenMesh::cross(b - a, c - a);
+  const double len = n.norm();
+  return len > 0 ? n / len : Vec3(0, 0, 0);
+}
+
 }  // namespace
 
 Mesh build_mesh(const TriangleSoup& soup, BuildStats* stats) {
@@ -205,8 +213,13 @@ Mesh build_mesh(const TriangleSoup& soup, BuildStats* stats) {
     if (!em.valid[t]) continue;
     VertexHandle v[3];
     for (int k = 0; k < 3; ++k) v[k] = VertexHandle(static_cast<int>(corner_vertex[3 * t + k]));
+    // Only a face on a cut (or boundary) edge can meet a halfedge or vertex already closed by
+    // another face of the same fan; all others skip the valence-cost check.
+    bool on_cut_edge = false;
+    for (std::size_t h = 3 * t; h < 3 * t + 3; ++h)
+      on_cut_edge |= em.mate[h] == kNoMate || soup.triangles[em.mate[h]] == soup.triangles[h];
     FaceHandle f;
-    if (!would_be_refused(mesh, v)) f = mesh.add_face(v[0], v[1], v[2]);
+    if (!on_cut_edge || !would_be_refused(mesh, v)) f = mesh.add_face(v[0], v[1], v[2]);
     if (!f.is_valid()) {
       // Still refused (a fan closing onto itself through a cut edge): give it its own vertices.
       for (int k = 0; k < 3; ++k) v[k] = mesh.add_vertex(Vec3(mesh.point(v[k])));
@@ -216,9 +229,9 @@ Mesh build_mesh(const TriangleSoup& soup, BuildStats* stats) {
       ++st.faces_isolated;
     }
     mesh.property(region, f) = soup.region(t);
+    mesh.set_normal(f, face_normal(p, &soup.triangles[3 * t]));
     ++st.faces_added;
   }
-  mesh.update_face_normals();
   if (stats) *stats = st;
   return mesh;
 }
