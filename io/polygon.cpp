@@ -9,7 +9,7 @@ namespace meshprep::io {
 
 namespace {
 // Beyond this, O(n^2) ear clipping could stall on a hostile file; a fan is used instead.
-constexpr std::size_t kMaxEarClipCorners = 512;
+constexpr std::size_t kMaxEarClipCorners = 256;
 
 void fan(const std::uint32_t* ids, std::size_t n, std::vector<std::uint32_t>& out) {
   for (std::size_t i = 1; i + 1 < n; ++i) out.insert(out.end(), {ids[0], ids[i], ids[i + 1]});
@@ -41,26 +41,29 @@ void SoupBuilder::triangulate_polygon(const std::vector<double>& positions, cons
     return orient * ((P(b, u) - P(a, u)) * (P(c, v) - P(a, v)) - (P(b, v) - P(a, v)) * (P(c, u) - P(a, u)));
   };
   scratch.assign(ids, ids + n);
-  while (scratch.size() > 3) {
+  // The tip index stays put after a clip, so a convex polygon is the fan from corner 0 and costs
+  // O(n^2); the work budget bounds hostile input (then the rest is fanned).
+  std::size_t i = 1, since_clip = 0;
+  std::int64_t budget = 4 * static_cast<std::int64_t>(n) * static_cast<std::int64_t>(n) + 64;
+  while (scratch.size() > 3 && since_clip < scratch.size() && budget > 0) {
     const std::size_t m = scratch.size();
-    bool clipped = false;
-    // Starting at corner 1 makes a convex polygon come out as the fan from corner 0.
-    for (std::size_t step = 0; step < m && !clipped; ++step) {
-      const std::size_t i = (step + 1) % m;
-      const std::uint32_t a = scratch[(i + m - 1) % m], b = scratch[i], c = scratch[(i + 1) % m];
-      if (cross(a, b, c) <= 0) continue;  // reflex or flat corner
-      bool inside = false;
-      for (std::size_t j = 0; j < m && !inside; ++j) {
-        const std::uint32_t q = scratch[j];
-        if (q == a || q == b || q == c) continue;
-        inside = cross(a, b, q) >= 0 && cross(b, c, q) >= 0 && cross(c, a, q) >= 0;
-      }
-      if (inside) continue;
-      out.insert(out.end(), {a, b, c});
-      scratch.erase(scratch.begin() + static_cast<std::ptrdiff_t>(i));
-      clipped = true;
+    i %= m;
+    const std::uint32_t a = scratch[(i + m - 1) % m], b = scratch[i], c = scratch[(i + 1) % m];
+    bool ear = cross(a, b, c) > 0;  // not reflex or flat
+    for (std::size_t j = 0; j < m && ear; ++j, --budget) {
+      const std::uint32_t q = scratch[j];
+      if (q == a || q == b || q == c) continue;
+      ear = !(cross(a, b, q) >= 0 && cross(b, c, q) >= 0 && cross(c, a, q) >= 0);
     }
-    if (!clipped) break;  // no ear: not a simple polygon; fan over what is left
+    if (!ear) {
+      ++i;
+      ++since_clip;
+      --budget;
+      continue;
+    }
+    out.insert(out.end(), {a, b, c});
+    scratch.erase(scratch.begin() + static_cast<std::ptrdiff_t>(i));
+    since_clip = 0;
   }
   fan(scratch.data(), scratch.size(), out);
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <random>
 #include <set>
 
@@ -605,4 +606,28 @@ TEST(IoBadInput, PlyVertexWithoutCoordinatesOrHugeEmptyElements) {
       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
       "empty_elem.ply");
   EXPECT_EQ(s.triangle_count(), 1u);
+}
+
+TEST(IoObj, StarPolygonEarClippedExactly) {
+  // A 2k-pointed star (radii 1 and 0.4): non-convex, so a fan would overlap. Ear clipping must
+  // give 2k-2 positively oriented triangles whose areas add up to k R r sin(pi/k).
+  const int k = 60;
+  std::string text;
+  for (int i = 0; i < 2 * k; ++i) {
+    const double a = std::numbers::pi * i / k, r = i % 2 ? 0.4 : 1.0;
+    text += "v " + std::to_string(r * std::cos(a)) + " " + std::to_string(r * std::sin(a)) + " 0\n";
+  }
+  text += "f";
+  for (int i = 1; i <= 2 * k; ++i) text += " " + std::to_string(i);
+  text += "\n";
+  const TriangleSoup s = read_mesh_bytes(text, "star.obj");
+  ASSERT_EQ(s.triangle_count(), static_cast<std::size_t>(2 * k - 2));
+  double area = 0;
+  for (std::size_t t = 0; t < s.triangle_count(); ++t) {
+    const auto a = s.vertex(s.triangles[3 * t]), b = s.vertex(s.triangles[3 * t + 1]), c = s.vertex(s.triangles[3 * t + 2]);
+    const double z = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    EXPECT_GT(z, 0) << "triangle " << t;
+    area += 0.5 * z;
+  }
+  EXPECT_NEAR(area, k * 1.0 * 0.4 * std::sin(std::numbers::pi / k), 1e-5);  // to_string keeps 6 decimals
 }
