@@ -189,6 +189,15 @@ TEST(IoWrite, UnwritableDirectoryThrowsAndLeavesNoFile) {
   expect_error([&] { io::write_mesh(test::box(), missing); }, ExitCode::Processing, "y.obj", "temporary");
   EXPECT_FALSE(fs::exists(missing));
   expect_error([&] { io::write_mesh(test::box(), temp_dir() / "z.xyz"); }, ExitCode::InvalidJob, "z.xyz", "z.xyz");
+  // A failing rename (the target is a directory) must also leave no temp file behind; this
+  // path fails even for root, which ignores permission bits.
+  const fs::path parent = temp_dir() / "rename_fails";
+  fs::create_directories(parent / "out.stl");
+  expect_error([&] { io::write_mesh(test::box(), parent / "out.stl"); }, ExitCode::Processing, "out.stl", "rename");
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(parent)) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"out.stl"});
+  EXPECT_TRUE(fs::is_directory(parent / "out.stl"));
 }
 
 TEST(IoWrite, AtomicFileWithoutCommitLeavesNothing) {
