@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Shapes with known answers (boxes, cylinders, spheres), generated in code, shared by all tests.
-add_library(meshprep_test_support STATIC support/shapes.cpp)
+add_library(meshprep_test_support STATIC support/shapes.cpp support/process.cpp)
 target_link_libraries(meshprep_test_support PUBLIC meshprep_core PRIVATE meshprep_warnings)
 
 set(MESHPREP_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH
@@ -25,7 +25,7 @@ endfunction()
 
 meshprep_add_test(core_test meshprep_core)
 meshprep_add_test(io_test meshprep_io)
-meshprep_add_test(clean_test meshprep_pipeline)
+meshprep_add_test(clean_test meshprep_pipeline meshprep_io)
 meshprep_add_test(quality_test meshprep_pipeline)
 meshprep_add_test(config_test meshprep_config)
 meshprep_add_test(service_test meshprep_service)

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs meshprep's build and test dependencies from Debian 12 packages (idempotent: apt runs
+# only when something is missing). Needs root or sudo.
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git python3
+  libopenmesh-dev libembree-dev libtbb-dev nlohmann-json3-dev libspdlog-dev libgtest-dev
+  libeigen3-dev libcli11-dev zlib1g-dev
+)
+# Test-only extras: clang for the fuzzers, OpenFOAM's surfaceCheck as the external judge, the
+# peer library the benchmarks compare against.
+if [[ "${MESHPREP_TEST_DEPS:-0}" == 1 ]]; then
+  PACKAGES+=(clang libclang-rt-14-dev openfoam libmeshoptimizer-dev)
+fi
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  SUDO=""
+  [[ $(id -u) -eq 0 ]] || SUDO="sudo"
+  echo "meshprep setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

@@ -1,0 +1,204 @@
+#include "service/job_runner.h"
+
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "pipeline/core/mesh_build.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/quality.h"
+#include "service/mesh_loading.h"
+#include "service/report_html.h"
+#include "service/report_json.h"
+#include "service/sha256.h"
+#include "service/stage_runner.h"
+
+#include <chrono>
+#include <new>
+
+namespace meshprep::service {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string job_hash(const config::JobSpec& spec, const std::string& input_sha256) {
+  Sha256 h;
+  h.update(spec.canonical_json);
+  h.update("\n");
+  h.update(input_sha256);
+  h.update("\n" MESHPREP_VERSION);
+  return h.hex();
+}
+
+// Writes every output or none: a failure part-way removes what was already renamed into place.
+class OutputSet {
+ public:
+  void mesh(const Mesh& m, const config::OutputSpec& out) {
+    io::WriteOptions opts;
+    fs::path path = out.mesh;
+    opts.stl_ascii = out.format == "stl_ascii";
+    guard(path, [&] { io::write_mesh(to_soup(m), path, opts); });
+  }
+  void text(const fs::path& path, const std::string& content) {
+    guard(path, [&] { io::write_file_atomic(path, content); });
+  }
+  void rollback() {
+    std::error_code ec;
+    for (const auto& p : written_) fs::remove(p, ec);
+    written_.clear();
+  }
+  const std::vector<fs::path>& written() const { return written_; }
+
+ private:
+  template <class F>
+  void guard(const fs::path& path, F&& write) {
+    std::error_code ec;
+    fs::create_directories(path.parent_path(), ec);
+    if (ec) throw Error(ExitCode::Processing, path.parent_path().string(), "cannot create output folder: " + ec.message());
+    write();
+    written_.push_back(path);
+  }
+  std::vector<fs::path> written_;
+};
+
+json stage_entry(const std::string& type, double time_s, std::size_t faces_in, std::size_t faces_out, json details) {
+  return {{"type", type}, {"time_s", time_s}, {"faces_in", faces_in}, {"faces_out", faces_out},
+          {"details", std::move(details)}};
+}
+
+}  // namespace
+
+JobError to_job_error(const std::exception& e) {
+  if (const auto* me = dynamic_cast<const Error*>(&e)) return {me->code(), me->where(), me->reason()};
+  if (dynamic_cast<const std::bad_alloc*>(&e)) return {ExitCode::ResourceLimit, "", "out of memory"};
+  return {ExitCode::Processing, "", e.what()};
+}
+
+std::vector<GateResult> evaluate_gates(const std::vector<config::Gate>& gates, const json& report) {
+  std::vector<GateResult> out;
+  for (const auto& g : gates) {
+    GateResult r;
+    r.name = g.name;
+    r.pointer = g.pointer;
+    r.limit = g.limit;
+    const json::json_pointer ptr(g.pointer);
+    r.value = report.contains(ptr) ? report.at(ptr) : json();
+    switch (g.kind) {
+      case config::Gate::Kind::Max:
+        r.comparison = "<=";
+        r.passed = r.value.is_number() && r.value.get<double>() <= g.limit;
+        break;
+      case config::Gate::Kind::Min:
+        r.comparison = ">=";
+        r.passed = r.value.is_number() && r.value.get<double>() >= g.limit;
+        break;
+      case config::Gate::Kind::True:
+        r.comparison = "== true";
+        r.passed = r.value.is_boolean() && r.value.get<bool>();
+        break;
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+json JobOutcome::summary() const {
+  json s;
+  s["status"] = error ? "failed" : (code == ExitCode::GatesFailed ? "gates_failed" : "succeeded");
+  s["exit_code"] = static_cast<int>(code);
+  json outs = json::array();
+  for (const auto& p : outputs) outs.push_back(p.string());
+  s["outputs"] = outs;
+  json failed = json::array();
+  for (const auto& g : gates)
+    if (!g.passed) failed.push_back({{"name", g.name}, {"value", g.value}, {"limit", g.limit}, {"comparison", g.comparison}});
+  s["gates_failed"] = failed;
+  if (error) s["error"] = {{"code", static_cast<int>(error->code)}, {"where", error->where}, {"message", error->message}};
+  return s;
+}
+
+JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
+  JobOutcome outcome;
+  OutputSet outputs;
+  const auto t_job = std::chrono::steady_clock::now();
+  try {
+    json& report = outcome.report;
+    report["schema"] = kReportSchema;
+    report["tool"] = {{"name", "meshprep"}, {"version", MESHPREP_VERSION}};
+
+    LoadedMesh input = load_mesh(spec.input, ctx);
+    report["input"] = input.info;
+    report["job"] = {{"name", spec.name}, {"file", spec.job_file.string()},
+                     {"hash", job_hash(spec, input.info.value("sha256", ""))}};
+    Mesh mesh = std::move(input.mesh);
+
+    std::shared_ptr<const ReferenceSurface> reference;
+    if (spec.reference) {
+      LoadedMesh ref = load_mesh(*spec.reference, ctx);
+      reference = std::make_shared<ReferenceSurface>(ref.mesh);
+      report["reference"] = ref.info;
+    }
+
+    json stages = json::array();
+    bool leading_clean = true;
+    for (const auto& stage : spec.stages) {
+      // The reference is the cleaned input: fixed once the leading `clean` stages are done.
+      if (!reference && stage.type != "clean" && leading_clean) {
+        reference = std::make_shared<ReferenceSurface>(mesh);
+        report["reference"] = {{"source", "cleaned input"}, {"faces", mesh.n_faces()}};
+      }
+      leading_clean = leading_clean && stage.type == "clean";
+      ctx.set_reference(reference);
+      ctx.check_cancel();
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::size_t faces_in = mesh.n_faces();
+      json details = run_stage(stage, mesh, ctx);
+      const double dt = seconds_since(t0);
+      ctx.log().info("stage {} ({}): {} -> {} faces in {:.3f} s", stage.type, stage.pointer, faces_in, mesh.n_faces(), dt);
+      stages.push_back(stage_entry(stage.type, dt, faces_in, mesh.n_faces(), std::move(details)));
+    }
+    report["stages"] = stages;
+    if (!reference) {
+      reference = std::make_shared<ReferenceSurface>(mesh);
+      report["reference"] = {{"source", "cleaned input"}, {"faces", mesh.n_faces()}};
+    }
+    ctx.set_reference(reference);
+
+    const auto t_q = std::chrono::steady_clock::now();
+    const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx);
+    report.update(quality_to_json(quality));
+    ctx.log().info("quality report in {:.3f} s", seconds_since(t_q));
+
+    outcome.gates = evaluate_gates(spec.gates, report);
+    json gates = json::array();
+    bool all_passed = true;
+    for (const auto& g : outcome.gates) {
+      gates.push_back({{"name", g.name}, {"pointer", g.pointer}, {"value", g.value}, {"comparison", g.comparison},
+                       {"limit", g.limit}, {"passed", g.passed}});
+      all_passed = all_passed && g.passed;
+      if (!g.passed) ctx.log().warn("gate {} failed: {} {} {} is false", g.name, g.value.dump(), g.comparison, g.limit);
+    }
+    report["gates"] = gates;
+    outcome.code = all_passed ? ExitCode::Ok : ExitCode::GatesFailed;
+    report["status"] = all_passed ? "succeeded" : "gates_failed";
+    report["exit_code"] = static_cast<int>(outcome.code);
+    report["time_s"] = seconds_since(t_job);
+
+    outputs.mesh(mesh, spec.output);
+    outputs.text(spec.output.report, report.dump(2) + "\n");
+    if (spec.output.html) outputs.text(*spec.output.html, render_report_html(report));
+    outcome.outputs = outputs.written();
+  } catch (const std::exception& e) {
+    outputs.rollback();
+    outcome.error = to_job_error(e);
+    outcome.code = outcome.error->code;
+    outcome.outputs.clear();
+  }
+  return outcome;
+}
+
+}  // namespace meshprep::service
