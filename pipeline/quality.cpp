@@ -67,26 +67,34 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
   QualityReport report;
   if (mesh.n_vertices() >= std::numeric_limits<std::uint32_t>::max() || mesh.n_faces() >= std::numeric_limits<std::uint32_t>::max())
     throw Error(ExitCode::ResourceLimit, kStage, "mesh has 2^32 or more vertices or faces");
+  auto lap = std::chrono::steady_clock::now();
+  auto pass_done = [&](const char* pass, double fraction) {
+    const auto now = std::chrono::steady_clock::now();
+    ctx.log().debug("quality: {} in {:.3f} s", pass, std::chrono::duration<double>(now - lap).count());
+    lap = now;
+    ctx.check_cancel();
+    ctx.progress(kStage, fraction);
+  };
   const FlatMesh flat = flatten(mesh);
-  ctx.progress(kStage, 0.05);
+  pass_done("flatten", 0.05);
   report.normal_jump = normal_jump(mesh, flat, params);
+  pass_done("normal jump", 0.08);
   report.triangle_quality = triangle_quality(flat);
+  pass_done("triangle quality", 0.1);
   report.valence = valence(mesh);
-  ctx.check_cancel();
-  ctx.progress(kStage, 0.15);
+  pass_done("valence", 0.15);
   report.topology = topology(mesh, flat, params, ctx);
-  ctx.check_cancel();
-  ctx.progress(kStage, 0.35);
+  pass_done("topology", 0.35);
   if (reference) {
     const std::vector<RegionClass> classes =
         reference_face_classes(*reference, params.feature_angle_deg, params.flat_angle_deg);
+    pass_done("reference classes", 0.4);
     ForwardSamples forward = sample_forward(flat, *reference, classes, params);
-    ctx.check_cancel();
-    ctx.progress(kStage, 0.65);
+    pass_done("forward sampling", 0.65);
     report.distance = distance(flat, *reference, forward, params);
-    ctx.check_cancel();
-    ctx.progress(kStage, 0.9);
+    pass_done("backward sampling", 0.9);
     report.normal_deviation = normal_deviation(forward, params);
+    pass_done("deviation statistics", 0.95);
   }
   report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.progress(kStage, 1.0);

@@ -6,6 +6,7 @@
 #include "tests/support/shapes.h"
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 
 #include <chrono>
 #include <cmath>
@@ -16,8 +17,14 @@ using namespace meshprep;
 
 namespace {
 
-QualityReport quality(const Mesh& mesh, const ReferenceSurface* ref = nullptr, QualityParams params = {}) {
-  Context ctx;
+QualityReport quality(const Mesh& mesh, const ReferenceSurface* ref = nullptr, QualityParams params = {},
+                      bool verbose = false) {
+  std::shared_ptr<spdlog::logger> logger;
+  if (verbose) {
+    logger = spdlog::stderr_color_mt("quality_bench_" + std::to_string(mesh.n_faces()));
+    logger->set_level(spdlog::level::debug);
+  }
+  Context ctx(logger);
   return compute_quality(mesh, params, ref, ctx);
 }
 
@@ -281,7 +288,7 @@ TEST(Quality, MoreSamplesPerFaceUseASquareRule) {
 TEST(Quality, DISABLED_Bench1M) {
   const Mesh mesh = mesh_of(test::sphere({0, 0, 0}, 1, 8));
   const ReferenceSurface ref(mesh_of(test::sphere({0, 0, 0}, 1, 7)));
-  const QualityReport q = quality(mesh, &ref);
+  const QualityReport q = quality(mesh, &ref, {}, true);
   std::printf("faces %zu, reference faces %zu: compute_quality %.3f s (deviation p95 %.4f deg, hausdorff %.3g)\n",
               q.topology.faces, ref.face_count(), q.time_s, q.normal_deviation->all.p95_deg, q.distance->hausdorff);
   const QualityReport q0 = quality(mesh);
