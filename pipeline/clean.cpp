@@ -113,7 +113,8 @@ void soup_passes(TriangleSoup& soup, const CleanParams& p, CleanResult& r, Conte
   const double diag = soup_bbox_diagonal(soup);
   r.weld_tolerance_used = p.weld_tolerance > 0 ? p.weld_tolerance : p.weld_tolerance_rel * diag;
   r.vertices_welded = weld_exact(soup);
-  r.vertices_welded += clean_detail::weld_within(soup, r.weld_tolerance_used);
+  r.vertices_welded_tolerance = clean_detail::weld_within(soup, r.weld_tolerance_used);
+  r.vertices_welded += r.vertices_welded_tolerance;
   r.repeated_vertex_faces_removed = clean_detail::remove_repeated_vertex_faces(soup);
   ctx.check_cancel();
   ctx.progress("clean", 0.15);
@@ -134,12 +135,12 @@ void soup_passes(TriangleSoup& soup, const CleanParams& p, CleanResult& r, Conte
 
 void log_result(const CleanResult& r, const CleanParams& p, Context& ctx) {
   ctx.log().info(
-      "clean: {} -> {} faces, {} -> {} vertices; welded {} (tol {:.3g}); removed {} repeated-vertex, {} duplicate "
+      "clean: {} -> {} faces, {} -> {} vertices; welded {} ({} by tolerance {:.3g}); removed {} repeated-vertex, {} duplicate "
       "({} opposite) faces; degenerate {} found, {} collapses, {} flips, {} faces removed, {} remain; {}{} non-manifold "
       "edges, {} vertex copies, {} isolated faces; {} faces reoriented, {} components flipped outward, {} orientation "
       "conflicts; {} components ({} removed, {} faces); {} holes filled ({} faces), {} boundary loops; {} unreferenced "
       "vertices removed; {:.3f} s",
-      r.faces_in, r.faces_out, r.vertices_in, r.vertices_out, r.vertices_welded, r.weld_tolerance_used,
+      r.faces_in, r.faces_out, r.vertices_in, r.vertices_out, r.vertices_welded, r.vertices_welded_tolerance, r.weld_tolerance_used,
       r.repeated_vertex_faces_removed, r.duplicate_faces_removed, r.opposite_duplicate_faces_removed,
       r.degenerate_faces_found, r.needles_collapsed, r.caps_flipped, r.degenerate_faces_removed,
       r.degenerate_faces_remaining, p.split_nonmanifold ? "split " : "", r.nonmanifold_edges_found,

@@ -52,6 +52,7 @@ struct CleanResult {
   std::size_t faces_in = 0, faces_out = 0;
   std::size_t vertices_in = 0, vertices_out = 0;
   std::size_t vertices_welded = 0;                   // vertices merged into another (exact + tolerance)
+  std::size_t vertices_welded_tolerance = 0;         // of those: merged by the tolerance weld (not bit-identical)
   std::size_t repeated_vertex_faces_removed = 0;     // faces with a repeated vertex (input or after welding)
   std::size_t duplicate_faces_removed = 0;           // all removed duplicates, either orientation
   std::size_t opposite_duplicate_faces_removed = 0;  // of those: same triangle with opposite orientation

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -188,6 +189,7 @@ TEST(Clean, StlStyleBoxWeldsClosed) {
   EXPECT_EQ(r.faces_in, 12u);
   EXPECT_EQ(r.vertices_in, 36u);
   EXPECT_EQ(r.vertices_welded, 28u);
+  EXPECT_EQ(r.vertices_welded_tolerance, 0u);  // STL corners are bit-identical
   EXPECT_EQ(m.n_vertices(), 8u);
   EXPECT_EQ(m.n_faces(), 12u);
   EXPECT_EQ(r.faces_out, 12u);
@@ -270,6 +272,7 @@ TEST(Clean, ToleranceWeldMergesJitteredCorners) {
   const CleanResult r = clean(m, p, ctx);
   EXPECT_DOUBLE_EQ(r.weld_tolerance_used, 1e-7);
   EXPECT_EQ(r.vertices_welded, 28u);
+  EXPECT_EQ(r.vertices_welded_tolerance, 28u);
   EXPECT_EQ(m.n_vertices(), 8u);
   EXPECT_EQ(m.n_faces(), 12u);
   EXPECT_EQ(boundary_edges(m), 0u);
@@ -522,6 +525,47 @@ TEST(Clean, ReportsProgress) {
   EXPECT_EQ(seen.back(), 1.0);
   EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
 }
+
+#ifdef MESHPREP_HAVE_IO
+// The OpenFOAM motorBike: 331,653 faces, 67,326 duplicate faces (double-sided parts, all of them
+// the same triangle with opposite orientation) and 100,089 non-manifold edges (SOURCES.md).
+TEST(CleanRealData, MotorBike) {
+  const std::filesystem::path path = std::filesystem::path(MESHPREP_SHARED_MESHES) / "motorBike.obj.gz";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
+  const TriangleSoup soup = io::read_mesh(path);
+  ASSERT_EQ(soup.triangle_count(), 331653u);
+  BuildStats st;
+  Mesh m = build_mesh(soup, &st);
+  EXPECT_EQ(st.faces_added, 331653u);  // nothing dropped
+  EXPECT_EQ(st.nonmanifold_edges, 100089u);
+  const std::size_t regions = soup.region_names.size();
+  Context ctx;
+  const CleanResult r = clean(m, CleanParams{}, ctx);
+  std::printf("motorBike clean: %.3f s; %zu -> %zu faces, %zu duplicates (%zu opposite), %zu non-manifold edges "
+              "split, %zu vertex copies, %zu faces reoriented, %zu components flipped, %zu degenerate found / %zu "
+              "remaining, %zu components, %zu boundary loops\n",
+              r.time_s, r.faces_in, r.faces_out, r.duplicate_faces_removed, r.opposite_duplicate_faces_removed,
+              r.nonmanifold_edges_found, r.nonmanifold_vertices_split, r.faces_reoriented, r.components_flipped,
+              r.degenerate_faces_found, r.degenerate_faces_remaining, r.components, r.boundary_loops);
+  EXPECT_EQ(r.duplicate_faces_removed, 67326u);
+  EXPECT_EQ(r.opposite_duplicate_faces_removed, 67326u);
+  EXPECT_EQ(r.faces_out + r.duplicate_faces_removed + r.degenerate_faces_removed + r.repeated_vertex_faces_removed +
+                r.faces_in_removed_components,
+            r.faces_in + r.hole_faces_added);
+  EXPECT_EQ(r.faces_isolated, 0u);
+  for (auto v : m.vertices()) ASSERT_TRUE(m.is_manifold(v));
+  EXPECT_EQ(region_names(m).size(), regions);
+  for (auto f : m.faces()) ASSERT_LT(static_cast<std::size_t>(face_region(m, f)), regions);
+  // Cleaning again changes nothing (the weld re-merges the split copies by position, and the
+  // same edges are split again).
+  const CleanResult again = clean(m, CleanParams{}, ctx);
+  EXPECT_EQ(again.duplicate_faces_removed, 0u);
+  EXPECT_EQ(again.nonmanifold_edges_found, r.nonmanifold_edges_found);
+  EXPECT_EQ(again.nonmanifold_vertices_split, r.nonmanifold_vertices_split);
+  EXPECT_EQ(again.faces_reoriented, 0u);
+  EXPECT_EQ(again.faces_out, r.faces_out);
+}
+#endif
 
 }  // namespace
 }  // namespace meshprep
