@@ -640,3 +640,15 @@ TEST(IoObj, StarPolygonEarClippedExactly) {
   }
   EXPECT_NEAR(area, k * 1.0 * 0.4 * std::sin(std::numbers::pi / k), 1e-5);  // to_string keeps 6 decimals
 }
+
+TEST(IoText, CrlfLineEndingsAndUtf8Bom) {
+  const TriangleSoup obj = read_mesh_bytes("\xEF\xBB\xBFv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\ng top\r\nf 1/1 2/2 3/3\r\n", "crlf.obj");
+  EXPECT_EQ(obj.triangle_count(), 1u);
+  EXPECT_EQ(obj.region_names, std::vector<std::string>{"top"});
+  const TriangleSoup stl = read_mesh_bytes(
+      "solid a\r\nfacet normal 0 0 1\r\nouter loop\r\nvertex 0 0 0\r\nvertex 1 0 0\r\nvertex 0 1 0\r\nendloop\r\n"
+      "endfacet\r\nendsolid a\r\n", "crlf.stl");
+  EXPECT_EQ(stl.region_names, std::vector<std::string>{"a"});
+  const TriangleSoup off = read_mesh_bytes("OFF 3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n", "crlf.off");
+  EXPECT_EQ(off.vertex(2), (std::array<double, 3>{0, 1, 0}));
+}
