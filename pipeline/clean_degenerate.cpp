@@ -100,8 +100,23 @@ class Repair {
     return true;
   }
 
+  // How far p is from the planes of the (non-degenerate) faces around v: the surface change when
+  // v moves to p. Flat neighbourhoods give 0 whatever the edge length.
+  double plane_distance(VertexHandle v, const Vec3& p) const {
+    double d = 0;
+    for (auto f : mesh_.vf_range(v)) {
+      const Shape s = face_shape(mesh_, f);
+      if (is_degenerate(s, params_.degenerate_angle_deg)) continue;
+      const Vec3& a = mesh_.point(mesh_.from_vertex_handle(s.h[0]));
+      const Vec3& b = mesh_.point(mesh_.to_vertex_handle(s.h[0]));
+      const Vec3& c = mesh_.point(mesh_.to_vertex_handle(s.h[1]));
+      const Vec3 nf = OpenMesh::cross(b - a, c - a);
+      d = std::max(d, std::abs(OpenMesh::dot(p - a, nf)) / nf.norm());
+    }
+    return d;
+  }
+
   bool try_collapse(HalfedgeHandle h, DegenerateCounts& counts) {
-    if (mesh_.calc_edge_length(h) > max_change_) return false;
     const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
     const int ca = curve_edges(a), cb = curve_edges(b);
     Vec3 p;
@@ -122,6 +137,8 @@ class Repair {
     for (int attempt = 0; attempt < (midpoint ? 2 : 1); ++attempt, h = mesh_.opposite_halfedge_handle(h)) {
       if (!mesh_.is_collapse_ok(h)) continue;
       const VertexHandle from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
+      const double change = std::max(plane_distance(from, p), midpoint ? plane_distance(to, p) : 0.0);
+      if (std::min(change, mesh_.calc_edge_length(h)) > max_change_) continue;
       if (!normals_kept(from, h, p) || (midpoint && !normals_kept(to, h, p))) continue;
       const std::size_t faces = mesh_.face_handle(h).is_valid() + mesh_.opposite_face_handle(h).is_valid();
       mesh_.collapse(h);
@@ -136,17 +153,21 @@ class Repair {
   bool try_flip(HalfedgeHandle h, const Shape& s, DegenerateCounts& counts) {
     const EdgeHandle e = mesh_.edge_handle(h);
     if (is_curve_edge(e) || !mesh_.is_flip_ok(e)) return false;
-    if (s.len[0] + s.len[1] + s.len[2] > 0 && s.area2 / std::max({s.len[0], s.len[1], s.len[2]}) > max_change_) return false;
     const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
     const Vec3& a = mesh_.point(mesh_.from_vertex_handle(h));
     const Vec3& b = mesh_.point(mesh_.to_vertex_handle(h));
     const Vec3& c = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
     const Vec3& d = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o)));
+    // The flip moves the surface by the distance of c from the neighbour's plane (a,b,d), which
+    // is at most the cap height; coplanar pairs flip freely.
+    const Vec3 ng = OpenMesh::cross(a - b, d - b);
+    const double cap_height = s.len[0] + s.len[1] + s.len[2] > 0 ? s.area2 / std::max({s.len[0], s.len[1], s.len[2]}) : 0;
+    const double change = ng.sqrnorm() > 0 ? std::abs(OpenMesh::dot(c - a, ng)) / ng.norm() : cap_height;
+    if (std::min(change, cap_height) > max_change_) return false;
     // Before: (a,b,c) and (b,a,d); after: (a,d,c) and (d,b,c).
     const double old_min = std::min(s.min_angle, min_angle_deg(b, a, d));
     const double new_min = std::min(min_angle_deg(a, d, c), min_angle_deg(d, b, c));
     if (!(new_min > old_min)) return false;
-    const Vec3 ng = OpenMesh::cross(a - b, d - b);
     const Vec3 n1 = OpenMesh::cross(d - a, c - a), n2 = OpenMesh::cross(b - d, c - d);
     const Vec3 ref = ng.sqrnorm() > 0 ? ng : n1;
     if (OpenMesh::dot(n1, ref) <= 0 || OpenMesh::dot(n2, ref) <= 0) return false;
