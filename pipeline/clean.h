@@ -24,9 +24,11 @@ struct CleanParams {
   // A face is degenerate when its smallest angle is below this (zero-area faces and faces with a
   // zero-length edge always are), in degrees. Default 0.5, range [0, 30].
   double degenerate_angle_deg = 0.5;
-  // Largest geometric change a degenerate-face repair may make: the length of a collapsed needle
-  // edge, or the height of a flipped cap, as a fraction of the bbox diagonal. Keeps long thin
-  // but legitimate CAD strips intact. Default 1e-3, range [0, 1].
+  // Largest geometric change a degenerate-face repair may make, as a fraction of the bbox
+  // diagonal: for a collapse, the distance of the kept position from the planes of the faces
+  // around the moved vertex (capped by the edge length); for a cap flip, the distance of the
+  // obtuse vertex from the neighbour's plane. Coplanar repairs are free; curved long thin CAD
+  // strips are kept. Default 1e-3, range [0, 1].
   double degenerate_max_change_rel = 1e-3;
   // Passes over all faces in the degenerate repair (stops earlier when a pass changes nothing).
   // Default 10, range [1, 1000].
