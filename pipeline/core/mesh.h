@@ -36,6 +36,15 @@ inline constexpr const char* kVertexClass = "v:class";        // VertexClass as 
 
 enum class VertexClass : std::uint8_t { Smooth = 0, Line = 1, Corner = 2, LineEnd = 3 };
 
+// Principal curvatures and directions per vertex (written by the features stage). Signed, in
+// 1/length, positive = convex (the surface bends away from its outward normal); kVertexKmax is
+// the principal curvature of larger magnitude (|kmax| >= |kmin|), so kmin/kmax is in [-1, 1]:
+// 1 umbilic (sphere), 0 cylinder-like (blend), -1 saddle. Directions are unit tangent vectors.
+inline constexpr const char* kVertexKmin = "v:kmin";  // double
+inline constexpr const char* kVertexKmax = "v:kmax";  // double
+inline constexpr const char* kVertexDmin = "v:dmin";  // Vec3
+inline constexpr const char* kVertexDmax = "v:dmax";  // Vec3
+
 // Face region access. Every mesh made by meshprep has the region property; these helpers
 // create it on first use so code handling foreign meshes stays simple.
 OpenMesh::FPropHandleT<int> region_property(Mesh& mesh);
