@@ -36,10 +36,10 @@ DistanceAcc sample_surface(const ReferenceSurface& from, const ReferenceSurface&
       nf, DistanceAcc{},
       [&](std::size_t begin, std::size_t end) {
         DistanceAcc a;
+        ReferenceSurface::QueryOptions opt;  // hint carried from face to face (spatial coherence)
         for (std::size_t f = begin; f < end; ++f) {
           const Vec3 p0 = from.vertex(tris[3 * f]), p1 = from.vertex(tris[3 * f + 1]), p2 = from.vertex(tris[3 * f + 2]);
           const double w = 0.5 * OpenMesh::cross(p1 - p0, p2 - p0).norm() / static_cast<double>(ns);
-          ReferenceSurface::QueryOptions opt;
           for (std::size_t s = 0; s < ns; ++s) {
             const ClosestPoint cp = to.closest_point(bary[s][0] * p0 + bary[s][1] * p1 + bary[s][2] * p2, opt);
             if (!cp.found) continue;

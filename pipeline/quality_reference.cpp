@@ -1,8 +1,9 @@
 // Output → reference sampling: normal deviation (Kobbelt & Botsch's normal noise: the angle
 // between an output face's normal and the reference normal at the closest point of samples on
 // the face) and the forward half of the two-sided distance, from one closest-point query per
-// sample. The first sample of a face searches unbounded; the others start from its answer
-// (hint_face), which bounds Embree's search sphere from the first node on.
+// sample. Every query starts from the previous answer (hint_face: the last sample's face,
+// faces being stored in spatially coherent order), which bounds Embree's search sphere from
+// the first node on; the answer is the same as an unbounded search.
 //
 // Sharp edges: a sample in front of a reference crease is equally close to both sides; the
 // query then takes the face whose normal is closest to the output face's normal (within the
@@ -99,12 +100,14 @@ ForwardSamples sample_forward(const FlatMesh& mesh, const ReferenceSurface& refe
       nf, Acc{},
       [&](std::size_t begin, std::size_t end) {
         Acc a;
+        std::uint32_t previous = ~0u;  // the last answer seeds the next face's first query
         for (std::size_t f = begin; f < end; ++f) {
           const Vec3 p0 = mesh.corner(f, 0), p1 = mesh.corner(f, 1), p2 = mesh.corner(f, 2);
           const Vec3& n = mesh.normals[f];
           const double w = mesh.areas[f] / static_cast<double>(ns);
           ReferenceSurface::QueryOptions opt;
           opt.preferred_normal = n.sqrnorm() > 0 ? &n : nullptr;
+          opt.hint_face = previous;
           for (std::size_t s = 0; s < ns; ++s) {
             const Vec3 x = bary[s][0] * p0 + bary[s][1] * p1 + bary[s][2] * p2;
             const ClosestPoint cp = reference.closest_point(x, opt);
@@ -114,7 +117,7 @@ ForwardSamples sample_forward(const FlatMesh& mesh, const ReferenceSurface& refe
               out.region[k] = static_cast<std::uint8_t>(RegionClass::Flat);
               continue;
             }
-            opt.hint_face = cp.face;
+            opt.hint_face = previous = cp.face;
             const double dev = geom::rad_to_deg(geom::angle_between(n, cp.normal));
             out.deviation[k] = {static_cast<float>(dev), static_cast<float>(w)};
             out.region[k] = static_cast<std::uint8_t>(classes[cp.face]);

@@ -58,6 +58,10 @@ Vec3 corner(const ReferenceSurface& s, std::uint32_t f, int k) { return s.vertex
 // Offers face f to the query; returns true if it became the answer.
 bool offer(QueryState& st, std::uint32_t f) {
   const ReferenceSurface& s = *st.surface;
+  // The distance to the face's plane is a lower bound of the distance to the face: most
+  // candidates Embree hands over are rejected here without the region test.
+  const double plane = std::abs(OpenMesh::dot(s.face_normal(f), st.p - corner(s, f, 0)));
+  if (plane > st.limit || (st.best_face != ~0u && plane > st.best_d + st.tie)) return false;
   const Vec3 q = geom::closest_point_on_triangle(st.p, corner(s, f, 0), corner(s, f, 1), corner(s, f, 2));
   const double d = (st.p - q).norm();
   if (!(d <= st.limit)) return false;
