@@ -167,8 +167,7 @@ bool coplanar_overlap(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q
 }
 
 // Segment ab crosses the interior of triangle t transversally.
-bool segment_crosses_triangle(const Vec3& a, const Vec3& b, const std::array<Vec3, 3>& t, double eps) {
-  const Vec3 n = geom::triangle_normal(t[0], t[1], t[2]);
+bool segment_crosses_triangle(const Vec3& a, const Vec3& b, const std::array<Vec3, 3>& t, const Vec3& n, double eps) {
   if (n.sqrnorm() == 0) return false;
   const double da = snap(OpenMesh::dot(n, a - t[0]), eps), db = snap(OpenMesh::dot(n, b - t[0]), eps);
   if (!((da < 0 && db > 0) || (da > 0 && db < 0))) return false;
@@ -206,14 +205,17 @@ bool sectors_overlap(const Plane2& pl, const std::array<Vec3, 3>& p, const std::
          inside(w1, w2, r2) || inside(w1, w2, bp);
 }
 
-bool pair_intersects(const std::array<Vec3, 3>& p0, std::array<std::uint32_t, 3> ip, const std::array<Vec3, 3>& q0,
-                     std::array<std::uint32_t, 3> iq, double eps) {
+bool cross_with_normals(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q, const Vec3& n1, const Vec3& n2,
+                        double eps);
+
+bool pair_intersects(const std::array<Vec3, 3>& p0, std::array<std::uint32_t, 3> ip, const Vec3& np,
+                     const std::array<Vec3, 3>& q0, std::array<std::uint32_t, 3> iq, const Vec3& nq, double eps) {
   int shared = 0;
   std::uint32_t sv[3] = {0, 0, 0};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (ip[i] == iq[j]) sv[shared++] = ip[i];
-  if (shared == 0) return triangles_cross(p0, q0, eps);
+  if (shared == 0) return cross_with_normals(p0, q0, np, nq, eps);
   if (shared == 3) return true;  // the same face twice (duplicate), which overlaps fully
   std::array<Vec3, 3> p = p0, q = q0;
   if (shared == 2) {
@@ -231,26 +233,21 @@ bool pair_intersects(const std::array<Vec3, 3>& p0, std::array<std::uint32_t, 3>
       if (ip[i] == sv[1]) v1 = p[i];
       if (iq[i] == b_idx) b = q[i];
     }
-    const Vec3 n = geom::triangle_normal(p[0], p[1], p[2]);
-    if (n.sqrnorm() == 0 || std::abs(OpenMesh::dot(n, b - v0)) > eps) return false;
+    if (np.sqrnorm() == 0 || std::abs(OpenMesh::dot(np, b - v0)) > eps) return false;
     const Vec3 e = v1 - v0;
     const Vec3 sa = OpenMesh::cross(e, a - v0), sb = OpenMesh::cross(e, b - v0);
     return OpenMesh::dot(sa, sb) > 1e-12 * sa.norm() * sb.norm();
   }
   rotate_to(p, ip, sv[0]);
   rotate_to(q, iq, sv[0]);
-  const Vec3 n = geom::triangle_normal(p[0], p[1], p[2]);
-  if (n.sqrnorm() == 0) return false;
-  const bool coplanar = std::abs(OpenMesh::dot(n, q[1] - p[0])) <= eps && std::abs(OpenMesh::dot(n, q[2] - p[0])) <= eps;
-  if (coplanar) return sectors_overlap(Plane2(n), p, q);
-  return segment_crosses_triangle(p[1], p[2], q, eps) || segment_crosses_triangle(q[1], q[2], p, eps);
+  if (np.sqrnorm() == 0) return false;
+  const bool coplanar = std::abs(OpenMesh::dot(np, q[1] - p[0])) <= eps && std::abs(OpenMesh::dot(np, q[2] - p[0])) <= eps;
+  if (coplanar) return sectors_overlap(Plane2(np), p, q);
+  return segment_crosses_triangle(p[1], p[2], q, nq, eps) || segment_crosses_triangle(q[1], q[2], p, np, eps);
 }
 
-}  // namespace
-
-bool triangles_cross(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q, double eps) {
-  const Vec3 n1 = geom::triangle_normal(p[0], p[1], p[2]);
-  const Vec3 n2 = geom::triangle_normal(q[0], q[1], q[2]);
+bool cross_with_normals(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q, const Vec3& n1, const Vec3& n2,
+                        double eps) {
   if (n1.sqrnorm() == 0 || n2.sqrnorm() == 0) return false;  // degenerate faces are reported separately
   double dq[3], dp[3];
   for (int k = 0; k < 3; ++k) {
@@ -269,6 +266,12 @@ bool triangles_cross(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q,
   return std::min(hi1, hi2) - std::max(lo1, lo2) > eps;
 }
 
+}  // namespace
+
+bool triangles_cross(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q, double eps) {
+  return cross_with_normals(p, q, geom::triangle_normal(p[0], p[1], p[2]), geom::triangle_normal(q[0], q[1], q[2]), eps);
+}
+
 SelfIntersections find_self_intersections(const std::vector<double>& positions,
                                           const std::vector<std::uint32_t>& triangles, std::size_t max_examples) {
   const TriangleBvh bvh(positions, triangles);
@@ -281,6 +284,11 @@ SelfIntersections find_self_intersections(const std::vector<double>& positions,
     }
     return t;
   };
+  std::vector<Vec3> normals(nf);
+  parallel_for_each_index(nf, [&](std::size_t f) {
+    const auto t = corners(static_cast<std::uint32_t>(f));
+    normals[f] = geom::triangle_normal(t[0], t[1], t[2]);
+  });
   auto indices = [&](std::uint32_t f) {
     return std::array<std::uint32_t, 3>{triangles[3 * f], triangles[3 * f + 1], triangles[3 * f + 2]};
   };
@@ -304,7 +312,7 @@ SelfIntersections find_self_intersections(const std::vector<double>& positions,
           box.hi += Vec3(eps, eps, eps);
           bvh.for_each_overlap(box, [&](std::uint32_t fj) {
             if (fj <= fi) return;
-            if (pair_intersects(p, indices(fi), corners(fj), indices(fj), eps)) {
+            if (pair_intersects(p, indices(fi), normals[fi], corners(fj), indices(fj), normals[fj], eps)) {
               ++local.pairs;
               if (local.examples.size() < max_examples) local.examples.emplace_back(fi, fj);
             }
