@@ -114,6 +114,7 @@ int run_cli(int argc, char** argv) {
   CLI::App app{"meshprep: feature-sensitive mesh preparation for CFD (clean, report; see README)"};
   app.set_version_flag("--version", std::string("meshprep ") + MESHPREP_VERSION);
   app.require_subcommand(1);
+  app.fallthrough();  // global options (--log-level) may also follow the subcommand
   Options o;
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));

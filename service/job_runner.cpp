@@ -70,6 +70,22 @@ json stage_entry(const std::string& type, double time_s, std::size_t faces_in, s
           {"details", std::move(details)}};
 }
 
+// Faces per region (CFD patch): a region that lost all its faces is visible here.
+json region_summary(const Mesh& mesh) {
+  const std::vector<std::string> names = region_names(mesh);
+  std::vector<std::size_t> faces(names.size(), 0);
+  for (auto f : mesh.faces()) {
+    const int r = face_region(mesh, f);
+    if (r < 0) continue;
+    if (static_cast<std::size_t>(r) >= faces.size()) faces.resize(r + 1, 0);
+    ++faces[r];
+  }
+  json out = json::array();
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    out.push_back({{"id", i}, {"name", i < names.size() ? names[i] : "region" + std::to_string(i)}, {"faces", faces[i]}});
+  return out;
+}
+
 }  // namespace
 
 JobError to_job_error(const std::exception& e) {
@@ -168,6 +184,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     }
     ctx.set_reference(reference);
 
+    report["regions"] = region_summary(mesh);
     const auto t_q = std::chrono::steady_clock::now();
     const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx);
     report.update(quality_to_json(quality));

@@ -1,0 +1,211 @@
+// The CLI contract, end to end through the real binary: exit codes, JSON on stdout, outputs
+// written atomically and only inside the output root, no partial output on any failure.
+#include "io/mesh_io.h"
+#include "tests/support/process.h"
+#include "tests/support/shapes.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+using meshprep::test::run_command;
+using meshprep::test::TempDir;
+using meshprep::test::write_text;
+using nlohmann::json;
+
+namespace {
+
+const std::string kBin = MESHPREP_BINARY;
+
+meshprep::test::CommandResult meshprep_cmd(const std::string& args) { return run_command(kBin + " " + args); }
+
+std::string job_text(const std::string& input, const std::string& stages = R"([{"type": "clean"}])",
+                     const std::string& gates = "{}", const std::string& mesh_out = "out/result.stl") {
+  return R"({"version": 1, "name": "t", "input": {"path": ")" + input + R"("}, "stages": )" + stages +
+         R"(, "output": {"mesh": ")" + mesh_out +
+         R"(", "report": "out/report.json", "html": "out/report.html"}, "gates": )" + gates + "}";
+}
+
+// Every file below dir (to check that failures leave nothing behind, not even temp files).
+std::vector<fs::path> files_below(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out.push_back(fs::relative(e.path(), dir));
+  return out;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // STL-style input: the box soup written as binary STL (unwelded on disk).
+    meshprep::io::write_mesh(meshprep::test::box({0, 0, 0}, {2, 1, 1}, 3), dir_ / "box.stl");
+  }
+  TempDir dir_{"cli"};
+};
+
+}  // namespace
+
+TEST(CliBasics, VersionHelpAndUsageErrors) {
+  auto r = meshprep_cmd("--version");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("meshprep"), std::string::npos);
+  r = meshprep_cmd("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("run"), std::string::npos);
+  EXPECT_EQ(meshprep_cmd("run --help").exit_code, 0);
+  EXPECT_EQ(meshprep_cmd("").exit_code, 2);
+  EXPECT_EQ(meshprep_cmd("frobnicate").exit_code, 2);
+  EXPECT_EQ(meshprep_cmd("run").exit_code, 2);
+  EXPECT_EQ(meshprep_cmd("report --bogus x.stl").exit_code, 2);
+}
+
+TEST_F(Cli, RunWritesMeshReportAndHtml) {
+  write_text(dir_ / "job.json", job_text("box.stl", R"([{"type": "clean"}])", R"({"closed": true, "manifold": true})"));
+  const auto r = meshprep_cmd("run " + (dir_ / "job.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json summary = json::parse(r.out);
+  EXPECT_EQ(summary["status"], "succeeded");
+  EXPECT_EQ(summary["outputs"].size(), 3u);
+  const json report = json::parse(meshprep::test::read_text(dir_ / "out/report.json"));
+  EXPECT_EQ(report["schema"], "meshprep.report/1");
+  EXPECT_EQ(report["input"]["triangles"], 6 * 9 * 2);
+  EXPECT_EQ(report["stages"][0]["type"], "clean");
+  EXPECT_EQ(report["topology"]["closed"], true);
+  EXPECT_EQ(report["topology"]["faces"], 108);
+  EXPECT_EQ(report["topology"]["vertices"], 56);  // 8 corners + 12 edges x 2 + 6 faces x 4
+  EXPECT_EQ(report["job"]["hash"].get<std::string>().size(), 64u);
+  EXPECT_NEAR(report["normal_deviation"]["max_deg"].get<double>(), 0, 1e-9);
+  EXPECT_NEAR(report["distance"]["hausdorff"].get<double>(), 0, 1e-9);
+  EXPECT_EQ(report["gates"].size(), 2u);
+  const std::string html = meshprep::test::read_text(dir_ / "out/report.html");
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  // The written mesh reads back as the same closed box.
+  const auto soup = meshprep::io::read_mesh(dir_ / "out/result.stl");
+  EXPECT_EQ(soup.triangle_count(), 108u);
+  // Same input and spec give the same hash and the same mesh bytes.
+  const std::string first = meshprep::test::read_text(dir_ / "out/result.stl");
+  ASSERT_EQ(meshprep_cmd("run " + (dir_ / "job.json").string()).exit_code, 0);
+  EXPECT_EQ(first, meshprep::test::read_text(dir_ / "out/result.stl"));
+  const json again = json::parse(meshprep::test::read_text(dir_ / "out/report.json"));
+  EXPECT_EQ(report["job"]["hash"], again["job"]["hash"]);
+}
+
+TEST_F(Cli, EmptyStageListIsAllowed) {
+  write_text(dir_ / "job.json", job_text("box.stl", "[]", "{}", "out/m.obj"));
+  const auto r = meshprep_cmd("run " + (dir_ / "job.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "out/m.obj"));
+}
+
+TEST_F(Cli, FailedGatesExitOneWithOutputsWritten) {
+  write_text(dir_ / "job.json", job_text("box.stl", R"([{"type": "clean"}])", R"({"min_angle_deg": 50, "closed": true})"));
+  const auto r = meshprep_cmd("run " + (dir_ / "job.json").string());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const json summary = json::parse(r.out);
+  EXPECT_EQ(summary["status"], "gates_failed");
+  ASSERT_EQ(summary["gates_failed"].size(), 1u);
+  EXPECT_EQ(summary["gates_failed"][0]["name"], "min_angle_deg");
+  // 2/3 x 1/3 grid cells (binary STL stores floats) on the long faces: the smallest angle is atan(1/2).
+  EXPECT_NEAR(summary["gates_failed"][0]["value"].get<double>(), std::atan(0.5) * 180 / M_PI, 1e-4);  // float STL
+  EXPECT_TRUE(fs::exists(dir_ / "out/result.stl"));
+  EXPECT_TRUE(fs::exists(dir_ / "out/report.json"));
+}
+
+TEST_F(Cli, InvalidJobExitsTwoWithPointers) {
+  write_text(dir_ / "job.json", job_text("box.stl", R"([{"type": "clean", "weld_tolerance": -3}])"));
+  auto r = meshprep_cmd("validate " + (dir_ / "job.json").string());
+  EXPECT_EQ(r.exit_code, 2);
+  json v = json::parse(r.out);
+  EXPECT_EQ(v["valid"], false);
+  EXPECT_EQ(v["errors"][0]["pointer"], "/stages/0/weld_tolerance");
+  EXPECT_NE(r.err.find("/stages/0/weld_tolerance"), std::string::npos);
+  r = meshprep_cmd("run " + (dir_ / "job.json").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  // A good job validates.
+  write_text(dir_ / "good.json", job_text("box.stl"));
+  r = meshprep_cmd("validate " + (dir_ / "good.json").string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["valid"], true);
+  // A missing job file is a usage error.
+  EXPECT_EQ(meshprep_cmd("validate " + (dir_ / "nope.json").string()).exit_code, 2);
+  EXPECT_EQ(meshprep_cmd("run " + (dir_ / "nope.json").string()).exit_code, 2);
+}
+
+TEST_F(Cli, OutputsOutsideTheRootAreRefusedAndNothingIsWritten) {
+  for (const std::string bad : {"../escape.stl", "/tmp/meshprep_escape.stl"}) {
+    write_text(dir_ / "job.json", job_text("box.stl", "[]", "{}", bad));
+    const auto r = meshprep_cmd("run " + (dir_ / "job.json").string());
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.out.find("leaves the output root"), std::string::npos) << r.out;
+  }
+  EXPECT_FALSE(fs::exists(dir_.path().parent_path() / "escape.stl"));
+  EXPECT_FALSE(fs::exists("/tmp/meshprep_escape.stl"));
+  // --output-dir moves the root; the mesh then lands there.
+  write_text(dir_ / "job.json", job_text("box.stl", "[]"));
+  const auto r = meshprep_cmd("run --output-dir " + (dir_ / "elsewhere").string() + " " + (dir_ / "job.json").string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "elsewhere/out/result.stl"));
+}
+
+TEST_F(Cli, BadInputExitsThreeAndLeavesNoOutput) {
+  struct Case { std::string name, bytes; };
+  const std::vector<Case> cases = {
+      {"empty.stl", ""},
+      {"garbage.stl", std::string(200, '\x07')},
+      {"truncated.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"},
+      {"nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"},
+      {"notgzip.stl.gz", "this is not gzip"},
+  };
+  for (const auto& c : cases) {
+    TempDir d("cli_bad");
+    write_text(d / c.name, c.bytes);
+    write_text(d / "job.json", job_text(c.name));
+    const auto r = meshprep_cmd("run " + (d / "job.json").string());
+    EXPECT_EQ(r.exit_code, 3) << c.name << ": " << r.err;
+    const json summary = json::parse(r.out);
+    EXPECT_NE(summary["error"]["where"].get<std::string>().find(c.name), std::string::npos) << r.out;
+    const auto files = files_below(d.path());
+    EXPECT_EQ(files.size(), 2u) << c.name << ": something was left behind";
+  }
+  // A missing input file.
+  write_text(dir_ / "job.json", job_text("missing.stl"));
+  EXPECT_EQ(meshprep_cmd("run " + (dir_ / "job.json").string()).exit_code, 3);
+}
+
+TEST_F(Cli, HostileJobSpecsExitTwo) {
+  write_text(dir_ / "deep.json", std::string(100000, '[') + std::string(100000, ']'));
+  auto r = meshprep_cmd("run " + (dir_ / "deep.json").string());
+  EXPECT_EQ(r.exit_code, 2);
+  write_text(dir_ / "big.json", std::string(3 << 20, ' ') + "{}");
+  r = meshprep_cmd("validate " + (dir_ / "big.json").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("limit"), std::string::npos);
+}
+
+TEST_F(Cli, ReportCommand) {
+  auto r = meshprep_cmd("report " + (dir_ / "box.stl").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  json report = json::parse(r.out);
+  EXPECT_EQ(report["topology"]["closed"], true);
+  EXPECT_TRUE(report["normal_deviation"].is_null() || !report.contains("normal_deviation"));
+  r = meshprep_cmd("report " + (dir_ / "box.stl").string() + " --reference " + (dir_ / "box.stl").string() +
+                   " --json " + (dir_ / "r.json").string() + " --html " + (dir_ / "r.html").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  report = json::parse(meshprep::test::read_text(dir_ / "r.json"));
+  EXPECT_NEAR(report["normal_deviation"]["p95_deg"].get<double>(), 0, 1e-9);
+  EXPECT_TRUE(fs::exists(dir_ / "r.html"));
+  EXPECT_EQ(meshprep_cmd("report " + (dir_ / "nothing.stl").string()).exit_code, 3);
+}
+
+TEST(CliSchema, PrintsBothSchemas) {
+  auto r = meshprep_cmd("schema job");
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_EQ(json::parse(r.out)["$id"], "meshprep.job/1");
+  r = meshprep_cmd("schema report");
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_NE(json::parse(r.out).dump().find("meshprep.report/1"), std::string::npos);
+}

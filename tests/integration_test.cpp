@@ -1,0 +1,184 @@
+// Whole jobs on real meshes (../shared/data/meshes; skipped when absent) and on the bundled
+// example, judged by our report and by OpenFOAM's surfaceCheck, the CFD community's own judge of
+// a surface (skipped when OpenFOAM is not installed).
+#include "tests/support/process.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+namespace fs = std::filesystem;
+using meshprep::test::read_text;
+using meshprep::test::run_command;
+using meshprep::test::TempDir;
+using meshprep::test::write_text;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kShared = MESHPREP_SHARED_MESHES;
+const fs::path kRepo = fs::path(MESHPREP_TEST_DATA).parent_path().parent_path();
+const char* kFoamRc = "/usr/share/openfoam/etc/bashrc";
+
+bool have_surface_check() { return fs::exists(kFoamRc) && fs::exists("/usr/bin/surfaceCheck"); }
+
+struct SurfaceCheck {
+  bool closed = false, no_illegal = false;
+  std::string log;
+};
+
+// surfaceCheck always exits 0; its verdicts are in the text.
+SurfaceCheck surface_check(const fs::path& mesh) {
+  TempDir dir("surfacecheck");
+  const auto r = run_command("bash -c 'source " + std::string(kFoamRc) + " >/dev/null 2>&1; cd " + dir.path().string() +
+                             " && surfaceCheck " + mesh.string() + "'");
+  SurfaceCheck s;
+  s.log = r.out + r.err;
+  s.closed = s.log.find("Surface is closed. All edges connected to two faces.") != std::string::npos;
+  s.no_illegal = s.log.find("Surface has no illegal triangles.") != std::string::npos;
+  return s;
+}
+
+struct JobRun {
+  int exit_code = -1;
+  json summary, report;
+  fs::path mesh;
+  std::string err;
+};
+
+JobRun run_clean_job(const fs::path& input, const std::string& clean_params = "", const std::string& gates = "{}") {
+  static int n = 0;
+  const fs::path dir = fs::temp_directory_path() / ("meshprep_integration_" + std::to_string(::getpid())) /
+                       (input.stem().string() + "_" + std::to_string(n++));
+  fs::remove_all(dir);
+  const std::string job = R"({"version": 1, "input": {"path": ")" + input.string() +
+                          R"("}, "stages": [{"type": "clean")" + clean_params +
+                          R"(}], "output": {"mesh": "out.stl", "format": "stl_ascii", "report": "report.json"},
+                          "gates": )" + gates + "}";
+  write_text(dir / "job.json", job);
+  JobRun run;
+  const auto r = run_command(std::string(MESHPREP_BINARY) + " run " + (dir / "job.json").string());
+  run.exit_code = r.exit_code;
+  run.err = r.err;
+  if (!r.out.empty()) run.summary = json::parse(r.out, nullptr, false);
+  if (fs::exists(dir / "report.json")) run.report = json::parse(read_text(dir / "report.json"));
+  run.mesh = dir / "out.stl";
+  return run;
+}
+
+fs::path shared_mesh(const std::string& name) { return kShared / name; }
+
+#define REQUIRE_SHARED(name)                                                          \
+  if (!fs::exists(shared_mesh(name))) GTEST_SKIP() << "no " << shared_mesh(name) << " (../shared absent)"
+
+}  // namespace
+
+TEST(Example, BundledBracketJobGivesAClosedMeshSurfaceCheckAccepts) {
+  TempDir out("example");
+  const auto r = run_command(std::string(MESHPREP_BINARY) + " run --output-dir " + out.path().string() + " " +
+                             (kRepo / "examples/bracket_clean.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json report = json::parse(read_text(out / "out/bracket_clean.report.json"));
+  EXPECT_EQ(report["topology"]["closed"], true);
+  EXPECT_EQ(report["topology"]["manifold"], true);
+  EXPECT_EQ(report["topology"]["components"], 1);
+  EXPECT_GT(report["topology"]["volume"].get<double>(), 0);
+  const json& clean = report["stages"][0]["details"];
+  EXPECT_EQ(clean["opposite_duplicate_faces_removed"], 1);  // the export's flipped repeated face
+  // The face collapsed to a point has a repeated vertex once welded: counted when the mesh is built.
+  EXPECT_EQ(report["input"]["build"]["invalid_faces_skipped"], 1);
+  // Four CAD face groups stay four STL solids (snappyHexMesh patches).
+  const std::string stl = read_text(out / "out/bracket_clean.stl");
+  for (const char* solid : {"solid top", "solid bottom", "solid sides", "solid bore"})
+    EXPECT_NE(stl.find(solid), std::string::npos) << solid;
+  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
+  const SurfaceCheck sc = surface_check(out / "out/bracket_clean.stl");
+  EXPECT_TRUE(sc.closed) << sc.log;
+  EXPECT_TRUE(sc.no_illegal) << sc.log;
+}
+
+// CAD exports: a clean job must give what surfaceCheck calls closed with no illegal triangles.
+class CadExport : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CadExport, CleanGivesAClosedLegalSurface) {
+  REQUIRE_SHARED(GetParam());
+  const JobRun run = run_clean_job(shared_mesh(GetParam()), "", R"({"closed": true, "manifold": true})");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
+  EXPECT_EQ(run.report["topology"]["nonmanifold_edges"], 0);
+  EXPECT_EQ(run.report["topology"]["boundary_edges"], 0);
+  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
+  const SurfaceCheck sc = surface_check(run.mesh);
+  EXPECT_TRUE(sc.closed) << sc.log;
+  EXPECT_TRUE(sc.no_illegal) << sc.log;
+}
+
+INSTANTIATE_TEST_SUITE_P(RealMeshes, CadExport,
+                         ::testing::Values("abc8.stl", "abc3.stl", "091_wheel_assembly_part.stl", "ahmed_body.stl",
+                                           "flange.stl.gz", "fandisk.off", "block.off"),
+                         [](const auto& param_info) {
+                           std::string s = param_info.param;
+                           for (auto& c : s)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return s;
+                         });
+
+TEST(MotorBike, CleanFinishesAndReportsDuplicatesAndNonManifoldEdges) {
+  REQUIRE_SHARED("motorBike.obj.gz");
+  const JobRun run = run_clean_job(shared_mesh("motorBike.obj.gz"));
+  ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << run.err;
+  const json& input = run.report["input"];
+  EXPECT_EQ(input["triangles"], 331653);
+  EXPECT_EQ(input["regions"], 67);
+  const json& clean = run.report["stages"][0]["details"];
+  // SOURCES.md: 67,326 duplicate faces (double-sided or shadow parts), 100,089 non-manifold edges.
+  EXPECT_GE(clean["duplicate_faces_removed"].get<int>(), 60000) << clean.dump(2);
+  EXPECT_GT(clean["nonmanifold_edges_found"].get<int>(), 0) << clean.dump(2);
+  // Splitting leaves the halfedge mesh manifold; the report counts non-manifold edges
+  // geometrically (by endpoint positions), so edges where parts still touch after the split stay
+  // visible there, far fewer than found.
+  EXPECT_EQ(input["build"]["nonmanifold_edges"], 100089);  // as read, before duplicates go
+  EXPECT_LT(clean["nonmanifold_edges_found"].get<int>(), 2000);  // what is left once they are gone
+  EXPECT_LE(run.report["topology"]["nonmanifold_edges"].get<int>(), clean["nonmanifold_edges_found"].get<int>());
+  // Every face kept its region: each region that still has faces is a solid in the output.
+  std::size_t regions_with_faces = 0;
+  for (const auto& r : run.report["regions"]) regions_with_faces += r["faces"].get<int>() > 0;
+  EXPECT_GT(regions_with_faces, 40u);
+  const std::string stl = read_text(run.mesh);
+  std::size_t solids = 0;
+  for (std::size_t p = stl.find("endsolid "); p != std::string::npos; p = stl.find("endsolid ", p + 1)) ++solids;
+  EXPECT_EQ(solids, regions_with_faces);
+}
+
+TEST(BrokenPrint, CleanClosesItAndReportsSelfIntersections) {
+  REQUIRE_SHARED("thingi10k_1038439.stl");
+  // SOURCES.md: 6 components, 184 boundary edges, hundreds of self-intersections.
+  const JobRun run = run_clean_job(shared_mesh("thingi10k_1038439.stl"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json& clean = run.report["stages"][0]["details"];
+  EXPECT_GT(clean["vertices_welded"].get<int>(), 0);  // the cracks are welded shut
+  EXPECT_EQ(run.report["topology"]["boundary_edges"], 0);
+  EXPECT_EQ(run.report["topology"]["components"], 6);
+  EXPECT_GT(clean["degenerate_faces_removed"].get<int>(), 1000);
+  EXPECT_LE(clean["degenerate_faces_remaining"].get<int>(), 5);
+  // Self-intersections are reported, not hidden.
+  EXPECT_GT(run.report["topology"]["self_intersecting_pairs"].get<int>(), 100);
+}
+
+TEST(RawScan, BunnyScanKeepsItsOutlineAndFillsSmallHoles) {
+  REQUIRE_SHARED("bunny000.ply");
+  const JobRun plain = run_clean_job(shared_mesh("bunny000.ply"));
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const json& clean = plain.report["stages"][0]["details"];
+  EXPECT_EQ(clean["unreferenced_vertices_removed"], 11);  // SOURCES.md: 11 unreferenced vertices
+  EXPECT_EQ(plain.report["topology"]["closed"], false);
+  EXPECT_EQ(plain.report["topology"]["nonmanifold_edges"], 0);
+  // Bow-tie vertices are split; the copies still touch, which the report shows.
+  EXPECT_EQ(plain.report["topology"]["nonmanifold_vertices"], clean["nonmanifold_vertices_split"]);
+  const JobRun filled = run_clean_job(shared_mesh("bunny000.ply"), R"(, "fill_holes": true, "max_hole_edges": 50)");
+  ASSERT_EQ(filled.exit_code, 0) << filled.err;
+  const json& fill = filled.report["stages"][0]["details"];
+  EXPECT_GT(fill["holes_filled"].get<int>(), 0);
+  EXPECT_EQ(filled.report["topology"]["boundary_loops"], 1);  // the scan's outline stays open
+  EXPECT_LT(filled.report["topology"]["boundary_edges"].get<int>(), plain.report["topology"]["boundary_edges"].get<int>());
+}
