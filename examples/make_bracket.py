@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes bracket.stl: the bundled example, made here (no third-party data).
 
-A 40 x 30 x 8 plate with a through bore (r = 6) and a cylindrical boss, tessellated the way
+A 40 x 30 x 8 plate with a through bore (r = 6), tessellated the way
 CAD exporters do it: planar faces fanned from their corners onto the circle polygons, which
 gives long slivers (min angles well under 1 degree), and cylinder walls as long thin quads.
 ASCII STL with one solid per CAD face group (snappyHexMesh patches). Like real exports it is
