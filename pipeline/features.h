@@ -1,0 +1,116 @@
+// The `features` stage: sharp feature edges by a dihedral-angle band plus boundary and region
+// borders, vertex classes (smooth / line / corner / line end), feature lines chained between
+// corners with stable ids and short-line trimming, an optional robust mode that denoises the
+// normal field first (bilateral normal filtering, Zheng et al. 2011), and principal curvatures
+// and directions per vertex over neighbourhoods that stop at features (see curvature.h).
+// Results travel to later stages as mesh properties (pipeline/core/mesh.h names).
+#pragma once
+
+#include "pipeline/core/context.h"
+#include "pipeline/core/mesh.h"
+#include "pipeline/curvature.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace meshprep {
+
+struct FeaturesParams {
+  // An interior edge is a feature when the angle between its two face normals exceeds this
+  // (deg, 0 = flat; OpenFOAM's includedAngle is 180 minus this). Default 30, range [0, 180).
+  double angle_deg = 30;
+  // ... and is at most this (the upper end of the angle band; CGAL #3997). Default 180,
+  // range [angle_deg, 180].
+  double max_angle_deg = 180;
+  // A vertex with two feature edges is a corner when the line turns by more than this there
+  // (deg, 0 = straight). Default 60, range [0, 180].
+  double corner_angle_deg = 60;
+  // Drop dihedral feature lines shorter than this (input units). Default 0 (keep all), range >= 0.
+  double min_line_length = 0;
+  // Drop dihedral feature lines shorter than this fraction of the bbox diagonal; the larger of the
+  // absolute and relative bounds applies. Default 0, range [0, 1].
+  double min_line_length_rel = 0;
+  // Drop dihedral feature lines with fewer edges than this. Default 0 (keep all), range >= 0.
+  // Lines containing a boundary or region-border edge are never dropped.
+  std::size_t min_line_edges = 0;
+  // Filter the face normals first (bilateral normal filtering) so scanner noise does not create
+  // spurious features; the positions are not changed. Default false.
+  bool robust = false;
+  // Bilateral filter iterations in robust mode. Default 10, range [1, 200].
+  int robust_iterations = 10;
+  // Range (normal-difference) sigma of the bilateral filter, in units of |n_i - n_j| (unit
+  // normals: 2 sin(angle/2)). Default 0.3, range [0.01, 2].
+  double robust_sigma_normal = 0.3;
+  // Spatial sigma of the bilateral filter as a multiple of the mean distance between the centroids
+  // of edge-adjacent faces (scale free). Default 1, range (0, 10].
+  double robust_sigma_spatial_rel = 1;
+  // Compute principal curvatures and directions per vertex (v:kmin, v:kmax, v:dmin, v:dmax).
+  // Default true.
+  bool curvature = true;
+  // Neighbourhood of the curvature fit in edge rings, never crossing a feature. Default 2,
+  // range [1, 4].
+  int curvature_rings = 2;
+  // Bins of the curvature histograms in the result. Default 20, range [1, 1000].
+  int curvature_histogram_bins = 20;
+};
+
+struct FeaturesResult {
+  std::size_t edges = 0;                // edges of the mesh (not deleted)
+  std::size_t feature_edges = 0;        // edges flagged e:feature after trimming
+  std::size_t boundary_edges = 0;       // of those: boundary edges (always features)
+  std::size_t region_border_edges = 0;  // of those: interior edges between two regions (always features)
+  std::size_t dihedral_edges = 0;       // of those: interior same-region edges in the angle band
+  std::size_t lines = 0;                // feature lines after trimming
+  std::size_t closed_lines = 0;         // of those: closed loops (no corner or end on them)
+  std::size_t corners = 0;              // vertices of class Corner
+  std::size_t line_vertices = 0;        // vertices of class Line
+  std::size_t line_ends = 0;            // vertices of class LineEnd
+  double total_length = 0;              // summed length of the feature edges (input units)
+  std::size_t lines_dropped = 0;        // lines removed by min_line_length(_rel) / min_line_edges
+  std::size_t edges_dropped = 0;        // feature edges un-marked with them
+  double min_line_length_used = 0;      // absolute length bound applied (input units)
+  bool robust = false;                  // the normal field was filtered
+  double robust_mean_normal_change_deg = 0;  // mean angle between raw and filtered face normals
+  bool curvature_computed = false;
+  CurvatureStats curvature;             // summary of v:kmin / v:kmax (when curvature_computed)
+  double filter_time_s = 0, dihedral_time_s = 0, lines_time_s = 0, curvature_time_s = 0;
+  double time_s = 0;                    // whole stage
+};
+
+// Detects features and writes e:feature, e:feature_line, v:class (and the curvature properties
+// when params.curvature) on `mesh`, replacing earlier values. Geometry and connectivity are not
+// changed. Throws Error(InvalidJob) for out-of-range params, Cancelled when ctx is cancelled.
+FeaturesResult detect_features(Mesh& mesh, const FeaturesParams& params, Context& ctx);
+
+// A feature line as a polyline: the vertex positions in walking order. A closed line does not
+// repeat its first point; the segment back from the last point to the first is implied.
+struct FeatureLine {
+  int id = 0;
+  std::vector<Vec3> points;
+  bool closed = false;
+};
+
+// The feature lines of a mesh, chained from e:feature and v:class exactly as detect_features
+// numbers them (so `id` equals e:feature_line of the line's edges on a mesh it just processed).
+// Empty when the mesh has no e:feature property.
+std::vector<FeatureLine> feature_lines(const Mesh& mesh);
+
+// Handles of the feature and curvature properties. `find_` leaves a handle invalid when the
+// property is absent; `feature_properties` adds the missing feature ones (edges false / -1,
+// vertices Smooth; the curvature handles are only looked up: store_curvature adds them).
+struct FeatureHandles {
+  OpenMesh::EPropHandleT<bool> edge_feature;
+  OpenMesh::EPropHandleT<int> edge_line;
+  OpenMesh::VPropHandleT<std::uint8_t> vertex_class;
+  OpenMesh::VPropHandleT<double> kmin, kmax;
+  OpenMesh::VPropHandleT<Vec3> dmin, dmax;
+};
+FeatureHandles find_feature_properties(const Mesh& mesh);
+FeatureHandles feature_properties(Mesh& mesh);
+
+// Convenience reads (one property lookup per call: use the handles in loops).
+bool is_feature_edge(const Mesh& mesh, EdgeHandle e);             // false without e:feature
+VertexClass vertex_class(const Mesh& mesh, VertexHandle v);       // Smooth without v:class
+
+}  // namespace meshprep
