@@ -28,6 +28,11 @@ find_package(Threads REQUIRED)
 
 add_library(meshprep_warnings INTERFACE)
 target_compile_options(meshprep_warnings INTERFACE -Wall -Wextra -Wshadow -pedantic)
+# GCC 12 at -O3 reports -Wrestrict for std::string concatenation inside libstdc++ itself
+# (GCC bug 105329, a false positive); keep it from failing -Werror builds.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(meshprep_warnings INTERFACE -Wno-restrict)
+endif()
 if(MESHPREP_WERROR)
   target_compile_options(meshprep_warnings INTERFACE -Werror)
 endif()

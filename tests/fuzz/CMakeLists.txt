@@ -1,4 +1,4 @@
-# libFuzzer targets, one per reader (-DMESHPREP_FUZZ=ON with clang; see run.sh). The top-level
+# libFuzzer targets, one per reader and one for the job parser (-DMESHPREP_FUZZ=ON with clang; see run.sh). The top-level
 # CMakeLists adds -fsanitize=fuzzer-no-link,address,undefined to every compile; only these
 # executables link the fuzzer runtime.
 foreach(_fmt stl obj ply off gz)
@@ -8,3 +8,8 @@ foreach(_fmt stl obj ply off gz)
   target_link_options(fuzz_${_fmt} PRIVATE -fsanitize=fuzzer)
 endforeach()
 add_custom_target(fuzz_readers DEPENDS fuzz_stl fuzz_obj fuzz_ply fuzz_off fuzz_gz)
+
+# The job-spec parser (config/), seeded with the bundled example jobs.
+add_executable(fuzz_job fuzz_job.cpp)
+target_link_libraries(fuzz_job PRIVATE meshprep_config meshprep_warnings)
+target_link_options(fuzz_job PRIVATE -fsanitize=fuzzer)
