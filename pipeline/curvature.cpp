@@ -11,6 +11,8 @@
 
 #include "pipeline/core/parallel.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 
@@ -81,35 +83,42 @@ struct Principal {
   Vec3 dmax{0, 0, 0}, dmin{0, 0, 0};
 };
 
-// Fit of the paraboloid over `samples` around p with normal n.
+// Least-squares fit of h = a x² + b xy + c y² (+ d x + e y with five or more samples: the linear
+// terms absorb a tilt of the estimated normal, which would otherwise bias a, b, c) over
+// `samples` around p with normal n, coordinates scaled by the mean sample distance for
+// conditioning. The curvature is read from the Hessian [[2a, b], [b, 2c]].
 Principal fit_paraboloid(const Mesh& mesh, const Vec3& p, const Vec3& n,
                          const std::vector<std::uint32_t>& samples) {
+  using Mat5 = Eigen::Matrix<double, 5, 5>;
+  using Vec5 = Eigen::Matrix<double, 5, 1>;
   const int axis = std::abs(n[0]) < std::abs(n[1]) ? (std::abs(n[0]) < std::abs(n[2]) ? 0 : 2)
                                                     : (std::abs(n[1]) < std::abs(n[2]) ? 1 : 2);
   Vec3 e(0, 0, 0);
   e[axis] = 1;
   const Vec3 t1 = OpenMesh::cross(n, e).normalized();
   const Vec3 t2 = OpenMesh::cross(n, t1);
-  double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0, r0 = 0, r1 = 0, r2 = 0;
+  double scale = 0;
+  for (std::uint32_t s : samples) scale += (mesh.point(VertexHandle(static_cast<int>(s))) - p).norm();
+  if (samples.empty() || !(scale > 0)) return {};
+  const double inv = static_cast<double>(samples.size()) / scale;
+  const int unknowns = samples.size() >= 5 ? 5 : 3;
+  Mat5 m = Mat5::Zero();
+  Vec5 r = Vec5::Zero();
   for (std::uint32_t s : samples) {
-    const Vec3 d = mesh.point(VertexHandle(static_cast<int>(s))) - p;
+    const Vec3 d = (mesh.point(VertexHandle(static_cast<int>(s))) - p) * inv;
     const double x = OpenMesh::dot(d, t1), y = OpenMesh::dot(d, t2), h = -OpenMesh::dot(d, n);
-    const double u0 = x * x, u1 = x * y, u2 = y * y;
-    m00 += u0 * u0; m01 += u0 * u1; m02 += u0 * u2;
-    m11 += u1 * u1; m12 += u1 * u2; m22 += u2 * u2;
-    r0 += u0 * h; r1 += u1 * h; r2 += u2 * h;
+    Vec5 u;
+    u << x * x, x * y, y * y, x, y;
+    m.noalias() += u * u.transpose();
+    r.noalias() += u * h;
   }
-  // Ridge term: rank-deficient neighbourhoods (one or two samples, collinear samples) get the
-  // small-norm solution instead of garbage; relative size 1e-9 does not bias full-rank fits.
-  const double ridge = 1e-9 * (m00 + m11 + m22) + 1e-300;
-  m00 += ridge; m11 += ridge; m22 += ridge;
-  // Cholesky of the 3x3 normal matrix.
-  const double l00 = std::sqrt(m00), l10 = m01 / l00, l20 = m02 / l00;
-  const double l11 = std::sqrt(std::max(m11 - l10 * l10, ridge));
-  const double l21 = (m12 - l20 * l10) / l11;
-  const double l22 = std::sqrt(std::max(m22 - l20 * l20 - l21 * l21, ridge));
-  const double z0 = r0 / l00, z1 = (r1 - l10 * z0) / l11, z2 = (r2 - l20 * z0 - l21 * z1) / l22;
-  const double c = z2 / l22, b = (z1 - l21 * c) / l11, a = (z0 - l10 * b - l20 * c) / l00;
+  // Ridge per unknown: a rank-deficient neighbourhood (one sector triangle, collinear samples)
+  // gets the small-norm solution instead of garbage; 1e-9 does not bias full-rank fits.
+  for (int k = 0; k < 5; ++k) m(k, k) = m(k, k) * (1 + 1e-9) + 1e-12;
+  Vec5 x = Vec5::Zero();
+  if (unknowns == 5) x = m.ldlt().solve(r);
+  else x.head<3>() = m.topLeftCorner<3, 3>().ldlt().solve(r.head<3>());
+  const double a = x[0] * inv, b = x[1] * inv, c = x[2] * inv;  // back to input units (h/ρ² scales by inv)
   const double mean = a + c, disc = std::sqrt((a - c) * (a - c) + b * b);
   const double k1 = mean + disc, k2 = mean - disc;  // eigenvalues of [[2a, b], [b, 2c]]
   const double theta = 0.5 * std::atan2(b, a - c);   // eigenvector of k1
