@@ -1,0 +1,247 @@
+// The decimate stage driver. Garland & Heckbert 1997 quadric edge collapse, organised as
+// meshoptimizer's simplifier (Kapoulkine, meshoptimizer/src/simplifier.cpp): in each pass every
+// edge gets its best collapse and error (in parallel), a counting sort on the error's float bits
+// ranks them, and the cheapest are collapsed while their endpoints are unlocked, which makes each
+// pass's collapses an independent set; adjacency is rebuilt between passes. Everything runs on
+// flat arrays; the OpenMesh mesh is rebuilt once at the end with regions and feature properties.
+//
+// Guarantees (each collapse is checked against the current geometry before it is done):
+// no face normal turns by 90° or more in one collapse, no face falls under degenerate_angle_deg,
+// the link condition holds (the result is manifold whenever the input is), no new fan face
+// crosses a face of its 2-ring (faces further away are not tested), corners never move, feature
+// lines keep only input line vertices, and with a distance bound E every output point is within
+// E of the reference and every input vertex within E of the output.
+#include "pipeline/decimate.h"
+
+#include "pipeline/core/geometry.h"
+#include "pipeline/core/mesh_build.h"
+#include "pipeline/core/parallel.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/decimate_detail.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+
+namespace meshprep {
+
+using namespace decimate_detail;
+
+namespace {
+
+void validate(const DecimateParams& p) {
+  auto fail = [](const std::string& what) { throw Error(ExitCode::InvalidJob, "decimate", what); };
+  if (p.target_faces == 0 && !(p.target_ratio > 0 && p.target_ratio <= 1)) fail("target_ratio must be in (0, 1]");
+  if (!(p.max_error >= 0) || !std::isfinite(p.max_error)) fail("max_error must be >= 0");
+  if (!(p.max_error_rel >= 0 && p.max_error_rel <= 1)) fail("max_error_rel must be in [0, 1]");
+  if (!(p.max_normal_deviation_deg >= 0 && p.max_normal_deviation_deg <= 90))
+    fail("max_normal_deviation_deg must be in [0, 90]");
+  if (!(p.min_triangle_quality >= 0 && p.min_triangle_quality <= 1)) fail("min_triangle_quality must be in [0, 1]");
+  if (!(p.max_aspect_ratio == 0 || p.max_aspect_ratio >= 1)) fail("max_aspect_ratio must be 0 or >= 1");
+  if (!(p.degenerate_angle_deg >= 0 && p.degenerate_angle_deg <= 30)) fail("degenerate_angle_deg must be in [0, 30]");
+  if (!(p.feature_angle_deg >= 0 && p.feature_angle_deg <= 180)) fail("feature_angle_deg must be in [0, 180]");
+  if (!(p.corner_angle_deg >= 0 && p.corner_angle_deg <= 180)) fail("corner_angle_deg must be in [0, 180]");
+  if (!(p.feature_plane_weight >= 0) || !std::isfinite(p.feature_plane_weight)) fail("feature_plane_weight must be >= 0");
+  if (p.max_passes < 1) fail("max_passes must be >= 1");
+}
+
+// Copies the mesh into the flat state; returns mesh vertex idx → state index.
+std::vector<std::uint32_t> extract(const Mesh& mesh, State& s) {
+  std::vector<std::uint32_t> vertex_of(mesh.n_vertices(), kNone);
+  for (auto v : mesh.vertices()) {
+    vertex_of[v.idx()] = static_cast<std::uint32_t>(s.pos.size());
+    s.pos.push_back(mesh.point(v));
+  }
+  s.tri.reserve(3 * mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    std::size_t k = 0;
+    for (auto v : mesh.fv_range(f)) {
+      if (++k > 3) break;
+      s.tri.push_back(vertex_of[v.idx()]);
+    }
+    if (k != 3) throw Error(ExitCode::InvalidInput, "decimate", "face " + std::to_string(f.idx()) + " is not a triangle");
+    s.region.push_back(face_region(mesh, f));
+  }
+  for (const Vec3& p : s.pos)
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw Error(ExitCode::InvalidInput, "decimate", "non-finite vertex coordinate");
+  s.face_alive.assign(s.tri.size() / 3, 1);
+  s.vertex_alive.assign(s.pos.size(), 1);
+  s.live_faces = s.tri.size() / 3;
+  return vertex_of;
+}
+
+// Vertex → alive faces, CSR by counting sort.
+void build_adjacency(State& s) {
+  const std::size_t n = s.pos.size(), m = s.tri.size() / 3;
+  s.adj_offset.assign(n + 1, 0);
+  for (std::size_t f = 0; f < m; ++f)
+    if (s.face_alive[f])
+      for (int k = 0; k < 3; ++k) ++s.adj_offset[s.tri[3 * f + k] + 1];
+  for (std::size_t v = 0; v < n; ++v) s.adj_offset[v + 1] += s.adj_offset[v];
+  s.adj_faces.resize(s.adj_offset[n]);
+  std::vector<std::uint32_t>& fill = s.merged_from;  // reused as the fill cursor, reset below
+  fill.assign(s.adj_offset.begin(), s.adj_offset.end() - 1);
+  for (std::size_t f = 0; f < m; ++f)
+    if (s.face_alive[f])
+      for (int k = 0; k < 3; ++k) s.adj_faces[fill[s.tri[3 * f + k]]++] = static_cast<std::uint32_t>(f);
+  s.merged_from.assign(n, kNone);
+  s.locked.assign(n, 0);
+}
+
+// Is there a face walking b → a (the twin of a → b)?
+bool has_halfedge(const State& s, std::uint32_t b, std::uint32_t a) {
+  for (std::uint32_t i = s.adj_offset[a]; i < s.adj_offset[a + 1]; ++i) {
+    const std::uint32_t* t = &s.tri[3 * s.adj_faces[i]];
+    for (int k = 0; k < 3; ++k)
+      if (t[k] == b && t[(k + 1) % 3] == a) return true;
+  }
+  return false;
+}
+
+// Every edge once (interior edges from the halfedge with a < b, boundary edges from their only
+// halfedge), with its planned collapse.
+void plan_pass(const State& s, std::vector<std::uint64_t>& edges, std::vector<Candidate>& out) {
+  const std::size_t m = s.tri.size() / 3;
+  edges.assign(3 * m, ~0ull);
+  parallel_for_each_index(m, [&](std::size_t f) {
+    if (!s.face_alive[f]) return;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = s.tri[3 * f + k], b = s.tri[3 * f + (k + 1) % 3];
+      if (a < b || !has_halfedge(s, b, a)) edges[3 * f + k] = std::uint64_t(a) << 32 | b;
+    }
+  });
+  edges.erase(std::remove(edges.begin(), edges.end(), ~0ull), edges.end());
+  out.resize(edges.size());
+  parallel_for_each_index(edges.size(), [&](std::size_t i) {
+    out[i] = plan_collapse(s, std::uint32_t(edges[i] >> 32), std::uint32_t(edges[i] & 0xffffffffu));
+  });
+}
+
+// Counting sort by the top 16 bits of the float error (sign, exponent, 7 mantissa bits).
+void rank(const std::vector<Candidate>& c, std::vector<std::uint32_t>& order, std::vector<std::uint32_t>& keys) {
+  constexpr std::size_t kBuckets = 1u << 16;
+  std::vector<std::uint32_t> histogram(kBuckets + 1, 0);
+  keys.resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const float e = static_cast<float>(std::min(c[i].error, 3e38));
+    std::uint32_t bits;
+    std::memcpy(&bits, &e, 4);
+    keys[i] = bits >> 16;
+    ++histogram[keys[i] + 1];
+  }
+  for (std::size_t b = 0; b < kBuckets; ++b) histogram[b + 1] += histogram[b];
+  order.resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) order[histogram[keys[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+void count_refusal(DecimateResult& r, Verdict v) {
+  switch (v) {
+    case Verdict::Flip: ++r.refused_by_flip; break;
+    case Verdict::Link: ++r.refused_by_link; break;
+    case Verdict::Degenerate: ++r.refused_by_degenerate; break;
+    case Verdict::Normal: ++r.refused_by_normal; break;
+    case Verdict::Error: ++r.refused_by_error; break;
+    case Verdict::Quality: ++r.refused_by_quality; break;
+    case Verdict::Feature: ++r.refused_by_feature; break;
+    case Verdict::SelfIntersection: ++r.refused_by_self_intersection; break;
+    case Verdict::Ok: break;
+  }
+}
+
+// One ranked pass; returns the number of collapses done.
+std::size_t run_pass(State& s, const std::vector<Candidate>& cand, const std::vector<std::uint32_t>& order,
+                     std::size_t target, DecimateResult& r) {
+  const std::size_t goal = (s.live_faces - target + 1) / 2;
+  const double error_goal = goal < order.size() ? 1.5 * cand[order[goal]].error : INFINITY;
+  std::size_t done = 0;
+  for (std::uint32_t i : order) {
+    if (s.live_faces <= target) break;
+    const Candidate& c = cand[i];
+    if (c.error > error_goal && done > goal / 10) break;
+    if (s.locked[c.from] || s.locked[c.to]) continue;
+    const Verdict v = check_collapse(s, c);
+    if (v != Verdict::Ok) {
+      count_refusal(r, v);
+      continue;
+    }
+    commit_collapse(s, c);
+    r.max_quadric_error = std::max(r.max_quadric_error, c.error);
+    ++done;
+  }
+  return done;
+}
+
+}  // namespace
+
+DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) {
+  const auto t0 = std::chrono::steady_clock::now();
+  validate(params);
+  DecimateResult r;
+  State s;
+  s.params = &params;
+  const std::vector<std::uint32_t> vertex_of = extract(mesh, s);
+  r.faces_in = s.live_faces;
+  r.vertices_in = s.pos.size();
+  r.target_faces = params.target_faces ? params.target_faces
+                                       : static_cast<std::size_t>(std::llround(params.target_ratio * double(r.faces_in)));
+  build_adjacency(s);
+  r.features_from_property = init_features(s, mesh, vertex_of);
+  r.feature_edges_in = s.features.size();
+  for (std::uint8_t c : s.vclass)
+    r.corners += c == std::uint8_t(VertexClass::Corner) || c == std::uint8_t(VertexClass::LineEnd);
+  init_quadrics(s);
+  s.face_stamp.assign(s.tri.size() / 3, 0);
+
+  std::unique_ptr<ReferenceSurface> own_reference;
+  s.max_error = params.max_error > 0 ? params.max_error : params.max_error_rel * bbox_diagonal(mesh);
+  r.max_error_bound = s.max_error;
+  if (s.max_error > 0 || ctx.reference()) {
+    s.reference = ctx.reference();
+    if (!s.reference) {
+      std::vector<double> flat(3 * s.pos.size());
+      for (std::size_t v = 0; v < s.pos.size(); ++v)
+        for (int k = 0; k < 3; ++k) flat[3 * v + k] = s.pos[v][k];
+      own_reference = std::make_unique<ReferenceSurface>(std::move(flat), s.tri);
+      s.reference = own_reference.get();
+    }
+  }
+  if (s.max_error > 0) init_error_bound(s);
+
+  std::vector<std::uint64_t> edges;
+  std::vector<Candidate> cand;
+  std::vector<std::uint32_t> order, keys;
+  while (s.live_faces > r.target_faces && r.passes < std::size_t(params.max_passes)) {
+    ctx.check_cancel();
+    if (r.passes > 0) build_adjacency(s);
+    plan_pass(s, edges, cand);
+    rank(cand, order, keys);
+    const std::size_t done = run_pass(s, cand, order, r.target_faces, r);
+    ++r.passes;
+    r.collapses += done;
+    ctx.progress("decimate", double(r.faces_in - s.live_faces) / double(std::max<std::size_t>(1, r.faces_in - r.target_faces)));
+    if (done == 0) break;
+  }
+  ctx.check_cancel();
+
+  Mesh out = rebuild_decimated(s, mesh, params.write_feature_properties, ctx);
+  r.faces_out = out.n_faces();
+  r.vertices_out = out.n_vertices();
+  r.reached_target = r.faces_out <= r.target_faces;
+  r.feature_edges_out = s.features.size();
+  if (s.reference) r.achieved_max_error = std::max(measure_forward_error(out, *s.reference), s.max_point_distance);
+  mesh = std::move(out);
+  r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses, {:.3f} s; refused flip {} link {} "
+                 "degenerate {} normal {} error {} quality {} feature {} self-intersection {}",
+                 r.faces_in, r.faces_out, r.target_faces, r.passes, r.collapses, r.time_s, r.refused_by_flip,
+                 r.refused_by_link, r.refused_by_degenerate, r.refused_by_normal, r.refused_by_error,
+                 r.refused_by_quality, r.refused_by_feature, r.refused_by_self_intersection);
+  return r;
+}
+
+}  // namespace meshprep

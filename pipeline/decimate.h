@@ -1,0 +1,96 @@
+// The `decimate` stage: quadric-error edge collapse (Garland & Heckbert 1997) that keeps sharp
+// features (Kobbelt et al. 1998: constraint planes along feature and boundary edges; feature
+// vertices move only along their own line, corners never), enforces a distance bound to the
+// reference surface, and refuses every collapse that would flip, degenerate, pinch (link
+// condition) or self-intersect. Collapses run in passes over independent vertex sets ranked by a
+// counting sort of their error (as meshoptimizer's simplifier), on flat arrays.
+#pragma once
+
+#include "pipeline/core/context.h"
+#include "pipeline/core/mesh.h"
+
+#include <cstddef>
+
+namespace meshprep {
+
+struct DecimateParams {
+  // Stop at this many faces; 0 = use target_ratio. Default 0, range >= 0.
+  std::size_t target_faces = 0;
+  // Target as a fraction of the input face count, used when target_faces == 0. Default 0.1, range (0, 1].
+  double target_ratio = 0.1;
+  // Enforced bound on the two-sided distance to the reference surface (ctx.reference(), else the
+  // input), in input units; 0 = no bound (then max_error_rel decides). Default 0, range >= 0.
+  double max_error = 0;
+  // The same bound as a fraction of the input's bbox diagonal, used when max_error == 0; 0 = none.
+  // Default 0, range [0, 1].
+  double max_error_rel = 0;
+  // Refuse a collapse that turns the normal of any face of the new fan by more than this from the
+  // same face's normal before the collapse, in degrees; 0 = only flips (> 90°) are refused.
+  // Default 0, range [0, 90].
+  double max_normal_deviation_deg = 0;
+  // Refuse a collapse producing a face of quality 4√3·area / (sum of squared edge lengths) below
+  // this (1 = equilateral), unless that face was already worse before. Default 0 (off), range [0, 1].
+  double min_triangle_quality = 0;
+  // Refuse a collapse producing a face of aspect ratio (longest edge / (2√3·inradius)) above this,
+  // unless that face was already worse before. Default 0 (off), range 0 or >= 1.
+  double max_aspect_ratio = 0;
+  // Smallest interior angle a face of a new fan may have; below it the face counts as degenerate
+  // and the collapse is refused, in degrees. Default 1, range [0, 30].
+  double degenerate_angle_deg = 1;
+  // Feature edges by dihedral angle (angle between face normals, 0 = flat) when the mesh has no
+  // "e:feature" property, in degrees. Boundary edges and region borders are features always.
+  // Default 30, range [0, 180].
+  double feature_angle_deg = 30;
+  // A vertex on two feature edges that turn by more than this is a corner (never moves); used
+  // when the mesh has no "v:class" property, in degrees. Default 50, range [0, 180].
+  double corner_angle_deg = 50;
+  // true: feature edges never collapse; false: they collapse only along their own line (the kept
+  // vertex is one of the two endpoints, so the line's vertices stay input line vertices).
+  // Default false.
+  bool lock_features = false;
+  // Refuse collapses whose new fan would cross a face of the surrounding 2-ring. Default true.
+  bool check_self_intersections = true;
+  // Weight of the constraint planes along feature and boundary edges, relative to the area
+  // weight of face planes (both scale as length² · distance²). Default 1, range >= 0.
+  double feature_plane_weight = 1;
+  // Upper bound on collapse passes. Default 500, range >= 1.
+  int max_passes = 500;
+  // Write "e:feature", "e:feature_line" (when the input had it) and "v:class" on the output.
+  // Default true.
+  bool write_feature_properties = true;
+};
+
+struct DecimateResult {
+  std::size_t faces_in = 0, faces_out = 0;
+  std::size_t vertices_in = 0, vertices_out = 0;
+  std::size_t target_faces = 0;           // the face count aimed at
+  bool reached_target = false;            // faces_out <= target_faces
+  std::size_t collapses = 0;              // edge collapses done
+  std::size_t passes = 0;                 // ranked passes over independent sets
+  std::size_t feature_edges_in = 0, feature_edges_out = 0;
+  std::size_t corners = 0;                // corner + line-end vertices (never moved)
+  bool features_from_property = false;    // true when the mesh's "e:feature" decided
+  // Collapse attempts refused, by reason (an edge refused in several passes counts each time).
+  std::size_t refused_by_flip = 0;        // a face normal would turn by more than 90°
+  std::size_t refused_by_link = 0;        // link condition (would be non-manifold) or duplicate face
+  std::size_t refused_by_degenerate = 0;  // a face would fall under degenerate_angle_deg
+  std::size_t refused_by_normal = 0;      // beyond max_normal_deviation_deg
+  std::size_t refused_by_error = 0;       // the distance bound would be exceeded
+  std::size_t refused_by_quality = 0;     // min_triangle_quality / max_aspect_ratio
+  std::size_t refused_by_feature = 0;     // locked feature, corner, or an edge across two feature lines
+  std::size_t refused_by_self_intersection = 0;
+  double max_quadric_error = 0;           // largest quadric error of a done collapse (area · length²)
+  double max_error_bound = 0;             // the enforced absolute distance bound (0 = none)
+  // Largest distance measured from the output (vertices, edge midpoints, centroids) to the
+  // reference, and with a bound also from every input vertex to the output; input units; -1 when
+  // there was neither a reference in ctx nor a bound.
+  double achieved_max_error = -1;
+  double time_s = 0;
+};
+
+// Decimates `mesh` in place. Throws Error(InvalidJob) on out-of-range params,
+// Error(InvalidInput) on a mesh that is not a triangle mesh, Cancelled when ctx is cancelled
+// (the mesh is then unchanged).
+DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx);
+
+}  // namespace meshprep

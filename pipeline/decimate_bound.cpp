@@ -1,0 +1,131 @@
+// The enforced distance bound of the decimate stage, in both directions.
+// Output → reference: the distance to a surface is 1-Lipschitz, so a face whose sample grid of
+// spacing L/k (L its longest edge) lies within E − L/(k√3) of the reference lies within E
+// everywhere (every point of a triangle is within L/√3 of one of its corners). That certificate
+// is used when k <= 6 suffices; a face too large against its slack must instead have all 28
+// samples of the k = 6 grid within E (denser than the quality report's 7 per face), which bounds
+// the distance at the samples, not between them.
+// Reference → output: every input vertex is a point assigned to the output face it is close to
+// (as OpenMesh's ModHausdorffT and Cohen et al.'s simplification envelopes keep them); a
+// collapse is legal only if every point of the changed fans finds a new fan face within E.
+#include "pipeline/core/geometry.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/decimate_detail.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace meshprep::decimate_detail {
+
+namespace {
+
+constexpr int kMaxGrid = 6;  // finest sample grid per face (28 samples)
+
+bool within(const State& s, const Vec3& x, double radius, double* distance) {
+  ReferenceSurface::QueryOptions o;
+  o.max_distance = radius;
+  const ClosestPoint cp = s.reference->closest_point(x, o);
+  if (!cp.found || cp.distance > radius) return false;
+  if (distance) *distance = cp.distance;
+  return true;
+}
+
+bool face_within(const State& s, const std::array<Vec3, 3>& q) {
+  const double E = s.max_error;
+  double dmax = 0;
+  for (const Vec3& x : q) {
+    double d = 0;
+    if (!within(s, x, E, &d)) return false;
+    dmax = std::max(dmax, d);
+  }
+  const double L = std::sqrt(std::max({(q[1] - q[0]).sqrnorm(), (q[2] - q[1]).sqrnorm(), (q[0] - q[2]).sqrnorm()}));
+  const double cover1 = L / std::sqrt(3.0);
+  if (dmax + cover1 <= E) return true;
+  // Lipschitz cover where a grid of at most kMaxGrid suffices; beyond that the samples of the
+  // finest grid must lie within E themselves.
+  const double slack = E - dmax;
+  const double needed = slack > 0 ? std::ceil(cover1 / (0.5 * slack)) : INFINITY;
+  const int k = needed <= kMaxGrid ? std::max(2, static_cast<int>(needed)) : kMaxGrid;
+  const double radius = needed <= kMaxGrid ? E - cover1 / k : E;
+  for (int i = 0; i <= k; ++i)
+    for (int j = 0; i + j <= k; ++j) {
+      if ((i == 0 && j == 0) || (i == k) || (j == k)) continue;  // corners were checked
+      const double a = double(i) / k, b = double(j) / k;
+      if (!within(s, q[0] + a * (q[1] - q[0]) + b * (q[2] - q[0]), radius, nullptr)) return false;
+    }
+  return true;
+}
+
+void collect(State& s, std::uint32_t f) {
+  for (std::uint32_t pt = s.face_head[f]; pt != kNone; pt = s.point_next[pt]) s.points.push_back(pt);
+}
+
+}  // namespace
+
+void init_error_bound(State& s) {
+  const std::size_t n = s.pos.size();
+  s.original = s.pos;
+  s.holds_point.assign(n, 1);
+  s.point_next.assign(n, kNone);
+  s.face_head.assign(s.tri.size() / 3, kNone);
+  s.max_point_distance = 0;
+}
+
+Verdict check_error_bound(State& s, const Candidate& c) {
+  const std::uint32_t u = c.from, v = c.to;
+  const bool to_moves = c.p != s.pos[v];
+  s.fan_geom.clear();
+  for (std::uint32_t f : s.fan) {
+    std::array<Vec3, 3> q;
+    bool changed = false;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t w = s.tri[3 * f + k];
+      changed |= w == u || (w == v && to_moves);
+      q[k] = (w == u || w == v) ? c.p : s.pos[w];
+    }
+    if (changed && !face_within(s, q)) return Verdict::Error;
+    s.fan_geom.push_back(q);
+  }
+  s.points.clear();
+  s.for_each_face(u, [&](std::uint32_t f) { collect(s, f); });
+  if (to_moves)  // faces on the edge were collected with from's fan already
+    s.for_each_face(v, [&](std::uint32_t f) {
+      if (s.tri[3 * f] != u && s.tri[3 * f + 1] != u && s.tri[3 * f + 2] != u) collect(s, f);
+    });
+  if (s.holds_point[u]) s.points.push_back(u);
+  if (to_moves && s.holds_point[v]) s.points.push_back(v);
+  s.point_face.clear();
+  const double E2 = s.max_error * s.max_error;
+  double worst2 = 0;
+  for (std::uint32_t pt : s.points) {
+    const Vec3& x = s.original[pt];
+    std::uint32_t found = kNone;
+    double d2 = 0;
+    for (std::size_t i = 0; i < s.fan.size() && found == kNone; ++i) {
+      const auto& q = s.fan_geom[i];
+      d2 = (geom::closest_point_on_triangle(x, q[0], q[1], q[2]) - x).sqrnorm();
+      if (d2 <= E2) found = s.fan[i];
+    }
+    if (found == kNone) return Verdict::Error;
+    worst2 = std::max(worst2, d2);
+    s.point_face.push_back(found);
+  }
+  s.pending_point_distance = std::sqrt(worst2);
+  return Verdict::Ok;
+}
+
+void commit_error_bound(State& s, const Candidate& c) {
+  const bool to_moves = c.p != s.pos[c.to];
+  s.for_each_face(c.from, [&](std::uint32_t f) { s.face_head[f] = kNone; });
+  if (to_moves) s.for_each_face(c.to, [&](std::uint32_t f) { s.face_head[f] = kNone; });
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    const std::uint32_t pt = s.points[i], f = s.point_face[i];
+    s.point_next[pt] = s.face_head[f];
+    s.face_head[f] = pt;
+  }
+  s.holds_point[c.from] = 0;
+  if (to_moves) s.holds_point[c.to] = 0;
+  s.max_point_distance = std::max(s.max_point_distance, s.pending_point_distance);
+}
+
+}  // namespace meshprep::decimate_detail

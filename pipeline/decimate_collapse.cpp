@@ -1,0 +1,235 @@
+// Legality of one edge collapse and its commit, on the flat index buffer. The veto checks follow
+// OpenMesh's Decimater modules (ModNormalFlipping, ModAspectRatio) and the topological link
+// condition of Dey et al. 1999 (the common neighbours of the two endpoints are exactly the
+// vertices opposite the edge); a local test of the new fan against its 2-ring faces refuses
+// self-intersections the collapse would create.
+#include "pipeline/core/geometry.h"
+#include "pipeline/core/triangle_bvh.h"
+#include "pipeline/decimate_detail.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace meshprep::decimate_detail {
+
+// decimate_bound.cpp
+Verdict check_error_bound(State& s, const Candidate& c);
+void commit_error_bound(State& s, const Candidate& c);
+
+namespace {
+
+bool has_vertex(const State& s, std::uint32_t f, std::uint32_t v) {
+  const std::uint32_t* t = &s.tri[3 * f];
+  return t[0] == v || t[1] == v || t[2] == v;
+}
+
+void push_unique(std::vector<std::uint32_t>& list, std::uint32_t x) {
+  if (std::find(list.begin(), list.end(), x) == list.end()) list.push_back(x);
+}
+
+// Positions of face f after the collapse (from and to both at p).
+std::array<Vec3, 3> moved_face(const State& s, std::uint32_t f, const Candidate& c) {
+  std::array<Vec3, 3> q;
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t w = s.tri[3 * f + k];
+    q[k] = (w == c.from || w == c.to) ? c.p : s.pos[w];
+  }
+  return q;
+}
+
+std::array<Vec3, 3> current_face(const State& s, std::uint32_t f) {
+  return {s.pos[s.tri[3 * f]], s.pos[s.tri[3 * f + 1]], s.pos[s.tri[3 * f + 2]]};
+}
+
+// Link condition plus the duplicate-face test; fills ring_a (around from), ring_b (around to)
+// and fan (the surviving faces around both, whose geometry the collapse changes).
+bool link_ok(State& s, const Candidate& c) {
+  const std::uint32_t u = c.from, v = c.to;
+  s.ring_a.clear();
+  s.ring_b.clear();
+  s.fan.clear();
+  std::uint32_t opposite[2] = {kNone, kNone};
+  int shared_faces = 0;
+  bool ok = true;
+  s.for_each_face(u, [&](std::uint32_t f) {
+    for (int k = 0; k < 3; ++k)
+      if (const std::uint32_t w = s.tri[3 * f + k]; w != u) push_unique(s.ring_a, w);
+    if (!has_vertex(s, f, v)) {
+      s.fan.push_back(f);
+      return;
+    }
+    if (shared_faces == 2) ok = false;
+    else
+      for (int k = 0; k < 3; ++k)
+        if (const std::uint32_t w = s.tri[3 * f + k]; w != u && w != v) opposite[shared_faces] = w;
+    ++shared_faces;
+  });
+  s.for_each_face(v, [&](std::uint32_t f) {
+    for (int k = 0; k < 3; ++k)
+      if (const std::uint32_t w = s.tri[3 * f + k]; w != v) push_unique(s.ring_b, w);
+    if (!has_vertex(s, f, u)) s.fan.push_back(f);
+  });
+  if (!ok || shared_faces == 0) return false;
+  // A boundary edge has one face; two boundary vertices joined by an interior edge would pinch.
+  if (s.boundary[u] && s.boundary[v] && shared_faces != 1) return false;
+  int common = 0;
+  for (std::uint32_t w : s.ring_a) {
+    if (w == v || std::find(s.ring_b.begin(), s.ring_b.end(), w) == s.ring_b.end()) continue;
+    if (w != opposite[0] && w != opposite[1]) return false;
+    ++common;
+  }
+  if (common != shared_faces) return false;
+  // A face of from's fan must not become a copy of a face of to's fan (tetrahedron-like pockets).
+  for (std::uint32_t f : s.fan) {
+    if (!has_vertex(s, f, u)) continue;
+    for (std::uint32_t g : s.fan) {
+      if (g == f || has_vertex(s, g, u)) continue;
+      int same = 0;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t w = s.tri[3 * f + k];
+        same += has_vertex(s, g, w == u ? v : w);
+      }
+      if (same == 3) return false;
+    }
+  }
+  return true;
+}
+
+double quality(const std::array<Vec3, 3>& q) {
+  const double l2 = (q[1] - q[0]).sqrnorm() + (q[2] - q[1]).sqrnorm() + (q[0] - q[2]).sqrnorm();
+  return l2 > 0 ? 4 * std::sqrt(3.0) * geom::triangle_area(q[0], q[1], q[2]) / l2 : 0;
+}
+
+Verdict shape_ok(const State& s, const Candidate& c) {
+  const DecimateParams& prm = *s.params;
+  const double min_angle = geom::deg_to_rad(prm.degenerate_angle_deg);
+  const double cos_normal = prm.max_normal_deviation_deg > 0 ? std::cos(geom::deg_to_rad(prm.max_normal_deviation_deg)) : 0;
+  const bool to_moves = c.p != s.pos[c.to];
+  for (std::uint32_t f : s.fan) {
+    if (!to_moves && !has_vertex(s, f, c.from)) continue;  // geometry unchanged
+    const std::array<Vec3, 3> q = moved_face(s, f, c), o = current_face(s, f);
+    const Vec3 nn = geom::triangle_normal(q[0], q[1], q[2]);
+    if (nn.sqrnorm() == 0 || geom::triangle_angles(q[0], q[1], q[2]).min() < min_angle) return Verdict::Degenerate;
+    const Vec3 no = geom::triangle_normal(o[0], o[1], o[2]);
+    if (no.sqrnorm() > 0) {
+      const double d = OpenMesh::dot(nn, no);
+      if (d <= 0) return Verdict::Flip;
+      if (prm.max_normal_deviation_deg > 0 && d < cos_normal) return Verdict::Normal;
+    }
+    if (prm.min_triangle_quality > 0) {
+      const double qn = quality(q);
+      if (qn < prm.min_triangle_quality && qn < quality(o)) return Verdict::Quality;
+    }
+    if (prm.max_aspect_ratio > 0) {
+      const double an = geom::aspect_ratio(q[0], q[1], q[2]);
+      if (an > prm.max_aspect_ratio && an > geom::aspect_ratio(o[0], o[1], o[2])) return Verdict::Quality;
+    }
+  }
+  return Verdict::Ok;
+}
+
+Aabb box_of(const std::array<Vec3, 3>& q) {
+  Aabb b{q[0], q[0]};
+  for (int k = 1; k < 3; ++k)
+    for (int i = 0; i < 3; ++i) b.lo[i] = std::min(b.lo[i], q[k][i]), b.hi[i] = std::max(b.hi[i], q[k][i]);
+  return b;
+}
+
+// Does the open segment s0-s1 pass through the interior of triangle q? Touching within eps does
+// not count (a shared vertex's neighbourhood always touches).
+bool segment_crosses(const Vec3& s0, const Vec3& s1, const std::array<Vec3, 3>& q, double eps) {
+  const Vec3 n = geom::triangle_normal(q[0], q[1], q[2]);
+  if (n.sqrnorm() == 0) return false;
+  const double d0 = OpenMesh::dot(n, s0 - q[0]), d1 = OpenMesh::dot(n, s1 - q[0]);
+  if ((d0 > -eps && d1 > -eps) || (d0 < eps && d1 < eps)) return false;
+  const Vec3 x = s0 + (d0 / (d0 - d1)) * (s1 - s0);
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 e = q[(k + 1) % 3] - q[k];
+    const double len = e.norm();
+    if (OpenMesh::dot(OpenMesh::cross(e, x - q[k]), n) <= eps * len) return false;
+  }
+  return true;
+}
+
+bool faces_cross(const std::array<Vec3, 3>& f, const std::uint32_t* fv, const std::array<Vec3, 3>& g,
+                 const std::uint32_t* gv, double eps) {
+  int shared = 0, fi = -1, gi = -1;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (fv[i] == gv[j]) ++shared, fi = i, gi = j;
+  if (shared == 0) return triangles_cross(f, g, eps);
+  if (shared == 1)
+    return segment_crosses(f[(fi + 1) % 3], f[(fi + 2) % 3], g, eps) ||
+           segment_crosses(g[(gi + 1) % 3], g[(gi + 2) % 3], f, eps);
+  // Sharing an edge: only a fold back onto the neighbour (dihedral ~180°) intersects.
+  const Vec3 nf = geom::triangle_normal(f[0], f[1], f[2]), ng = geom::triangle_normal(g[0], g[1], g[2]);
+  return OpenMesh::dot(nf, ng) < -0.9995;
+}
+
+bool self_intersection_free(State& s, const Candidate& c) {
+  if (++s.stamp == 0) std::fill(s.face_stamp.begin(), s.face_stamp.end(), 0), s.stamp = 1;
+  for (std::uint32_t f : s.fan) s.face_stamp[f] = s.stamp;
+  s.for_each_face(c.from, [&](std::uint32_t f) { s.face_stamp[f] = s.stamp; });
+  s.ring2.clear();
+  for (const auto* ring : {&s.ring_a, &s.ring_b})
+    for (std::uint32_t w : *ring)
+      if (w != c.from && w != c.to)
+        s.for_each_face(w, [&](std::uint32_t g) {
+          if (s.face_stamp[g] != s.stamp) s.face_stamp[g] = s.stamp, s.ring2.push_back(g);
+        });
+  const bool to_moves = c.p != s.pos[c.to];
+  for (std::uint32_t f : s.fan) {
+    if (!to_moves && !has_vertex(s, f, c.from)) continue;
+    const std::array<Vec3, 3> q = moved_face(s, f, c);
+    std::uint32_t qv[3];
+    for (int k = 0; k < 3; ++k) qv[k] = s.tri[3 * f + k] == c.from ? c.to : s.tri[3 * f + k];
+    const Aabb bq = box_of(q);
+    const double eps = 1e-9 * std::sqrt((bq.hi - bq.lo).sqrnorm());
+    for (std::uint32_t g : s.ring2) {
+      const std::array<Vec3, 3> r = current_face(s, g);
+      if (!bq.overlaps(box_of(r))) continue;
+      if (faces_cross(q, qv, r, &s.tri[3 * g], eps)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+Verdict check_collapse(State& s, const Candidate& c) {
+  if (c.feature_refused) return Verdict::Feature;
+  if (!link_ok(s, c)) return Verdict::Link;
+  if (const Verdict v = shape_ok(s, c); v != Verdict::Ok) return v;
+  if (s.params->check_self_intersections && !self_intersection_free(s, c)) return Verdict::SelfIntersection;
+  if (s.max_error > 0) return check_error_bound(s, c);
+  return Verdict::Ok;
+}
+
+void commit_collapse(State& s, const Candidate& c) {
+  const std::uint32_t u = c.from, v = c.to;
+  if (s.max_error > 0) commit_error_bound(s, c);  // needs the pre-collapse fans
+  s.for_each_face(u, [&](std::uint32_t f) {
+    if (has_vertex(s, f, v)) {
+      s.face_alive[f] = 0;
+      --s.live_faces;
+      return;
+    }
+    for (int k = 0; k < 3; ++k)
+      if (s.tri[3 * f + k] == u) s.tri[3 * f + k] = v;
+  });
+  if (s.vclass[u] != std::uint8_t(VertexClass::Smooth))
+    for (std::uint32_t w : s.ring_a) {
+      if (!s.features.contains(u, w)) continue;
+      const int line = s.features.line(u, w);
+      s.features.erase(u, w);
+      if (w != v) s.features.insert(v, w, line);
+    }
+  s.pos[v] = c.p;
+  s.quadric[v] += s.quadric[u];
+  s.vertex_alive[u] = 0;
+  s.merged_from[v] = u;
+  s.locked[u] = s.locked[v] = 1;
+}
+
+}  // namespace meshprep::decimate_detail

@@ -1,0 +1,140 @@
+// Private state of the decimate stage (decimate*.cpp only): flat arrays of positions, an index
+// buffer with alive flags (face ids stay stable for the whole run), a vertex→face CSR adjacency
+// rebuilt per pass, quadrics, vertex classes and a feature-edge hash map keyed by vertex pair.
+#pragma once
+
+#include "pipeline/core/context.h"
+#include "pipeline/core/mesh.h"
+#include "pipeline/decimate.h"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace meshprep {
+class ReferenceSurface;
+}
+
+namespace meshprep::decimate_detail {
+
+inline constexpr std::uint32_t kNone = 0xffffffffu;
+
+// Symmetric 4x4 quadric: Q(p) = pᵀAp + 2bᵀp + c.
+struct Quadric {
+  double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0, b0 = 0, b1 = 0, b2 = 0, c = 0;
+  void add_plane(const Vec3& n, double d, double w);  // plane n·x + d = 0 (n unit), weight w
+  Quadric& operator+=(const Quadric& q);
+  double eval(const Vec3& p) const;
+  bool minimizer(Vec3& out) const;  // false when A is (nearly) singular
+};
+
+// Open-addressing map from an undirected vertex pair to a feature-line id (-1 = no id).
+class FeatureEdges {
+ public:
+  void reset(std::size_t expected);
+  static std::uint64_t key(std::uint32_t a, std::uint32_t b) {
+    return a < b ? (std::uint64_t(a) << 32 | b) : (std::uint64_t(b) << 32 | a);
+  }
+  bool contains(std::uint32_t a, std::uint32_t b) const { return find(key(a, b)) != kNoSlot; }
+  int line(std::uint32_t a, std::uint32_t b) const;
+  void insert(std::uint32_t a, std::uint32_t b, int line);
+  void erase(std::uint32_t a, std::uint32_t b);
+  std::size_t size() const { return live_; }
+  template <class Fn>
+  void for_each(Fn&& fn) const {
+    for (std::size_t i = 0; i < keys_.size(); ++i)
+      if (keys_[i] != kEmpty && keys_[i] != kTomb)
+        fn(std::uint32_t(keys_[i] >> 32), std::uint32_t(keys_[i] & 0xffffffffu), lines_[i]);
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~0ull, kTomb = ~0ull - 1;
+  static constexpr std::size_t kNoSlot = ~std::size_t{0};
+  std::size_t find(std::uint64_t k) const;
+  void rehash(std::size_t capacity);
+  std::vector<std::uint64_t> keys_;
+  std::vector<int> lines_;
+  std::size_t live_ = 0, used_ = 0;  // used_ counts tombstones too
+};
+
+// One candidate collapse: vertex `from` is removed, `to` is kept and moved to `p`.
+struct Candidate {
+  std::uint32_t from = kNone, to = kNone;
+  Vec3 p{0, 0, 0};
+  double error = 0;
+  bool feature_refused = false;  // kept in the ranking so refusals are counted where they bite
+};
+
+struct State {
+  const DecimateParams* params = nullptr;
+  std::vector<Vec3> pos;
+  std::vector<std::uint32_t> tri;  // 3 per face
+  std::vector<std::uint8_t> face_alive;
+  std::vector<int> region;
+  std::vector<std::uint8_t> vertex_alive;
+  std::vector<std::uint8_t> boundary;  // vertex on a boundary edge (stays so)
+  std::vector<std::uint8_t> vclass;    // VertexClass
+  std::vector<Quadric> quadric;
+  FeatureEdges features;
+  bool has_line_ids = false;
+  std::size_t live_faces = 0;
+
+  // Per pass.
+  std::vector<std::uint32_t> adj_offset, adj_faces;  // vertex → faces (CSR) at pass start
+  std::vector<std::uint32_t> merged_from;            // vertex merged into this one during the pass
+  std::vector<std::uint8_t> locked;
+
+  // Distance bound (max_error > 0): every input vertex is a point assigned to an output face.
+  const ReferenceSurface* reference = nullptr;
+  double max_error = 0;
+  std::vector<Vec3> original;                         // input positions (points)
+  std::vector<std::uint8_t> holds_point;              // vertex still at its input position
+  std::vector<std::uint32_t> face_head, point_next;   // per-face linked lists of points
+  double max_point_distance = 0;                      // largest accepted point-to-fan distance
+  double pending_point_distance = 0;                  // of the collapse being checked
+  std::vector<std::array<Vec3, 3>> fan_geom;          // fan faces after the collapse being checked
+
+  // Scratch buffers of the (serial) collapse loop, reused.
+  std::vector<std::uint32_t> fan, ring_a, ring_b, ring2, points, point_face;
+  std::vector<std::uint32_t> face_stamp;  // dedup of 2-ring faces: face_stamp[f] == stamp
+  std::uint32_t stamp = 0;
+
+  template <class Fn>
+  void for_each_face(std::uint32_t v, Fn&& fn) const {  // current alive faces around v
+    for (int pass = 0; pass < 2; ++pass) {
+      const std::uint32_t w = pass == 0 ? v : merged_from[v];
+      if (w == kNone) break;
+      for (std::uint32_t i = adj_offset[w]; i < adj_offset[w + 1]; ++i) {
+        const std::uint32_t f = adj_faces[i];
+        if (face_alive[f] && (tri[3 * f] == v || tri[3 * f + 1] == v || tri[3 * f + 2] == v)) fn(f);
+      }
+    }
+  }
+};
+
+// decimate_features.cpp
+// Fills features, vclass and boundary from the mesh's properties or by local detection; returns
+// true when "e:feature" decided. `vertex_of` maps mesh vertex idx → state index.
+bool init_features(State& s, const Mesh& mesh, const std::vector<std::uint32_t>& vertex_of);
+// Writes e:feature, e:feature_line, v:class on the rebuilt mesh (`state_of` maps back).
+void write_features(const State& s, Mesh& out, const std::vector<std::uint32_t>& state_of);
+
+// decimate_quadrics.cpp
+void init_quadrics(State& s);
+// Best collapse of edge (a, b) under the feature rules.
+Candidate plan_collapse(const State& s, std::uint32_t a, std::uint32_t b);
+
+// decimate_collapse.cpp
+enum class Verdict : std::uint8_t { Ok, Flip, Link, Degenerate, Normal, Error, Quality, Feature, SelfIntersection };
+Verdict check_collapse(State& s, const Candidate& c);  // fills s.fan / s.point_face on Ok
+void commit_collapse(State& s, const Candidate& c);     // after check_collapse returned Ok
+void init_error_bound(State& s);
+
+// decimate_output.cpp
+// The halfedge mesh of the alive faces, with the input's region names and, when asked, the
+// feature properties.
+Mesh rebuild_decimated(const State& s, const Mesh& input, bool write_properties, Context& ctx);
+// Largest distance from the output (vertices, edge midpoints, centroids) to the reference.
+double measure_forward_error(const Mesh& out, const ReferenceSurface& ref);
+
+}  // namespace meshprep::decimate_detail

@@ -1,0 +1,175 @@
+// Features for the decimate stage: taken from the mesh's "e:feature" / "e:feature_line" /
+// "v:class" properties when present (the features stage writes them), else detected locally by
+// dihedral angle; boundary edges and region borders are features always. Vertex classes follow
+// Kobbelt et al. 1998's vertex types: smooth, on one feature line, corner (>= 3 feature edges, a
+// line turning sharply, or two lines meeting) and line end; only line vertices may move.
+#include "pipeline/core/geometry.h"
+#include "pipeline/decimate_detail.h"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace meshprep::decimate_detail {
+
+// ---- FeatureEdges: linear probing over a power-of-two table, tombstones on erase.
+
+void FeatureEdges::reset(std::size_t expected) {
+  keys_.clear();
+  lines_.clear();
+  live_ = used_ = 0;
+  rehash(expected);
+}
+
+void FeatureEdges::rehash(std::size_t expected) {
+  std::size_t cap = 16;
+  while (cap < 2 * expected + 16) cap *= 2;
+  std::vector<std::uint64_t> old_keys(cap, kEmpty);
+  std::vector<int> old_lines(cap, -1);
+  old_keys.swap(keys_);
+  old_lines.swap(lines_);
+  live_ = used_ = 0;
+  for (std::size_t i = 0; i < old_keys.size(); ++i)
+    if (old_keys[i] != kEmpty && old_keys[i] != kTomb)
+      insert(std::uint32_t(old_keys[i] >> 32), std::uint32_t(old_keys[i] & 0xffffffffu), old_lines[i]);
+}
+
+std::size_t FeatureEdges::find(std::uint64_t k) const {
+  if (keys_.empty()) return kNoSlot;
+  const std::size_t mask = keys_.size() - 1;
+  for (std::size_t i = (k * 0x9E3779B97F4A7C15ull >> 17) & mask;; i = (i + 1) & mask) {
+    if (keys_[i] == k) return i;
+    if (keys_[i] == kEmpty) return kNoSlot;
+  }
+}
+
+int FeatureEdges::line(std::uint32_t a, std::uint32_t b) const {
+  const std::size_t i = find(key(a, b));
+  return i == kNoSlot ? -1 : lines_[i];
+}
+
+void FeatureEdges::insert(std::uint32_t a, std::uint32_t b, int line_id) {
+  const std::uint64_t k = key(a, b);
+  if (const std::size_t i = find(k); i != kNoSlot) {
+    lines_[i] = line_id;
+    return;
+  }
+  if (2 * (used_ + 1) > keys_.size()) rehash(live_ + 1);
+  const std::size_t mask = keys_.size() - 1;
+  std::size_t i = (k * 0x9E3779B97F4A7C15ull >> 17) & mask;
+  while (keys_[i] != kEmpty && keys_[i] != kTomb) i = (i + 1) & mask;
+  if (keys_[i] == kEmpty) ++used_;
+  keys_[i] = k;
+  lines_[i] = line_id;
+  ++live_;
+}
+
+void FeatureEdges::erase(std::uint32_t a, std::uint32_t b) {
+  const std::size_t i = find(key(a, b));
+  if (i == kNoSlot) return;
+  keys_[i] = kTomb;
+  --live_;
+}
+
+// ---- Detection and classification.
+
+namespace {
+
+Vec3 face_normal(const State& s, FaceHandle f, const Mesh& mesh, const std::vector<std::uint32_t>& vertex_of) {
+  Vec3 p[3];
+  int k = 0;
+  for (auto v : mesh.fv_range(f)) p[k++] = s.pos[vertex_of[v.idx()]];
+  return geom::triangle_normal(p[0], p[1], p[2]);
+}
+
+// Counts feature edges per vertex and remembers the first two feature neighbours.
+void classify(State& s, const std::vector<std::uint8_t>& given_class) {
+  const std::size_t n = s.pos.size();
+  std::vector<std::uint32_t> count(n, 0), nb(2 * n, kNone);
+  std::vector<int> nb_line(2 * n, -1);
+  s.features.for_each([&](std::uint32_t a, std::uint32_t b, int line_id) {
+    for (auto [v, w] : {std::pair{a, b}, std::pair{b, a}}) {
+      if (count[v] < 2) nb[2 * v + count[v]] = w, nb_line[2 * v + count[v]] = line_id;
+      ++count[v];
+    }
+  });
+  const double corner_rad = geom::deg_to_rad(s.params->corner_angle_deg);
+  s.vclass.assign(n, std::uint8_t(VertexClass::Smooth));
+  for (std::size_t v = 0; v < n; ++v) {
+    VertexClass c = VertexClass::Smooth;
+    if (count[v] == 1) c = VertexClass::LineEnd;
+    if (count[v] >= 3) c = VertexClass::Corner;
+    if (count[v] == 2) {
+      const double turn = geom::angle_between(s.pos[v] - s.pos[nb[2 * v]], s.pos[nb[2 * v + 1]] - s.pos[v]);
+      const bool two_lines = s.has_line_ids && nb_line[2 * v] != nb_line[2 * v + 1];
+      c = turn > corner_rad || two_lines ? VertexClass::Corner : VertexClass::Line;
+    }
+    // A class given by the features stage may only make a vertex more fixed, never freer.
+    if (!given_class.empty() && (given_class[v] == std::uint8_t(VertexClass::Corner) ||
+                                 given_class[v] == std::uint8_t(VertexClass::LineEnd)))
+      c = VertexClass(given_class[v]);
+    s.vclass[v] = std::uint8_t(c);
+  }
+}
+
+}  // namespace
+
+bool init_features(State& s, const Mesh& mesh, const std::vector<std::uint32_t>& vertex_of) {
+  OpenMesh::EPropHandleT<bool> feature_prop;
+  OpenMesh::EPropHandleT<int> line_prop;
+  OpenMesh::VPropHandleT<std::uint8_t> class_prop;
+  const bool has_feature = mesh.get_property_handle(feature_prop, kEdgeFeature);
+  s.has_line_ids = mesh.get_property_handle(line_prop, kEdgeFeatureLine);
+  const bool has_class = mesh.get_property_handle(class_prop, kVertexClass);
+  OpenMesh::FPropHandleT<int> region_prop;
+  const bool has_region = mesh.get_property_handle(region_prop, kFaceRegion);
+  const double cos_feature = std::cos(geom::deg_to_rad(s.params->feature_angle_deg));
+
+  s.boundary.assign(s.pos.size(), 0);
+  s.features.reset(1024);
+  for (auto e : mesh.edges()) {
+    const auto h = mesh.halfedge_handle(e, 0);
+    const std::uint32_t a = vertex_of[mesh.from_vertex_handle(h).idx()];
+    const std::uint32_t b = vertex_of[mesh.to_vertex_handle(h).idx()];
+    bool feature = false;
+    if (mesh.is_boundary(e)) {
+      s.boundary[a] = s.boundary[b] = 1;
+      feature = true;
+    } else {
+      const FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+      if (has_region && mesh.property(region_prop, f0) != mesh.property(region_prop, f1)) feature = true;
+      else if (has_feature) feature = mesh.property(feature_prop, e);
+      else
+        feature = OpenMesh::dot(face_normal(s, f0, mesh, vertex_of), face_normal(s, f1, mesh, vertex_of)) <
+                  cos_feature;
+    }
+    if (feature) s.features.insert(a, b, s.has_line_ids ? mesh.property(line_prop, e) : -1);
+  }
+  std::vector<std::uint8_t> given;
+  if (has_class) {
+    given.assign(s.pos.size(), 0);
+    for (auto v : mesh.vertices()) given[vertex_of[v.idx()]] = mesh.property(class_prop, v);
+  }
+  classify(s, given);
+  return has_feature;
+}
+
+void write_features(const State& s, Mesh& out, const std::vector<std::uint32_t>& state_of) {
+  OpenMesh::EPropHandleT<bool> feature_prop;
+  OpenMesh::EPropHandleT<int> line_prop;
+  OpenMesh::VPropHandleT<std::uint8_t> class_prop;
+  if (!out.get_property_handle(feature_prop, kEdgeFeature)) out.add_property(feature_prop, kEdgeFeature);
+  if (s.has_line_ids && !out.get_property_handle(line_prop, kEdgeFeatureLine))
+    out.add_property(line_prop, kEdgeFeatureLine);
+  if (!out.get_property_handle(class_prop, kVertexClass)) out.add_property(class_prop, kVertexClass);
+  for (auto e : out.edges()) {
+    const auto h = out.halfedge_handle(e, 0);
+    const std::uint32_t a = state_of[out.from_vertex_handle(h).idx()];
+    const std::uint32_t b = state_of[out.to_vertex_handle(h).idx()];
+    const bool feature = s.features.contains(a, b);
+    out.property(feature_prop, e) = feature;
+    if (s.has_line_ids) out.property(line_prop, e) = feature ? s.features.line(a, b) : -1;
+  }
+  for (auto v : out.vertices()) out.property(class_prop, v) = s.vclass[state_of[v.idx()]];
+}
+
+}  // namespace meshprep::decimate_detail

@@ -1,0 +1,274 @@
+// decimate stage: feature lines and corners of a box kept exactly, target reached on a sphere,
+// the distance bound enforced (measured by the quality report), regions and boundaries kept,
+// cancellation and parameter checks.
+#include "pipeline/decimate.h"
+
+#include "pipeline/core/error.h"
+#include "pipeline/core/geometry.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/quality.h"
+#include "tests/support/shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <set>
+
+namespace meshprep {
+namespace {
+
+QualityReport quality_of(const Mesh& m, const Mesh& input, Context& ctx) {
+  ReferenceSurface ref(input);
+  return compute_quality(m, QualityParams{}, &ref, ctx);
+}
+
+// Distance of p to the surface of the unit box, and whether it is inside the box's bounds.
+double box_surface_distance(const Vec3& p) {
+  double d = INFINITY;
+  for (int k = 0; k < 3; ++k) d = std::min({d, std::abs(p[k]), std::abs(p[k] - 1)});
+  return d;
+}
+
+std::size_t flipped_faces_on_sphere(const Mesh& m) {
+  std::size_t flipped = 0;
+  for (auto f : m.faces()) {
+    Vec3 q[3];
+    int k = 0;
+    for (auto v : m.fv_range(f)) q[k++] = m.point(v);
+    flipped += OpenMesh::dot(geom::triangle_normal(q[0], q[1], q[2]), q[0] + q[1] + q[2]) <= 0;
+  }
+  return flipped;
+}
+
+TEST(Decimate, BoxToItsMinimumKeepsFeatureLinesAndCorners) {
+  Context ctx;
+  const Mesh input = test::to_mesh(test::box({0, 0, 0}, {1, 1, 1}, 8));
+  Mesh m = input;
+  DecimateParams p;
+  p.target_faces = 1;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_EQ(r.faces_in, 6u * 8 * 8 * 2);
+  EXPECT_EQ(r.corners, 8u);
+  EXPECT_EQ(r.faces_out, 12u);  // the fewest a box with its 8 corners fixed can have
+  EXPECT_EQ(m.n_vertices(), 8u);
+  std::set<std::array<double, 3>> corners;
+  for (auto v : m.vertices()) {
+    const Vec3 p3 = m.point(v);
+    EXPECT_EQ(box_surface_distance(p3), 0.0);
+    corners.insert({p3[0], p3[1], p3[2]});
+  }
+  for (int c = 0; c < 8; ++c) EXPECT_TRUE(corners.count({double(c & 1), double(c >> 1 & 1), double(c >> 2 & 1)}));
+  // The 12 box edges survive as feature edges of total length 12, each on a box edge.
+  OpenMesh::EPropHandleT<bool> feature;
+  ASSERT_TRUE(m.get_property_handle(feature, kEdgeFeature));
+  double feature_length = 0;
+  for (auto e : m.edges()) {
+    if (!m.property(feature, e)) continue;
+    const Vec3 a = m.point(m.from_vertex_handle(m.halfedge_handle(e, 0)));
+    const Vec3 b = m.point(m.to_vertex_handle(m.halfedge_handle(e, 0)));
+    int same = 0;
+    for (int k = 0; k < 3; ++k) same += a[k] == b[k];
+    EXPECT_EQ(same, 2);  // axis-parallel, between two corners
+    feature_length += (a - b).norm();
+  }
+  EXPECT_NEAR(feature_length, 12.0, 1e-12);
+  EXPECT_EQ(r.feature_edges_out, 12u);
+  const QualityReport q = quality_of(m, input, ctx);
+  EXPECT_TRUE(q.topology.closed);
+  EXPECT_TRUE(q.topology.manifold);
+  EXPECT_EQ(q.topology.self_intersecting_pairs, 0u);
+  ASSERT_TRUE(q.normal_deviation.has_value());
+  EXPECT_LT(q.normal_deviation->all.max_deg, 1e-6);
+  EXPECT_LT(q.distance->hausdorff, 1e-12);
+}
+
+TEST(Decimate, LockedFeaturesKeepEveryInputFeatureEdge) {
+  Context ctx;
+  Mesh m = test::to_mesh(test::box({0, 0, 0}, {1, 1, 1}, 6));
+  DecimateParams p;
+  p.target_faces = 1;
+  p.lock_features = true;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_EQ(r.feature_edges_in, 12u * 6);
+  EXPECT_EQ(r.feature_edges_out, 12u * 6);
+  std::size_t on_box_edges = 0;
+  for (auto v : m.vertices()) {
+    int extreme = 0;
+    for (int k = 0; k < 3; ++k) extreme += m.point(v)[k] == 0 || m.point(v)[k] == 1;
+    on_box_edges += extreme >= 2;
+  }
+  EXPECT_EQ(on_box_edges, 8u + 12u * 5);  // every line vertex of the input is still there
+  EXPECT_GT(r.refused_by_feature, 0u);
+}
+
+TEST(Decimate, SphereReachesTargetClosedManifoldNoFlips) {
+  Context ctx;
+  const Mesh input = test::to_mesh(test::sphere({0, 0, 0}, 1, 5));
+  ctx.set_reference(std::make_shared<ReferenceSurface>(input));
+  Mesh m = input;
+  DecimateParams p;
+  p.target_ratio = 0.1;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_EQ(r.faces_in, 20480u);
+  EXPECT_EQ(r.target_faces, 2048u);
+  EXPECT_TRUE(r.reached_target);
+  EXPECT_NEAR(double(r.faces_out), 2048.0, 0.01 * 2048);
+  EXPECT_EQ(flipped_faces_on_sphere(m), 0u);
+  const QualityReport q = quality_of(m, input, ctx);
+  EXPECT_TRUE(q.topology.closed);
+  EXPECT_TRUE(q.topology.manifold);
+  EXPECT_EQ(q.topology.components, 1u);
+  EXPECT_EQ(q.topology.genus, 0);
+  EXPECT_EQ(q.topology.self_intersecting_pairs, 0u);
+  EXPECT_EQ(q.triangle_quality.degenerate_faces, 0u);
+  EXPECT_GE(q.triangle_quality.min_angle_deg, p.degenerate_angle_deg);
+  // 2048 faces on a unit sphere: chord sagitta of edges ~0.08 long is ~1e-3.
+  EXPECT_LT(q.distance->hausdorff, 5e-3);
+  EXPECT_LT(q.normal_deviation->all.p95_deg, 5.0);
+  // Measured at 7 points per face, as the report's forward distance (its sample points differ).
+  EXPECT_NEAR(r.achieved_max_error, q.distance->forward_max, 0.25 * q.distance->forward_max);
+}
+
+TEST(Decimate, MaxErrorIsEnforced) {
+  Context ctx;
+  const Mesh input = test::to_mesh(test::sphere({0, 0, 0}, 1, 4));
+  for (double bound : {2e-3, 1e-2}) {
+    Mesh m = input;
+    DecimateParams p;
+    p.target_ratio = 0.01;  // unreachable within the bound: the bound stops the decimation
+    p.max_error = bound;
+    const DecimateResult r = decimate(m, p, ctx);
+    EXPECT_FALSE(r.reached_target);
+    EXPECT_LT(r.faces_out, r.faces_in / 2);
+    EXPECT_GT(r.refused_by_error, 0u);
+    EXPECT_LE(r.achieved_max_error, bound);
+    const QualityReport q = quality_of(m, input, ctx);
+    EXPECT_LE(q.distance->hausdorff, bound) << "bound " << bound;
+    EXPECT_TRUE(q.topology.closed);
+  }
+}
+
+TEST(Decimate, RelativeMaxErrorUsesTheBboxDiagonal) {
+  Context ctx;
+  Mesh m = test::to_mesh(test::sphere({0, 0, 0}, 1, 3));
+  DecimateParams p;
+  p.max_error_rel = 1e-3;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_NEAR(r.max_error_bound, 1e-3 * 2 * std::sqrt(3.0), 1e-6);  // icosphere bbox ≈ [-1,1]³
+}
+
+// A "car-like" body: a sphere whose faces are labelled roof / body / floor by height.
+TEST(Decimate, RegionsAndTheirBordersAreKept) {
+  Context ctx;
+  TriangleSoup soup = test::sphere({0, 0, 0}, 1, 4);
+  soup.region_names = {"body", "roof", "floor"};
+  for (std::size_t t = 0; t < soup.triangle_count(); ++t) {
+    double z = 0;
+    for (int k = 0; k < 3; ++k) z += soup.positions[3 * soup.triangles[3 * t + k] + 2] / 3;
+    soup.face_region.push_back(z > 0.4 ? 1 : z < -0.4 ? 2 : 0);
+  }
+  const Mesh input = test::to_mesh(soup);
+  auto border_points = [](const Mesh& mesh) {
+    std::set<std::array<double, 3>> pts;
+    for (auto e : mesh.edges()) {
+      const auto h = mesh.halfedge_handle(e, 0);
+      if (face_region(mesh, mesh.face_handle(h)) == face_region(mesh, mesh.opposite_face_handle(h))) continue;
+      for (auto v : {mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)})
+        pts.insert({mesh.point(v)[0], mesh.point(v)[1], mesh.point(v)[2]});
+    }
+    return pts;
+  };
+  auto region_areas = [](const Mesh& mesh) {
+    std::vector<double> area(3, 0);
+    for (auto f : mesh.faces()) {
+      Vec3 q[3];
+      int k = 0;
+      for (auto v : mesh.fv_range(f)) q[k++] = mesh.point(v);
+      area[face_region(mesh, f)] += geom::triangle_area(q[0], q[1], q[2]);
+    }
+    return area;
+  };
+  Mesh m = input;
+  DecimateParams p;
+  p.target_ratio = 0.1;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_LT(r.faces_out, r.faces_in / 4);
+  const QualityReport q = quality_of(m, input, ctx);
+  EXPECT_TRUE(q.topology.closed);
+  EXPECT_TRUE(q.topology.manifold);
+  EXPECT_EQ(region_names(m), soup.region_names);
+  const auto in_border = border_points(input), out_border = border_points(m);
+  EXPECT_GE(out_border.size(), 6u);
+  for (const auto& pt : out_border) EXPECT_TRUE(in_border.count(pt)) << "border vertex left the input border";
+  const auto a_in = region_areas(input), a_out = region_areas(m);
+  for (int g = 0; g < 3; ++g) EXPECT_NEAR(a_out[g], a_in[g], 0.03 * a_in[g]) << "region " << g;
+}
+
+TEST(Decimate, OpenGridKeepsItsBoundary) {
+  Context ctx;
+  Mesh m = test::to_mesh(test::grid(1, 1, 24, 24));
+  DecimateParams p;
+  p.target_ratio = 0.05;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_TRUE(r.reached_target);
+  double boundary_length = 0;
+  std::size_t corners = 0;
+  for (auto v : m.vertices()) {
+    const Vec3 x = m.point(v);
+    EXPECT_EQ(x[2], 0.0);
+    const bool on_x = x[0] == 0 || x[0] == 1, on_y = x[1] == 0 || x[1] == 1;
+    if (m.is_boundary(v)) {
+      EXPECT_TRUE(on_x || on_y);
+    }
+    corners += on_x && on_y;
+  }
+  for (auto e : m.edges())
+    if (m.is_boundary(e)) boundary_length += m.calc_edge_length(e);
+  EXPECT_EQ(corners, 4u);
+  EXPECT_NEAR(boundary_length, 4.0, 1e-12);
+  const QualityReport q = compute_quality(m, QualityParams{}, nullptr, ctx);
+  EXPECT_EQ(q.topology.boundary_loops, 1u);
+  EXPECT_TRUE(q.topology.manifold);
+  EXPECT_EQ(q.topology.components, 1u);
+}
+
+TEST(Decimate, CancellationLeavesTheMeshUnchanged) {
+  Context ctx;
+  Mesh m = test::to_mesh(test::sphere({0, 0, 0}, 1, 3));
+  const std::size_t faces = m.n_faces();
+  ctx.request_cancel();
+  EXPECT_THROW(decimate(m, DecimateParams{}, ctx), Cancelled);
+  EXPECT_EQ(m.n_faces(), faces);
+}
+
+TEST(Decimate, BadParamsAreInvalidJob) {
+  Context ctx;
+  Mesh m = test::to_mesh(test::sphere({0, 0, 0}, 1, 1));
+  auto code_of = [&](auto set) {
+    DecimateParams p;
+    set(p);
+    try {
+      decimate(m, p, ctx);
+    } catch (const Error& e) {
+      return e.code();
+    }
+    return ExitCode::Ok;
+  };
+  EXPECT_EQ(code_of([](DecimateParams& p) { p.target_ratio = 0; }), ExitCode::InvalidJob);
+  EXPECT_EQ(code_of([](DecimateParams& p) { p.max_error = -1; }), ExitCode::InvalidJob);
+  EXPECT_EQ(code_of([](DecimateParams& p) { p.max_normal_deviation_deg = 120; }), ExitCode::InvalidJob);
+  EXPECT_EQ(code_of([](DecimateParams& p) { p.max_aspect_ratio = 0.5; }), ExitCode::InvalidJob);
+  EXPECT_EQ(code_of([](DecimateParams& p) { p.max_passes = 0; }), ExitCode::InvalidJob);
+}
+
+TEST(Decimate, EmptyMeshIsANoOp) {
+  Context ctx;
+  Mesh m;
+  const DecimateResult r = decimate(m, DecimateParams{}, ctx);
+  EXPECT_EQ(r.faces_out, 0u);
+  EXPECT_TRUE(r.reached_target);
+}
+
+}  // namespace
+}  // namespace meshprep
