@@ -102,15 +102,23 @@ Principal fit_paraboloid(const Mesh& mesh, const Vec3& p, const Vec3& n,
   if (samples.empty() || !(scale > 0)) return {};
   const double inv = static_cast<double>(samples.size()) / scale;
   const int unknowns = samples.size() >= 5 ? 5 : 3;
-  Mat5 m = Mat5::Zero();
-  Vec5 r = Vec5::Zero();
+  // Normal equations, upper triangle only (15 of 25 products per sample).
+  double acc[15] = {}, rhs[5] = {};
   for (std::uint32_t s : samples) {
     const Vec3 d = (mesh.point(VertexHandle(static_cast<int>(s))) - p) * inv;
     const double x = OpenMesh::dot(d, t1), y = OpenMesh::dot(d, t2), h = -OpenMesh::dot(d, n);
-    Vec5 u;
-    u << x * x, x * y, y * y, x, y;
-    m.noalias() += u * u.transpose();
-    r.noalias() += u * h;
+    const double u[5] = {x * x, x * y, y * y, x, y};
+    int k = 0;
+    for (int i = 0; i < 5; ++i) {
+      rhs[i] += u[i] * h;
+      for (int j = i; j < 5; ++j) acc[k++] += u[i] * u[j];
+    }
+  }
+  Mat5 m;
+  Vec5 r;
+  for (int i = 0, k = 0; i < 5; ++i) {
+    r[i] = rhs[i];
+    for (int j = i; j < 5; ++j, ++k) m(i, j) = m(j, i) = acc[k];
   }
   // Ridge per unknown: a rank-deficient neighbourhood (one sector triangle, collinear samples)
   // gets the small-norm solution instead of garbage; 1e-9 does not bias full-rank fits.
@@ -121,8 +129,14 @@ Principal fit_paraboloid(const Mesh& mesh, const Vec3& p, const Vec3& n,
   const double a = x[0] * inv, b = x[1] * inv, c = x[2] * inv;  // back to input units (h/ρ² scales by inv)
   const double mean = a + c, disc = std::sqrt((a - c) * (a - c) + b * b);
   const double k1 = mean + disc, k2 = mean - disc;  // eigenvalues of [[2a, b], [b, 2c]]
-  const double theta = 0.5 * std::atan2(b, a - c);   // eigenvector of k1
-  const Vec3 e1 = std::cos(theta) * t1 + std::sin(theta) * t2;
+  // Eigenvector of k1 without trigonometry: (b, k1 - 2a) or (k1 - 2c, b), whichever is longer.
+  double ex = b, ey = k1 - 2 * a;
+  const double fx = k1 - 2 * c, fy = b;
+  if (fx * fx + fy * fy > ex * ex + ey * ey) ex = fx, ey = fy;
+  const double elen = std::sqrt(ex * ex + ey * ey);
+  if (elen > 0) ex /= elen, ey /= elen;
+  else ex = 1, ey = 0;  // umbilic: any tangent direction
+  const Vec3 e1 = ex * t1 + ey * t2;
   const Vec3 e2 = OpenMesh::cross(n, e1);
   Principal out;
   if (std::abs(k1) >= std::abs(k2)) out = {k1, k2, e1, e2};

@@ -1,0 +1,196 @@
+// Feature detection and curvature on a ~1M-face mesh, meshprep next to the peers in the same run:
+//  - dihedral pass: meshprep's flat parallel edge classification (face normals precomputed once)
+//    vs OpenMesh's own per-edge loop (`mesh.calc_dihedral_angle(e)` over all edges);
+//  - curvature: meshprep's compute_curvature (flat, parallel) vs a plain per-vertex
+//    implementation of the same fit written the usual OpenMesh way (circulators, a std::set
+//    neighbourhood and an Eigen dynamic least-squares solve per vertex, serial).
+// Best of N runs each. Usage: features_bench [faces_millions=1] [runs=5]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <set>
+#include <vector>
+
+#include <time.h>
+
+#include <Eigen/Dense>
+#include <tbb/info.h>
+
+#include "pipeline/core/mesh_build.h"
+#include "pipeline/curvature.h"
+#include "pipeline/features.h"
+#include "pipeline/features_detail.h"
+
+using namespace meshprep;
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Process CPU seconds of the fastest run of the last best_of call: on a loaded machine,
+// n / (cpu / threads) estimates the rate on dedicated cores (assumes the loop scales).
+double g_best_cpu = 0;
+
+template <class Fn>
+double best_of(int runs, Fn&& fn) {
+  double best = 1e300;
+  for (int i = 0; i < runs; ++i) {
+    const double t = now_s(), c = cpu_s();
+    fn();
+    const double wall = now_s() - t;
+    if (wall < best) {
+      best = wall;
+      g_best_cpu = cpu_s() - c;
+    }
+  }
+  return best;
+}
+
+int g_threads = 1;
+// `threads`: cores the loop can use (1 for the serial peers).
+void row(const char* name, double wall, std::size_t n, const char* unit, int threads) {
+  std::printf("  %-46s %9.2f ms  %8.2f M %s/s   (cpu-time estimate on %d free core%s: %8.2f M/s)\n", name,
+              1e3 * wall, static_cast<double>(n) / wall / 1e6, unit, threads, threads > 1 ? "s" : "",
+              static_cast<double>(n) / (g_best_cpu / threads) / 1e6);
+}
+
+// Torus with a crease-free but curved surface; nu x nv quads, 2 triangles each.
+Mesh torus(int nu, int nv) {
+  TriangleSoup s;
+  const double pi = std::numbers::pi;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv, r = 3 + std::cos(v);
+      s.positions.insert(s.positions.end(), {r * std::cos(u), r * std::sin(u), std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>((i % nu) * nv + (j % nv)); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return build_mesh(s);
+}
+
+// The plain way: per vertex a std::set 2-ring by circulators, OpenMesh's vertex normal and a
+// dynamic-size Eigen least-squares solve of the same 5-unknown paraboloid.
+double plain_curvature(Mesh& mesh, std::vector<double>& kmax) {
+  kmax.assign(mesh.n_vertices(), 0);
+  double checksum = 0;
+  for (auto v : mesh.vertices()) {
+    std::set<int> ring;
+    for (auto w : mesh.vv_range(v)) {
+      ring.insert(w.idx());
+      for (auto x : mesh.vv_range(w)) ring.insert(x.idx());
+    }
+    ring.erase(v.idx());
+    Mesh::Normal n;
+    mesh.calc_vertex_normal_correct(v, n);
+    n.normalize();
+    const Vec3 e = std::abs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    const Vec3 t1 = OpenMesh::cross(n, e).normalized(), t2 = OpenMesh::cross(n, t1);
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(ring.size()), 5);
+    Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
+    Eigen::Index row = 0;
+    for (int w : ring) {
+      const Vec3 d = mesh.point(VertexHandle(w)) - mesh.point(v);
+      const double x = OpenMesh::dot(d, t1), y = OpenMesh::dot(d, t2);
+      a.row(row) << x * x, x * y, y * y, x, y;
+      h[row++] = -OpenMesh::dot(d, n);
+    }
+    const Eigen::VectorXd c = a.colPivHouseholderQr().solve(h);
+    const double mean = c[0] + c[2], disc = std::sqrt((c[0] - c[2]) * (c[0] - c[2]) + c[1] * c[1]);
+    kmax[static_cast<std::size_t>(v.idx())] = std::abs(mean + disc) >= std::abs(mean - disc) ? mean + disc : mean - disc;
+    checksum += kmax[static_cast<std::size_t>(v.idx())];
+  }
+  return checksum;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double millions = argc > 1 ? std::atof(argv[1]) : 1.0;
+  const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
+  const int nv_ring = 500;
+  const int nu = std::max(3, static_cast<int>(millions * 1e6 / (2.0 * nv_ring)));
+  Mesh mesh = torus(nu, nv_ring);
+  const std::size_t ne = mesh.n_edges(), nvert = mesh.n_vertices();
+  g_threads = tbb::info::default_concurrency();
+  double load[1] = {0};
+  getloadavg(load, 1);
+  std::printf("load average %.1f (other processes share the cores; wall rates are lower bounds)\n", load[0]);
+  std::printf("torus: %zu faces, %zu edges, %zu vertices; %d threads; best of %d runs\n", mesh.n_faces(), ne,
+              nvert, tbb::info::default_concurrency(), runs);
+
+  // --- dihedral pass ---
+  std::vector<Vec3> normals;
+  std::vector<double> areas;
+  const double t_normals = best_of(runs, [&] { compute_face_geometry(mesh, normals, areas); });
+  const double cpu_normals = g_best_cpu;
+  std::size_t ours_count = 0;
+  const double t_edges = best_of(runs, [&] {
+    const auto kind = features_detail::classify_edges(mesh, normals, nullptr, 0.5, 180.0);
+    ours_count = static_cast<std::size_t>(std::count(kind.begin(), kind.end(), features_detail::kDihedral));
+  });
+  const double cpu_edges = g_best_cpu;
+  std::size_t peer_count = 0;
+  const double threshold_rad = 0.5 * std::numbers::pi / 180;
+  const double t_peer = best_of(std::min(runs, 3), [&] {
+    peer_count = 0;
+    for (auto e : mesh.edges()) peer_count += std::abs(mesh.calc_dihedral_angle(e)) > threshold_rad;
+  });
+  const double cpu_peer = g_best_cpu;
+  std::printf("\ndihedral pass (threshold 0.5 deg; %zu vs %zu feature edges)\n", ours_count, peer_count);
+  row("meshprep edge loop (normals precomputed)", t_edges, ne, "edges", g_threads);
+  g_best_cpu = cpu_normals + cpu_edges;
+  row("meshprep face normals + edge loop", t_normals + t_edges, ne, "edges", g_threads);
+  g_best_cpu = cpu_peer;
+  row("OpenMesh calc_dihedral_angle loop (serial)", t_peer, ne, "edges", 1);
+  std::printf("  ratio (wall): %.1fx (edge loop), %.1fx (normals + edge loop)\n", t_peer / t_edges,
+              t_peer / (t_normals + t_edges));
+
+  // --- curvature ---
+  const std::vector<std::uint8_t> no_features(ne, 0);
+  CurvatureField field;
+  const double t_c1 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 1); });
+  const double cpu_c1 = g_best_cpu;
+  const double t_c2 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); });
+  const double cpu_c2 = g_best_cpu;
+  std::vector<double> plain_kmax;
+  double checksum = 0;
+  const double t_plain = best_of(1, [&] { checksum = plain_curvature(mesh, plain_kmax); });
+  const double cpu_plain = g_best_cpu;
+  double max_diff = 0;
+  for (std::size_t i = 0; i < nvert; ++i) max_diff = std::max(max_diff, std::abs(plain_kmax[i] - field.kmax[i]));
+  std::printf("\ncurvature (plain checksum %.6g; max |kmax difference| to meshprep 2-ring %.2e)\n", checksum, max_diff);
+  g_best_cpu = cpu_c1;
+  row("meshprep compute_curvature, 1 ring", t_c1, nvert, "vertices", g_threads);
+  g_best_cpu = cpu_c2;
+  row("meshprep compute_curvature, 2 rings (default)", t_c2, nvert, "vertices", g_threads);
+  g_best_cpu = cpu_plain;
+  row("plain per-vertex OpenMesh + Eigen, 2 rings (serial)", t_plain, nvert, "vertices", 1);
+  std::printf("  ratio (wall): %.1fx (2 rings)\n", t_plain / t_c2);
+
+  // --- whole stage ---
+  FeaturesParams p;
+  Context ctx;
+  FeaturesResult r;
+  const double t_stage = best_of(runs, [&] { r = detect_features(mesh, p, ctx); });
+  std::printf("\ndetect_features (defaults): %.2f ms (dihedral %.2f, lines %.2f, curvature %.2f ms)\n", 1e3 * t_stage,
+              1e3 * r.dihedral_time_s, 1e3 * r.lines_time_s, 1e3 * r.curvature_time_s);
+  p.robust = true;
+  const double t_robust = best_of(std::min(runs, 2), [&] { r = detect_features(mesh, p, ctx); });
+  std::printf("detect_features (robust):   %.2f ms (normal filter %.2f ms)\n", 1e3 * t_robust, 1e3 * r.filter_time_s);
+  return 0;
+}
