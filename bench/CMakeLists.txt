@@ -8,3 +8,8 @@ foreach(_src IN LISTS _benches)
   add_executable(${_name} ${_src})
   target_link_libraries(${_name} PRIVATE meshprep_io meshprep_pipeline meshoptimizer::meshoptimizer meshprep_warnings)
 endforeach()
+# The decimation bench also runs OpenMesh's Decimater, and reads fandisk from the shared meshes.
+if(TARGET decimate_bench)
+  target_link_libraries(decimate_bench PRIVATE OpenMeshTools)
+  target_compile_definitions(decimate_bench PRIVATE MESHPREP_SHARED_MESHES_DIR="${PROJECT_SOURCE_DIR}/../shared/data/meshes")
+endif()

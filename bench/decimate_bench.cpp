@@ -1,0 +1,213 @@
+// Decimation to 10% side by side: meshprep's decimate stage, meshoptimizer's meshopt_simplify
+// (0.18; target_error 1e-2, border not locked) and OpenMesh's Decimater (ModQuadric +
+// ModNormalFlipping, on an OpenMesh TriMesh of its own float type). Same input soup for all;
+// every output is judged by the same quality report against a reference surface of the input.
+// Inputs: a ~1M-face torus made in code, and fandisk (shared meshes) 1:4-split to ~830k faces.
+// Usage: decimate_bench [ratio=0.1] [skip_openmesh=0]
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include <meshoptimizer.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "io/mesh_io.h"
+#include "pipeline/core/geometry.h"
+#include "pipeline/core/mesh_build.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/decimate.h"
+#include "pipeline/quality.h"
+
+using namespace meshprep;
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+TriangleSoup torus(int nu, int nv) {
+  TriangleSoup s;
+  const double pi = std::numbers::pi;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv, r = 3 + std::cos(v);
+      s.positions.insert(s.positions.end(), {r * std::cos(u), r * std::sin(u), std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return std::uint32_t((i % nu) * nv + (j % nv)); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j)
+      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+  return s;
+}
+
+// One 1:4 midpoint split (keeps the geometry and its sharp edges exactly).
+TriangleSoup split4(const TriangleSoup& in) {
+  TriangleSoup s;
+  s.positions = in.positions;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+  auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
+    const auto key = std::minmax(a, b);
+    auto [it, fresh] = mid.try_emplace({key.first, key.second}, std::uint32_t(s.positions.size() / 3));
+    if (fresh)
+      for (int k = 0; k < 3; ++k) s.positions.push_back(0.5 * (in.positions[3 * a + k] + in.positions[3 * b + k]));
+    return it->second;
+  };
+  for (std::size_t t = 0; t < in.triangle_count(); ++t) {
+    const std::uint32_t a = in.triangles[3 * t], b = in.triangles[3 * t + 1], c = in.triangles[3 * t + 2];
+    const std::uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+    s.triangles.insert(s.triangles.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
+  }
+  return s;
+}
+
+struct Row {
+  std::string tool;
+  double time_s = 0;
+  std::size_t faces = 0;
+  double hausdorff_rel = 0, rms_rel = 0, normal_p95_deg = 0, min_angle_deg = 0;
+  std::size_t flipped = 0, degenerate = 0;
+};
+
+// Faces whose normal opposes the reference normal at the closest point of their centroid.
+std::size_t flipped_faces(const Mesh& m, const ReferenceSurface& ref) {
+  std::size_t n = 0;
+  for (auto f : m.faces()) {
+    Vec3 q[3];
+    int k = 0;
+    for (auto v : m.fv_range(f)) q[k++] = m.point(v);
+    const Vec3 nrm = geom::triangle_normal(q[0], q[1], q[2]);
+    ReferenceSurface::QueryOptions o;
+    o.preferred_normal = &nrm;
+    const ClosestPoint cp = ref.closest_point((q[0] + q[1] + q[2]) / 3.0, o);
+    n += cp.found && OpenMesh::dot(cp.normal, nrm) < 0;
+  }
+  return n;
+}
+
+Row judge(const std::string& tool, double t, const TriangleSoup& out, const ReferenceSurface& ref) {
+  Context ctx;
+  const Mesh m = build_mesh(out);
+  QualityParams qp;
+  qp.self_intersections = false;
+  const QualityReport q = compute_quality(m, qp, &ref, ctx);
+  Row r;
+  r.tool = tool;
+  r.time_s = t;
+  r.faces = m.n_faces();
+  r.hausdorff_rel = q.distance->hausdorff_rel;
+  r.rms_rel = q.distance->rms_rel;
+  r.normal_p95_deg = q.normal_deviation->all.p95_deg;
+  r.min_angle_deg = q.triangle_quality.min_angle_deg;
+  r.degenerate = q.triangle_quality.degenerate_faces;
+  r.flipped = flipped_faces(m, ref);
+  return r;
+}
+
+Row run_meshprep(const TriangleSoup& in, double ratio, const ReferenceSurface& ref) {
+  Context ctx;
+  Mesh m = build_mesh(in);
+  DecimateParams p;
+  p.target_ratio = ratio;
+  const double t0 = now_s();
+  decimate(m, p, ctx);
+  const double t = now_s() - t0;
+  return judge("meshprep", t, to_soup(m), ref);
+}
+
+Row run_meshopt(const TriangleSoup& in, double ratio, const ReferenceSurface& ref) {
+  std::vector<float> pos(in.positions.begin(), in.positions.end());
+  std::vector<unsigned> out(in.triangles.size());
+  const std::size_t target = 3 * std::size_t(std::llround(ratio * double(in.triangle_count())));
+  float err = 0;
+  const double t0 = now_s();
+  const std::size_t n = meshopt_simplify(out.data(), in.triangles.data(), in.triangles.size(), pos.data(),
+                                         in.vertex_count(), 12, target, 1e-2f, 0, &err);
+  const double t = now_s() - t0;
+  TriangleSoup s;
+  s.positions = in.positions;
+  s.triangles.assign(out.begin(), out.begin() + long(n));
+  return judge("meshopt", t, s, ref);
+}
+
+struct OmTraits : OpenMesh::DefaultTraits {
+  VertexAttributes(OpenMesh::Attributes::Status);
+  FaceAttributes(OpenMesh::Attributes::Status | OpenMesh::Attributes::Normal);
+  EdgeAttributes(OpenMesh::Attributes::Status);
+};
+using OmMesh = OpenMesh::TriMesh_ArrayKernelT<OmTraits>;
+
+Row run_openmesh(const TriangleSoup& in, double ratio, const ReferenceSurface& ref) {
+  OmMesh m;
+  std::vector<OmMesh::VertexHandle> vh;
+  for (std::size_t v = 0; v < in.vertex_count(); ++v)
+    vh.push_back(m.add_vertex(OmMesh::Point(float(in.positions[3 * v]), float(in.positions[3 * v + 1]),
+                                            float(in.positions[3 * v + 2]))));
+  for (std::size_t t = 0; t < in.triangle_count(); ++t)
+    m.add_face(vh[in.triangles[3 * t]], vh[in.triangles[3 * t + 1]], vh[in.triangles[3 * t + 2]]);
+  m.update_face_normals();
+  const double t0 = now_s();
+  OpenMesh::Decimater::DecimaterT<OmMesh> dec(m);
+  OpenMesh::Decimater::ModQuadricT<OmMesh>::Handle quadric;
+  OpenMesh::Decimater::ModNormalFlippingT<OmMesh>::Handle flipping;
+  dec.add(quadric);
+  dec.add(flipping);
+  dec.module(quadric).unset_max_err();
+  dec.initialize();
+  dec.decimate_to_faces(0, std::size_t(std::llround(ratio * double(in.triangle_count()))));
+  m.garbage_collection();
+  const double t = now_s() - t0;
+  TriangleSoup s;
+  for (auto v : m.vertices()) s.positions.insert(s.positions.end(), {m.point(v)[0], m.point(v)[1], m.point(v)[2]});
+  for (auto f : m.faces())
+    for (auto v : m.fv_range(f)) s.triangles.push_back(std::uint32_t(v.idx()));
+  return judge("OpenMesh", t, s, ref);
+}
+
+void print(const Row& r) {
+  std::printf("  %-9s %8.3f s %8zu faces  hausdorff %.2e  rms %.2e  ndev p95 %6.2f deg  min angle %6.2f deg  flipped %zu  degenerate %zu\n",
+              r.tool.c_str(), r.time_s, r.faces, r.hausdorff_rel, r.rms_rel, r.normal_p95_deg, r.min_angle_deg, r.flipped,
+              r.degenerate);
+}
+
+void bench(const std::string& name, const TriangleSoup& in, double ratio, bool openmesh) {
+  std::printf("%s: %zu faces -> %.0f%% (distances relative to the bbox diagonal)\n", name.c_str(), in.triangle_count(),
+              100 * ratio);
+  const ReferenceSurface ref(in.positions, in.triangles);
+  const Row mp = run_meshprep(in, ratio, ref), mo = run_meshopt(in, ratio, ref);
+  print(mp);
+  print(mo);
+  std::printf("  ratio meshprep/meshopt time: %.2f\n", mp.time_s / mo.time_s);
+  if (openmesh) {
+    const Row om = run_openmesh(in, ratio, ref);
+    print(om);
+    std::printf("  ratio OpenMesh/meshprep time: %.1f\n", om.time_s / mp.time_s);
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double ratio = argc > 1 ? std::atof(argv[1]) : 0.1;
+  const bool openmesh = !(argc > 2 && std::atoi(argv[2]) != 0);
+  bench("torus (generated)", torus(1000, 500), ratio, openmesh);
+  const std::filesystem::path fandisk = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / "fandisk.off";
+  if (std::filesystem::exists(fandisk)) {
+    TriangleSoup base = io::read_mesh(fandisk);
+    weld_exact(base);
+    bench("fandisk x64 (1:4 split three times)", split4(split4(split4(base))), ratio, openmesh);
+  } else {
+    std::printf("fandisk: %s absent, skipped\n", fandisk.c_str());
+  }
+  return 0;
+}
