@@ -1,6 +1,7 @@
 // STL reader and writers. Binary STL is recognised by its size (84 + 50 n bytes), never by the
 // "solid" keyword: many binary exporters start their 80-byte header with "solid". ASCII STL with
 // several `solid NAME ... endsolid` blocks gives one region per solid name.
+#include "pipeline/core/hash.h"
 #include <array>
 #include <bit>
 #include <cmath>
@@ -28,14 +29,6 @@ bool starts_with_solid(std::string_view bytes) {
   return bytes.substr(i, 5) == "solid";
 }
 
-inline std::uint64_t mix64(std::uint64_t h) {
-  h ^= h >> 33;
-  h *= 0xff51afd7ed558ccdULL;
-  h ^= h >> 33;
-  h *= 0xc4ceb9fe1a85ec53ULL;
-  h ^= h >> 33;
-  return h;
-}
 
 [[noreturn]] void fail_non_finite(const ReadContext& ctx, std::uint64_t t, const float* f) {
   for (int k = 0; k < 9; ++k)
@@ -74,7 +67,7 @@ void read_stl_binary_welded(const char* data, std::uint64_t n, TriangleSoup& sou
       for (int a = 0; a < 3; ++a) c[a] = c[a] == 0.0f ? 0.0f : c[a];
       const std::uint32_t x = std::bit_cast<std::uint32_t>(c[0]), y = std::bit_cast<std::uint32_t>(c[1]),
                           z = std::bit_cast<std::uint32_t>(c[2]);
-      std::size_t slot = mix64((std::uint64_t{x} << 32 | y) ^ (std::uint64_t{z} * 0x9e3779b97f4a7c15ULL)) & (cap - 1);
+      std::size_t slot = hash_mix64((std::uint64_t{x} << 32 | y) ^ (std::uint64_t{z} * 0x9e3779b97f4a7c15ULL)) & (cap - 1);
       for (;;) {
         std::uint32_t id = table[slot];
         if (id == ~0u) {

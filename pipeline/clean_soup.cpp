@@ -7,6 +7,7 @@
 //   fewer faces per component; closed components are then turned outward by the sign of their
 //   volume (divergence theorem). Conflicts (non-orientable) stay as edges walked the same way,
 //   which build_mesh cuts.
+#include "pipeline/core/hash.h"
 #include "pipeline/clean_passes.h"
 
 #include "pipeline/core/error.h"
@@ -23,17 +24,9 @@ namespace meshprep::clean_detail {
 
 namespace {
 
-inline std::uint64_t mix(std::uint64_t h) {
-  h ^= h >> 33;
-  h *= 0xff51afd7ed558ccdULL;
-  h ^= h >> 33;
-  h *= 0xc4ceb9fe1a85ec53ULL;
-  h ^= h >> 33;
-  return h;
-}
 inline std::uint64_t cell_hash(std::int64_t x, std::int64_t y, std::int64_t z) {
-  return mix(static_cast<std::uint64_t>(x) * 0x9e3779b97f4a7c15ULL ^ mix(static_cast<std::uint64_t>(y)) ^
-             mix(static_cast<std::uint64_t>(z) + 0x632be59bd9b4e019ULL) * 31);
+  return hash_mix64(static_cast<std::uint64_t>(x) * 0x9e3779b97f4a7c15ULL ^ hash_mix64(static_cast<std::uint64_t>(y)) ^
+             hash_mix64(static_cast<std::uint64_t>(z) + 0x632be59bd9b4e019ULL) * 31);
 }
 
 std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
@@ -58,14 +51,14 @@ struct CellTable {
     mask = cap - 1;
   }
   void insert(std::uint64_t k, std::uint32_t b, std::uint32_t e) {
-    std::size_t s = mix(k) & mask;
+    std::size_t s = hash_mix64(k) & mask;
     while (end[s] != 0) s = (s + 1) & mask;
     key[s] = k;
     begin[s] = b;
     end[s] = e;
   }
   bool find(std::uint64_t k, std::uint32_t& b, std::uint32_t& e) const {
-    for (std::size_t s = mix(k) & mask; end[s] != 0; s = (s + 1) & mask)
+    for (std::size_t s = hash_mix64(k) & mask; end[s] != 0; s = (s + 1) & mask)
       if (key[s] == k) {
         b = begin[s];
         e = end[s];

@@ -1,12 +1,16 @@
 #include "service/cli.h"
 
 #include "config/job_spec.h"
+#include "service/batch.h"
 #include "service/job_runner.h"
 #include "service/report_command.h"
+#include "service/serve.h"
+#include "service/submit.h"
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -79,9 +83,12 @@ int cmd_run(const Options& o, const std::shared_ptr<spdlog::logger>& logger) {
     return fail(to_job_error(e), *logger);
   }
   Context ctx(logger);
-  ctx.set_progress_callback([logger, last = -1](std::string_view stage, double f) mutable {
-    const int pct = static_cast<int>(f * 10) * 10;  // log every 10%
-    if (pct != last) logger->debug("{}: {}%", stage, pct), last = pct;
+  // Progress of long stages: one info line at most every 2 s, so short jobs stay quiet.
+  ctx.set_progress_callback([logger, last = std::chrono::steady_clock::now()](std::string_view stage, double f) mutable {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::seconds(2)) return;
+    last = now;
+    logger->info("{}: {:.0f}%", stage, 100 * f);
   });
   g_running = &ctx;
   std::signal(SIGINT, on_signal);
@@ -135,6 +142,35 @@ int run_cli(int argc, char** argv) {
   auto* schema = app.add_subcommand("schema", "Print the JSON Schema of the job spec or of the report");
   schema->add_option("which", o.schema, "job or report")->check(CLI::IsMember({"job", "report"}));
 
+  BatchOptions batch_options;
+  auto* batch = add_batch_subcommand(app, batch_options);
+
+  ServeOptions serve_o;
+  auto* serve = app.add_subcommand("serve", "HTTP job API: durable queue, workers, artifacts (docs/serve.md)");
+  serve->add_option("--port", serve_o.port, "TCP port (0 = any free port, printed on stdout)")->required();
+  serve->add_option("--data-root", serve_o.data_root, "JSON jobs read inputs only below this folder")->required();
+  serve->add_option("--state-dir", serve_o.state_dir, "Queue database, job folders and artifacts")->required();
+  serve->add_option("--token-file", serve_o.token_file, "Bearer token file (default: $MESHPREP_TOKEN)");
+  serve->add_option("--workers", serve_o.workers, "Jobs run at once")->capture_default_str();
+  serve->add_option("--max-body-mb", serve_o.max_body_mb, "Largest request body in MiB (413 above)")->capture_default_str();
+  serve->add_option("--max-queue", serve_o.max_queue, "Most queued jobs (429 above)")->capture_default_str();
+  serve->add_option("--max-attempts", serve_o.max_attempts, "Starts of a job before a crash-looping one is failed")->capture_default_str();
+  serve->add_option("--http-threads", serve_o.http_threads, "HTTP connection threads")->capture_default_str();
+  serve->add_option("--bind", serve_o.bind, "Listen address")->capture_default_str();
+  serve->add_flag("--allow-root", serve_o.allow_root, "Run even as root (not recommended)");
+
+  SubmitOptions submit_o;
+  std::string submit_out;
+  auto* submit = app.add_subcommand("submit", "CI client: upload a job to `meshprep serve`, wait, download outputs");
+  submit->add_option("job", submit_o.job, "Job spec (JSON)")->required();
+  submit->add_option("--server", submit_o.server, "Server URL, e.g. http://127.0.0.1:8080")->required();
+  submit->add_option("--token-file", submit_o.token_file, "Bearer token file (default: $MESHPREP_TOKEN)");
+  submit->add_flag("--wait", submit_o.wait, "Wait for the job, download its outputs, exit with its exit code");
+  submit->add_option("--output-dir", submit_out, "Where outputs go (default: the job file's folder)");
+  submit->add_option("--idempotency-key", submit_o.idempotency_key, "Resubmitting with the same key returns the same job");
+  submit->add_option("--timeout", submit_o.timeout_s, "Seconds to wait before cancelling the job")->capture_default_str();
+  submit->add_option("--poll-interval", submit_o.poll_interval_s, "Seconds between status polls")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -145,6 +181,12 @@ int run_cli(int argc, char** argv) {
   if (*run) return cmd_run(o, logger);
   if (*validate) return cmd_validate(o, *logger);
   if (*report) return cmd_report(o, logger);
+  if (*serve) return run_serve(serve_o, logger);
+  if (*submit) {
+    if (!submit_out.empty()) submit_o.output_dir = submit_out;
+    return run_submit(submit_o, *logger);
+  }
+  if (*batch) return batch_options.log_level = o.log_level, run_batch(batch_options, logger);
   if (*schema) {
     print_json(o.schema == "job" ? config::job_schema() : report_schema());
     return 0;

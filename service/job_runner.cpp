@@ -131,7 +131,9 @@ json JobOutcome::summary() const {
   s["outputs"] = outs;
   json failed = json::array();
   for (const auto& g : gates)
-    if (!g.passed) failed.push_back({{"name", g.name}, {"value", g.value}, {"limit", g.limit}, {"comparison", g.comparison}});
+    if (!g.passed)
+      failed.push_back({{"name", g.name}, {"value", g.value}, {"comparison", g.comparison},
+                        {"limit", g.comparison == "== true" ? json(true) : json(g.limit)}});
   s["gates_failed"] = failed;
   if (error) s["error"] = {{"code", static_cast<int>(error->code)}, {"where", error->where}, {"message", error->message}};
   return s;
@@ -194,8 +196,9 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     json gates = json::array();
     bool all_passed = true;
     for (const auto& g : outcome.gates) {
+      const json limit = g.comparison == "== true" ? json(true) : json(g.limit);
       gates.push_back({{"name", g.name}, {"pointer", g.pointer}, {"value", g.value}, {"comparison", g.comparison},
-                       {"limit", g.limit}, {"passed", g.passed}});
+                       {"limit", limit}, {"passed", g.passed}});
       all_passed = all_passed && g.passed;
       if (!g.passed) ctx.log().warn("gate {} failed: {} {} {} is false", g.name, g.value.dump(), g.comparison, g.limit);
     }

@@ -33,14 +33,6 @@ double box_distance(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return inside ? inside_min : std::sqrt(outside2);
 }
 
-TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b) {
-  TriangleSoup s = a;
-  const auto off = static_cast<std::uint32_t>(a.vertex_count());
-  s.positions.insert(s.positions.end(), b.positions.begin(), b.positions.end());
-  for (std::uint32_t i : b.triangles) s.triangles.push_back(i + off);
-  return s;
-}
-
 }  // namespace
 
 TEST(ReferenceSurface, BoxClosestPointIsExact) {
@@ -207,7 +199,7 @@ TEST(TriangleBvh, SelfIntersections) {
   const TriangleSoup sphere = test::sphere({0, 0, 0}, 1, 3);
   EXPECT_EQ(find_self_intersections(sphere.positions, sphere.triangles).pairs, 0u);
   // Two boxes overlapping in a corner region: their walls cross.
-  const TriangleSoup two = concat(box, test::box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}, 2));
+  const TriangleSoup two = test::concat(box, test::box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}, 2));
   const SelfIntersections si = find_self_intersections(two.positions, two.triangles);
   EXPECT_GT(si.pairs, 0u);
   ASSERT_FALSE(si.examples.empty());

@@ -30,14 +30,6 @@ QualityReport quality(const Mesh& mesh, const ReferenceSurface* ref = nullptr, Q
 
 Mesh mesh_of(const TriangleSoup& s) { return test::to_mesh(s); }
 
-TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b) {
-  TriangleSoup s = a;
-  const auto off = static_cast<std::uint32_t>(a.vertex_count());
-  s.positions.insert(s.positions.end(), b.positions.begin(), b.positions.end());
-  for (std::uint32_t i : b.triangles) s.triangles.push_back(i + off);
-  return s;
-}
-
 }  // namespace
 
 TEST(NormalJump, CylinderHasExactlyTwoNonFeatureValues) {
@@ -215,7 +207,7 @@ TEST(TriangleQuality, EquilateralAndNeedle) {
 
 TEST(Quality, SelfIntersectionsAndComponents) {
   const TriangleSoup a = test::box({0, 0, 0}, {1, 1, 1}, 2);
-  const QualityReport two = quality(mesh_of(concat(a, test::box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}, 2))));
+  const QualityReport two = quality(mesh_of(test::concat(a, test::box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}, 2))));
   EXPECT_GT(two.topology.self_intersecting_pairs, 0u);
   EXPECT_EQ(two.topology.components, 2u);
   EXPECT_EQ(two.topology.closed_components, 2u);

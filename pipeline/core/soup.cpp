@@ -1,3 +1,4 @@
+#include "pipeline/core/hash.h"
 #include "pipeline/core/soup.h"
 
 #include <bit>
@@ -11,14 +12,6 @@ namespace {
 inline std::uint64_t key_bits(double d) {
   if (d == 0.0) d = 0.0;
   return std::bit_cast<std::uint64_t>(d);
-}
-inline std::uint64_t mix(std::uint64_t h) {
-  h ^= h >> 33;
-  h *= 0xff51afd7ed558ccdULL;
-  h ^= h >> 33;
-  h *= 0xc4ceb9fe1a85ec53ULL;
-  h ^= h >> 33;
-  return h;
 }
 }  // namespace
 
@@ -34,7 +27,7 @@ std::size_t weld_exact(TriangleSoup& soup) {
   const double* p = soup.positions.data();
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint64_t x = key_bits(p[3 * i]), y = key_bits(p[3 * i + 1]), z = key_bits(p[3 * i + 2]);
-    std::size_t slot = mix(x * 0x9e3779b97f4a7c15ULL ^ mix(y) * 31 ^ mix(z + 0x632be59bd9b4e019ULL)) & (cap - 1);
+    std::size_t slot = hash_mix64(x * 0x9e3779b97f4a7c15ULL ^ hash_mix64(y) * 31 ^ hash_mix64(z + 0x632be59bd9b4e019ULL)) & (cap - 1);
     for (;;) {
       const std::uint32_t id = table[slot];
       if (id == ~0u) {

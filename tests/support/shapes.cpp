@@ -2,6 +2,7 @@
 
 #include "pipeline/core/mesh_build.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -114,6 +115,24 @@ TriangleSoup grid(double w, double h, int nx, int ny) {
       add_tri(s, a, b, c);
       add_tri(s, a, c, d);
     }
+  return s;
+}
+
+TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b) {
+  TriangleSoup s = a;
+  const auto offset = static_cast<std::uint32_t>(a.vertex_count());
+  s.positions.insert(s.positions.end(), b.positions.begin(), b.positions.end());
+  for (std::uint32_t i : b.triangles) s.triangles.push_back(i + offset);
+  if (!a.face_region.empty() || !b.face_region.empty()) {
+    int shift = 0;  // one past a's largest region id
+    for (std::size_t t = 0; t < a.triangle_count(); ++t) shift = std::max(shift, a.region(t) + 1);
+    s.face_region.resize(a.triangle_count(), 0);
+    for (std::size_t t = 0; t < b.triangle_count(); ++t) s.face_region.push_back(b.region(t) + shift);
+    if (!a.region_names.empty() || !b.region_names.empty()) {
+      s.region_names.resize(static_cast<std::size_t>(shift));
+      s.region_names.insert(s.region_names.end(), b.region_names.begin(), b.region_names.end());
+    }
+  }
   return s;
 }
 

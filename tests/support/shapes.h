@@ -16,6 +16,9 @@ TriangleSoup sphere(Vec3 center = {0, 0, 0}, double radius = 1, int subdivisions
 // A regular planar grid in z=0 over [0,w]x[0,h] with nx x ny quads: an open surface.
 TriangleSoup grid(double w = 1, double h = 1, int nx = 4, int ny = 4);
 
+// Both soups in one (b's indices shifted; regions kept, b's region ids after a's).
+TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b);
+
 // Build a Mesh directly (uses build_mesh).
 Mesh to_mesh(const TriangleSoup& soup);
 
