@@ -152,6 +152,7 @@ int main(int argc, char** argv) {
   });
   const double cpu_peer = g_best_cpu;
   std::printf("\ndihedral pass (threshold 0.5 deg; %zu vs %zu feature edges)\n", ours_count, peer_count);
+  g_best_cpu = cpu_edges;
   row("meshprep edge loop (normals precomputed)", t_edges, ne, "edges", g_threads);
   g_best_cpu = cpu_normals + cpu_edges;
   row("meshprep face normals + edge loop", t_normals + t_edges, ne, "edges", g_threads);

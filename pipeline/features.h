@@ -40,11 +40,11 @@ struct FeaturesParams {
   // Bilateral filter iterations in robust mode. Default 10, range [1, 200].
   int robust_iterations = 10;
   // Range (normal-difference) sigma of the bilateral filter, in units of |n_i - n_j| (unit
-  // normals: 2 sin(angle/2)). Default 0.3, range [0.01, 2].
-  double robust_sigma_normal = 0.3;
+  // normals: 2 sin(angle/2)). Default 0.4 (tuned on the noisy fandisk), range [0.01, 2].
+  double robust_sigma_normal = 0.4;
   // Spatial sigma of the bilateral filter as a multiple of the mean distance between the centroids
-  // of edge-adjacent faces (scale free). Default 1, range (0, 10].
-  double robust_sigma_spatial_rel = 1;
+  // of edge-adjacent faces (scale free). Default 0.5, range (0, 10].
+  double robust_sigma_spatial_rel = 0.5;
   // Compute principal curvatures and directions per vertex (v:kmin, v:kmax, v:dmin, v:dmax).
   // Default true.
   bool curvature = true;

@@ -14,8 +14,8 @@ namespace meshprep {
 
 struct BilateralNormalParams {
   int iterations = 10;             // filter passes (default 10, range [1, 200])
-  double sigma_normal = 0.3;       // range sigma in |n_i - n_j| units (default 0.3, range [0.01, 2])
-  double sigma_spatial_rel = 1;    // spatial sigma / mean edge-adjacent centroid distance (default 1, range (0, 10])
+  double sigma_normal = 0.4;       // range sigma in |n_i - n_j| units (default 0.4, range [0.01, 2])
+  double sigma_spatial_rel = 0.5;  // spatial sigma / mean edge-adjacent centroid distance (default 0.5, range (0, 10])
 };
 
 struct BilateralNormalResult {

@@ -329,8 +329,9 @@ TEST(Features, RobustModeOnNoisyFandisk) {
               truth.size(), p0.found, p0.precision, p0.recall, p1.found, p1.precision, p1.recall,
               rr.robust_mean_normal_change_deg, robust.robust_iterations);
   EXPECT_GT(p1.precision, p0.precision);
-  EXPECT_GE(p1.precision, 0.90);
-  EXPECT_GE(p1.recall, 0.90);
+  // Measured with the defaults: plain P 0.434 R 0.993; robust P 0.981 R 0.986 (floor: minus ~3%).
+  EXPECT_GE(p1.precision, 0.95);
+  EXPECT_GE(p1.recall, 0.95);
 }
 
 // ---- writers ----
