@@ -87,7 +87,9 @@ std::string feature_lines_emesh_text(const std::vector<FeatureLine>& lines, cons
   out += " lines\n\\*---------------------------------------------------------------------------*/\n"
          "FoamFile\n{\n    version     2.0;\n    format      ascii;\n    class       featureEdgeMesh;\n"
          "    object      ";
-  out += object_name;
+  // A FoamFile word: no blanks, quotes, braces or semicolons.
+  for (char ch : object_name)
+    out += std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-' ? ch : '_';
   out += ";\n}\n\n// points\n";
   append_uint(out, ix.points.size());
   out += "\n(\n";

@@ -384,6 +384,7 @@ TEST(FeatureLineWriters, EMeshListsSharedPointsAndEdges) {
   const std::string text = io::feature_lines_emesh_text(lines, "box.eMesh");
   EXPECT_NE(text.find("class       featureEdgeMesh;"), std::string::npos);
   EXPECT_NE(text.find("object      box.eMesh;"), std::string::npos);
+  EXPECT_NE(io::feature_lines_emesh_text(lines, "my box;.eMesh").find("object      my_box_.eMesh;"), std::string::npos);
   const EMesh m = parse_emesh(text);
   EXPECT_EQ(m.points.size(), 8u + 12u);  // corners once + one midpoint per box edge
   ASSERT_EQ(m.edges.size(), 24u);
