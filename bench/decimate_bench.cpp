@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+
 #include "io/mesh_io.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
@@ -114,7 +116,7 @@ Row judge(const std::string& tool, double t, const TriangleSoup& out, const Refe
 }
 
 Row run_meshprep(const TriangleSoup& in, double ratio, const ReferenceSurface& ref) {
-  Context ctx;
+  Context ctx(std::getenv("MESHPREP_BENCH_LOG") ? spdlog::stderr_color_mt("decimate") : nullptr);
   Mesh m = build_mesh(in);
   DecimateParams p;
   p.target_ratio = ratio;

@@ -101,16 +101,25 @@ double quality(const std::array<Vec3, 3>& q) {
   return l2 > 0 ? 4 * std::sqrt(3.0) * geom::triangle_area(q[0], q[1], q[2]) / l2 : 0;
 }
 
+// Smallest angle below `sin_min` (as its sine)? The smallest angle is opposite the shortest edge,
+// and sin(angle) = 2·area / (product of the two edges at it); no trigonometry in the hot loop.
+bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_normal, double sin_min) {
+  double l[3] = {(q[1] - q[0]).sqrnorm(), (q[2] - q[1]).sqrnorm(), (q[0] - q[2]).sqrnorm()};
+  std::sort(l, l + 3);
+  return unnormalized_normal.norm() < sin_min * std::sqrt(l[1] * l[2]);
+}
+
 Verdict shape_ok(const State& s, const Candidate& c) {
   const DecimateParams& prm = *s.params;
-  const double min_angle = geom::deg_to_rad(prm.degenerate_angle_deg);
+  const double sin_min = std::sin(geom::deg_to_rad(prm.degenerate_angle_deg));
   const double cos_normal = prm.max_normal_deviation_deg > 0 ? std::cos(geom::deg_to_rad(prm.max_normal_deviation_deg)) : 0;
   const bool to_moves = c.p != s.pos[c.to];
   for (std::uint32_t f : s.fan) {
     if (!to_moves && !has_vertex(s, f, c.from)) continue;  // geometry unchanged
     const std::array<Vec3, 3> q = moved_face(s, f, c), o = current_face(s, f);
-    const Vec3 nn = geom::triangle_normal(q[0], q[1], q[2]);
-    if (nn.sqrnorm() == 0 || geom::triangle_angles(q[0], q[1], q[2]).min() < min_angle) return Verdict::Degenerate;
+    const Vec3 nu = geom::triangle_normal_unnormalized(q[0], q[1], q[2]);
+    if (nu.sqrnorm() == 0 || below_min_angle(q, nu, sin_min)) return Verdict::Degenerate;
+    const Vec3 nn = nu / nu.norm();
     const Vec3 no = geom::triangle_normal(o[0], o[1], o[2]);
     if (no.sqrnorm() > 0) {
       const double d = OpenMesh::dot(nn, no);
@@ -179,6 +188,17 @@ bool self_intersection_free(State& s, const Candidate& c) {
           if (s.face_stamp[g] != s.stamp) s.face_stamp[g] = s.stamp, s.ring2.push_back(g);
         });
   const bool to_moves = c.p != s.pos[c.to];
+  // Only 2-ring faces meeting the box of the changed fan can cross it.
+  Aabb fan_box{c.p, c.p};
+  for (std::uint32_t w : s.ring_a)
+    for (int i = 0; i < 3; ++i) fan_box.lo[i] = std::min(fan_box.lo[i], s.pos[w][i]), fan_box.hi[i] = std::max(fan_box.hi[i], s.pos[w][i]);
+  if (to_moves)
+    for (std::uint32_t w : s.ring_b)
+      for (int i = 0; i < 3; ++i) fan_box.lo[i] = std::min(fan_box.lo[i], s.pos[w][i]), fan_box.hi[i] = std::max(fan_box.hi[i], s.pos[w][i]);
+  std::size_t kept = 0;
+  for (std::uint32_t g : s.ring2)
+    if (fan_box.overlaps(box_of(current_face(s, g)))) s.ring2[kept++] = g;
+  s.ring2.resize(kept);
   for (std::uint32_t f : s.fan) {
     if (!to_moves && !has_vertex(s, f, c.from)) continue;
     const std::array<Vec3, 3> q = moved_face(s, f, c);
