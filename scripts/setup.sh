@@ -5,7 +5,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git python3
   libopenmesh-dev libembree-dev libtbb-dev nlohmann-json3-dev libspdlog-dev libgtest-dev
-  libeigen3-dev libcli11-dev zlib1g-dev
+  libeigen3-dev libcli11-dev zlib1g-dev libcpp-httplib-dev libsqlite3-dev
 )
 # Test-only extras: clang for the fuzzers, OpenFOAM's surfaceCheck as the external judge, the
 # peer library the benchmarks compare against.

@@ -12,5 +12,12 @@ endif()
 configure_file(report_schema_data.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/service/report_schema_data.h @ONLY)
 target_include_directories(meshprep_service PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
+# serve/submit: cpp-httplib (Debian builds it as a shared library; pkg-config carries the
+# OPENSSL/ZLIB/BROTLI defines its ABI needs) and SQLite for the durable job queue.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(SQLite3 REQUIRED)
+target_link_libraries(meshprep_service PUBLIC PkgConfig::HTTPLIB PRIVATE SQLite::SQLite3)
+
 add_executable(meshprep main.cpp)
 target_link_libraries(meshprep PRIVATE meshprep_service meshprep_warnings)
