@@ -9,6 +9,7 @@
 #include <httplib.h>
 
 #include <chrono>
+#include <csignal>
 #include <fstream>
 #include <iostream>
 #include <thread>
@@ -169,7 +170,13 @@ int run_submit(const SubmitOptions& o, spdlog::logger& log) {
   client.set_connection_timeout(10);
   client.set_read_timeout(300);
   client.set_write_timeout(300);
+  std::signal(SIGPIPE, SIG_IGN);  // a server that refuses mid-upload closes the socket: an error, not a kill
   try {
+    // Check the token with a cheap request before streaming meshes that a 401 would cut off.
+    const auto probe = client.Get("/v1/jobs/00000000000000000000000000000000");
+    if (!probe) return client_failure("cannot reach " + o.server + ": " + httplib::to_string(probe.error()), static_cast<int>(ExitCode::Processing));
+    if (probe->status == 401)
+      return client_failure("the server refused the token (HTTP 401)", static_cast<int>(ExitCode::InvalidJob), body_json(probe));
     const auto r = post_job(client, o, doc, files);
     if (!r) return client_failure("cannot reach " + o.server + ": " + httplib::to_string(r.error()), static_cast<int>(ExitCode::Processing));
     if (r->status != 202 && r->status != 200)

@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -339,7 +340,13 @@ TEST_F(Serve, CancelQueuedAndRunningJobs) {
   EXPECT_TRUE(files_below(dir_ / "state/jobs" / running / "out").empty());
   EXPECT_EQ(status(queued)["status"], "cancelled");  // never ran
   r = c.Delete("/v1/jobs/" + running);
-  EXPECT_EQ(r->status, 409);  // already finished
+  EXPECT_EQ(r->status, 200);  // DELETE is idempotent: still cancelled
+  EXPECT_EQ(json::parse(r->body)["status"], "cancelled");
+  const std::string done = post_json(job_json("box.stl"));
+  ASSERT_EQ(wait_done(done)["status"], "succeeded");
+  r = c.Delete("/v1/jobs/" + done);
+  EXPECT_EQ(r->status, 409);  // finished: nothing to cancel, outputs kept
+  EXPECT_EQ(status(done)["artifacts"].size(), 3u);
   EXPECT_EQ(c.Delete("/v1/jobs/0123456789abcdef0123456789abcdef")->status, 404);
 }
 
@@ -402,6 +409,7 @@ TEST_F(Serve, IdempotencyKeyReturnsTheSameJob) {
 TEST_F(Serve, SubmitWaitReturnsTheJobExitCodeAndDownloadsOutputs) {
   start();
   TempDir client("serve_client");
+  fs::create_directories(client / "meshes");
   meshprep::io::write_mesh(meshprep::test::box({0, 0, 0}, {2, 1, 1}, 3), client / "meshes/part.stl");
   write_text(client / "ok.json", job_json("meshes/part.stl", R"([{"type": "clean"}])", R"({"closed": true})"));
   write_text(client / "bad.json", job_json("meshes/part.stl", R"([{"type": "clean"}])", R"({"min_angle_deg": 60})"));
@@ -423,7 +431,8 @@ TEST_F(Serve, SubmitWaitReturnsTheJobExitCodeAndDownloadsOutputs) {
   EXPECT_EQ(summary["status"], "gates_failed");
   ASSERT_EQ(summary["gates_failed"].size(), 1u);
   EXPECT_EQ(summary["gates_failed"][0]["name"], "min_angle_deg");
-  EXPECT_NEAR(summary["gates_failed"][0]["value"].get<double>(), 45.0, 1e-6);  // box triangles: 45-45-90
+  // The 2x1x1 box in 3x3 cells: the 2/3 x 1/3 cells split into triangles with a smallest angle atan(1/2).
+  EXPECT_NEAR(summary["gates_failed"][0]["value"].get<double>(), std::atan(0.5) * 180 / M_PI, 1e-4);  // float32 STL
   EXPECT_TRUE(fs::exists(client / "elsewhere/out/report.json"));
 
   write_text(dir_ / "wrong_token", "not-the-token-0123456789\n");
