@@ -175,6 +175,8 @@ Prepared BatchRun::prepare(const PlannedJob& job) {
     reused.status = "skipped";
     reused.result_status = "succeeded";
     reused.shard = o_.shard_index, reused.shard_count = o_.shard_count;
+    reused.dir = row.dir;  // the batch root may have been moved since
+    reused.input = row.input;
     p.row = std::move(reused);
     return p;
   }
@@ -236,9 +238,9 @@ void BatchRun::progress(bool force) {
   const double rate = elapsed > 0 ? 60.0 * static_cast<double>(ran_) / elapsed : 0;  // jobs per minute
   const int failed = counts_["failed"] + counts_["oom"] + counts_["timeout"];
   std::string eta = rate > 0 ? format_duration(60.0 * static_cast<double>(left) / rate) : "?";
-  log_->info("batch: {}/{} done ({} ok, {} gates failed, {} failed, {} skipped), {} running, {} left, {:.1f} jobs/min, ETA {}",
-             done_, jobs_.size(), counts_["succeeded"], counts_["gates_failed"], failed, counts_["skipped"], running_, left,
-             rate, left ? eta : "0m00s");
+  log_->info("batch: {}/{} done ({} ok, {} gates failed, {} failed, {} skipped), {} running, {} queued, {:.1f} jobs/min, ETA {}",
+             done_, jobs_.size(), counts_["succeeded"], counts_["gates_failed"], failed, counts_["skipped"], running_,
+             left - running_, rate, left ? eta : "0m00s");
   if (now - last_summary_ > std::chrono::seconds(30)) {  // a long night shows its progress on disk too
     last_summary_ = now;
     std::vector<SummaryRow> rows;
@@ -300,7 +302,6 @@ int BatchRun::run() {
     if (r) rows.push_back(*r);
   write_outputs(root_, rows, compare_, "meshprep batch " + root_.filename().string());
   write_state(interrupting ? "interrupted" : "complete");
-  progress(true);
   const int code = aggregate_exit_code(rows);
   return interrupting ? std::max(code, static_cast<int>(ExitCode::ResourceLimit)) : code;
 }

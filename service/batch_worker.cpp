@@ -12,10 +12,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+extern char** environ;
+
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 
@@ -24,6 +27,8 @@ namespace meshprep::service::batch {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+constexpr int kArenaMax = 4;  // MALLOC_ARENA_MAX of children under a memory limit
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -71,6 +76,15 @@ void ChildPool::start(int tag, const ChildSpec& spec) {
   std::vector<char*> argv;
   for (const auto& a : spec.argv) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  // Under an address-space limit, glibc's per-thread malloc arenas (64 MiB of reserved address
+  // space each, up to 8 per core) would count against the limit without holding data: cap them
+  // unless the caller chose a value.
+  std::vector<std::string> env_store;
+  for (char** e = environ; *e; ++e) env_store.emplace_back(*e);
+  if (limits_.memory_limit_mb > 0 && !std::getenv("MALLOC_ARENA_MAX")) env_store.emplace_back("MALLOC_ARENA_MAX=" + std::to_string(kArenaMax));
+  std::vector<char*> envp;
+  for (auto& e : env_store) envp.push_back(e.data());
+  envp.push_back(nullptr);
   const std::string out = spec.stdout_path.string(), err = spec.stderr_path.string();
   const pid_t parent = ::getpid();
   rlimit as{};
@@ -88,7 +102,7 @@ void ChildPool::start(int tag, const ChildSpec& spec) {
     if (in_fd < 0 || out_fd < 0 || err_fd < 0) child_fail("cannot open the job's stdout/stderr files");
     if (::dup2(in_fd, 0) < 0 || ::dup2(out_fd, 1) < 0 || ::dup2(err_fd, 2) < 0) child_fail("dup2");
     if (limits_.memory_limit_mb > 0 && ::setrlimit(RLIMIT_AS, &as) != 0) child_fail("setrlimit(RLIMIT_AS)");
-    ::execv(argv[0], argv.data());
+    ::execve(argv[0], argv.data(), envp.data());
     child_fail(argv[0]);
   }
   ::setpgid(pid, pid);  // also here, so a signal sent right after start reaches the group
@@ -192,11 +206,17 @@ JobVerdict classify_exit(const ChildExit& e, const ChildLimits& limits, const st
   }
   const bool alloc_failed = mentions_allocation_failure(msg) || mentions_allocation_failure(log_tail);
   if (e.exit_code == 5) return {alloc_failed ? "oom" : "failed", 5, msg.empty() ? "resource limit exceeded" : msg};
+  // A library that reports its own allocation failure (Embree: RTC_ERROR_OUT_OF_MEMORY) ends
+  // as a processing error; under a memory limit that is the limit at work.
+  if (e.exit_code == 4 && limits.memory_limit_mb > 0 && mentions_allocation_failure(msg)) return {"oom", 5, msg};
   if (e.signal == SIGKILL && !e.kill_sent)
     return {"oom", 5, "killed by SIGKILL not sent by the batch (the kernel's or a cgroup's OOM killer)"};
   const bool crash = e.signal == SIGABRT || e.signal == SIGSEGV || e.signal == SIGBUS || e.exit_code == 127;
+  // std::terminate under the limit: a failed allocation or thread creation (TBB terminates when
+  // it cannot start a worker) in a place that cannot throw.
+  const bool terminated = e.signal == SIGABRT && log_tail.find("terminate called") != std::string::npos;
   if (crash && limits.memory_limit_mb > 0 &&
-      (alloc_failed || e.peak_vm_mb >= 0.9 * static_cast<double>(limits.memory_limit_mb)))
+      (alloc_failed || terminated || e.peak_vm_mb >= 0.9 * static_cast<double>(limits.memory_limit_mb)))
     return {"oom", 5, (e.signal ? "killed by " + signal_name(e.signal) : std::string("could not start")) +
                           " at the memory limit of " + std::to_string(limits.memory_limit_mb) + " MiB"};
   if (e.signal) return {"failed", 4, "killed by " + signal_name(e.signal)};

@@ -65,9 +65,13 @@ struct JobVerdict {
 // The rule (documented in docs/running.md):
 // - the deadline passed and the child did not finish with 0/1 → timeout, exit 5;
 // - exit 5 with an out-of-memory message (the runner maps std::bad_alloc to 5) → oom;
+// - exit 4 with an out-of-memory message (a library's own allocation failure, e.g. Embree's
+//   device) while a memory limit is set → oom, exit 5;
 // - killed by SIGKILL the batch did not send → oom (the kernel's or a cgroup's OOM killer);
 // - killed by SIGABRT/SIGSEGV/SIGBUS, or exit 127 (the loader failed), with a memory limit set
-//   and either an allocation failure in its log or a sampled VmPeak >= 90% of the limit → oom;
+//   and either an allocation failure in its log, a std::terminate (SIGABRT after "terminate
+//   called": an allocation or thread creation failing where it cannot throw), or a sampled
+//   VmPeak >= 90% of the limit → oom;
 // - other signals → failed, exit 4 ("killed by SIGxxx"); other exits → their own code, with
 //   the child's JSON error message when it printed one.
 // `run_json` is the child's stdout, `log_tail` the end of its stderr.

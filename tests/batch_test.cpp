@@ -176,6 +176,11 @@ TEST(BatchWorker, ExitToStatusRule) {
   auto v = batch::classify_exit(e, limited, R"({"status":"failed","error":{"code":5,"where":"","message":"out of memory"}})", "");
   EXPECT_EQ(v.status, "oom");
   EXPECT_EQ(v.exit_code, 5);
+  e.exit_code = 4;  // Embree's own allocation failure under the limit
+  const std::string embree = R"({"error":{"where":"reference surface","message":"Embree device creation failed: out of memory"}})";
+  EXPECT_EQ(batch::classify_exit(e, limited, embree, "").status, "oom");
+  EXPECT_EQ(batch::classify_exit(e, limited, embree, "").exit_code, 5);
+  EXPECT_EQ(batch::classify_exit(e, batch::ChildLimits{}, embree, "").status, "failed");
   e.exit_code = 3;
   v = batch::classify_exit(e, limited, R"({"error":{"where":"x.stl","message":"truncated"}})", "");
   EXPECT_EQ(v.status, "failed");
@@ -185,6 +190,8 @@ TEST(BatchWorker, ExitToStatusRule) {
   e.signal = SIGABRT;  // terminate() after a bad_alloc in a noexcept context
   EXPECT_EQ(batch::classify_exit(e, limited, "", "terminate called after throwing an instance of 'std::bad_alloc'").status, "oom");
   EXPECT_EQ(batch::classify_exit(e, batch::ChildLimits{}, "", "").status, "failed");  // no limit: a plain crash
+  EXPECT_EQ(batch::classify_exit(e, limited, "", "terminate called without an active exception").status, "oom");  // TBB
+  EXPECT_EQ(batch::classify_exit(e, limited, "", "assertion failed").status, "failed");
   e.signal = SIGSEGV;
   e.peak_vm_mb = 500;  // at the limit
   EXPECT_EQ(batch::classify_exit(e, limited, "", "").status, "oom");
