@@ -5,16 +5,19 @@
 // feature vertices are samples but are not expanded, and a feature vertex is fitted once per
 // smooth sector between consecutive feature edges (the sector of largest |κmax| is kept, so a
 // line vertex at the rim of a blend carries the blend's curvature, not the crease's).
-// Hot loop: one pass over vertices in parallel, OpenMesh connectivity arrays read directly,
-// per-chunk scratch buffers (no allocation per vertex).
+// Hot loop: the one-rings are flattened once into CSR arrays (spoke = far vertex with a
+// stop-edge and a feature-vertex bit, plus the spoke's face), so the k-ring walk reads
+// contiguous arrays instead of halfedge circulators; the normal equations are built from the
+// 12 distinct moments and solved by an unpivoted fixed-size LDLᵀ (the ridge keeps them SPD);
+// per-chunk scratch buffers, no allocation per vertex.
 #include "pipeline/curvature.h"
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/parallel.h"
-
-#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace meshprep {
 
@@ -22,11 +25,14 @@ namespace {
 
 constexpr std::size_t kMaxSpokes = 1024;   // valence cap (fans beyond this are truncated)
 constexpr std::size_t kMaxSamples = 256;   // neighbourhood cap for rings >= 2
+constexpr std::uint32_t kStopBit = 1u << 31;     // spoke edge is a feature or boundary edge
+constexpr std::uint32_t kFeatureBit = 1u << 30;  // spoke's far vertex has a stop edge: not expanded
+constexpr std::uint32_t kIndexMask = kFeatureBit - 1;
 
 // Open-addressing set of vertex indices, cleared by undoing its own inserts.
 class VisitedSet {
  public:
-  VisitedSet() : keys_(kSize, kEmpty) { used_.reserve(kMaxSamples + 8); }
+  VisitedSet() : keys_(kSize, kEmpty) { used_.reserve(kMaxSamples + kMaxSpokes + 8); }
   bool insert(std::uint32_t key) {
     std::uint32_t i = (key * 2654435761u) >> (32 - kBits);
     while (true) {
@@ -45,87 +51,164 @@ class VisitedSet {
   }
 
  private:
-  static constexpr int kBits = 10;
-  static constexpr std::uint32_t kSize = 1u << kBits;  // > 2 * kMaxSamples + a fan: never full
+  static constexpr int kBits = 12;
+  static constexpr std::uint32_t kSize = 1u << kBits;  // > 2 · (kMaxSpokes + kMaxSamples): never full
   static constexpr std::uint32_t kEmpty = 0xffffffffu;
   std::vector<std::uint32_t> keys_;
   std::vector<std::uint32_t> used_;
 };
 
+// One-rings in CSR form, spokes of vertex v in [offset[v], offset[v + 1]) in OpenMesh's
+// circulation order from halfedge_handle(v), at most kMaxSpokes per vertex.
+struct Rings {
+  std::vector<std::uint32_t> offset;  // n_vertices + 1
+  std::vector<std::uint32_t> spoke;   // far vertex | kStopBit | kFeatureBit
+  std::vector<std::int32_t> face;     // face left of the outgoing halfedge, -1 on a boundary gap
+};
+
+Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_feature) {
+  const std::size_t nv = mesh.n_vertices();
+  if (nv >= kFeatureBit)
+    throw Error(ExitCode::ResourceLimit, "curvature", "more than 2^30 vertices (" + std::to_string(nv) + ")");
+  if (edge_feature.size() < mesh.n_edges())
+    throw Error(ExitCode::Processing, "curvature", "edge feature array smaller than the edge count");
+  Rings r;
+  r.offset.assign(nv + 1, 0);
+  std::vector<std::uint8_t> feature_vertex(nv, 0);
+  auto stop = [&](HalfedgeHandle h) {
+    return edge_feature[static_cast<std::size_t>(h.idx()) >> 1] || mesh.is_boundary(mesh.edge_handle(h));
+  };
+  parallel_for_each_index(nv, [&](std::size_t i) {
+    const VertexHandle v(static_cast<int>(i));
+    if (mesh.status(v).deleted() || mesh.is_isolated(v)) return;
+    std::uint32_t n = 0;
+    std::uint8_t feature = 0;
+    for (auto h : mesh.voh_range(v)) {
+      n += n < kMaxSpokes;
+      feature |= static_cast<std::uint8_t>(stop(h));
+    }
+    r.offset[i + 1] = n;
+    feature_vertex[i] = feature;
+  });
+  for (std::size_t i = 0; i < nv; ++i) r.offset[i + 1] += r.offset[i];
+  r.spoke.resize(r.offset[nv]);
+  r.face.resize(r.offset[nv]);
+  parallel_for_each_index(nv, [&](std::size_t i) {
+    std::uint32_t s = r.offset[i];
+    const std::uint32_t e = r.offset[i + 1];
+    if (s == e) return;
+    const HalfedgeHandle h0 = mesh.halfedge_handle(VertexHandle(static_cast<int>(i)));
+    HalfedgeHandle h = h0;
+    do {
+      const auto u = static_cast<std::uint32_t>(mesh.to_vertex_handle(h).idx());
+      r.spoke[s] = u | (stop(h) ? kStopBit : 0u) | (feature_vertex[u] ? kFeatureBit : 0u);
+      r.face[s] = mesh.face_handle(h).idx();
+      ++s;
+      h = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(h));
+    } while (h != h0 && s < e);
+  });
+  return r;
+}
+
 struct Workspace {
-  std::vector<HalfedgeHandle> spokes;
   std::vector<std::uint32_t> samples, frontier, next;
+  std::vector<Vec3> d;
   VisitedSet visited;
   Workspace() {
-    spokes.reserve(64);
-    samples.reserve(kMaxSamples);
-    frontier.reserve(kMaxSamples);
-    next.reserve(kMaxSamples);
+    samples.reserve(kMaxSamples + kMaxSpokes + 1);
+    frontier.reserve(kMaxSamples + kMaxSpokes + 1);
+    next.reserve(kMaxSamples + kMaxSpokes + 1);
+    d.reserve(kMaxSamples + kMaxSpokes + 1);
   }
 };
 
 struct Inputs {
-  const Mesh& mesh;
+  const Rings& rings;
+  const Vec3* points;
   const std::vector<Vec3>& normals;
   const std::vector<double>& areas;
-  const std::vector<std::uint8_t>& edge_feature;
-  const std::vector<std::uint8_t>& vertex_feature;
-  int rings;
+  int ring_count;
 };
-
-// Feature or boundary: neighbourhoods stop here.
-inline bool stop_edge(const Inputs& in, HalfedgeHandle h) {
-  return in.edge_feature[static_cast<std::size_t>(h.idx()) >> 1] || in.mesh.is_boundary(in.mesh.edge_handle(h));
-}
 
 struct Principal {
   double kmax = 0, kmin = 0;
   Vec3 dmax{0, 0, 0}, dmin{0, 0, 0};
 };
 
+// Solves m x = r for the leading N unknowns of a symmetric positive definite m (upper triangle
+// read) by an unpivoted LDLᵀ; a non-positive pivot drops its direction (x component 0).
+template <int N>
+void solve_spd(const double (&m)[5][5], const double (&r)[5], double (&x)[5]) {
+  double l[N][N] = {}, d[N] = {}, dinv[N] = {}, z[N] = {};
+  for (int j = 0; j < N; ++j) {
+    double dj = m[j][j];
+    for (int k = 0; k < j; ++k) dj -= l[j][k] * l[j][k] * d[k];
+    d[j] = dj;
+    dinv[j] = dj > 0 && std::isfinite(dj) ? 1 / dj : 0;
+    for (int i = j + 1; i < N; ++i) {
+      double v = m[j][i];
+      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k] * d[k];
+      l[i][j] = v * dinv[j];
+    }
+  }
+  for (int i = 0; i < N; ++i) {
+    double v = r[i];
+    for (int k = 0; k < i; ++k) v -= l[i][k] * z[k];
+    z[i] = v;
+  }
+  for (int i = 0; i < N; ++i) z[i] *= dinv[i];
+  for (int i = N - 1; i >= 0; --i) {
+    double v = z[i];
+    for (int k = i + 1; k < N; ++k) v -= l[k][i] * x[k];
+    x[i] = v;
+  }
+}
+
 // Least-squares fit of h = a x² + b xy + c y² (+ d x + e y with five or more samples: the linear
 // terms absorb a tilt of the estimated normal, which would otherwise bias a, b, c) over
 // `samples` around p with normal n, coordinates scaled by the mean sample distance for
 // conditioning. The curvature is read from the Hessian [[2a, b], [b, 2c]].
-Principal fit_paraboloid(const Mesh& mesh, const Vec3& p, const Vec3& n,
-                         const std::vector<std::uint32_t>& samples) {
-  using Mat5 = Eigen::Matrix<double, 5, 5>;
-  using Vec5 = Eigen::Matrix<double, 5, 1>;
+Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n,
+                         const std::vector<std::uint32_t>& samples, std::vector<Vec3>& d) {
   const int axis = std::abs(n[0]) < std::abs(n[1]) ? (std::abs(n[0]) < std::abs(n[2]) ? 0 : 2)
                                                     : (std::abs(n[1]) < std::abs(n[2]) ? 1 : 2);
   Vec3 e(0, 0, 0);
   e[axis] = 1;
   const Vec3 t1 = OpenMesh::cross(n, e).normalized();
   const Vec3 t2 = OpenMesh::cross(n, t1);
+  const std::size_t count = samples.size();
+  d.resize(count);
   double scale = 0;
-  for (std::uint32_t s : samples) scale += (mesh.point(VertexHandle(static_cast<int>(s))) - p).norm();
-  if (samples.empty() || !(scale > 0)) return {};
-  const double inv = static_cast<double>(samples.size()) / scale;
-  const int unknowns = samples.size() >= 5 ? 5 : 3;
-  // Normal equations, upper triangle only (15 of 25 products per sample).
-  double acc[15] = {}, rhs[5] = {};
-  for (std::uint32_t s : samples) {
-    const Vec3 d = (mesh.point(VertexHandle(static_cast<int>(s))) - p) * inv;
-    const double x = OpenMesh::dot(d, t1), y = OpenMesh::dot(d, t2), h = -OpenMesh::dot(d, n);
-    const double u[5] = {x * x, x * y, y * y, x, y};
-    int k = 0;
-    for (int i = 0; i < 5; ++i) {
-      rhs[i] += u[i] * h;
-      for (int j = i; j < 5; ++j) acc[k++] += u[i] * u[j];
-    }
+  for (std::size_t i = 0; i < count; ++i) {
+    d[i] = points[samples[i]] - p;
+    scale += d[i].norm();
   }
-  Mat5 m;
-  Vec5 r;
-  for (int i = 0, k = 0; i < 5; ++i) {
-    r[i] = rhs[i];
-    for (int j = i; j < 5; ++j, ++k) m(i, j) = m(j, i) = acc[k];
+  if (count == 0 || !(scale > 0)) return {};
+  const double inv = static_cast<double>(count) / scale;
+  // The normal-equation entries are the 12 moments xᵃyᵇ (2 <= a + b <= 4) plus 5 right-hand sides.
+  double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0, m20 = 0, m11 = 0, m02 = 0;
+  double r0 = 0, r1 = 0, r2 = 0, r3 = 0, r4 = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const Vec3 q = d[i] * inv;
+    const double x = OpenMesh::dot(q, t1), y = OpenMesh::dot(q, t2), h = -OpenMesh::dot(q, n);
+    const double xx = x * x, xy = x * y, yy = y * y;
+    m40 += xx * xx; m31 += xx * xy; m22 += xx * yy; m13 += xy * yy; m04 += yy * yy;
+    m30 += xx * x; m21 += xx * y; m12 += x * yy; m03 += yy * y;
+    m20 += xx; m11 += xy; m02 += yy;
+    r0 += xx * h; r1 += xy * h; r2 += yy * h; r3 += x * h; r4 += y * h;
   }
+  double m[5][5] = {{m40, m31, m22, m30, m21},
+                    {0, m22, m13, m21, m12},
+                    {0, 0, m04, m12, m03},
+                    {0, 0, 0, m20, m11},
+                    {0, 0, 0, 0, m02}};
+  const double r[5] = {r0, r1, r2, r3, r4};
   // Ridge per unknown: a rank-deficient neighbourhood (one sector triangle, collinear samples)
   // gets the small-norm solution instead of garbage; 1e-9 does not bias full-rank fits.
-  for (int k = 0; k < 5; ++k) m(k, k) = m(k, k) * (1 + 1e-9) + 1e-12;
-  Vec5 x = Vec5::Zero();
-  if (unknowns == 5) x = m.ldlt().solve(r);
-  else x.head<3>() = m.topLeftCorner<3, 3>().ldlt().solve(r.head<3>());
+  for (int k = 0; k < 5; ++k) m[k][k] = m[k][k] * (1 + 1e-9) + 1e-12;
+  double x[5] = {};
+  if (count >= 5) solve_spd<5>(m, r, x);
+  else solve_spd<3>(m, r, x);
   const double a = x[0] * inv, b = x[1] * inv, c = x[2] * inv;  // back to input units (h/ρ² scales by inv)
   const double mean = a + c, disc = std::sqrt((a - c) * (a - c) + b * b);
   const double k1 = mean + disc, k2 = mean - disc;  // eigenvalues of [[2a, b], [b, 2c]]
@@ -145,66 +228,64 @@ Principal fit_paraboloid(const Mesh& mesh, const Vec3& p, const Vec3& n,
   return out;
 }
 
-// Adds the neighbours of smooth samples, ring by ring, up to `rings` rings around v.
-void expand_rings(const Inputs& in, VertexHandle v, Workspace& ws) {
-  const Mesh& mesh = in.mesh;
+// Adds the neighbours of smooth samples, ring by ring, up to `ring_count` rings around v.
+// `ws.frontier` holds the smooth first-ring samples on entry.
+void expand_rings(const Inputs& in, std::uint32_t v, Workspace& ws) {
+  const Rings& rg = in.rings;
   ws.visited.clear();
-  ws.visited.insert(static_cast<std::uint32_t>(v.idx()));
-  ws.frontier.clear();
-  for (std::uint32_t s : ws.samples) {
-    ws.visited.insert(s);
-    if (!in.vertex_feature[s]) ws.frontier.push_back(s);
-  }
-  for (int ring = 1; ring < in.rings && !ws.frontier.empty(); ++ring) {
+  ws.visited.insert(v);
+  for (std::uint32_t s : ws.samples) ws.visited.insert(s);
+  for (int ring = 1; ring < in.ring_count && !ws.frontier.empty(); ++ring) {
     ws.next.clear();
     for (std::uint32_t w : ws.frontier) {
-      for (auto h : mesh.voh_range(VertexHandle(static_cast<int>(w)))) {
+      const std::uint32_t* sp = rg.spoke.data();
+      for (std::uint32_t k = rg.offset[w], end = rg.offset[w + 1]; k < end; ++k) {
         if (ws.samples.size() >= kMaxSamples) return;
-        const auto u = static_cast<std::uint32_t>(mesh.to_vertex_handle(h).idx());
+        const std::uint32_t u = sp[k] & kIndexMask;
         if (!ws.visited.insert(u)) continue;
         ws.samples.push_back(u);
-        if (!in.vertex_feature[u]) ws.next.push_back(u);
+        if (!(sp[k] & kFeatureBit)) ws.next.push_back(u);
       }
     }
     std::swap(ws.frontier, ws.next);
   }
 }
 
-// Sector [first, last] of the spoke ring (indices mod S; last == first: the whole ring).
+// Sector of `faces` faces starting at spoke `first` of v's S spokes (faces == S: the whole ring).
 // Returns false when the sector has a boundary gap or no usable normal.
-bool fit_sector(const Inputs& in, VertexHandle v, std::size_t first, std::size_t faces,
-                Workspace& ws, Principal& out) {
-  const Mesh& mesh = in.mesh;
-  const std::size_t S = ws.spokes.size();
+bool fit_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_t faces, Workspace& ws,
+                Principal& out) {
+  const Rings& rg = in.rings;
+  const std::uint32_t base = rg.offset[v];
+  const std::size_t S = rg.offset[v + 1] - base;
   Vec3 n(0, 0, 0);
   ws.samples.clear();
-  for (std::size_t k = 0; k < faces; ++k) {
-    const HalfedgeHandle h = ws.spokes[(first + k) % S];
-    const FaceHandle f = mesh.face_handle(h);
-    if (!f.is_valid()) return false;
-    n += in.areas[f.idx()] * in.normals[f.idx()];
-    ws.samples.push_back(static_cast<std::uint32_t>(mesh.to_vertex_handle(h).idx()));
+  ws.frontier.clear();
+  auto add = [&](std::size_t k) {
+    const std::uint32_t s = rg.spoke[base + k];
+    ws.samples.push_back(s & kIndexMask);
+    if (!(s & kFeatureBit)) ws.frontier.push_back(s & kIndexMask);
+  };
+  for (std::size_t j = 0, k = first; j < faces; ++j, k = k + 1 == S ? 0 : k + 1) {
+    const std::int32_t f = rg.face[base + k];
+    if (f < 0) return false;
+    n += in.areas[static_cast<std::size_t>(f)] * in.normals[static_cast<std::size_t>(f)];
+    add(k);
   }
-  if (faces < S) ws.samples.push_back(static_cast<std::uint32_t>(mesh.to_vertex_handle(ws.spokes[(first + faces) % S]).idx()));
+  if (faces < S) add((first + faces) % S);
   const double len = n.norm();
   if (!(len > 0)) return false;
   n /= len;
-  if (in.rings > 1) expand_rings(in, v, ws);
-  out = fit_paraboloid(mesh, mesh.point(v), n, ws.samples);
+  if (in.ring_count > 1) expand_rings(in, v, ws);
+  out = fit_paraboloid(in.points, in.points[v], n, ws.samples, ws.d);
   return true;
 }
 
-bool fit_vertex(const Inputs& in, VertexHandle v, Workspace& ws, Principal& best) {
-  const Mesh& mesh = in.mesh;
-  if (mesh.status(v).deleted() || mesh.is_isolated(v)) return false;
-  ws.spokes.clear();
-  const HalfedgeHandle h0 = mesh.halfedge_handle(v);
-  HalfedgeHandle h = h0;
-  do {
-    ws.spokes.push_back(h);
-    h = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(h));
-  } while (h != h0 && ws.spokes.size() < kMaxSpokes);
-  const std::size_t S = ws.spokes.size();
+bool fit_vertex(const Inputs& in, std::uint32_t v, Workspace& ws, Principal& best) {
+  const Rings& rg = in.rings;
+  const std::uint32_t base = rg.offset[v];
+  const std::size_t S = rg.offset[v + 1] - base;
+  if (S == 0) return false;  // deleted or isolated
   bool any = false;
   auto consider = [&](std::size_t first, std::size_t faces) {
     Principal p;
@@ -212,9 +293,10 @@ bool fit_vertex(const Inputs& in, VertexHandle v, Workspace& ws, Principal& best
     if (!any || std::abs(p.kmax) > std::abs(best.kmax)) best = p;
     any = true;
   };
+  auto stop = [&](std::size_t k) { return (rg.spoke[base + k] & kStopBit) != 0; };
   std::size_t first_feature = S;
   for (std::size_t k = 0; k < S; ++k)
-    if (stop_edge(in, ws.spokes[k])) { first_feature = k; break; }
+    if (stop(k)) { first_feature = k; break; }
   if (first_feature == S) {
     consider(0, S);
     return any;
@@ -223,7 +305,7 @@ bool fit_vertex(const Inputs& in, VertexHandle v, Workspace& ws, Principal& best
   std::size_t start = first_feature;
   for (std::size_t step = 1; step <= S; ++step) {
     const std::size_t k = (first_feature + step) % S;
-    if (!stop_edge(in, ws.spokes[k]) && step < S) continue;
+    if (!stop(k) && step < S) continue;
     consider(start, (k + S - start) % S == 0 ? S : (k + S - start) % S);
     start = k;
   }
@@ -262,22 +344,16 @@ CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face
   field.dmin.assign(nv, Vec3(0, 0, 0));
   field.dmax.assign(nv, Vec3(0, 0, 0));
   field.defined.assign(nv, 0);
-  std::vector<std::uint8_t> vertex_feature(nv, 0);
-  parallel_for_each_index(nv, [&](std::size_t i) {
-    const VertexHandle v(static_cast<int>(i));
-    if (mesh.status(v).deleted()) return;
-    for (auto h : mesh.voh_range(v))
-      if (edge_feature[static_cast<std::size_t>(h.idx()) >> 1] || mesh.is_boundary(mesh.edge_handle(h))) {
-        vertex_feature[i] = 1;
-        return;
-      }
-  });
-  const Inputs in{mesh, face_normals, face_areas, edge_feature, vertex_feature, std::clamp(rings, 1, 4)};
+  if (nv == 0) return field;
+  if (face_normals.size() < mesh.n_faces() || face_areas.size() < mesh.n_faces())
+    throw Error(ExitCode::Processing, "curvature", "face normal/area arrays smaller than the face count");
+  const Rings rg = build_rings(mesh, edge_feature);
+  const Inputs in{rg, &mesh.point(VertexHandle(0)), face_normals, face_areas, std::clamp(rings, 1, 4)};
   parallel_for_range(nv, [&](std::size_t b, std::size_t e) {
     Workspace ws;
     for (std::size_t i = b; i < e; ++i) {
       Principal p;
-      if (!fit_vertex(in, VertexHandle(static_cast<int>(i)), ws, p)) continue;
+      if (!fit_vertex(in, static_cast<std::uint32_t>(i), ws, p)) continue;
       field.kmax[i] = p.kmax;
       field.kmin[i] = p.kmin;
       field.dmax[i] = p.dmax;
