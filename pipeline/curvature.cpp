@@ -29,17 +29,37 @@ constexpr std::uint32_t kStopBit = 1u << 31;     // spoke edge is a feature or b
 constexpr std::uint32_t kFeatureBit = 1u << 30;  // spoke's far vertex has a stop edge: not expanded
 constexpr std::uint32_t kIndexMask = kFeatureBit - 1;
 
+constexpr std::size_t kMaxList = kMaxSamples + kMaxSpokes + 8;  // bound of every scratch list
+
+// Fixed-capacity index list (capacity kMaxList, never exceeded by the walks below): a push is
+// one store, no capacity check on the hot path.
+class IndexList {
+ public:
+  IndexList() : buf_(kMaxList) {}
+  void push(std::uint32_t u) { buf_[n_++] = u; }
+  void clear() { n_ = 0; }
+  std::size_t size() const { return n_; }
+  bool empty() const { return n_ == 0; }
+  const std::uint32_t* begin() const { return buf_.data(); }
+  const std::uint32_t* end() const { return buf_.data() + n_; }
+  void swap(IndexList& o) noexcept { buf_.swap(o.buf_), std::swap(n_, o.n_); }
+
+ private:
+  std::vector<std::uint32_t> buf_;
+  std::size_t n_ = 0;
+};
+
 // Open-addressing set of vertex indices, cleared by undoing its own inserts.
 class VisitedSet {
  public:
-  VisitedSet() : keys_(kSize, kEmpty) { used_.reserve(kMaxSamples + kMaxSpokes + 8); }
+  VisitedSet() : keys_(kSize, kEmpty) {}
   bool insert(std::uint32_t key) {
     std::uint32_t i = (key * 2654435761u) >> (32 - kBits);
     while (true) {
       if (keys_[i] == key) return false;
       if (keys_[i] == kEmpty) {
         keys_[i] = key;
-        used_.push_back(i);
+        used_.push(i);
         return true;
       }
       i = (i + 1) & (kSize - 1);
@@ -55,7 +75,7 @@ class VisitedSet {
   static constexpr std::uint32_t kSize = 1u << kBits;  // > 2 · (kMaxSpokes + kMaxSamples): never full
   static constexpr std::uint32_t kEmpty = 0xffffffffu;
   std::vector<std::uint32_t> keys_;
-  std::vector<std::uint32_t> used_;
+  IndexList used_;
 };
 
 // One-rings in CSR form, spokes of vertex v in [offset[v], offset[v + 1]) in OpenMesh's
@@ -110,16 +130,16 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
   return r;
 }
 
+// Two doubles in one SIMD register (SSE2 / NEON; GCC and Clang vector extension): the moment
+// loop packs pairs of moments per lane.
+using Pair = double __attribute__((vector_size(16)));
+
 struct Workspace {
-  std::vector<std::uint32_t> samples, frontier, next;
-  std::vector<Vec3> d;
+  IndexList samples, frontier, next;
+  std::vector<Pair> xy;   // tangent-plane coordinates of the samples
+  std::vector<double> h;  // heights of the samples above the tangent plane
   VisitedSet visited;
-  Workspace() {
-    samples.reserve(kMaxSamples + kMaxSpokes + 1);
-    frontier.reserve(kMaxSamples + kMaxSpokes + 1);
-    next.reserve(kMaxSamples + kMaxSpokes + 1);
-    d.reserve(kMaxSamples + kMaxSpokes + 1);
-  }
+  Workspace() : xy(kMaxList), h(kMaxList) {}
 };
 
 struct Inputs {
@@ -166,10 +186,10 @@ void solve_spd(const double (&m)[5][5], const double (&r)[5], double (&x)[5]) {
 
 // Least-squares fit of h = a x² + b xy + c y² (+ d x + e y with five or more samples: the linear
 // terms absorb a tilt of the estimated normal, which would otherwise bias a, b, c) over
-// `samples` around p with normal n, coordinates scaled by the mean sample distance for
+// `samples` around p with normal n, coordinates scaled by the RMS sample distance for
 // conditioning. The curvature is read from the Hessian [[2a, b], [b, 2c]].
 Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n,
-                         const std::vector<std::uint32_t>& samples, std::vector<Vec3>& d) {
+                         const IndexList& samples, Workspace& ws) {
   const int axis = std::abs(n[0]) < std::abs(n[1]) ? (std::abs(n[0]) < std::abs(n[2]) ? 0 : 2)
                                                     : (std::abs(n[1]) < std::abs(n[2]) ? 1 : 2);
   Vec3 e(0, 0, 0);
@@ -177,26 +197,45 @@ Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n,
   const Vec3 t1 = OpenMesh::cross(n, e).normalized();
   const Vec3 t2 = OpenMesh::cross(n, t1);
   const std::size_t count = samples.size();
-  d.resize(count);
-  double scale = 0;
+  // Pass 1: tangent-frame coordinates (x, y) and heights h, unscaled; |d|² = x² + y² + h².
+  const Pair T0 = {t1[0], t2[0]}, T1 = {t1[1], t2[1]}, T2 = {t1[2], t2[2]};
+  Pair* xy = ws.xy.data();
+  double* hs = ws.h.data();
+  double ss = 0;
   for (std::size_t i = 0; i < count; ++i) {
-    d[i] = points[samples[i]] - p;
-    scale += d[i].norm();
+    const Vec3& q = points[samples.begin()[i]];
+    const double d0 = q[0] - p[0], d1 = q[1] - p[1], d2 = q[2] - p[2];
+    xy[i] = d0 * T0 + d1 * T1 + d2 * T2;
+    hs[i] = -(d0 * n[0] + d1 * n[1] + d2 * n[2]);
+    ss += d0 * d0 + d1 * d1 + d2 * d2;
   }
-  if (count == 0 || !(scale > 0)) return {};
-  const double inv = static_cast<double>(count) / scale;
-  // The normal-equation entries are the 12 moments xᵃyᵇ (2 <= a + b <= 4) plus 5 right-hand sides.
-  double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0, m20 = 0, m11 = 0, m02 = 0;
-  double r0 = 0, r1 = 0, r2 = 0, r3 = 0, r4 = 0;
+  if (count == 0 || !(ss > 0)) return {};
+  const double inv = 1 / std::sqrt(ss / static_cast<double>(count));
+  // Pass 2: the normal-equation entries are the 12 moments xᵃyᵇ (2 <= a + b <= 4) and 5
+  // right-hand sides, accumulated in pairs: s2a = (x², xy), s2b = (xy, y²), s3a = (x³, x²y),
+  // s3b = (xy², y³), s4a = (x⁴, x³y), s4b = (xy³, y⁴), s4m = (x²y², xy³), ra = h (x², xy),
+  // rb = h (xy, y²), rv = h (x, y).
+  Pair s2a = {0, 0}, s2b = s2a, s3a = s2a, s3b = s2a, s4a = s2a, s4b = s2a, s4m = s2a, ra = s2a, rb = s2a,
+       rv = s2a;
   for (std::size_t i = 0; i < count; ++i) {
-    const Vec3 q = d[i] * inv;
-    const double x = OpenMesh::dot(q, t1), y = OpenMesh::dot(q, t2), h = -OpenMesh::dot(q, n);
-    const double xx = x * x, xy = x * y, yy = y * y;
-    m40 += xx * xx; m31 += xx * xy; m22 += xx * yy; m13 += xy * yy; m04 += yy * yy;
-    m30 += xx * x; m21 += xx * y; m12 += x * yy; m03 += yy * y;
-    m20 += xx; m11 += xy; m02 += yy;
-    r0 += xx * h; r1 += xy * h; r2 += yy * h; r3 += x * h; r4 += y * h;
+    const Pair v = xy[i] * inv;
+    const double x = v[0], y = v[1], h = hs[i] * inv;
+    const Pair c2a = x * v, c2b = y * v, c3a = x * c2a, c3b = y * c2b;
+    s2a += c2a;
+    s2b += c2b;
+    s3a += c3a;
+    s3b += c3b;
+    s4a += x * c3a;
+    s4b += y * c3b;
+    s4m += x * c3b;
+    ra += h * c2a;
+    rb += h * c2b;
+    rv += h * v;
   }
+  const double m40 = s4a[0], m31 = s4a[1], m22 = s4m[0], m13 = s4b[0], m04 = s4b[1];
+  const double m30 = s3a[0], m21 = s3a[1], m12 = s3b[0], m03 = s3b[1];
+  const double m20 = s2a[0], m11 = s2a[1], m02 = s2b[1];
+  const double r0 = ra[0], r1 = ra[1], r2 = rb[1], r3 = rv[0], r4 = rv[1];
   double m[5][5] = {{m40, m31, m22, m30, m21},
                     {0, m22, m13, m21, m12},
                     {0, 0, m04, m12, m03},
@@ -243,11 +282,11 @@ void expand_rings(const Inputs& in, std::uint32_t v, Workspace& ws) {
         if (ws.samples.size() >= kMaxSamples) return;
         const std::uint32_t u = sp[k] & kIndexMask;
         if (!ws.visited.insert(u)) continue;
-        ws.samples.push_back(u);
-        if (!(sp[k] & kFeatureBit)) ws.next.push_back(u);
+        ws.samples.push(u);
+        if (!(sp[k] & kFeatureBit)) ws.next.push(u);
       }
     }
-    std::swap(ws.frontier, ws.next);
+    ws.frontier.swap(ws.next);
   }
 }
 
@@ -263,8 +302,8 @@ bool fit_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_
   ws.frontier.clear();
   auto add = [&](std::size_t k) {
     const std::uint32_t s = rg.spoke[base + k];
-    ws.samples.push_back(s & kIndexMask);
-    if (!(s & kFeatureBit)) ws.frontier.push_back(s & kIndexMask);
+    ws.samples.push(s & kIndexMask);
+    if (!(s & kFeatureBit)) ws.frontier.push(s & kIndexMask);
   };
   for (std::size_t j = 0, k = first; j < faces; ++j, k = k + 1 == S ? 0 : k + 1) {
     const std::int32_t f = rg.face[base + k];
@@ -277,7 +316,7 @@ bool fit_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_
   if (!(len > 0)) return false;
   n /= len;
   if (in.ring_count > 1) expand_rings(in, v, ws);
-  out = fit_paraboloid(in.points, in.points[v], n, ws.samples, ws.d);
+  out = fit_paraboloid(in.points, in.points[v], n, ws.samples, ws);
   return true;
 }
 
