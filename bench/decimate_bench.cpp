@@ -3,13 +3,16 @@
 // ModNormalFlipping, on an OpenMesh TriMesh of its own float type). Same input soup for all;
 // every output is judged by the same quality report against a reference surface of the input.
 // Inputs: a ~1M-face torus made in code, and fandisk (shared meshes) 1:4-split to ~830k faces.
-// Usage: decimate_bench [ratio=0.1] [skip_openmesh=0]
+// Usage: decimate_bench [ratio=0.1] [skip_openmesh=0] [torus_nu=1000 (torus of nu x nu/2 quads)]
+//        [skip_fandisk=0]. For instruction counts under load: valgrind --tool=callgrind
+//        --toggle-collect='meshprep::decimate(*' --toggle-collect=meshopt_simplify ... 0.1 1 300 1
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include <meshoptimizer.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -116,7 +119,8 @@ Row judge(const std::string& tool, double t, const TriangleSoup& out, const Refe
 }
 
 Row run_meshprep(const TriangleSoup& in, double ratio, const ReferenceSurface& ref) {
-  Context ctx(std::getenv("MESHPREP_BENCH_LOG") ? spdlog::stderr_color_mt("decimate") : nullptr);
+  static const auto logger = std::getenv("MESHPREP_BENCH_LOG") ? spdlog::stderr_color_mt("decimate") : nullptr;
+  Context ctx(logger);
   Mesh m = build_mesh(in);
   DecimateParams p;
   p.target_ratio = ratio;
@@ -202,8 +206,11 @@ void bench(const std::string& name, const TriangleSoup& in, double ratio, bool o
 int main(int argc, char** argv) {
   const double ratio = argc > 1 ? std::atof(argv[1]) : 0.1;
   const bool openmesh = !(argc > 2 && std::atoi(argv[2]) != 0);
-  bench("torus (generated)", torus(1000, 500), ratio, openmesh);
+  const int torus_nu = argc > 3 ? std::max(4, std::atoi(argv[3])) : 1000;
+  const bool with_fandisk = !(argc > 4 && std::atoi(argv[4]) != 0);
+  bench("torus (generated)", torus(torus_nu, torus_nu / 2), ratio, openmesh);
   const std::filesystem::path fandisk = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / "fandisk.off";
+  if (!with_fandisk) return 0;
   if (std::filesystem::exists(fandisk)) {
     TriangleSoup base = io::read_mesh(fandisk);
     weld_exact(base);

@@ -139,43 +139,6 @@ void rank(const std::vector<Candidate>& c, std::vector<std::uint32_t>& order, st
   for (std::size_t i = 0; i < c.size(); ++i) order[histogram[keys[i]]++] = static_cast<std::uint32_t>(i);
 }
 
-void count_refusal(DecimateResult& r, Verdict v) {
-  switch (v) {
-    case Verdict::Flip: ++r.refused_by_flip; break;
-    case Verdict::Link: ++r.refused_by_link; break;
-    case Verdict::Degenerate: ++r.refused_by_degenerate; break;
-    case Verdict::Normal: ++r.refused_by_normal; break;
-    case Verdict::Error: ++r.refused_by_error; break;
-    case Verdict::Quality: ++r.refused_by_quality; break;
-    case Verdict::Feature: ++r.refused_by_feature; break;
-    case Verdict::SelfIntersection: ++r.refused_by_self_intersection; break;
-    case Verdict::Ok: break;
-  }
-}
-
-// One ranked pass; returns the number of collapses done.
-std::size_t run_pass(State& s, const std::vector<Candidate>& cand, const std::vector<std::uint32_t>& order,
-                     std::size_t target, DecimateResult& r) {
-  const std::size_t goal = (s.live_faces - target + 1) / 2;
-  const double error_goal = goal < order.size() ? 1.5 * cand[order[goal]].error : INFINITY;
-  std::size_t done = 0;
-  for (std::uint32_t i : order) {
-    if (s.live_faces <= target) break;
-    const Candidate& c = cand[i];
-    if (c.error > error_goal && done > goal / 10) break;
-    if (s.locked[c.from] || s.locked[c.to]) continue;
-    const Verdict v = check_collapse(s, c);
-    if (v != Verdict::Ok) {
-      count_refusal(r, v);
-      continue;
-    }
-    commit_collapse(s, c);
-    r.max_quadric_error = std::max(r.max_quadric_error, c.error);
-    ++done;
-  }
-  return done;
-}
-
 }  // namespace
 
 DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) {
@@ -195,7 +158,6 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   for (std::uint8_t c : s.vclass)
     r.corners += c == std::uint8_t(VertexClass::Corner) || c == std::uint8_t(VertexClass::LineEnd);
   init_quadrics(s);
-  s.face_stamp.assign(s.tri.size() / 3, 0);
 
   std::unique_ptr<ReferenceSurface> own_reference;
   s.max_error = params.max_error > 0 ? params.max_error : params.max_error_rel * bbox_diagonal(mesh);

@@ -56,8 +56,8 @@ bool face_within(const State& s, const std::array<Vec3, 3>& q) {
   return true;
 }
 
-void collect(State& s, std::uint32_t f) {
-  for (std::uint32_t pt = s.face_head[f]; pt != kNone; pt = s.point_next[pt]) s.points.push_back(pt);
+void collect(const State& s, Scratch& sc, std::uint32_t f) {
+  for (std::uint32_t pt = s.face_head[f]; pt != kNone; pt = s.point_next[pt]) sc.points.push_back(pt);
 }
 
 }  // namespace
@@ -71,11 +71,11 @@ void init_error_bound(State& s) {
   s.max_point_distance = 0;
 }
 
-Verdict check_error_bound(State& s, const Candidate& c) {
+Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
   const std::uint32_t u = c.from, v = c.to;
   const bool to_moves = c.p != s.pos[v];
-  s.fan_geom.clear();
-  for (std::uint32_t f : s.fan) {
+  sc.fan_geom.clear();
+  for (std::uint32_t f : sc.fan) {
     std::array<Vec3, 3> q;
     bool changed = false;
     for (int k = 0; k < 3; ++k) {
@@ -84,48 +84,48 @@ Verdict check_error_bound(State& s, const Candidate& c) {
       q[k] = (w == u || w == v) ? c.p : s.pos[w];
     }
     if (changed && !face_within(s, q)) return Verdict::Error;
-    s.fan_geom.push_back(q);
+    sc.fan_geom.push_back(q);
   }
-  s.points.clear();
-  s.for_each_face(u, [&](std::uint32_t f) { collect(s, f); });
+  sc.points.clear();
+  s.for_each_face(u, [&](std::uint32_t f) { collect(s, sc, f); });
   if (to_moves)  // faces on the edge were collected with from's fan already
     s.for_each_face(v, [&](std::uint32_t f) {
-      if (s.tri[3 * f] != u && s.tri[3 * f + 1] != u && s.tri[3 * f + 2] != u) collect(s, f);
+      if (s.tri[3 * f] != u && s.tri[3 * f + 1] != u && s.tri[3 * f + 2] != u) collect(s, sc, f);
     });
-  if (s.holds_point[u]) s.points.push_back(u);
-  if (to_moves && s.holds_point[v]) s.points.push_back(v);
-  s.point_face.clear();
+  if (s.holds_point[u]) sc.points.push_back(u);
+  if (to_moves && s.holds_point[v]) sc.points.push_back(v);
+  sc.point_face.clear();
   const double E2 = s.max_error * s.max_error;
   double worst2 = 0;
-  for (std::uint32_t pt : s.points) {
+  for (std::uint32_t pt : sc.points) {
     const Vec3& x = s.original[pt];
     std::uint32_t found = kNone;
     double d2 = 0;
-    for (std::size_t i = 0; i < s.fan.size() && found == kNone; ++i) {
-      const auto& q = s.fan_geom[i];
+    for (std::size_t i = 0; i < sc.fan.size() && found == kNone; ++i) {
+      const auto& q = sc.fan_geom[i];
       d2 = (geom::closest_point_on_triangle(x, q[0], q[1], q[2]) - x).sqrnorm();
-      if (d2 <= E2) found = s.fan[i];
+      if (d2 <= E2) found = sc.fan[i];
     }
     if (found == kNone) return Verdict::Error;
     worst2 = std::max(worst2, d2);
-    s.point_face.push_back(found);
+    sc.point_face.push_back(found);
   }
-  s.pending_point_distance = std::sqrt(worst2);
+  sc.pending_point_distance = std::sqrt(worst2);
   return Verdict::Ok;
 }
 
-void commit_error_bound(State& s, const Candidate& c) {
+void commit_error_bound(State& s, const Scratch& sc, const Candidate& c) {
   const bool to_moves = c.p != s.pos[c.to];
   s.for_each_face(c.from, [&](std::uint32_t f) { s.face_head[f] = kNone; });
   if (to_moves) s.for_each_face(c.to, [&](std::uint32_t f) { s.face_head[f] = kNone; });
-  for (std::size_t i = 0; i < s.points.size(); ++i) {
-    const std::uint32_t pt = s.points[i], f = s.point_face[i];
+  for (std::size_t i = 0; i < sc.points.size(); ++i) {
+    const std::uint32_t pt = sc.points[i], f = sc.point_face[i];
     s.point_next[pt] = s.face_head[f];
     s.face_head[f] = pt;
   }
   s.holds_point[c.from] = 0;
   if (to_moves) s.holds_point[c.to] = 0;
-  s.max_point_distance = std::max(s.max_point_distance, s.pending_point_distance);
+  s.max_point_distance = std::max(s.max_point_distance, sc.pending_point_distance);
 }
 
 }  // namespace meshprep::decimate_detail

@@ -14,8 +14,8 @@
 namespace meshprep::decimate_detail {
 
 // decimate_bound.cpp
-Verdict check_error_bound(State& s, const Candidate& c);
-void commit_error_bound(State& s, const Candidate& c);
+Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c);
+void commit_error_bound(State& s, const Scratch& sc, const Candidate& c);
 
 namespace {
 
@@ -42,21 +42,23 @@ std::array<Vec3, 3> current_face(const State& s, std::uint32_t f) {
   return {s.pos[s.tri[3 * f]], s.pos[s.tri[3 * f + 1]], s.pos[s.tri[3 * f + 2]]};
 }
 
+}  // namespace
+
 // Link condition plus the duplicate-face test; fills ring_a (around from), ring_b (around to)
 // and fan (the surviving faces around both, whose geometry the collapse changes).
-bool link_ok(State& s, const Candidate& c) {
+bool link_ok(const State& s, Scratch& sc, const Candidate& c) {
   const std::uint32_t u = c.from, v = c.to;
-  s.ring_a.clear();
-  s.ring_b.clear();
-  s.fan.clear();
+  sc.ring_a.clear();
+  sc.ring_b.clear();
+  sc.fan.clear();
   std::uint32_t opposite[2] = {kNone, kNone};
   int shared_faces = 0;
   bool ok = true;
   s.for_each_face(u, [&](std::uint32_t f) {
     for (int k = 0; k < 3; ++k)
-      if (const std::uint32_t w = s.tri[3 * f + k]; w != u) push_unique(s.ring_a, w);
+      if (const std::uint32_t w = s.tri[3 * f + k]; w != u) push_unique(sc.ring_a, w);
     if (!has_vertex(s, f, v)) {
-      s.fan.push_back(f);
+      sc.fan.push_back(f);
       return;
     }
     if (shared_faces == 2) ok = false;
@@ -67,23 +69,23 @@ bool link_ok(State& s, const Candidate& c) {
   });
   s.for_each_face(v, [&](std::uint32_t f) {
     for (int k = 0; k < 3; ++k)
-      if (const std::uint32_t w = s.tri[3 * f + k]; w != v) push_unique(s.ring_b, w);
-    if (!has_vertex(s, f, u)) s.fan.push_back(f);
+      if (const std::uint32_t w = s.tri[3 * f + k]; w != v) push_unique(sc.ring_b, w);
+    if (!has_vertex(s, f, u)) sc.fan.push_back(f);
   });
   if (!ok || shared_faces == 0) return false;
   // A boundary edge has one face; two boundary vertices joined by an interior edge would pinch.
   if (s.boundary[u] && s.boundary[v] && shared_faces != 1) return false;
   int common = 0;
-  for (std::uint32_t w : s.ring_a) {
-    if (w == v || std::find(s.ring_b.begin(), s.ring_b.end(), w) == s.ring_b.end()) continue;
+  for (std::uint32_t w : sc.ring_a) {
+    if (w == v || std::find(sc.ring_b.begin(), sc.ring_b.end(), w) == sc.ring_b.end()) continue;
     if (w != opposite[0] && w != opposite[1]) return false;
     ++common;
   }
   if (common != shared_faces) return false;
   // A face of from's fan must not become a copy of a face of to's fan (tetrahedron-like pockets).
-  for (std::uint32_t f : s.fan) {
+  for (std::uint32_t f : sc.fan) {
     if (!has_vertex(s, f, u)) continue;
-    for (std::uint32_t g : s.fan) {
+    for (std::uint32_t g : sc.fan) {
       if (g == f || has_vertex(s, g, u)) continue;
       int same = 0;
       for (int k = 0; k < 3; ++k) {
@@ -95,6 +97,8 @@ bool link_ok(State& s, const Candidate& c) {
   }
   return true;
 }
+
+namespace {
 
 double quality(const std::array<Vec3, 3>& q) {
   const double l2 = (q[1] - q[0]).sqrnorm() + (q[2] - q[1]).sqrnorm() + (q[0] - q[2]).sqrnorm();
@@ -109,12 +113,12 @@ bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_norm
   return unnormalized_normal.norm() < sin_min * std::sqrt(l[1] * l[2]);
 }
 
-Verdict shape_ok(const State& s, const Candidate& c) {
+Verdict shape_ok(const State& s, const Scratch& sc, const Candidate& c) {
   const DecimateParams& prm = *s.params;
   const double sin_min = std::sin(geom::deg_to_rad(prm.degenerate_angle_deg));
   const double cos_normal = prm.max_normal_deviation_deg > 0 ? std::cos(geom::deg_to_rad(prm.max_normal_deviation_deg)) : 0;
   const bool to_moves = c.p != s.pos[c.to];
-  for (std::uint32_t f : s.fan) {
+  for (std::uint32_t f : sc.fan) {
     if (!to_moves && !has_vertex(s, f, c.from)) continue;  // geometry unchanged
     const std::array<Vec3, 3> q = moved_face(s, f, c), o = current_face(s, f);
     const Vec3 nu = geom::triangle_normal_unnormalized(q[0], q[1], q[2]);
@@ -145,10 +149,9 @@ Aabb box_of(const std::array<Vec3, 3>& q) {
   return b;
 }
 
-// Does the open segment s0-s1 pass through the interior of triangle q? Touching within eps does
-// not count (a shared vertex's neighbourhood always touches).
-bool segment_crosses(const Vec3& s0, const Vec3& s1, const std::array<Vec3, 3>& q, double eps) {
-  const Vec3 n = geom::triangle_normal(q[0], q[1], q[2]);
+// Does the open segment s0-s1 pass through the interior of triangle q (unit normal n, zero for a
+// degenerate q)? Touching within eps does not count (a shared vertex's neighbourhood always touches).
+bool segment_crosses(const Vec3& s0, const Vec3& s1, const std::array<Vec3, 3>& q, const Vec3& n, double eps) {
   if (n.sqrnorm() == 0) return false;
   const double d0 = OpenMesh::dot(n, s0 - q[0]), d1 = OpenMesh::dot(n, s1 - q[0]);
   if ((d0 > -eps && d1 > -eps) || (d0 < eps && d1 < eps)) return false;
@@ -161,74 +164,80 @@ bool segment_crosses(const Vec3& s0, const Vec3& s1, const std::array<Vec3, 3>& 
   return true;
 }
 
-bool faces_cross(const std::array<Vec3, 3>& f, const std::uint32_t* fv, const std::array<Vec3, 3>& g,
-                 const std::uint32_t* gv, double eps) {
+TestFace test_face(const std::array<Vec3, 3>& q, const std::uint32_t* v) {
+  return {q, v, geom::triangle_normal(q[0], q[1], q[2]), box_of(q)};
+}
+
+bool faces_cross(const TestFace& f, const TestFace& g, double eps) {
   int shared = 0, fi = -1, gi = -1;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      if (fv[i] == gv[j]) ++shared, fi = i, gi = j;
-  if (shared == 0) return triangles_cross(f, g, eps);
+      if (f.v[i] == g.v[j]) ++shared, fi = i, gi = j;
+  if (shared == 0) return triangles_cross(f.q, g.q, eps);
   if (shared == 1)
-    return segment_crosses(f[(fi + 1) % 3], f[(fi + 2) % 3], g, eps) ||
-           segment_crosses(g[(gi + 1) % 3], g[(gi + 2) % 3], f, eps);
+    return segment_crosses(f.q[(fi + 1) % 3], f.q[(fi + 2) % 3], g.q, g.n, eps) ||
+           segment_crosses(g.q[(gi + 1) % 3], g.q[(gi + 2) % 3], f.q, f.n, eps);
   // Sharing an edge: only a fold back onto the neighbour (dihedral ~180°) intersects.
-  const Vec3 nf = geom::triangle_normal(f[0], f[1], f[2]), ng = geom::triangle_normal(g[0], g[1], g[2]);
-  return OpenMesh::dot(nf, ng) < -0.9995;
+  return OpenMesh::dot(f.n, g.n) < -0.9995;
 }
 
-bool self_intersection_free(State& s, const Candidate& c) {
-  if (++s.stamp == 0) std::fill(s.face_stamp.begin(), s.face_stamp.end(), 0), s.stamp = 1;
-  for (std::uint32_t f : s.fan) s.face_stamp[f] = s.stamp;
-  s.for_each_face(c.from, [&](std::uint32_t f) { s.face_stamp[f] = s.stamp; });
-  s.ring2.clear();
-  for (const auto* ring : {&s.ring_a, &s.ring_b})
+// The 2-ring faces of the collapse (faces around the vertices of both 1-rings, minus the fan and
+// the faces around `from`) whose box meets the box of the changed fan, into sc.ring2_geom.
+void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves) {
+  if (sc.face_stamp.size() != s.face_alive.size()) sc.face_stamp.assign(s.face_alive.size(), 0), sc.stamp = 0;
+  if (++sc.stamp == 0) std::fill(sc.face_stamp.begin(), sc.face_stamp.end(), 0), sc.stamp = 1;
+  for (std::uint32_t f : sc.fan) sc.face_stamp[f] = sc.stamp;
+  s.for_each_face(c.from, [&](std::uint32_t f) { sc.face_stamp[f] = sc.stamp; });
+  // Only 2-ring faces meeting the box of the changed fan can cross it.
+  Aabb fan_box{c.p, c.p};
+  auto grow = [&](const std::vector<std::uint32_t>& ring) {
+    for (std::uint32_t w : ring)
+      for (int i = 0; i < 3; ++i) fan_box.lo[i] = std::min(fan_box.lo[i], s.pos[w][i]), fan_box.hi[i] = std::max(fan_box.hi[i], s.pos[w][i]);
+  };
+  grow(sc.ring_a);
+  if (to_moves) grow(sc.ring_b);
+  sc.ring2_geom.clear();
+  for (const auto* ring : {&sc.ring_a, &sc.ring_b})
     for (std::uint32_t w : *ring)
       if (w != c.from && w != c.to)
         s.for_each_face(w, [&](std::uint32_t g) {
-          if (s.face_stamp[g] != s.stamp) s.face_stamp[g] = s.stamp, s.ring2.push_back(g);
+          if (sc.face_stamp[g] == sc.stamp) return;
+          sc.face_stamp[g] = sc.stamp;
+          const std::array<Vec3, 3> r = current_face(s, g);
+          if (fan_box.overlaps(box_of(r))) sc.ring2_geom.push_back(test_face(r, &s.tri[3 * g]));
         });
+}
+
+bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
   const bool to_moves = c.p != s.pos[c.to];
-  // Only 2-ring faces meeting the box of the changed fan can cross it.
-  Aabb fan_box{c.p, c.p};
-  for (std::uint32_t w : s.ring_a)
-    for (int i = 0; i < 3; ++i) fan_box.lo[i] = std::min(fan_box.lo[i], s.pos[w][i]), fan_box.hi[i] = std::max(fan_box.hi[i], s.pos[w][i]);
-  if (to_moves)
-    for (std::uint32_t w : s.ring_b)
-      for (int i = 0; i < 3; ++i) fan_box.lo[i] = std::min(fan_box.lo[i], s.pos[w][i]), fan_box.hi[i] = std::max(fan_box.hi[i], s.pos[w][i]);
-  std::size_t kept = 0;
-  for (std::uint32_t g : s.ring2)
-    if (fan_box.overlaps(box_of(current_face(s, g)))) s.ring2[kept++] = g;
-  s.ring2.resize(kept);
-  for (std::uint32_t f : s.fan) {
+  gather_ring2(s, sc, c, to_moves);
+  if (sc.ring2_geom.empty()) return true;
+  for (std::uint32_t f : sc.fan) {
     if (!to_moves && !has_vertex(s, f, c.from)) continue;
-    const std::array<Vec3, 3> q = moved_face(s, f, c);
     std::uint32_t qv[3];
     for (int k = 0; k < 3; ++k) qv[k] = s.tri[3 * f + k] == c.from ? c.to : s.tri[3 * f + k];
-    const Aabb bq = box_of(q);
-    const double eps = 1e-9 * std::sqrt((bq.hi - bq.lo).sqrnorm());
-    for (std::uint32_t g : s.ring2) {
-      const std::array<Vec3, 3> r = current_face(s, g);
-      if (!bq.overlaps(box_of(r))) continue;
-      if (faces_cross(q, qv, r, &s.tri[3 * g], eps)) return false;
-    }
+    const TestFace tf = test_face(moved_face(s, f, c), qv);
+    const double eps = 1e-9 * std::sqrt((tf.box.hi - tf.box.lo).sqrnorm());
+    for (const TestFace& g : sc.ring2_geom)
+      if (tf.box.overlaps(g.box) && faces_cross(tf, g, eps)) return false;
   }
   return true;
 }
 
 }  // namespace
 
-Verdict check_collapse(State& s, const Candidate& c) {
+Verdict check_collapse(const State& s, Scratch& sc, const Candidate& c) {
   if (c.feature_refused) return Verdict::Feature;
-  if (!link_ok(s, c)) return Verdict::Link;
-  if (const Verdict v = shape_ok(s, c); v != Verdict::Ok) return v;
-  if (s.params->check_self_intersections && !self_intersection_free(s, c)) return Verdict::SelfIntersection;
-  if (s.max_error > 0) return check_error_bound(s, c);
+  if (!link_ok(s, sc, c)) return Verdict::Link;
+  if (const Verdict v = shape_ok(s, sc, c); v != Verdict::Ok) return v;
+  if (s.params->check_self_intersections && !self_intersection_free(s, sc, c)) return Verdict::SelfIntersection;
+  if (s.max_error > 0) return check_error_bound(s, sc, c);
   return Verdict::Ok;
 }
 
-void commit_collapse(State& s, const Candidate& c) {
+void commit_collapse(State& s, const Scratch& sc, const Candidate& c) {
   const std::uint32_t u = c.from, v = c.to;
-  if (s.max_error > 0) commit_error_bound(s, c);  // needs the pre-collapse fans
+  if (s.max_error > 0) commit_error_bound(s, sc, c);  // needs the pre-collapse fans
   s.for_each_face(u, [&](std::uint32_t f) {
     if (has_vertex(s, f, v)) {
       s.face_alive[f] = 0;
@@ -239,7 +248,7 @@ void commit_collapse(State& s, const Candidate& c) {
       if (s.tri[3 * f + k] == u) s.tri[3 * f + k] = v;
   });
   if (s.vclass[u] != std::uint8_t(VertexClass::Smooth))
-    for (std::uint32_t w : s.ring_a) {
+    for (std::uint32_t w : sc.ring_a) {
       if (!s.features.contains(u, w)) continue;
       const int line = s.features.line(u, w);
       s.features.erase(u, w);

@@ -5,6 +5,7 @@
 
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
+#include "pipeline/core/triangle_bvh.h"
 #include "pipeline/decimate.h"
 
 #include <array>
@@ -65,6 +66,28 @@ struct Candidate {
   bool feature_refused = false;  // kept in the ranking so refusals are counted where they bite
 };
 
+// A face of the self-intersection test with what every pair test needs, computed once.
+struct TestFace {
+  std::array<Vec3, 3> q;
+  const std::uint32_t* v;  // its vertex ids (3)
+  Vec3 n;                  // unit normal, zero when degenerate
+  Aabb box;
+};
+
+// What one collapse check fills (one per thread if checks ever run concurrently).
+struct Scratch {
+  std::vector<std::uint32_t> fan;             // surviving faces around both endpoints
+  std::vector<std::uint32_t> ring_a, ring_b;  // vertices around from / to
+  std::vector<TestFace> ring2_geom;           // 2-ring faces of the self-intersection test
+  std::vector<std::uint32_t> face_stamp;      // dedup of 2-ring faces: face_stamp[f] == stamp
+  std::uint32_t stamp = 0;
+  // Distance bound: fan faces after the collapse, the points to reassign and their new faces, and
+  // the largest point-to-fan distance of the collapse.
+  std::vector<std::array<Vec3, 3>> fan_geom;
+  std::vector<std::uint32_t> points, point_face;
+  double pending_point_distance = 0;
+};
+
 struct State {
   const DecimateParams* params = nullptr;
   std::vector<Vec3> pos;
@@ -91,13 +114,8 @@ struct State {
   std::vector<std::uint8_t> holds_point;              // vertex still at its input position
   std::vector<std::uint32_t> face_head, point_next;   // per-face linked lists of points
   double max_point_distance = 0;                      // largest accepted point-to-fan distance
-  double pending_point_distance = 0;                  // of the collapse being checked
-  std::vector<std::array<Vec3, 3>> fan_geom;          // fan faces after the collapse being checked
 
-  // Scratch buffers of the (serial) collapse loop, reused.
-  std::vector<std::uint32_t> fan, ring_a, ring_b, ring2, points, point_face;
-  std::vector<std::uint32_t> face_stamp;  // dedup of 2-ring faces: face_stamp[f] == stamp
-  std::uint32_t stamp = 0;
+  Scratch serial;  // of the collapse loop
 
   template <class Fn>
   void for_each_face(std::uint32_t v, Fn&& fn) const {  // current alive faces around v
@@ -126,9 +144,18 @@ Candidate plan_collapse(const State& s, std::uint32_t a, std::uint32_t b);
 
 // decimate_collapse.cpp
 enum class Verdict : std::uint8_t { Ok, Flip, Link, Degenerate, Normal, Error, Quality, Feature, SelfIntersection };
-Verdict check_collapse(State& s, const Candidate& c);  // fills s.fan / s.point_face on Ok
-void commit_collapse(State& s, const Candidate& c);     // after check_collapse returned Ok
+// Link condition and duplicate-face test of c; fills sc.fan, sc.ring_a, sc.ring_b.
+bool link_ok(const State& s, Scratch& sc, const Candidate& c);
+// Reads s only (safe to run concurrently with separate scratches); fills sc.
+Verdict check_collapse(const State& s, Scratch& sc, const Candidate& c);
+// After check_collapse(s, sc, c) returned Ok on the current s.
+void commit_collapse(State& s, const Scratch& sc, const Candidate& c);
 void init_error_bound(State& s);
+
+// decimate_pass.cpp
+// One ranked pass over the candidates in `order` until `target` faces; returns the collapses done.
+std::size_t run_pass(State& s, const std::vector<Candidate>& cand, const std::vector<std::uint32_t>& order,
+                     std::size_t target, DecimateResult& r);
 
 // decimate_output.cpp
 // The halfedge mesh of the alive faces, with the input's region names and, when asked, the
