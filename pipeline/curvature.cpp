@@ -389,7 +389,9 @@ CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face
   const Rings rg = build_rings(mesh, edge_feature);
   const Inputs in{rg, &mesh.point(VertexHandle(0)), face_normals, face_areas, std::clamp(rings, 1, 4)};
   parallel_for_range(nv, [&](std::size_t b, std::size_t e) {
-    Workspace ws;
+    // Scratch per worker thread, reused across chunks and calls (about 70 KB: constructing it
+    // per chunk cost as much as a hundred vertex fits).
+    thread_local Workspace ws;
     for (std::size_t i = b; i < e; ++i) {
       Principal p;
       if (!fit_vertex(in, static_cast<std::uint32_t>(i), ws, p)) continue;
