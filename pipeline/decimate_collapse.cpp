@@ -168,15 +168,25 @@ TestFace test_face(const std::array<Vec3, 3>& q, const std::uint32_t* v) {
   return {q, v, geom::triangle_normal(q[0], q[1], q[2]), box_of(q)};
 }
 
+// Does the box of segment a-b, grown by eps, meet `box`?
+bool segment_meets_box(const Vec3& a, const Vec3& b, const Aabb& box, double eps) {
+  for (int i = 0; i < 3; ++i)
+    if (std::min(a[i], b[i]) > box.hi[i] + eps || std::max(a[i], b[i]) < box.lo[i] - eps) return false;
+  return true;
+}
+
 bool faces_cross(const TestFace& f, const TestFace& g, double eps) {
   int shared = 0, fi = -1, gi = -1;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (f.v[i] == g.v[j]) ++shared, fi = i, gi = j;
   if (shared == 0) return triangles_cross(f.q, g.q, eps);
-  if (shared == 1)
-    return segment_crosses(f.q[(fi + 1) % 3], f.q[(fi + 2) % 3], g.q, g.n, eps) ||
-           segment_crosses(g.q[(gi + 1) % 3], g.q[(gi + 2) % 3], f.q, f.n, eps);
+  if (shared == 1) {
+    // A crossing point lies on the segment and inside the triangle: boxes first.
+    const Vec3 &f1 = f.q[(fi + 1) % 3], &f2 = f.q[(fi + 2) % 3], &g1 = g.q[(gi + 1) % 3], &g2 = g.q[(gi + 2) % 3];
+    return (segment_meets_box(f1, f2, g.box, eps) && segment_crosses(f1, f2, g.q, g.n, eps)) ||
+           (segment_meets_box(g1, g2, f.box, eps) && segment_crosses(g1, g2, f.q, f.n, eps));
+  }
   // Sharing an edge: only a fold back onto the neighbour (dihedral ~180°) intersects.
   return OpenMesh::dot(f.n, g.n) < -0.9995;
 }
