@@ -90,6 +90,7 @@ class JobParser {
     }
     for (const char* required : {"version", "input", "stages", "output"})
       if (!doc.contains(required)) diag_.error("", std::string("missing required key '") + required + "'");
+    check_stage_outputs();
     if (spec_.name.empty()) spec_.name = spec_.job_file.stem().string();
     spec_.canonical_json = doc.dump();
     return finish();
@@ -190,7 +191,7 @@ class JobParser {
 
   void output(const json& v, const std::string& at) {
     if (!v.is_object()) return diag_.error(at, "must be an object, not " + type_name(v));
-    static const std::vector<std::string> keys = {"mesh", "report", "html", "format"};
+    static const std::vector<std::string> keys = {"mesh", "report", "html", "features", "format"};
     static const std::vector<std::string> formats = {"auto", "stl", "stl_ascii", "obj", "ply", "off"};
     for (auto it = v.begin(); it != v.end(); ++it) {
       const std::string k = it.key(), a = at + "/" + escape_pointer(k);
@@ -199,6 +200,9 @@ class JobParser {
       else if (k == "html") {
         fs::path p;
         if (output_path(it.value(), a, p)) spec_.output.html = p;
+      } else if (k == "features") {
+        fs::path p;
+        if (output_path(it.value(), a, p)) spec_.output.features = p;
       } else if (k == "format") {
         std::string f;
         if (!string_value(it.value(), a, f)) continue;
@@ -230,6 +234,21 @@ class JobParser {
     if (!o.report.empty() && o.report == o.mesh) diag_.error(at + "/report", "is the same file as /output/mesh");
     if (o.html && (*o.html == o.mesh || *o.html == o.report))
       diag_.error(at + "/html", "is the same file as another output");
+    if (o.features) {
+      const std::string fext = o.features->extension().string();
+      if (fext != ".eMesh" && fext != ".obj")
+        diag_.error(at + "/features", "unknown feature-line extension '" + fext + "'; use .eMesh (OpenFOAM) or .obj");
+      if (*o.features == o.mesh || *o.features == o.report || (o.html && *o.features == *o.html))
+        diag_.error(at + "/features", "is the same file as another output");
+    }
+  }
+
+  // Outputs that need a stage: feature lines exist only once a features stage has run.
+  void check_stage_outputs() {
+    if (!spec_.output.features) return;
+    for (const auto& s : spec_.stages)
+      if (s.type == "features") return;
+    diag_.error("/output/features", "needs a 'features' stage in /stages");
   }
 
   void gates(const json& v, const std::string& at) {

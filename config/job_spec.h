@@ -21,6 +21,7 @@ struct OutputSpec {
   std::filesystem::path mesh;                 // resolved, inside the output root
   std::filesystem::path report;               // JSON report
   std::optional<std::filesystem::path> html;  // self-contained HTML report
+  std::optional<std::filesystem::path> features;  // feature lines: .eMesh (OpenFOAM) or .obj polylines
   std::string format = "auto";                // auto (from the extension) | stl | stl_ascii | obj | ply | off
 };
 

@@ -37,6 +37,9 @@ json job_schema() {
        {{"mesh", {{"type", "string"}, {"description", "output mesh (.stl .obj .ply .off, optional .gz), relative to the output root"}}},
         {"report", {{"type", "string"}, {"description", "JSON quality report, relative to the output root"}}},
         {"html", {{"type", "string"}, {"description", "self-contained HTML report, relative to the output root"}}},
+        {"features", {{"type", "string"},
+                      {"description", "feature lines of the output mesh: .eMesh (OpenFOAM edgeMesh, for snappyHexMesh) "
+                                      "or .obj polylines; needs a features stage"}}},
         {"format", {{"enum", {"auto", "stl", "stl_ascii", "obj", "ply", "off"}},
                     {"default", "auto"},
                     {"description", "mesh format; auto = from the extension; stl_ascii writes one solid per region"}}}}},

@@ -47,6 +47,66 @@ const ParamTable<CleanParams>& clean_table() {
   return t;
 }
 
+const ParamTable<FeaturesParams>& features_table() {
+  static const ParamTable<FeaturesParams> t = [] {
+    using P = FeaturesParams;
+    ParamTable<P> p;
+    p.number("angle_deg", &P::angle_deg, 0, 180,
+             "an interior edge is a feature when the angle between its face normals exceeds this, degrees "
+             "(0 = flat; OpenFOAM's includedAngle is 180 minus this) (default 30)")
+        .number("max_angle_deg", &P::max_angle_deg, 0, 180, "... and is at most this: the upper end of the band (default 180)")
+        .number("corner_angle_deg", &P::corner_angle_deg, 0, 180,
+                "a line vertex is a corner when the line turns by more than this, degrees (default 60)")
+        .number("min_line_length", &P::min_line_length, 0, kInf, "drop dihedral feature lines shorter than this, input units (default 0)")
+        .number("min_line_length_rel", &P::min_line_length_rel, 0, 1,
+                "drop dihedral feature lines shorter than this fraction of the bbox diagonal (default 0)")
+        .count("min_line_edges", &P::min_line_edges, 0, 1e9, "drop dihedral feature lines with fewer edges (default 0)")
+        .flag("robust", &P::robust, "filter the face normals first (bilateral normal filtering) so scanner noise "
+                                    "makes no spurious features; positions unchanged (default false)")
+        .integer("robust_iterations", &P::robust_iterations, 1, 200, "bilateral filter iterations (default 10)")
+        .number("robust_sigma_normal", &P::robust_sigma_normal, 0.01, 2, "range sigma of the filter, in |n_i - n_j| (default 0.4)")
+        .number("robust_sigma_spatial_rel", &P::robust_sigma_spatial_rel, 0, 10,
+                "spatial sigma, multiple of the mean centroid spacing (default 0.5)", true)
+        .flag("curvature", &P::curvature, "compute principal curvatures and directions per vertex (default true)")
+        .integer("curvature_rings", &P::curvature_rings, 1, 4, "curvature fit neighbourhood in edge rings, never across features (default 2)")
+        .integer("curvature_histogram_bins", &P::curvature_histogram_bins, 1, 1000, "bins of the curvature histograms (default 20)");
+    return p;
+  }();
+  return t;
+}
+
+const ParamTable<DecimateParams>& decimate_table() {
+  static const ParamTable<DecimateParams> t = [] {
+    using P = DecimateParams;
+    ParamTable<P> p;
+    p.count("target_faces", &P::target_faces, 0, 1e12, "stop at this many faces; 0 = use target_ratio (default 0)")
+        .number("target_ratio", &P::target_ratio, 0, 1, "target as a fraction of the input faces (default 0.1)", true)
+        .number("max_error", &P::max_error, 0, kInf,
+                "enforced bound on the distance to the reference surface, input units; 0 = none (default 0)")
+        .number("max_error_rel", &P::max_error_rel, 0, 1, "the same bound as a fraction of the bbox diagonal (default 0)")
+        .number("max_normal_deviation_deg", &P::max_normal_deviation_deg, 0, 90,
+                "refuse collapses that turn a face normal more than this, degrees; 0 = only flips (default 0)")
+        .number("min_triangle_quality", &P::min_triangle_quality, 0, 1,
+                "refuse collapses making faces of quality 4*sqrt(3)*area/sum(l^2) below this (default 0: off)")
+        .number("max_aspect_ratio", &P::max_aspect_ratio, 0, kInf, "refuse collapses making faces of aspect ratio above this (default 0: off)")
+        .number("degenerate_angle_deg", &P::degenerate_angle_deg, 0, 30,
+                "smallest angle a new face may have, degrees (default 1)")
+        .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
+                "feature edges by dihedral angle when no features stage ran, degrees (default 30)")
+        .number("corner_angle_deg", &P::corner_angle_deg, 0, 180, "corner angle when no features stage ran, degrees (default 50)")
+        .flag("lock_features", &P::lock_features,
+              "feature edges never collapse; otherwise they collapse only along their own line (default false)")
+        .flag("check_self_intersections", &P::check_self_intersections,
+              "refuse collapses whose new faces cross the surrounding 2-ring (default true)")
+        .number("feature_plane_weight", &P::feature_plane_weight, 0, kInf, "weight of the constraint planes along features (default 1)")
+        .integer("max_passes", &P::max_passes, 1, 100000, "upper bound on collapse passes (default 500)")
+        .flag("write_feature_properties", &P::write_feature_properties,
+              "keep the feature flags and vertex classes on the output for later stages (default true)");
+    return p;
+  }();
+  return t;
+}
+
 const ParamTable<QualityParams>& quality_table() {
   static const ParamTable<QualityParams> t = [] {
     ParamTable<QualityParams> p;
@@ -87,6 +147,16 @@ const std::vector<StageType>& stage_types() {
         "components, optionally fill holes"},
        [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(clean_table(), o, at, out, d); },
        [] { return clean_table().schema_properties(); }},
+      {{"features",
+        "feature edges by dihedral-angle band plus boundaries and region borders, corners, chained feature lines "
+        "with ids, short-line trimming, robust mode for noisy scans, principal curvatures and directions"},
+       [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(features_table(), o, at, out, d); },
+       [] { return features_table().schema_properties(); }},
+      {{"decimate",
+        "quadric edge collapse (Garland & Heckbert 1997) in ranked passes over independent sets; features locked or "
+        "collapsed only along their line, corners fixed; distance, normal and quality bounds enforced; never flips"},
+       [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(decimate_table(), o, at, out, d); },
+       [] { return decimate_table().schema_properties(); }},
   };
   return types;
 }

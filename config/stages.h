@@ -5,6 +5,8 @@
 
 #include "config/validation.h"
 #include "pipeline/clean.h"
+#include "pipeline/decimate.h"
+#include "pipeline/features.h"
 #include "pipeline/quality.h"
 
 #include <nlohmann/json.hpp>
@@ -15,7 +17,7 @@
 
 namespace meshprep::config {
 
-using StageParams = std::variant<CleanParams>;
+using StageParams = std::variant<CleanParams, FeaturesParams, DecimateParams>;
 
 struct StageSpec {
   std::string type;     // the JSON `type`

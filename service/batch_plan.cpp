@@ -3,6 +3,8 @@
 // stably, sorted by name. Shards hash the name, so adding a body never moves the others.
 #include "service/batch_plan.h"
 
+#include "service/job_runner.h"
+
 #include "pipeline/core/error.h"
 #include "service/sha256.h"
 
@@ -235,14 +237,7 @@ std::pair<int, int> parse_shard(const std::string& text) {
 
 std::string resume_key(const std::string& canonical_json, const std::string& input_sha256,
                        const std::string& reference_sha256) {
-  Sha256 h;  // the same bytes as the job runner's job_hash ...
-  h.update(canonical_json);
-  h.update("\n");
-  h.update(input_sha256);
-  h.update("\n" MESHPREP_VERSION);
-  std::string key = h.hex();
-  if (reference_sha256.empty()) return key;
-  return sha256_hex(key + "\n" + reference_sha256);  // ... extended by the reference's bytes
+  return job_hash(canonical_json, input_sha256, reference_sha256);
 }
 
 }  // namespace meshprep::service::batch

@@ -1,9 +1,11 @@
 #include "service/job_runner.h"
 
 #include "io/atomic_file.h"
+#include "io/feature_lines.h"
 #include "io/mesh_io.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/features.h"
 #include "pipeline/quality.h"
 #include "service/mesh_loading.h"
 #include "service/report_html.h"
@@ -25,15 +27,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string job_hash(const config::JobSpec& spec, const std::string& input_sha256) {
-  Sha256 h;
-  h.update(spec.canonical_json);
-  h.update("\n");
-  h.update(input_sha256);
-  h.update("\n" MESHPREP_VERSION);
-  return h.hex();
-}
-
 // Writes every output or none: a failure part-way removes what was already renamed into place.
 class OutputSet {
  public:
@@ -42,6 +35,9 @@ class OutputSet {
     fs::path path = out.mesh;
     opts.stl_ascii = out.format == "stl_ascii";
     guard(path, [&] { io::write_mesh(to_soup(m), path, opts); });
+  }
+  void features(const Mesh& m, const fs::path& path) {
+    guard(path, [&] { io::write_feature_lines(feature_lines(m), path); });
   }
   void text(const fs::path& path, const std::string& content) {
     guard(path, [&] { io::write_file_atomic(path, content); });
@@ -87,6 +83,17 @@ json region_summary(const Mesh& mesh) {
 }
 
 }  // namespace
+
+std::string job_hash(const std::string& canonical_json, const std::string& input_sha256,
+                     const std::string& reference_sha256) {
+  Sha256 h;
+  h.update(canonical_json);
+  h.update("\n");
+  h.update(input_sha256);
+  h.update("\n" MESHPREP_VERSION);
+  const std::string key = h.hex();
+  return reference_sha256.empty() ? key : sha256_hex(key + "\n" + reference_sha256);
+}
 
 JobError to_job_error(const std::exception& e) {
   if (const auto* me = dynamic_cast<const Error*>(&e)) return {me->code(), me->where(), me->reason()};
@@ -150,16 +157,18 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
 
     LoadedMesh input = load_mesh(spec.input, ctx);
     report["input"] = input.info;
-    report["job"] = {{"name", spec.name}, {"file", spec.job_file.string()},
-                     {"hash", job_hash(spec, input.info.value("sha256", ""))}};
     Mesh mesh = std::move(input.mesh);
 
     std::shared_ptr<const ReferenceSurface> reference;
+    std::string reference_sha256;
     if (spec.reference) {
       LoadedMesh ref = load_mesh(*spec.reference, ctx);
       reference = std::make_shared<ReferenceSurface>(ref.mesh);
+      reference_sha256 = ref.info.value("sha256", "");
       report["reference"] = ref.info;
     }
+    report["job"] = {{"name", spec.name}, {"file", spec.job_file.string()},
+                     {"hash", job_hash(spec.canonical_json, input.info.value("sha256", ""), reference_sha256)}};
 
     json stages = json::array();
     bool leading_clean = true;
@@ -211,6 +220,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     outputs.mesh(mesh, spec.output);
     outputs.text(spec.output.report, report.dump(2) + "\n");
     if (spec.output.html) outputs.text(*spec.output.html, render_report_html(report));
+    if (spec.output.features) outputs.features(mesh, *spec.output.features);
     outcome.outputs = outputs.written();
   } catch (const std::exception& e) {
     outputs.rollback();

@@ -42,6 +42,12 @@ struct JobOutcome {
 
 JobOutcome run_job(const config::JobSpec& spec, Context& ctx);
 
+// The job hash of the report ("job.hash") and of batch resumption: SHA-256 over the canonical
+// spec, the input's SHA-256 and the tool version, extended by the reference's SHA-256 when the
+// job names a reference file. Same hash, same result.
+std::string job_hash(const std::string& canonical_json, const std::string& input_sha256,
+                     const std::string& reference_sha256 = "");
+
 // Evaluate gates against a report.
 std::vector<GateResult> evaluate_gates(const std::vector<config::Gate>& gates, const nlohmann::json& report);
 

@@ -1,6 +1,9 @@
 #include "service/stage_runner.h"
 
 #include "pipeline/clean.h"
+#include "pipeline/decimate.h"
+#include "pipeline/features.h"
+#include "service/report_json.h"
 
 namespace meshprep::service {
 
@@ -40,6 +43,76 @@ json to_json(const CleanResult& r) {
           {"time_s", r.time_s}};
 }
 
+json to_json(const ValueHistogram& h) { return {{"lo", h.lo}, {"bin_width", h.bin_width}, {"counts", h.counts}}; }
+
+json to_json(const CurvatureStats& c) {
+  return {{"vertices", c.vertices},
+          {"undefined_vertices", c.undefined_vertices},
+          {"kmax_min", c.kmax_min},
+          {"kmax_max", c.kmax_max},
+          {"kmin_min", c.kmin_min},
+          {"kmin_max", c.kmin_max},
+          {"abs_kmax_p50", c.abs_kmax_p50},
+          {"abs_kmax_p95", c.abs_kmax_p95},
+          {"abs_kmax_p99", c.abs_kmax_p99},
+          {"ratio_p50", c.ratio_p50},
+          {"kmax_histogram", to_json(c.kmax)},
+          {"ratio_histogram", to_json(c.ratio)}};
+}
+
+json to_json(const FeaturesResult& r) {
+  json j = {{"edges", r.edges},
+            {"feature_edges", r.feature_edges},
+            {"boundary_edges", r.boundary_edges},
+            {"region_border_edges", r.region_border_edges},
+            {"dihedral_edges", r.dihedral_edges},
+            {"lines", r.lines},
+            {"closed_lines", r.closed_lines},
+            {"corners", r.corners},
+            {"line_vertices", r.line_vertices},
+            {"line_ends", r.line_ends},
+            {"total_length", r.total_length},
+            {"lines_dropped", r.lines_dropped},
+            {"edges_dropped", r.edges_dropped},
+            {"min_line_length_used", r.min_line_length_used},
+            {"robust", r.robust},
+            {"robust_mean_normal_change_deg", r.robust_mean_normal_change_deg},
+            {"filter_time_s", r.filter_time_s},
+            {"dihedral_time_s", r.dihedral_time_s},
+            {"lines_time_s", r.lines_time_s},
+            {"curvature_time_s", r.curvature_time_s},
+            {"time_s", r.time_s}};
+  j["curvature"] = r.curvature_computed ? to_json(r.curvature) : json();
+  return j;
+}
+
+json to_json(const DecimateResult& r) {
+  return {{"faces_in", r.faces_in},
+          {"faces_out", r.faces_out},
+          {"vertices_in", r.vertices_in},
+          {"vertices_out", r.vertices_out},
+          {"target_faces", r.target_faces},
+          {"reached_target", r.reached_target},
+          {"collapses", r.collapses},
+          {"passes", r.passes},
+          {"feature_edges_in", r.feature_edges_in},
+          {"feature_edges_out", r.feature_edges_out},
+          {"corners", r.corners},
+          {"features_from_property", r.features_from_property},
+          {"refused_by_flip", r.refused_by_flip},
+          {"refused_by_link", r.refused_by_link},
+          {"refused_by_degenerate", r.refused_by_degenerate},
+          {"refused_by_normal", r.refused_by_normal},
+          {"refused_by_error", r.refused_by_error},
+          {"refused_by_quality", r.refused_by_quality},
+          {"refused_by_feature", r.refused_by_feature},
+          {"refused_by_self_intersection", r.refused_by_self_intersection},
+          {"max_quadric_error", r.max_quadric_error},
+          {"max_error_bound", r.max_error_bound},
+          {"achieved_max_error", r.achieved_max_error < 0 ? json() : json(r.achieved_max_error)},
+          {"time_s", r.time_s}};
+}
+
 template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
@@ -50,7 +123,10 @@ Overloaded(F...) -> Overloaded<F...>;
 }  // namespace
 
 json run_stage(const config::StageSpec& stage, Mesh& mesh, Context& ctx) {
-  return std::visit(Overloaded{[&](const CleanParams& p) { return to_json(clean(mesh, p, ctx)); }}, stage.params);
+  return std::visit(Overloaded{[&](const CleanParams& p) { return to_json(clean(mesh, p, ctx)); },
+                               [&](const FeaturesParams& p) { return to_json(detect_features(mesh, p, ctx)); },
+                               [&](const DecimateParams& p) { return to_json(decimate(mesh, p, ctx)); }},
+                    stage.params);
 }
 
 }  // namespace meshprep::service

@@ -93,6 +93,32 @@ TEST_F(Cli, RunWritesMeshReportAndHtml) {
   EXPECT_EQ(report["job"]["hash"], again["job"]["hash"]);
 }
 
+TEST_F(Cli, FeaturesAndDecimateStagesWriteFeatureLinesAndDetails) {
+  write_text(dir_ / "job.json", R"({"version": 1, "input": "box.stl",
+      "stages": [{"type": "clean"}, {"type": "features", "angle_deg": 40}, {"type": "decimate", "target_faces": 12}],
+      "output": {"mesh": "out/m.ply", "report": "out/r.json", "features": "out/lines.eMesh"},
+      "gates": {"closed": true, "max_hausdorff_rel": 1e-9, "max_normal_deviation_deg": 1e-6}})");
+  const auto r = meshprep_cmd("run " + (dir_ / "job.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json report = json::parse(meshprep::test::read_text(dir_ / "out/r.json"));
+  const json& features = report["stages"][1]["details"];
+  EXPECT_EQ(features["lines"], 12);
+  EXPECT_EQ(features["corners"], 8);
+  EXPECT_EQ(features["feature_edges"], 12 * 3);
+  const json& decimate = report["stages"][2]["details"];
+  EXPECT_EQ(decimate["faces_out"], 12);
+  EXPECT_EQ(report["topology"]["faces"], 12);
+  EXPECT_EQ(report["normal_jump"]["features_from_property"], true);
+  const std::string emesh = meshprep::test::read_text(dir_ / "out/lines.eMesh");
+  EXPECT_NE(emesh.find("featureEdgeMesh"), std::string::npos);
+  // A feature-line output needs a features stage.
+  write_text(dir_ / "bad.json", R"({"version": 1, "input": "box.stl", "stages": [],
+      "output": {"mesh": "m.stl", "report": "r.json", "features": "l.eMesh"}})");
+  const auto bad = meshprep_cmd("validate " + (dir_ / "bad.json").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("/output/features"), std::string::npos) << bad.out;
+}
+
 TEST_F(Cli, EmptyStageListIsAllowed) {
   write_text(dir_ / "job.json", job_text("box.stl", "[]", "{}", "out/m.obj"));
   const auto r = meshprep_cmd("run " + (dir_ / "job.json").string());
