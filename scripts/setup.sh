@@ -8,9 +8,10 @@ PACKAGES=(
   libeigen3-dev libcli11-dev zlib1g-dev libcpp-httplib-dev libsqlite3-dev
 )
 # Test-only extras: clang for the fuzzers, OpenFOAM's surfaceCheck as the external judge, the
-# peer library the benchmarks compare against.
+# peer library the benchmarks compare against, Chromium for the dashboard check, and a one-node
+# Slurm (slurm-wlm, munge) for the cluster test.
 if [[ "${MESHPREP_TEST_DEPS:-0}" == 1 ]]; then
-  PACKAGES+=(clang libclang-rt-14-dev openfoam libmeshoptimizer-dev)
+  PACKAGES+=(clang libclang-rt-14-dev openfoam libmeshoptimizer-dev chromium slurm-wlm munge)
 fi
 missing=()
 for p in "${PACKAGES[@]}"; do
