@@ -191,13 +191,19 @@ bool faces_cross(const TestFace& f, const TestFace& g, double eps) {
   return OpenMesh::dot(f.n, g.n) < -0.9995;
 }
 
-// The 2-ring faces of the collapse (faces around the vertices of both 1-rings, minus the fan and
-// the faces around `from`) whose box meets the box of the changed fan, into sc.ring2_geom.
+// The 2-ring faces of the collapse (faces around the vertices of both 1-rings, minus every face
+// around `from` or `to`) whose box meets the box of the changed fan, into sc.ring2_geom. The few
+// ids are deduplicated by sorting (no stamp array over all faces: its loads miss the cache).
 void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves) {
-  if (sc.face_stamp.size() != s.face_alive.size()) sc.face_stamp.assign(s.face_alive.size(), 0), sc.stamp = 0;
-  if (++sc.stamp == 0) std::fill(sc.face_stamp.begin(), sc.face_stamp.end(), 0), sc.stamp = 1;
-  for (std::uint32_t f : sc.fan) sc.face_stamp[f] = sc.stamp;
-  s.for_each_face(c.from, [&](std::uint32_t f) { sc.face_stamp[f] = sc.stamp; });
+  sc.ring2_ids.clear();
+  for (const auto* ring : {&sc.ring_a, &sc.ring_b})
+    for (std::uint32_t w : *ring)
+      if (w != c.from && w != c.to)
+        s.for_each_face(w, [&](std::uint32_t g) {
+          if (!has_vertex(s, g, c.from) && !has_vertex(s, g, c.to)) sc.ring2_ids.push_back(g);
+        });
+  std::sort(sc.ring2_ids.begin(), sc.ring2_ids.end());
+  sc.ring2_ids.erase(std::unique(sc.ring2_ids.begin(), sc.ring2_ids.end()), sc.ring2_ids.end());
   // Only 2-ring faces meeting the box of the changed fan can cross it.
   Aabb fan_box{c.p, c.p};
   auto grow = [&](const std::vector<std::uint32_t>& ring) {
@@ -207,15 +213,10 @@ void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves
   grow(sc.ring_a);
   if (to_moves) grow(sc.ring_b);
   sc.ring2_geom.clear();
-  for (const auto* ring : {&sc.ring_a, &sc.ring_b})
-    for (std::uint32_t w : *ring)
-      if (w != c.from && w != c.to)
-        s.for_each_face(w, [&](std::uint32_t g) {
-          if (sc.face_stamp[g] == sc.stamp) return;
-          sc.face_stamp[g] = sc.stamp;
-          const std::array<Vec3, 3> r = current_face(s, g);
-          if (fan_box.overlaps(box_of(r))) sc.ring2_geom.push_back(test_face(r, &s.tri[3 * g]));
-        });
+  for (std::uint32_t g : sc.ring2_ids) {
+    const std::array<Vec3, 3> r = current_face(s, g);
+    if (fan_box.overlaps(box_of(r))) sc.ring2_geom.push_back(test_face(r, &s.tri[3 * g]));
+  }
 }
 
 bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {

@@ -78,9 +78,8 @@ struct TestFace {
 struct Scratch {
   std::vector<std::uint32_t> fan;             // surviving faces around both endpoints
   std::vector<std::uint32_t> ring_a, ring_b;  // vertices around from / to
-  std::vector<TestFace> ring2_geom;           // 2-ring faces of the self-intersection test
-  std::vector<std::uint32_t> face_stamp;      // dedup of 2-ring faces: face_stamp[f] == stamp
-  std::uint32_t stamp = 0;
+  std::vector<std::uint32_t> ring2_ids;       // 2-ring faces of the self-intersection test
+  std::vector<TestFace> ring2_geom;           // those near the fan, with their geometry
   // Distance bound: fan faces after the collapse, the points to reassign and their new faces, and
   // the largest point-to-fan distance of the collapse.
   std::vector<std::array<Vec3, 3>> fan_geom;
