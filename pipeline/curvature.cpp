@@ -136,10 +136,7 @@ using Pair = double __attribute__((vector_size(16)));
 
 struct Workspace {
   IndexList samples, frontier, next;
-  std::vector<Pair> xy;   // tangent-plane coordinates of the samples
-  std::vector<double> h;  // heights of the samples above the tangent plane
   VisitedSet visited;
-  Workspace() : xy(kMaxList), h(kMaxList) {}
 };
 
 struct Inputs {
@@ -189,7 +186,7 @@ void solve_spd(const double (&m)[5][5], const double (&r)[5], double (&x)[5]) {
 // `samples` around p with normal n, coordinates scaled by the RMS sample distance for
 // conditioning. The curvature is read from the Hessian [[2a, b], [b, 2c]].
 Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n,
-                         const IndexList& samples, Workspace& ws) {
+                         const IndexList& samples) {
   const int axis = std::abs(n[0]) < std::abs(n[1]) ? (std::abs(n[0]) < std::abs(n[2]) ? 0 : 2)
                                                     : (std::abs(n[1]) < std::abs(n[2]) ? 1 : 2);
   Vec3 e(0, 0, 0);
@@ -197,30 +194,29 @@ Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n,
   const Vec3 t1 = OpenMesh::cross(n, e).normalized();
   const Vec3 t2 = OpenMesh::cross(n, t1);
   const std::size_t count = samples.size();
-  // Pass 1: tangent-frame coordinates (x, y) and heights h, unscaled; |d|² = x² + y² + h².
+  const std::uint32_t* ids = samples.begin();
+  // One pass in coordinates pre-scaled by the largest of the first three sample distances (any
+  // scale of the right order avoids overflow and underflow of the fourth moments); the moments
+  // are rescaled to RMS-distance units afterwards, which gives the RMS-scaled system exactly.
+  double far = 0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(count, 3); ++i) far = std::max(far, (points[ids[i]] - p).norm());
+  const double inv0 = far > 0 && std::isfinite(far) ? 1 / far : 1;
+  // Tangent-frame coordinates v = (x, y) and height h per sample; the normal-equation entries are
+  // the 12 moments xᵃyᵇ (2 <= a + b <= 4) and 5 right-hand sides, accumulated in pairs:
+  // s2a = (x², xy), s2b = (xy, y²), s3a = (x³, x²y), s3b = (xy², y³), s4a = (x⁴, x³y),
+  // s4b = (xy³, y⁴), s4m = (x²y², xy³), ra = h (x², xy), rb = h (xy, y²), rv = h (x, y).
   const Pair T0 = {t1[0], t2[0]}, T1 = {t1[1], t2[1]}, T2 = {t1[2], t2[2]};
-  Pair* xy = ws.xy.data();
-  double* hs = ws.h.data();
-  double ss = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    const Vec3& q = points[samples.begin()[i]];
-    const double d0 = q[0] - p[0], d1 = q[1] - p[1], d2 = q[2] - p[2];
-    xy[i] = d0 * T0 + d1 * T1 + d2 * T2;
-    hs[i] = -(d0 * n[0] + d1 * n[1] + d2 * n[2]);
-    ss += d0 * d0 + d1 * d1 + d2 * d2;
-  }
-  if (count == 0 || !(ss > 0)) return {};
-  const double inv = 1 / std::sqrt(ss / static_cast<double>(count));
-  // Pass 2: the normal-equation entries are the 12 moments xᵃyᵇ (2 <= a + b <= 4) and 5
-  // right-hand sides, accumulated in pairs: s2a = (x², xy), s2b = (xy, y²), s3a = (x³, x²y),
-  // s3b = (xy², y³), s4a = (x⁴, x³y), s4b = (xy³, y⁴), s4m = (x²y², xy³), ra = h (x², xy),
-  // rb = h (xy, y²), rv = h (x, y).
   Pair s2a = {0, 0}, s2b = s2a, s3a = s2a, s3b = s2a, s4a = s2a, s4b = s2a, s4m = s2a, ra = s2a, rb = s2a,
        rv = s2a;
+  double hh = 0;
   for (std::size_t i = 0; i < count; ++i) {
-    const Pair v = xy[i] * inv;
-    const double x = v[0], y = v[1], h = hs[i] * inv;
+    const Vec3& q = points[ids[i]];
+    const double d0 = q[0] - p[0], d1 = q[1] - p[1], d2 = q[2] - p[2];
+    const Pair v = (d0 * T0 + d1 * T1 + d2 * T2) * inv0;
+    const double h = -(d0 * n[0] + d1 * n[1] + d2 * n[2]) * inv0;
+    const double x = v[0], y = v[1];
     const Pair c2a = x * v, c2b = y * v, c3a = x * c2a, c3b = y * c2b;
+    hh += h * h;
     s2a += c2a;
     s2b += c2b;
     s3a += c3a;
@@ -232,10 +228,14 @@ Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n,
     rb += h * c2b;
     rv += h * v;
   }
-  const double m40 = s4a[0], m31 = s4a[1], m22 = s4m[0], m13 = s4b[0], m04 = s4b[1];
-  const double m30 = s3a[0], m21 = s3a[1], m12 = s3b[0], m03 = s3b[1];
-  const double m20 = s2a[0], m11 = s2a[1], m02 = s2b[1];
-  const double r0 = ra[0], r1 = ra[1], r2 = rb[1], r3 = rv[0], r4 = rv[1];
+  const double ss = s2a[0] + s2b[1] + hh;  // Σ |d|² in pre-scaled units
+  if (count == 0 || !(ss > 0) || !std::isfinite(ss)) return {};
+  const double f = 1 / std::sqrt(ss / static_cast<double>(count)), f2 = f * f, f3 = f2 * f, f4 = f2 * f2;
+  const double inv = inv0 * f;  // 1 / RMS sample distance
+  const double m40 = s4a[0] * f4, m31 = s4a[1] * f4, m22 = s4m[0] * f4, m13 = s4b[0] * f4, m04 = s4b[1] * f4;
+  const double m30 = s3a[0] * f3, m21 = s3a[1] * f3, m12 = s3b[0] * f3, m03 = s3b[1] * f3;
+  const double m20 = s2a[0] * f2, m11 = s2a[1] * f2, m02 = s2b[1] * f2;
+  const double r0 = ra[0] * f3, r1 = ra[1] * f3, r2 = rb[1] * f3, r3 = rv[0] * f2, r4 = rv[1] * f2;
   double m[5][5] = {{m40, m31, m22, m30, m21},
                     {0, m22, m13, m21, m12},
                     {0, 0, m04, m12, m03},
@@ -316,7 +316,7 @@ bool fit_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_
   if (!(len > 0)) return false;
   n /= len;
   if (in.ring_count > 1) expand_rings(in, v, ws);
-  out = fit_paraboloid(in.points, in.points[v], n, ws.samples, ws);
+  out = fit_paraboloid(in.points, in.points[v], n, ws.samples);
   return true;
 }
 
