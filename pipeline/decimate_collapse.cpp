@@ -252,6 +252,7 @@ void commit_collapse(State& s, const Scratch& sc, const Candidate& c) {
   s.for_each_face(u, [&](std::uint32_t f) {
     if (has_vertex(s, f, v)) {
       s.face_alive[f] = 0;
+      s.tri[3 * f] = s.tri[3 * f + 1] = s.tri[3 * f + 2] = kNone;  // no vertex finds it any more
       --s.live_faces;
       return;
     }

@@ -90,7 +90,7 @@ struct Scratch {
 struct State {
   const DecimateParams* params = nullptr;
   std::vector<Vec3> pos;
-  std::vector<std::uint32_t> tri;  // 3 per face
+  std::vector<std::uint32_t> tri;  // 3 per face; a dead face's are kNone
   std::vector<std::uint8_t> face_alive;
   std::vector<int> region;
   std::vector<std::uint8_t> vertex_alive;
@@ -123,7 +123,7 @@ struct State {
       if (w == kNone) break;
       for (std::uint32_t i = adj_offset[w]; i < adj_offset[w + 1]; ++i) {
         const std::uint32_t f = adj_faces[i];
-        if (face_alive[f] && (tri[3 * f] == v || tri[3 * f + 1] == v || tri[3 * f + 2] == v)) fn(f);
+        if (tri[3 * f] == v || tri[3 * f + 1] == v || tri[3 * f + 2] == v) fn(f);  // dead faces hold kNone
       }
     }
   }
