@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 namespace meshprep {
@@ -81,9 +82,11 @@ class VisitedSet {
 // One-rings in CSR form, spokes of vertex v in [offset[v], offset[v + 1]) in OpenMesh's
 // circulation order from halfedge_handle(v), at most kMaxSpokes per vertex.
 struct Rings {
-  std::vector<std::uint32_t> offset;  // n_vertices + 1
-  std::vector<std::uint32_t> spoke;   // far vertex | kStopBit | kFeatureBit
-  std::vector<std::int32_t> face;     // face left of the outgoing halfedge, -1 on a boundary gap
+  // Uninitialised allocations, first touched by the parallel passes that fill them (a serial
+  // zero-fill of ~60 bytes per vertex cost more than the fill itself).
+  std::unique_ptr<std::uint32_t[]> offset;  // n_vertices + 1
+  std::unique_ptr<std::uint32_t[]> spoke;   // far vertex | kStopBit | kFeatureBit
+  std::unique_ptr<std::int32_t[]> face;     // face left of the outgoing halfedge, -1 on a boundary gap
 };
 
 Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_feature) {
@@ -93,14 +96,19 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
   if (edge_feature.size() < mesh.n_edges())
     throw Error(ExitCode::Processing, "curvature", "edge feature array smaller than the edge count");
   Rings r;
-  r.offset.assign(nv + 1, 0);
-  std::vector<std::uint8_t> feature_vertex(nv, 0);
+  r.offset = std::make_unique_for_overwrite<std::uint32_t[]>(nv + 1);
+  r.offset[0] = 0;
+  const auto feature_vertex = std::make_unique_for_overwrite<std::uint8_t[]>(nv);
   auto stop = [&](HalfedgeHandle h) {
     return edge_feature[static_cast<std::size_t>(h.idx()) >> 1] || mesh.is_boundary(mesh.edge_handle(h));
   };
   parallel_for_each_index(nv, [&](std::size_t i) {
     const VertexHandle v(static_cast<int>(i));
-    if (mesh.status(v).deleted() || mesh.is_isolated(v)) return;
+    if (mesh.status(v).deleted() || mesh.is_isolated(v)) {
+      r.offset[i + 1] = 0;
+      feature_vertex[i] = 0;
+      return;
+    }
     std::uint32_t n = 0;
     std::uint8_t feature = 0;
     for (auto h : mesh.voh_range(v)) {
@@ -111,8 +119,8 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
     feature_vertex[i] = feature;
   });
   for (std::size_t i = 0; i < nv; ++i) r.offset[i + 1] += r.offset[i];
-  r.spoke.resize(r.offset[nv]);
-  r.face.resize(r.offset[nv]);
+  r.spoke = std::make_unique_for_overwrite<std::uint32_t[]>(r.offset[nv]);
+  r.face = std::make_unique_for_overwrite<std::int32_t[]>(r.offset[nv]);
   parallel_for_each_index(nv, [&](std::size_t i) {
     std::uint32_t s = r.offset[i];
     const std::uint32_t e = r.offset[i + 1];
@@ -277,7 +285,7 @@ void expand_rings(const Inputs& in, std::uint32_t v, Workspace& ws) {
   for (int ring = 1; ring < in.ring_count && !ws.frontier.empty(); ++ring) {
     ws.next.clear();
     for (std::uint32_t w : ws.frontier) {
-      const std::uint32_t* sp = rg.spoke.data();
+      const std::uint32_t* sp = rg.spoke.get();
       for (std::uint32_t k = rg.offset[w], end = rg.offset[w + 1]; k < end; ++k) {
         if (ws.samples.size() >= kMaxSamples) return;
         const std::uint32_t u = sp[k] & kIndexMask;
