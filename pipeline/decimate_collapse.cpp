@@ -165,7 +165,11 @@ bool segment_crosses(const Vec3& s0, const Vec3& s1, const std::array<Vec3, 3>& 
 }
 
 TestFace test_face(const std::array<Vec3, 3>& q, const std::uint32_t* v) {
-  return {q, v, geom::triangle_normal(q[0], q[1], q[2]), box_of(q)};
+  TestFace t;
+  t.q = q;
+  t.v = v;
+  t.box = box_of(q);
+  return t;
 }
 
 // Does the box of segment a-b, grown by eps, meet `box`?
@@ -175,7 +179,7 @@ bool segment_meets_box(const Vec3& a, const Vec3& b, const Aabb& box, double eps
   return true;
 }
 
-bool faces_cross(const TestFace& f, const TestFace& g, double eps) {
+bool faces_cross(TestFace& f, TestFace& g, double eps) {
   int shared = 0, fi = -1, gi = -1;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -184,11 +188,11 @@ bool faces_cross(const TestFace& f, const TestFace& g, double eps) {
   if (shared == 1) {
     // A crossing point lies on the segment and inside the triangle: boxes first.
     const Vec3 &f1 = f.q[(fi + 1) % 3], &f2 = f.q[(fi + 2) % 3], &g1 = g.q[(gi + 1) % 3], &g2 = g.q[(gi + 2) % 3];
-    return (segment_meets_box(f1, f2, g.box, eps) && segment_crosses(f1, f2, g.q, g.n, eps)) ||
-           (segment_meets_box(g1, g2, f.box, eps) && segment_crosses(g1, g2, f.q, f.n, eps));
+    return (segment_meets_box(f1, f2, g.box, eps) && segment_crosses(f1, f2, g.q, g.normal(), eps)) ||
+           (segment_meets_box(g1, g2, f.box, eps) && segment_crosses(g1, g2, f.q, f.normal(), eps));
   }
   // Sharing an edge: only a fold back onto the neighbour (dihedral ~180°) intersects.
-  return OpenMesh::dot(f.n, g.n) < -0.9995;
+  return OpenMesh::dot(f.normal(), g.normal()) < -0.9995;
 }
 
 // The 2-ring faces of the collapse (faces around the vertices of both 1-rings, minus every face
@@ -227,9 +231,9 @@ bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
     if (!to_moves && !has_vertex(s, f, c.from)) continue;
     std::uint32_t qv[3];
     for (int k = 0; k < 3; ++k) qv[k] = s.tri[3 * f + k] == c.from ? c.to : s.tri[3 * f + k];
-    const TestFace tf = test_face(moved_face(s, f, c), qv);
+    TestFace tf = test_face(moved_face(s, f, c), qv);
     const double eps = 1e-9 * std::sqrt((tf.box.hi - tf.box.lo).sqrnorm());
-    for (const TestFace& g : sc.ring2_geom)
+    for (TestFace& g : sc.ring2_geom)
       if (tf.box.overlaps(g.box) && faces_cross(tf, g, eps)) return false;
   }
   return true;

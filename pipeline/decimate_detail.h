@@ -66,12 +66,22 @@ struct Candidate {
   bool feature_refused = false;  // kept in the ranking so refusals are counted where they bite
 };
 
-// A face of the self-intersection test with what every pair test needs, computed once.
+// A face of the self-intersection test with what the pair tests need, each computed once.
 struct TestFace {
   std::array<Vec3, 3> q;
   const std::uint32_t* v;  // its vertex ids (3)
-  Vec3 n;                  // unit normal, zero when degenerate
   Aabb box;
+  Vec3 n{0, 0, 0};         // unit normal (zero when degenerate), valid once has_normal
+  bool has_normal = false;
+  const Vec3& normal() {
+    if (!has_normal) {
+      const Vec3 u = OpenMesh::cross(q[1] - q[0], q[2] - q[0]);
+      const double len = u.norm();
+      n = len > 0 ? u / len : Vec3(0, 0, 0);
+      has_normal = true;
+    }
+    return n;
+  }
 };
 
 // What one collapse check fills (one per thread if checks ever run concurrently).
