@@ -74,11 +74,15 @@ void FeatureEdges::erase(std::uint32_t a, std::uint32_t b) {
 
 namespace {
 
-Vec3 face_normal(const State& s, FaceHandle f, const Mesh& mesh, const std::vector<std::uint32_t>& vertex_of) {
-  Vec3 p[3];
-  int k = 0;
-  for (auto v : mesh.fv_range(f)) p[k++] = s.pos[vertex_of[v.idx()]];
-  return geom::triangle_normal(p[0], p[1], p[2]);
+// Unit normal per mesh face idx; the state's faces are the mesh's in iteration order.
+std::vector<Vec3> face_normals(const State& s, const Mesh& mesh) {
+  std::vector<Vec3> normal(mesh.n_faces(), Vec3(0, 0, 0));
+  std::size_t k = 0;
+  for (auto f : mesh.faces()) {
+    const std::uint32_t* t = &s.tri[3 * k++];
+    normal[f.idx()] = geom::triangle_normal(s.pos[t[0]], s.pos[t[1]], s.pos[t[2]]);
+  }
+  return normal;
 }
 
 // Counts feature edges per vertex and remembers the first two feature neighbours.
@@ -124,6 +128,7 @@ bool init_features(State& s, const Mesh& mesh, const std::vector<std::uint32_t>&
   const bool has_region = mesh.get_property_handle(region_prop, kFaceRegion);
   const double cos_feature = std::cos(geom::deg_to_rad(s.params->feature_angle_deg));
 
+  const std::vector<Vec3> normal = has_feature ? std::vector<Vec3>{} : face_normals(s, mesh);
   s.boundary.assign(s.pos.size(), 0);
   s.features.reset(1024);
   for (auto e : mesh.edges()) {
@@ -139,8 +144,7 @@ bool init_features(State& s, const Mesh& mesh, const std::vector<std::uint32_t>&
       if (has_region && mesh.property(region_prop, f0) != mesh.property(region_prop, f1)) feature = true;
       else if (has_feature) feature = mesh.property(feature_prop, e);
       else
-        feature = OpenMesh::dot(face_normal(s, f0, mesh, vertex_of), face_normal(s, f1, mesh, vertex_of)) <
-                  cos_feature;
+        feature = OpenMesh::dot(normal[f0.idx()], normal[f1.idx()]) < cos_feature;
     }
     if (feature) s.features.insert(a, b, s.has_line_ids ? mesh.property(line_prop, e) : -1);
   }
