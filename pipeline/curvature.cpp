@@ -17,8 +17,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <string>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace meshprep {
 
@@ -79,14 +84,40 @@ class VisitedSet {
   IndexList used_;
 };
 
+struct FreeDeleter {
+  void operator()(void* p) const { std::free(p); }
+};
+template <class T>
+using Buffer = std::unique_ptr<T[], FreeDeleter>;
+
+// Uninitialised array of n trivially constructible T. Large arrays are 2 MiB aligned and marked
+// for transparent huge pages: first-touch page faults were a third of the CSR build's time on
+// virtual machines (4 KiB pages: one fault per 1000 spokes).
+template <class T>
+Buffer<T> make_buffer(std::size_t n) {
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  const std::size_t bytes = std::max<std::size_t>(n * sizeof(T), 1);
+  void* p = nullptr;
+  if (bytes >= 2 * kHuge) {
+    const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+    p = std::aligned_alloc(kHuge, rounded);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (p) madvise(p, rounded, MADV_HUGEPAGE);  // a hint; failure only costs the small pages
+#endif
+  } else {
+    p = std::malloc(bytes);
+  }
+  if (!p) throw Error(ExitCode::ResourceLimit, "curvature", "cannot allocate " + std::to_string(bytes) + " bytes");
+  return Buffer<T>(static_cast<T*>(p));
+}
+
 // One-rings in CSR form, spokes of vertex v in [offset[v], offset[v + 1]) in OpenMesh's
 // circulation order from halfedge_handle(v), at most kMaxSpokes per vertex.
 struct Rings {
-  // Uninitialised allocations, first touched by the parallel passes that fill them (a serial
-  // zero-fill of ~60 bytes per vertex cost more than the fill itself).
-  std::unique_ptr<std::uint32_t[]> offset;  // n_vertices + 1
-  std::unique_ptr<std::uint32_t[]> spoke;   // far vertex | kStopBit | kFeatureBit
-  std::unique_ptr<std::int32_t[]> face;     // face left of the outgoing halfedge, -1 on a boundary gap
+  // Uninitialised, first touched by the parallel passes that fill them (no serial zero-fill).
+  Buffer<std::uint32_t> offset;  // n_vertices + 1
+  Buffer<std::uint32_t> spoke;   // far vertex | kStopBit | kFeatureBit
+  Buffer<std::int32_t> face;     // face left of the outgoing halfedge, -1 on a boundary gap
 };
 
 Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_feature) {
@@ -96,9 +127,9 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
   if (edge_feature.size() < mesh.n_edges())
     throw Error(ExitCode::Processing, "curvature", "edge feature array smaller than the edge count");
   Rings r;
-  r.offset = std::make_unique_for_overwrite<std::uint32_t[]>(nv + 1);
+  r.offset = make_buffer<std::uint32_t>(nv + 1);
   r.offset[0] = 0;
-  const auto feature_vertex = std::make_unique_for_overwrite<std::uint8_t[]>(nv);
+  const Buffer<std::uint8_t> feature_vertex = make_buffer<std::uint8_t>(nv);
   auto stop = [&](HalfedgeHandle h) {
     return edge_feature[static_cast<std::size_t>(h.idx()) >> 1] || mesh.is_boundary(mesh.edge_handle(h));
   };
@@ -119,8 +150,8 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
     feature_vertex[i] = feature;
   });
   for (std::size_t i = 0; i < nv; ++i) r.offset[i + 1] += r.offset[i];
-  r.spoke = std::make_unique_for_overwrite<std::uint32_t[]>(r.offset[nv]);
-  r.face = std::make_unique_for_overwrite<std::int32_t[]>(r.offset[nv]);
+  r.spoke = make_buffer<std::uint32_t>(r.offset[nv]);
+  r.face = make_buffer<std::int32_t>(r.offset[nv]);
   parallel_for_each_index(nv, [&](std::size_t i) {
     std::uint32_t s = r.offset[i];
     const std::uint32_t e = r.offset[i + 1];
