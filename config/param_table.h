@@ -84,7 +84,7 @@ class ParamTable {
 
   // JSON Schema "properties" for this table, with defaults from a default-constructed P.
   nlohmann::json schema_properties() const {
-    const P defaults{};
+    static const P defaults{};  // static: GCC 12 -O3 otherwise warns maybe-uninitialized through the visit
     nlohmann::json props = nlohmann::json::object();
     for (const auto& f : fields_) {
       nlohmann::json s;
