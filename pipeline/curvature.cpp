@@ -9,7 +9,7 @@
 // stop-edge and a feature-vertex bit, plus the spoke's face), so the k-ring walk reads
 // contiguous arrays instead of halfedge circulators; the normal equations are built from the
 // 12 distinct moments and solved by an unpivoted fixed-size LDLᵀ (the ridge keeps them SPD);
-// per-chunk scratch buffers, no allocation per vertex.
+// per-thread scratch reused across chunks, CSR arrays on huge pages, no allocation per vertex.
 #include "pipeline/curvature.h"
 
 #include "pipeline/core/error.h"
