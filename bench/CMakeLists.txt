@@ -1,12 +1,12 @@
 # Benchmarks against peers on this machine (-DMESHPREP_BENCH=ON; bench/run.sh builds and runs them).
 find_package(meshoptimizer REQUIRED)
 
-# One executable per bench/*_bench.cpp; each may use io/ and pipeline/ and the peer libraries.
+# One executable per bench/*_bench.cpp; each may use io/, pipeline/, the test shapes and the peer libraries.
 file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 foreach(_src IN LISTS _benches)
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
-  target_link_libraries(${_name} PRIVATE meshprep_io meshprep_pipeline meshoptimizer::meshoptimizer meshprep_warnings)
+  target_link_libraries(${_name} PRIVATE meshprep_io meshprep_pipeline meshprep_test_support meshoptimizer::meshoptimizer meshprep_warnings)
 endforeach()
 # The decimation bench also runs OpenMesh's Decimater, and reads fandisk from the shared meshes.
 if(TARGET decimate_bench)

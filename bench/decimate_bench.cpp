@@ -26,6 +26,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 
 #include "io/mesh_io.h"
+#include "tests/support/shapes.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
@@ -38,21 +39,6 @@ namespace {
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-TriangleSoup torus(int nu, int nv) {
-  TriangleSoup s;
-  const double pi = std::numbers::pi;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv, r = 3 + std::cos(v);
-      s.positions.insert(s.positions.end(), {r * std::cos(u), r * std::sin(u), std::sin(v)});
-    }
-  auto id = [&](int i, int j) { return std::uint32_t((i % nu) * nv + (j % nv)); };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j)
-      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-  return s;
 }
 
 // One 1:4 midpoint split (keeps the geometry and its sharp edges exactly).
@@ -208,7 +194,7 @@ int main(int argc, char** argv) {
   const bool openmesh = !(argc > 2 && std::atoi(argv[2]) != 0);
   const int torus_nu = argc > 3 ? std::max(4, std::atoi(argv[3])) : 1000;
   const bool with_fandisk = !(argc > 4 && std::atoi(argv[4]) != 0);
-  bench("torus (generated)", torus(torus_nu, torus_nu / 2), ratio, openmesh);
+  bench("torus (generated)", meshprep::test::torus(3, 1, torus_nu, torus_nu / 2), ratio, openmesh);
   const std::filesystem::path fandisk = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / "fandisk.off";
   if (!with_fandisk) return 0;
   if (std::filesystem::exists(fandisk)) {

@@ -19,6 +19,7 @@
 #include <Eigen/Dense>
 #include <tbb/info.h>
 
+#include "tests/support/shapes.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/curvature.h"
 #include "pipeline/features.h"
@@ -65,24 +66,6 @@ void row(const char* name, double wall, std::size_t n, const char* unit, int thr
               static_cast<double>(n) / (g_best_cpu / threads) / 1e6);
 }
 
-// Torus with a crease-free but curved surface; nu x nv quads, 2 triangles each.
-Mesh torus(int nu, int nv) {
-  TriangleSoup s;
-  const double pi = std::numbers::pi;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv, r = 3 + std::cos(v);
-      s.positions.insert(s.positions.end(), {r * std::cos(u), r * std::sin(u), std::sin(v)});
-    }
-  auto id = [&](int i, int j) { return static_cast<std::uint32_t>((i % nu) * nv + (j % nv)); };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return build_mesh(s);
-}
-
 // The plain way: per vertex a std::set 2-ring by circulators, OpenMesh's vertex normal and a
 // dynamic-size Eigen least-squares solve of the same 5-unknown paraboloid.
 double plain_curvature(Mesh& mesh, std::vector<double>& kmax) {
@@ -124,7 +107,7 @@ int main(int argc, char** argv) {
   const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
   const int nv_ring = 500;
   const int nu = std::max(3, static_cast<int>(millions * 1e6 / (2.0 * nv_ring)));
-  Mesh mesh = torus(nu, nv_ring);
+  Mesh mesh = build_mesh(meshprep::test::torus(3, 1, nu, nv_ring));  // crease-free, curved
   const std::size_t ne = mesh.n_edges(), nvert = mesh.n_vertices();
   g_threads = tbb::info::default_concurrency();
   double load[1] = {0};

@@ -1,9 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Shapes with known answers (boxes, cylinders, spheres), generated in code, shared by all tests.
-add_library(meshprep_test_support STATIC support/shapes.cpp support/process.cpp)
-target_link_libraries(meshprep_test_support PUBLIC meshprep_core PRIVATE meshprep_warnings)
+# meshprep_test_support (analytic shapes, process helpers) is defined in tests/support/.
 
 set(MESHPREP_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH
     "Folder of real test meshes; tests that need it skip when it is absent")

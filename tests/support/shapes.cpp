@@ -105,6 +105,23 @@ TriangleSoup sphere(Vec3 c, double radius, int subdivisions) {
   return s;
 }
 
+TriangleSoup torus(double major, double minor, int nu, int nv) {
+  TriangleSoup s;
+  const double pi = std::numbers::pi;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * pi * i / nu, v = 2 * pi * j / nv, r = major + minor * std::cos(v);
+      add_vertex(s, {r * std::cos(u), r * std::sin(u), minor * std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>((i % nu) * nv + (j % nv)); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      add_tri(s, id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      add_tri(s, id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  return s;
+}
+
 TriangleSoup grid(double w, double h, int nx, int ny) {
   TriangleSoup s;
   for (int j = 0; j <= ny; ++j)

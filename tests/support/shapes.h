@@ -13,6 +13,9 @@ TriangleSoup box(Vec3 lo = {0, 0, 0}, Vec3 hi = {1, 1, 1}, int n = 1);
 TriangleSoup cylinder(double radius = 1, double z0 = 0, double z1 = 2, int segments = 32, int rings = 4);
 // Icosphere (subdivided icosahedron projected to the sphere): nearly uniform triangles.
 TriangleSoup sphere(Vec3 center = {0, 0, 0}, double radius = 1, int subdivisions = 3);
+// Torus around z (tube centre radius `major`, tube radius `minor`): an nu x nv quad grid, 2
+// triangles each; smooth and curved everywhere (principal curvatures known), no features.
+TriangleSoup torus(double major = 3, double minor = 1, int nu = 64, int nv = 32);
 // A regular planar grid in z=0 over [0,w]x[0,h] with nx x ny quads: an open surface.
 TriangleSoup grid(double w = 1, double h = 1, int nx = 4, int ny = 4);
 
