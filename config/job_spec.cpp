@@ -315,6 +315,11 @@ JobSpec parse_job(std::string_view text, const fs::path& job_file, const ParseOp
     if (auto p = what.find("]: "); p != std::string::npos) what = what.substr(p + 3);
     diag.error("", line_column(text, e.byte ? e.byte - 1 : 0) + ": " + what);
     throw JobSpecError(file, diag);
+  } catch (const json::exception& e) {  // e.g. out_of_range.406: a number literal overflows a double
+    std::string what = e.what();
+    if (auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+    diag.error("", what);
+    throw JobSpecError(file, diag);
   }
   return JobParser(job_file, options).parse(doc);
 }

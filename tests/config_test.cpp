@@ -186,6 +186,10 @@ TEST(JobSpec, HostileDocumentsAreRefusedCheaply) {
   // Brackets inside strings do not count as nesting.
   const JobSpec spec = parse_job(minimal("[]", R"(, "name": ")" + std::string(1000, '[') + "\""), kJob);
   EXPECT_EQ(spec.name.size(), 1000u);
+  // A number literal that overflows a double (found by the job-parser fuzzer).
+  d = errors_of(R"({"version": 1, "name": 2222e2222222222222222})");
+  EXPECT_FALSE(d.ok());
+  EXPECT_NE(d.summary().find("overflow"), std::string::npos) << d.summary();
   // Not UTF-8, NUL bytes, empty document.
   for (std::string text : {std::string("{\"name\": \"\xff\xfe\"}"), std::string("{\"a\"\0:1}", 9), std::string()}) {
     d = errors_of(text);
