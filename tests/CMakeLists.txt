@@ -35,6 +35,10 @@ meshprep_add_test(serve_test meshprep_service)
 meshprep_add_test(features_test meshprep_pipeline meshprep_io)
 meshprep_add_test(curvature_test meshprep_pipeline)
 meshprep_add_test(batch_test meshprep_service)
+meshprep_add_test(remesh_test meshprep_pipeline meshprep_io)
+meshprep_add_test(csg_test meshprep_pipeline meshprep_io)
+meshprep_add_test(isosurface_test meshprep_pipeline meshprep_io)
+meshprep_add_test(wrap_test meshprep_pipeline meshprep_io)
 add_subdirectory(slurm)  # the Slurm array test; skipped unless MESHPREP_SLURM_TEST=1
 
 if(MESHPREP_FUZZ)
