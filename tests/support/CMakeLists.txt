@@ -1,4 +1,5 @@
-# Shapes with known answers (boxes, cylinders, spheres, tori), generated in code, shared by the
-# tests and the benchmarks.
-add_library(meshprep_test_support STATIC shapes.cpp process.cpp)
+# Shapes with known answers (boxes, cylinders, spheres, tori, aliased and CSG shapes), generated
+# in code, shared by the tests and the benchmarks: every tests/support/*.cpp.
+file(GLOB _support_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(meshprep_test_support STATIC ${_support_sources})
 target_link_libraries(meshprep_test_support PUBLIC meshprep_core PRIVATE meshprep_warnings)
