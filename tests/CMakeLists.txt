@@ -39,6 +39,8 @@ meshprep_add_test(remesh_test meshprep_pipeline meshprep_io)
 meshprep_add_test(csg_test meshprep_pipeline meshprep_io)
 meshprep_add_test(isosurface_test meshprep_pipeline meshprep_io)
 meshprep_add_test(wrap_test meshprep_pipeline meshprep_io)
+meshprep_add_test(volume_test meshprep_pipeline meshprep_io)
+meshprep_add_test(csg_parse_test meshprep_config meshprep_pipeline)
 add_subdirectory(slurm)  # the Slurm array test; skipped unless MESHPREP_SLURM_TEST=1
 
 if(MESHPREP_FUZZ)
