@@ -13,6 +13,10 @@ PACKAGES=(
 if [[ "${MESHPREP_TEST_DEPS:-0}" == 1 ]]; then
   PACKAGES+=(clang libclang-rt-14-dev openfoam libmeshoptimizer-dev chromium slurm-wlm munge)
 fi
+# Benchmark extras (bench/run.sh): the peers measured side by side.
+if [[ "${MESHPREP_BENCH_DEPS:-0}" == 1 ]]; then
+  PACKAGES+=(libmeshoptimizer-dev libcgal-dev libopenvdb-dev)
+fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
