@@ -85,13 +85,12 @@ class VolumeDexels {
         s.i0 = s.in ? std::min(static_cast<int>(u), n - 2) : 0;
         s.f = s.in ? u - s.i0 : 0;
       }
-      klo_[a] = g.n[a];
-      khi_[a] = -1;
-      for (int k = 0; k < g.n[a]; ++k)
-        if (t[k].in) {
-          klo_[a] = std::min(klo_[a], k);
-          khi_[a] = k;
-        }
+      // u grows with k: vertices [0, klo) lie before the volume, (khi, n) after it. With no
+      // vertex inside, klo is the first vertex after the volume (the walk's "next vertex").
+      klo_[a] = 0;
+      while (klo_[a] < g.n[a] && t[klo_[a]].u < 0) ++klo_[a];
+      khi_[a] = klo_[a] - 1;
+      while (khi_[a] + 1 < g.n[a] && t[khi_[a] + 1].in) ++khi_[a];
     }
   }
 

@@ -586,6 +586,38 @@ TEST(VolumeDexels, TiesPlateausAndTheBox) {
       EXPECT_EQ(full.vertex_inside(a, i, pad + 1, pad + 1), i >= pad && i <= pad + 4) << a << " " << i;
 }
 
+TEST(VolumeDexels, VolumeFinerThanTheGrid) {
+  // A slab thinner than one grid cell along x: no grid vertex inside it along x, so the lines
+  // cross it between two vertices (enter at x = 0.3, leave at x = 0.4).
+  Volume slab = field_volume({2, 3, 3}, Vec3(0.1, 1, 1), Vec3(0.3, 0, 0), [](const Vec3&) { return 1.0; });
+  Grid g;
+  g.origin = Vec3(-2, -2, -2);
+  g.h = 1;
+  g.n = {7, 7, 7};
+  const TriDexel d = volume_dexels(slab, 0.0, g);
+  EXPECT_EQ(check_invariants(d).bad_lines, 0u);
+  for (int ic = 2; ic <= 4; ++ic)
+    for (int ib = 2; ib <= 4; ++ib) {
+      const auto l = d.line(0, ib, ic);
+      ASSERT_EQ(l.size(), 2u);
+      EXPECT_NEAR(l[0].s, 2.3, 1e-12);
+      EXPECT_NEAR(l[1].s, 2.4, 1e-12);
+    }
+  EXPECT_EQ(d.crossing_count(0), 18u);
+  EXPECT_EQ(d.crossing_count(1) + d.crossing_count(2), 0u);  // no y or z line runs through the slab
+  // A sphere sampled much finer than the grid: several crossings can share one grid edge.
+  const double r = 0.7;
+  const Volume v = sphere_volume({41, 41, 41}, Vec3(0.05, 0.05, 0.05), Vec3(-1, -1, -1), Vec3(0.01, 0.02, 0.03), r);
+  const auto box = volume_bounds(v);
+  GridParams coarse;
+  coarse.resolution = 9;
+  const Grid grid = make_grid(box.first, box.second, coarse);
+  const LineStats st = check_invariants(volume_dexels(v, 0.0, grid));
+  EXPECT_EQ(st.bad_lines, 0u);
+  EXPECT_EQ(st.inconsistent_vertices, 0u);
+  EXPECT_GT(st.crossings, 50u);
+}
+
 TEST(VolumeDexels, RejectsBadVolumes) {
   Volume v = field_volume({1, 3, 3}, Vec3(1, 1, 1), Vec3(0, 0, 0), [](const Vec3& p) { return p[0]; });
   Grid g;
