@@ -8,6 +8,7 @@
 #include "pipeline/volume.h"
 
 #include "pipeline/core/error.h"
+#include "pipeline/core/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,9 +30,17 @@ void check_volume(const Volume& v) {
   if (v.values.size() != v.voxel_count())
     throw Error(ExitCode::InvalidInput, "volume",
                 "holds " + std::to_string(v.values.size()) + " values, dims need " + std::to_string(v.voxel_count()));
-  for (std::size_t i = 0; i < v.values.size(); ++i)
-    if (!std::isfinite(v.values[i]))
-      throw Error(ExitCode::InvalidInput, "volume", "sample " + std::to_string(i) + " is not finite");
+  // The first non-finite sample (or values.size() when there is none).
+  const std::size_t none = v.values.size();
+  const std::size_t bad = parallel_reduce_range(
+      v.values.size(), none,
+      [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i)
+          if (!std::isfinite(v.values[i])) return i;
+        return none;
+      },
+      [](std::size_t x, std::size_t y) { return std::min(x, y); }, 1 << 16);
+  if (bad != none) throw Error(ExitCode::InvalidInput, "volume", "sample " + std::to_string(bad) + " is not finite");
 }
 
 std::pair<Vec3, Vec3> volume_bounds(const Volume& v) {
