@@ -10,6 +10,8 @@
 #include "pipeline/core/error.h"
 #include "pipeline/core/parallel.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -73,7 +75,9 @@ struct Point {
   bool vertex;  // a grid vertex (its sign must be reproduced exactly)
 };
 
-double lerp(double a, double b, double t) { return (1 - t) * a + t * b; }
+// Exact at t = 0 and 1 and never outside [min(a, b), max(a, b)] (rounding could leave it), so
+// the trilinear value stays within its 8 samples: what lets a line be skipped from sample bounds.
+double lerp(double a, double b, double t) { return std::clamp((1 - t) * a + t * b, std::min(a, b), std::max(a, b)); }
 
 class VolumeDexels {
  public:
@@ -101,6 +105,39 @@ class VolumeDexels {
       khi_[a] = klo_[a] - 1;
       while (khi_[a] + 1 < g.n[a] && t[khi_[a] + 1].in) ++khi_[a];
     }
+    compute_line_extremes();
+  }
+
+  // Per axis a and lattice line (jb + dims[b]·jc): the largest sample along it (smallest when
+  // the solid is below iso).
+  void compute_line_extremes() {
+    const int nx = v_.dims[0], ny = v_.dims[1], nz = v_.dims[2];
+    const bool above = sign_ > 0;
+    auto better = [above](float x, float y) { return above ? std::max(x, y) : std::min(x, y); };
+    const float start = above ? -std::numeric_limits<float>::infinity() : std::numeric_limits<float>::infinity();
+    line_extreme_[0].assign(std::size_t(ny) * nz, start);  // x lines: j + ny·k
+    line_extreme_[1].assign(std::size_t(nz) * nx, start);  // y lines: k + nz·i
+    line_extreme_[2].assign(std::size_t(nx) * ny, start);  // z lines: i + nx·j
+    tbb::parallel_for(0, nz, [&](int k) {
+      for (int j = 0; j < ny; ++j) {
+        const float* row = v_.values.data() + v_.index(0, j, k);
+        float& ex = line_extreme_[0][std::size_t(j) + std::size_t(ny) * k];
+        for (int i = 0; i < nx; ++i) {
+          ex = better(ex, row[i]);
+          float& ey = line_extreme_[1][std::size_t(k) + std::size_t(nz) * i];
+          ey = better(ey, row[i]);
+        }
+      }
+    });
+    tbb::parallel_for(0, ny, [&](int j) {
+      for (int k = 0; k < nz; ++k) {
+        const float* row = v_.values.data() + v_.index(0, j, k);
+        for (int i = 0; i < nx; ++i) {
+          float& ez = line_extreme_[2][std::size_t(i) + std::size_t(nx) * j];
+          ez = better(ez, row[i]);
+        }
+      }
+    });
   }
 
   void fill(int a, int ib, int ic, std::vector<Crossing>& out) const {
@@ -108,6 +145,13 @@ class VolumeDexels {
     const AxisSample& tb = tab_[b][ib];
     const AxisSample& tc = tab_[c][ic];
     if (!tb.in || !tc.in) return;
+    // The line interpolates the 4 lattice lines around it: none inside -> no crossing.
+    const auto& ext = line_extreme_[a];
+    const std::size_t nb = std::size_t(v_.dims[b]);
+    const std::size_t e00 = std::size_t(tb.i0) + nb * std::size_t(tc.i0);
+    if (!(sign_ * (double(ext[e00]) - iso_) > 0 || sign_ * (double(ext[e00 + 1]) - iso_) > 0 ||
+          sign_ * (double(ext[e00 + nb]) - iso_) > 0 || sign_ * (double(ext[e00 + nb + 1]) - iso_) > 0))
+      return;
     std::array<int, 3> idx{};
     std::array<double, 3> fr{};
     idx[b] = tb.i0, fr[b] = tb.f;
@@ -248,6 +292,7 @@ class VolumeDexels {
   const Grid& g_;
   double iso_, sign_;
   std::array<std::vector<AxisSample>, 3> tab_;
+  std::array<std::vector<float>, 3> line_extreme_;
   std::array<int, 3> klo_{}, khi_{};
 };
 
