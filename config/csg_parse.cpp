@@ -222,8 +222,8 @@ class CsgParser {
         m.tool.radius = t.positive("radius");
         m.tool.length = t.positive("length");
         if (m.tool.type == csg::MillingTool::Type::Ball && tool.contains("radius") && tool.contains("length") &&
-            m.tool.length < m.tool.radius)
-          diag_.error(tp + "/length", "a ball tool's length must be at least its radius");
+            m.tool.length < 2 * m.tool.radius)
+          diag_.error(tp + "/length", "a ball tool's length must be at least its diameter (2 * radius)");
       }
     }
     if (!body.contains("path")) {

@@ -70,7 +70,7 @@ struct MillingTool {
   enum class Type { Ball, Flat };
   Type type = Type::Ball;
   double radius = 1;   // > 0
-  double length = 10;  // > 0; for a ball tool >= radius
+  double length = 10;  // > 0; for a ball tool >= 2 * radius (the whole ball is below the shank's top)
 };
 
 struct Milling {
