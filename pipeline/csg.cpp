@@ -58,7 +58,7 @@ void box_add(Vec3& lo, Vec3& hi, const Vec3& p) {
 
 class Compiler {
  public:
-  explicit Compiler(Compiled& out) : out_(out) {}
+  Compiler(Compiled& out, bool surfaces) : out_(out), surfaces_(surfaces) {}
 
   int node(const csg::Node& n, const Affine& to_world, bool identity, int depth) {
     if (depth > 200) throw Error(ExitCode::InvalidJob, "csg", "the CSG tree is nested too deeply");
@@ -162,11 +162,14 @@ class Compiler {
     }
     if (md.tri.empty()) throw Error(ExitCode::InvalidInput, m.path, "the mesh primitive has no triangles");
     build_mesh_bins(md);
-    std::vector<double> pos;
-    std::vector<std::uint32_t> tris;
-    pos.reserve(3 * md.tri.size());
-    for (std::size_t i = 0; i < md.tri.size(); ++i) pos.insert(pos.end(), {md.tri[i][0], md.tri[i][1], md.tri[i][2]}), tris.push_back(static_cast<std::uint32_t>(i));
-    md.surface = std::make_unique<ReferenceSurface>(std::move(pos), std::move(tris));
+    if (surfaces_) {
+      std::vector<double> pos;
+      std::vector<std::uint32_t> tris;
+      pos.reserve(3 * md.tri.size());
+      for (std::size_t i = 0; i < md.tri.size(); ++i)
+        pos.insert(pos.end(), {md.tri[i][0], md.tri[i][1], md.tri[i][2]}), tris.push_back(static_cast<std::uint32_t>(i));
+      md.surface = std::make_unique<ReferenceSurface>(std::move(pos), std::move(tris));
+    }
     out_.meshes.push_back(std::move(md));
     Prim p;
     p.kind = PrimKind::Mesh, p.mesh = static_cast<int>(out_.meshes.size() - 1);
@@ -248,6 +251,7 @@ class Compiler {
   }
 
   Compiled& out_;
+  bool surfaces_ = false;
 };
 
 // Boolean of two sorted disjoint interval lists along a line. Events at equal t are applied
@@ -340,6 +344,10 @@ void eval_line(const Compiled& C, int node, const Line& L, std::size_t depth, Sc
   }
 }
 
+}  // namespace
+
+namespace csg_detail {
+
 bool eval_point(const Compiled& C, int node, const Vec3& x) {
   const OpNode& op = C.ops[node];
   for (int a = 0; a < 3; ++a)
@@ -363,13 +371,9 @@ bool eval_point(const Compiled& C, int node, const Vec3& x) {
   return false;
 }
 
-}  // namespace
-
-namespace csg_detail {
-
-Compiled compile(const CsgTree& tree) {
+Compiled compile(const CsgTree& tree, bool closest_queries) {
   Compiled c;
-  Compiler comp(c);
+  Compiler comp(c, closest_queries);
   c.root = comp.node(tree.root, Affine{}, true, 0);
   // Depth of the operation tree (children of a node come before it in c.ops).
   std::vector<int> depth(c.ops.size(), 1);
@@ -436,14 +440,8 @@ SurfacePoint prim_closest(const Compiled& c, int prim, const Vec3& xw) {
 
 }  // namespace csg_detail
 
-std::pair<Vec3, Vec3> csg_bounds(const CsgTree& tree) {
-  const Compiled c = compile(tree);
-  const OpNode& r = c.ops[c.root];
-  return {r.lo, r.hi};
-}
-
-TriDexel csg_dexels(const CsgTree& tree, const Grid& grid) {
-  const Compiled c = compile(tree);
+namespace {
+TriDexel dexels_of(const Compiled& c, const Grid& grid) {
   TriDexel dx(grid);
   for (int a = 0; a < 3; ++a) {
     const int b = TriDexel::axis_b(a), cc = TriDexel::axis_c(a);
@@ -467,10 +465,18 @@ TriDexel csg_dexels(const CsgTree& tree, const Grid& grid) {
   }
   return dx;
 }
+}  // namespace
 
-bool csg_contains(const CsgTree& tree, const Vec3& p) {
-  const Compiled c = compile(tree);
-  return eval_point(c, c.root, p);
-}
+CsgSolid::CsgSolid(const CsgTree& tree) : c_(std::make_unique<Compiled>(compile(tree))) {}
+CsgSolid::~CsgSolid() = default;
+CsgSolid::CsgSolid(CsgSolid&&) noexcept = default;
+CsgSolid& CsgSolid::operator=(CsgSolid&&) noexcept = default;
+std::pair<Vec3, Vec3> CsgSolid::bounds() const { return {c_->ops[c_->root].lo, c_->ops[c_->root].hi}; }
+bool CsgSolid::contains(const Vec3& p) const { return eval_point(*c_, c_->root, p); }
+TriDexel CsgSolid::dexels(const Grid& grid) const { return dexels_of(*c_, grid); }
+
+std::pair<Vec3, Vec3> csg_bounds(const CsgTree& tree) { return CsgSolid(tree).bounds(); }
+TriDexel csg_dexels(const CsgTree& tree, const Grid& grid) { return CsgSolid(tree).dexels(grid); }
+bool csg_contains(const CsgTree& tree, const Vec3& p) { return CsgSolid(tree).contains(p); }
 
 }  // namespace meshprep

@@ -24,9 +24,14 @@
 #include "pipeline/dexel.h"
 
 #include <cstddef>
+#include <memory>
 #include <utility>
 
 namespace meshprep {
+
+namespace csg_detail {
+struct Compiled;
+}
 
 // Axis-aligned box containing the solid (tight for primitives without transform; a rotated
 // primitive's box is the box of its rotated local box; difference: the first child's box;
@@ -41,7 +46,24 @@ std::pair<Vec3, Vec3> csg_bounds(const CsgTree& tree);
 TriDexel csg_dexels(const CsgTree& tree, const Grid& grid);
 
 // Exact point membership (closed set: points on the surface count as inside, up to rounding).
+// Compiles the tree on every call; use CsgSolid for many points.
 bool csg_contains(const CsgTree& tree, const Vec3& p);
+
+// A CSG tree compiled once (flat primitive array with child-frame maps, boxes, mesh bins) for
+// many queries. Thread-safe queries. The tree's mesh soups are copied; the tree may go away.
+class CsgSolid {
+ public:
+  explicit CsgSolid(const CsgTree& tree);
+  ~CsgSolid();
+  CsgSolid(CsgSolid&&) noexcept;
+  CsgSolid& operator=(CsgSolid&&) noexcept;
+  std::pair<Vec3, Vec3> bounds() const;
+  bool contains(const Vec3& p) const;
+  TriDexel dexels(const Grid& grid) const;
+
+ private:
+  std::unique_ptr<csg_detail::Compiled> c_;
+};
 
 struct CsgMeasureParams {
   // Sample points per face: 1 (centroid) or 4 (centroid + the 3 points (2/3,1/6,1/6)...) or 7

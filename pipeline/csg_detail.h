@@ -77,7 +77,7 @@ struct MeshData {
     std::vector<std::uint32_t> offset, items;
   };
   std::array<Bins, 3> bins;
-  std::unique_ptr<ReferenceSurface> surface;
+  std::unique_ptr<ReferenceSurface> surface;  // built only for closest-point queries
 };
 
 struct Hit {
@@ -99,8 +99,10 @@ struct Compiled {
 };
 
 // Throws Error(InvalidJob) on a structurally invalid tree, Error(InvalidInput) on a mesh
-// primitive whose soup is missing or has bad indices.
-Compiled compile(const CsgTree& tree);
+// primitive whose soup is missing or has bad indices. closest_queries: also build the mesh
+// primitives' closest-point structures (needed by prim_closest only).
+Compiled compile(const CsgTree& tree, bool closest_queries = false);
+bool eval_point(const Compiled& c, int node, const Vec3& x);
 
 // The inside intervals of primitive `p` along the world line o + t·d (t increasing), appended to
 // `out` sorted and disjoint, each of positive length, world normals, tag = prim index.

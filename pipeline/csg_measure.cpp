@@ -20,24 +20,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool point_in(const Compiled& C, int node, const Vec3& x) {
-  const OpNode& op = C.ops[node];
-  for (int a = 0; a < 3; ++a)
-    if (x[a] < op.lo[a] || x[a] > op.hi[a]) return false;
-  switch (op.type) {
-    case OpNode::Type::Prim: return prim_contains(C, op.prim, x);
-    case OpNode::Type::Union:
-      return std::any_of(op.kids.begin(), op.kids.end(), [&](int k) { return point_in(C, k, x); });
-    case OpNode::Type::Intersection:
-      return std::all_of(op.kids.begin(), op.kids.end(), [&](int k) { return point_in(C, k, x); });
-    case OpNode::Type::Difference:
-      if (!point_in(C, op.kids[0], x)) return false;
-      for (std::size_t i = 1; i < op.kids.size(); ++i)
-        if (point_in(C, op.kids[i], x)) return false;
-      return true;
-  }
-  return false;
-}
+bool point_in(const Compiled& C, int node, const Vec3& x) { return eval_point(C, node, x); }
 
 double box_distance(const Vec3& lo, const Vec3& hi, const Vec3& x) {
   double s = 0;
@@ -185,7 +168,7 @@ CsgDeviation measure_against_csg(const Mesh& mesh, const CsgTree& tree, const Cs
   if (spf != 1 && spf != 4 && spf != 7) throw Error(ExitCode::InvalidJob, "csg measure", "samples_per_face must be 1, 4 or 7");
   if (!(params.boundary_probe_rel > 0) || !(params.boundary_probe_rel <= 1e-3))
     throw Error(ExitCode::InvalidJob, "csg measure", "boundary_probe_rel must be in (0, 1e-3]");
-  const Compiled C = compile(tree);
+  const Compiled C = compile(tree, true);
   CsgDeviation res;
   const OpNode& root = C.ops[C.root];
   res.bbox_diagonal = (root.hi - root.lo).norm();

@@ -35,10 +35,13 @@ struct Clip {
   void leave(double t, const Vec3& n) {
     if (t < t1) t1 = t, n1 = n;
   }
-  // Constraint lo <= o + t d <= hi along one coordinate (normals -e / +e given).
+  // Constraint lo <= o + t d <= hi along one coordinate (normals -e / +e given). A line inside
+  // a face plane (d == 0, o == lo or hi) follows TriDexel::inside's convention for a point on a
+  // crossing (inside on a leaving face, outside on an entering one): lo < o <= hi, so grid
+  // vertices on a grid-aligned face read the same from all three lines through them.
   void slab(double o, double d, double lo, double hi, const Vec3& e) {
     if (d == 0) {
-      if (o < lo || o > hi) empty = true;
+      if (o <= lo || o > hi) empty = true;
       return;
     }
     const double ta = (lo - o) / d, tb = (hi - o) / d;

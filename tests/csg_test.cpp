@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 
 namespace meshprep {
@@ -55,12 +56,13 @@ std::size_t check_invariants(const TriDexel& dx) {
 
 // Every vertex's inside state (read off each of the three lines through it) equals csg_contains.
 void check_vertices(const TriDexel& dx, const CsgTree& t, int stride = 1) {
+  const CsgSolid solid(t);
   const Grid& g = dx.grid();
   std::size_t mismatches = 0, inside = 0;
   for (int k = 0; k < g.n[2]; k += stride)
     for (int j = 0; j < g.n[1]; j += stride)
       for (int i = 0; i < g.n[0]; i += stride) {
-        const bool c = csg_contains(t, g.vertex(i, j, k));
+        const bool c = solid.contains(g.vertex(i, j, k));
         inside += c;
         for (int a = 0; a < 3; ++a) mismatches += dx.vertex_inside(a, i, j, k) != c;
       }
@@ -90,6 +92,7 @@ void check_crossings(const TriDexel& dx, double scale, const std::function<Expec
   }
   EXPECT_LT(worst, 1e-12);
   EXPECT_LT(worst_n, 1e-12);
+  std::printf("  crossings: max position error %.2e (relative), max normal error %.2e\n", worst, worst_n);
 }
 
 // Closest of the closed-form roots to v.
@@ -112,6 +115,28 @@ TEST(CsgDexels, BoxExact) {
     n[a] = at_lo ? -1 : 1;
     return Expect{at_lo ? lo[a] : hi[a], n};
   });
+}
+
+// Box faces exactly on grid planes: every vertex reads the same inside state from the three
+// lines through it (lines inside a face plane follow the dexel convention for points on a
+// crossing: inside on leaving faces, outside on entering ones).
+TEST(CsgDexels, GridAlignedBoxFacesConsistent) {
+  Grid g;
+  g.origin = Vec3(0, 0, 0), g.h = 0.25, g.n = {17, 17, 17};
+  const TriDexel dx = csg_dexels(tree(box(Vec3(1, 1, 1), Vec3(3, 3, 3))), g);
+  check_invariants(dx);
+  std::size_t inside = 0, mismatches = 0;
+  for (int k = 0; k < 17; ++k)
+    for (int j = 0; j < 17; ++j)
+      for (int i = 0; i < 17; ++i) {
+        const bool x = dx.vertex_inside(0, i, j, k);
+        mismatches += dx.vertex_inside(1, i, j, k) != x || dx.vertex_inside(2, i, j, k) != x;
+        const bool expect = i > 4 && i <= 12 && j > 4 && j <= 12 && k > 4 && k <= 12;
+        mismatches += x != expect;
+        inside += x;
+      }
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_EQ(inside, 8u * 8 * 8);
 }
 
 TEST(CsgDexels, SphereExact) {
@@ -375,6 +400,7 @@ TEST(CsgDexels, MillingHorizontalPathsExact) {
   EXPECT_GT(on_tools, 100u);
   EXPECT_LT(worst, 1e-12 * 8);
   EXPECT_LT(worst_n, 1e-11);
+  std::printf("  %zu tool-surface crossings: max residual %.2e, max normal error %.2e\n", on_tools, worst, worst_n);
 }
 
 TEST(CsgDexels, MillingSlantedPathsMatchBisection) {
@@ -382,6 +408,7 @@ TEST(CsgDexels, MillingSlantedPathsMatchBisection) {
   const TriDexel dx = csg_dexels(m.t, grid_for(m.t, 64));
   EXPECT_GT(check_invariants(dx), 0u);
   check_vertices(dx, m.t, 3);
+  const CsgSolid solid(m.t);
   // Bisection of csg_contains (the τ-interval membership, independent of the line kernel)
   // around every crossing of a subset of lines; normals: the probe one step along it is outside.
   const Grid& g = dx.grid();
@@ -395,7 +422,7 @@ TEST(CsgDexels, MillingSlantedPathsMatchBisection) {
         for (std::size_t i = 0; i < line.size(); ++i) {
           const bool entering = i % 2 == 0;
           double s0 = line[i].s - 1e-6, s1 = line[i].s + 1e-6;  // outside / inside order by entering
-          auto in = [&](double s) { return csg_contains(m.t, dx.point(a, ib, ic, s)); };
+          auto in = [&](double s) { return solid.contains(dx.point(a, ib, ic, s)); };
           if (in(s0) == entering || in(s1) != entering) continue;  // a crossing closer than 1e-6 to another
           for (int it = 0; it < 80; ++it) {
             const double mid = 0.5 * (s0 + s1);
@@ -404,13 +431,14 @@ TEST(CsgDexels, MillingSlantedPathsMatchBisection) {
           }
           worst = std::max(worst, std::abs(0.5 * (s0 + s1) - line[i].s) * g.h / 8);
           const Vec3 p = dx.point(a, ib, ic, line[i].s);
-          normal_bad += csg_contains(m.t, p + 1e-7 * line[i].normal) || !csg_contains(m.t, p - 1e-7 * line[i].normal);
+          normal_bad += solid.contains(p + 1e-7 * line[i].normal) || !solid.contains(p - 1e-7 * line[i].normal);
           ++checked;
         }
       }
   }
   EXPECT_GT(checked, 500u);
   EXPECT_LT(worst, 1e-12);
+  std::printf("  %zu crossings vs bisection: max error %.2e (relative)\n", checked, worst);
   EXPECT_EQ(normal_bad, 0u);
 }
 
