@@ -1,0 +1,67 @@
+// Feature points of Extended Marching Cubes (Kobbelt et al. 2001, §3.2): a loop whose crossing
+// normals span a cone wider than the feature angle gets the point minimising the squared
+// distances to the tangent planes at its crossings, from the truncated-SVD pseudo-inverse,
+// solved relative to the mean crossing point (so a rank-deficient system picks the point of the
+// feature nearest to the crossings' centre).
+#include "pipeline/emc_detail.h"
+
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+
+namespace meshprep::emc {
+
+bool feature_point(const Settings& s, CellPatch& patch, int l) {
+  const int n = patch.loop_size(l);
+  const std::uint8_t* le = patch.loop_edge.data() + patch.loop_begin[l];
+  int idx[12], m = 0;
+  for (int q = 0; q < n; ++q)
+    if (!patch.pt[le[q]].synthesized) idx[m++] = le[q];
+  if (m < 2) return false;
+
+  double min_dot = 2;
+  int pa = 0, pb = 0;
+  for (int x = 0; x < m; ++x)
+    for (int y = x + 1; y < m; ++y) {
+      const double dot = patch.pt[idx[x]].n | patch.pt[idx[y]].n;
+      if (dot < min_dot) min_dot = dot, pa = idx[x], pb = idx[y];
+    }
+  if (!(min_dot < s.cos_feature)) return false;
+
+  // Edge or corner (the paper's test): the direction normal to the two most different normals;
+  // a normal leaving the plane normal to it by more than the corner angle makes a corner.
+  Vec3 dir = patch.pt[pa].n % patch.pt[pb].n;
+  bool corner = false;
+  const double dlen = dir.norm();
+  if (dlen > 1e-12) {
+    dir /= dlen;
+    for (int x = 0; x < m; ++x) corner |= std::abs(patch.pt[idx[x]].n | dir) > s.sin_corner;
+  }
+
+  Vec3 mean(0, 0, 0);
+  for (int x = 0; x < m; ++x) mean += patch.pt[idx[x]].p;
+  mean /= m;
+  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 12, 3> A(m, 3);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1> rhs(m);
+  for (int x = 0; x < m; ++x) {
+    const EdgePoint& ep = patch.pt[idx[x]];
+    A.row(x) << ep.n[0], ep.n[1], ep.n[2];
+    rhs(x) = ep.n | (ep.p - mean);
+  }
+  Eigen::JacobiSVD<decltype(A)> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const auto& sv = svd.singularValues();
+  int rank = std::min<int>(corner ? 3 : 2, static_cast<int>(sv.size()));
+  while (rank > 0 && sv(rank - 1) < s.sv_threshold * sv(0)) --rank;
+  if (rank < 2) return false;
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  for (int r = 0; r < rank; ++r) x += svd.matrixV().col(r) * (svd.matrixU().col(r).dot(rhs) / sv(r));
+  Vec3 p = mean + Vec3(x(0), x(1), x(2));
+  for (int a = 0; a < 3; ++a) p[a] = std::clamp(p[a], -s.clamp_margin, 1 + s.clamp_margin);
+  patch.kind[l] = LoopKind::Feature;
+  patch.rank[l] = static_cast<std::uint8_t>(rank);
+  patch.extra[l] = p;
+  return true;
+}
+
+}  // namespace meshprep::emc

@@ -1,0 +1,398 @@
+// Extended Marching Cubes driver (isosurface.h): the band of cells near the surface, two passes
+// over it (count, then emit with global vertex ids), the feature flips and the output mesh.
+// Cells are keyed in 8³ blocks, so a sorted band is spatially coherent and neighbour lookups
+// stay inside a short block range.
+#include "pipeline/isosurface.h"
+
+#include "pipeline/core/mesh_build.h"
+#include "pipeline/core/parallel.h"
+#include "pipeline/emc_detail.h"
+#include "pipeline/emc_flip.h"
+
+#include <tbb/combinable.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+namespace meshprep {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Cell keys: 8³ blocks in x-fastest block order, x-fastest inside a block.
+struct CellKeys {
+  std::array<int, 3> cells{};   // cells per axis
+  std::array<int, 3> blocks{};  // blocks per axis
+  explicit CellKeys(const Grid& g) {
+    for (int a = 0; a < 3; ++a) cells[a] = g.n[a] - 1, blocks[a] = (cells[a] + 7) / 8;
+  }
+  std::uint64_t key(int i, int j, int k) const {
+    const std::uint64_t blk = (std::uint64_t(k >> 3) * blocks[1] + std::uint64_t(j >> 3)) * blocks[0] + std::uint64_t(i >> 3);
+    return (blk << 9) | std::uint64_t(((k & 7) << 6) | ((j & 7) << 3) | (i & 7));
+  }
+  std::array<int, 3> cell(std::uint64_t key) const {
+    const std::uint64_t blk = key >> 9;
+    const int local = static_cast<int>(key & 511);
+    const int bx = static_cast<int>(blk % blocks[0]), by = static_cast<int>((blk / blocks[0]) % blocks[1]);
+    const int bz = static_cast<int>(blk / (std::uint64_t(blocks[0]) * blocks[1]));
+    return {8 * bx + (local & 7), 8 * by + ((local >> 3) & 7), 8 * bz + (local >> 6)};
+  }
+  std::size_t block_count() const { return std::size_t(blocks[0]) * blocks[1] * blocks[2]; }
+  bool valid(int i, int j, int k) const {
+    return i >= 0 && j >= 0 && k >= 0 && i < cells[0] && j < cells[1] && k < cells[2];
+  }
+};
+
+// The sorted band with a dense block table for lookups.
+struct Band {
+  std::vector<std::uint64_t> keys;
+  std::vector<std::uint32_t> block_start;  // block b's cells are keys[block_start[b] .. block_start[b+1])
+  void index(std::size_t blocks) {
+    block_start.assign(blocks + 1, 0);
+    for (std::uint64_t k : keys) ++block_start[(k >> 9) + 1];
+    for (std::size_t b = 0; b < blocks; ++b) block_start[b + 1] += block_start[b];
+  }
+  std::int64_t find(std::uint64_t key) const {
+    const std::size_t b = key >> 9;
+    const auto first = keys.begin() + block_start[b], last = keys.begin() + block_start[b + 1];
+    const auto it = std::lower_bound(first, last, key);
+    return it != last && *it == key ? it - keys.begin() : -1;
+  }
+};
+
+void check_params(const IsosurfaceParams& p) {
+  const auto bad = [](const char* what) { throw Error(ExitCode::InvalidJob, "isosurface", what); };
+  if (!(p.feature_angle_deg > 0 && p.feature_angle_deg <= 180)) bad("feature_angle_deg must be in (0, 180]");
+  if (!(p.corner_angle_deg > 0 && p.corner_angle_deg <= 90)) bad("corner_angle_deg must be in (0, 90]");
+  if (!(p.singular_value_threshold >= 0 && p.singular_value_threshold < 1)) bad("singular_value_threshold must be in [0, 1)");
+  if (!(p.feature_clamp_margin >= 0 && p.feature_clamp_margin <= 1)) bad("feature_clamp_margin must be in [0, 1]");
+  if (!(p.vertex_clearance >= 0 && p.vertex_clearance <= 0.01)) bad("vertex_clearance must be in [0, 0.01]");
+  if (p.max_faces < 1) bad("max_faces must be >= 1");
+}
+
+// Cells around every crossing's edge.
+std::vector<std::uint64_t> touched_cells(const TriDexel& d, const CellKeys& ck) {
+  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> local;
+  const auto& n = d.grid().n;
+  for (int a = 0; a < 3; ++a) {
+    const int b = TriDexel::axis_b(a), c = TriDexel::axis_c(a);
+    parallel_for_range(std::size_t(n[c]), [&](std::size_t c0, std::size_t c1) {
+      auto& out = local.local();
+      for (int ic = int(c0); ic < int(c1); ++ic)
+        for (int ib = 0; ib < n[b]; ++ib) {
+          const auto line = d.line(a, ib, ic);
+          int last = -1;
+          for (const Crossing& x : line) {
+            const int va = std::clamp(static_cast<int>(std::floor(x.s)), 0, n[a] - 2);
+            if (va == last) continue;
+            last = va;
+            std::array<int, 3> v{};
+            v[a] = va;
+            for (int db = -1; db <= 0; ++db)
+              for (int dc = -1; dc <= 0; ++dc) {
+                v[b] = ib + db, v[c] = ic + dc;
+                if (ck.valid(v[0], v[1], v[2])) out.push_back(ck.key(v[0], v[1], v[2]));
+              }
+          }
+        }
+    }, 1);
+  }
+  std::size_t total = 0;
+  for (auto& v : local) total += v.size();
+  std::vector<std::uint64_t> keys;
+  keys.reserve(total);
+  for (auto& v : local) {
+    keys.insert(keys.end(), v.begin(), v.end());
+    std::vector<std::uint64_t>().swap(v);
+  }
+  tbb::parallel_sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  return keys;
+}
+
+// Corner masks of the 4 corners of each face.
+constexpr std::uint8_t kFaceMask[6] = {0x55, 0xAA, 0x33, 0xCC, 0x0F, 0xF0};
+
+bool face_mixed(std::uint8_t signs, int f) {
+  const std::uint8_t m = signs & kFaceMask[f];
+  return m != 0 && m != kFaceMask[f];
+}
+
+// Adds the cells across every mixed face until the band is closed. Returns the cells added.
+std::size_t close_band(const TriDexel& d, const CellKeys& ck, Band& band, std::vector<std::uint8_t>& signs) {
+  const auto signs_of = [&](const std::vector<std::uint64_t>& keys, std::vector<std::uint8_t>& out) {
+    out.resize(keys.size());
+    parallel_for_each_index(keys.size(), [&](std::size_t q) {
+      const auto c = ck.cell(keys[q]);
+      out[q] = emc::cell_signs(d, c[0], c[1], c[2]);
+    }, 256);
+  };
+  signs_of(band.keys, signs);
+  band.index(ck.block_count());
+  std::size_t added = 0;
+  // Cells whose faces are still to be checked: all at first, then only the ones just added.
+  std::vector<std::uint64_t> check_keys;
+  std::vector<std::uint8_t> check_signs;
+  const std::vector<std::uint64_t>* ck_keys = &band.keys;
+  const std::vector<std::uint8_t>* ck_signs = &signs;
+  for (;;) {
+    tbb::enumerable_thread_specific<std::vector<std::uint64_t>> local;
+    parallel_for_range(ck_keys->size(), [&](std::size_t b, std::size_t e) {
+      auto& out = local.local();
+      for (std::size_t q = b; q < e; ++q) {
+        const std::uint8_t s = (*ck_signs)[q];
+        if (s == 0 || s == 0xff) continue;
+        const auto c = ck.cell((*ck_keys)[q]);
+        for (int f = 0; f < 6; ++f) {
+          if (!face_mixed(s, f)) continue;
+          std::array<int, 3> nb = c;
+          nb[f / 2] += (f & 1) ? 1 : -1;
+          if (!ck.valid(nb[0], nb[1], nb[2])) continue;
+          const std::uint64_t key = ck.key(nb[0], nb[1], nb[2]);
+          if (band.find(key) < 0) out.push_back(key);
+        }
+      }
+    }, 256);
+    std::vector<std::uint64_t> extra;
+    for (auto& v : local) extra.insert(extra.end(), v.begin(), v.end());
+    std::sort(extra.begin(), extra.end());
+    extra.erase(std::unique(extra.begin(), extra.end()), extra.end());
+    if (extra.empty()) return added;
+    added += extra.size();
+    std::vector<std::uint8_t> extra_signs;
+    signs_of(extra, extra_signs);
+    std::vector<std::uint64_t> keys(band.keys.size() + extra.size());
+    std::vector<std::uint8_t> merged(keys.size());
+    std::size_t x = 0, y = 0, o = 0;
+    while (x < band.keys.size() || y < extra.size()) {
+      if (y == extra.size() || (x < band.keys.size() && band.keys[x] < extra[y])) keys[o] = band.keys[x], merged[o++] = signs[x++];
+      else keys[o] = extra[y], merged[o++] = extra_signs[y++];
+    }
+    band.keys.swap(keys);
+    signs.swap(merged);
+    band.index(ck.block_count());
+    check_keys.swap(extra);
+    check_signs.swap(extra_signs);
+    ck_keys = &check_keys;
+    ck_signs = &check_signs;
+  }
+}
+
+}  // namespace
+
+IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& params, Mesh& out, Context& ctx) {
+  check_params(params);
+  IsosurfaceResult res;
+  const auto t_start = Clock::now();
+  const Grid& grid = d.grid();
+  if (grid.n[0] < 2 || grid.n[1] < 2 || grid.n[2] < 2) throw Error(ExitCode::InvalidInput, "isosurface", "the grid has no cells");
+  emc::Settings set;
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  set.features = params.feature_angle_deg < 180;
+  set.cos_feature = std::cos(params.feature_angle_deg * kDeg);
+  set.sin_corner = std::sin(params.corner_angle_deg * kDeg);
+  set.sv_threshold = params.singular_value_threshold;
+  set.clamp_margin = params.feature_clamp_margin;
+  set.clearance = params.vertex_clearance;
+
+  // Band.
+  const CellKeys ck(grid);
+  Band band;
+  band.keys = touched_cells(d, ck);
+  std::vector<std::uint8_t> signs;
+  res.closure_cells = close_band(d, ck, band, signs);
+  const std::size_t nb = band.keys.size();
+  res.band_cells = nb;
+  res.time_band_s = seconds_since(t_start);
+  ctx.check_cancel();
+  ctx.progress("isosurface", 0.2);
+
+  // Pass 1: vertex and face counts per cell. A cell owns the vertices of its three edges at
+  // the minimum corner (edges 0, 4, 8), then its loops' extra vertices.
+  const auto t_cells = Clock::now();
+  const auto owned_mask = [](std::uint8_t s) {
+    int m = 0;
+    for (int a = 0; a < 3; ++a)
+      if (((s >> 0) & 1) != ((s >> (1 << a)) & 1)) m |= 1 << a;
+    return m;
+  };
+  std::vector<std::uint32_t> vbase(nb + 1, 0), tbase(nb + 1, 0);
+  struct Stats {
+    std::size_t surface = 0, loops = 0, feature = 0, edge = 0, corner = 0, center = 0, synth = 0;
+  };
+  tbb::combinable<Stats> stats;
+  parallel_for_range(nb, [&](std::size_t b, std::size_t e) {
+    emc::CellPatch patch;
+    Stats& st = stats.local();
+    for (std::size_t q = b; q < e; ++q) {
+      const std::uint8_t s = signs[q];
+      if (s == 0 || s == 0xff) continue;
+      const auto c = ck.cell(band.keys[q]);
+      emc::evaluate_cell(d, set, c[0], c[1], c[2], s, patch);
+      vbase[q + 1] = static_cast<std::uint32_t>(__builtin_popcount(owned_mask(s)) + patch.extra_vertices());
+      tbase[q + 1] = static_cast<std::uint32_t>(patch.triangles());
+      ++st.surface;
+      st.loops += patch.loops;
+      for (int l = 0; l < patch.loops; ++l) {
+        st.feature += patch.kind[l] == emc::LoopKind::Feature;
+        st.edge += patch.kind[l] == emc::LoopKind::Feature && patch.rank[l] == 2;
+        st.corner += patch.kind[l] == emc::LoopKind::Feature && patch.rank[l] == 3;
+        st.center += patch.kind[l] == emc::LoopKind::Center;
+      }
+      // Synthesized points counted once, by the owner of the edge.
+      for (int a = 0; a < 3; ++a)
+        if ((owned_mask(s) >> a & 1) && patch.pt[4 * a].synthesized) ++st.synth;
+    }
+  }, 256);
+  std::uint64_t vtotal = 0, ttotal = 0;
+  for (std::size_t q = 0; q < nb; ++q) {
+    vtotal += vbase[q + 1], ttotal += tbase[q + 1];
+    if (ttotal > params.max_faces || vtotal >= 0xffffffffull)
+      throw Error(ExitCode::ResourceLimit, "isosurface",
+                  "the surface would have more than max_faces = " + std::to_string(params.max_faces) +
+                      " faces; use a coarser grid (larger voxel_size / lower resolution) or raise max_faces");
+    vbase[q + 1] = static_cast<std::uint32_t>(vtotal), tbase[q + 1] = static_cast<std::uint32_t>(ttotal);
+  }
+  stats.combine_each([&](const Stats& s) {
+    res.surface_cells += s.surface, res.loops += s.loops, res.feature_loops += s.feature;
+    res.edge_points += s.edge, res.corner_points += s.corner, res.center_points += s.center;
+    res.synthesized_crossings += s.synth;
+  });
+  ctx.check_cancel();
+  ctx.progress("isosurface", 0.4);
+
+  // Pass 2: emit.
+  TriangleSoup soup;
+  soup.positions.resize(3 * vtotal);
+  soup.triangles.resize(3 * ttotal);
+  std::vector<std::int32_t> tri_tag(ttotal, -1);
+  std::vector<std::uint8_t> vclass(vtotal, 0);
+  tbb::enumerable_thread_specific<std::vector<emc::FanBase>> bases_local;
+  parallel_for_range(nb, [&](std::size_t b, std::size_t e) {
+    emc::CellPatch patch;
+    auto& bases = bases_local.local();
+    for (std::size_t q = b; q < e; ++q) {
+      const std::uint8_t s = signs[q];
+      if (s == 0 || s == 0xff) continue;
+      const auto c = ck.cell(band.keys[q]);
+      emc::evaluate_cell(d, set, c[0], c[1], c[2], s, patch);
+      const Vec3 base = grid.vertex(c[0], c[1], c[2]);
+      const auto put = [&](std::uint32_t v, const Vec3& local) {
+        const Vec3 w = base + grid.h * local;
+        soup.positions[3 * std::size_t(v)] = w[0], soup.positions[3 * std::size_t(v) + 1] = w[1];
+        soup.positions[3 * std::size_t(v) + 2] = w[2];
+      };
+      std::array<std::uint32_t, 12> gid{};
+      std::uint32_t next = vbase[q];
+      const int own = owned_mask(s);
+      for (int a = 0; a < 3; ++a)
+        if (own >> a & 1) {
+          gid[4 * a] = next;
+          put(next++, patch.pt[4 * a].p);
+        }
+      for (int ed = 0; ed < 12; ++ed) {
+        if (!(patch.edge_mask >> ed & 1) || (ed & 3) == 0) continue;
+        const int a = ed / 4, db = ed & 1, dc = (ed >> 1) & 1;
+        std::array<int, 3> o = c;
+        o[TriDexel::axis_b(a)] += db;
+        o[TriDexel::axis_c(a)] += dc;
+        const std::int64_t oq = band.find(ck.key(o[0], o[1], o[2]));
+        if (oq < 0) throw Error(ExitCode::Processing, "isosurface", "internal: the band misses the owner of an edge");
+        const int om = owned_mask(signs[oq]);
+        gid[ed] = vbase[oq] + static_cast<std::uint32_t>(__builtin_popcount(om & ((1 << a) - 1)));
+      }
+      std::uint32_t t = tbase[q];
+      const auto tri = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z, std::int32_t tag) {
+        soup.triangles[3 * std::size_t(t)] = x, soup.triangles[3 * std::size_t(t) + 1] = y;
+        soup.triangles[3 * std::size_t(t) + 2] = z;
+        tri_tag[t] = tag;
+        return t++;
+      };
+      for (int l = 0; l < patch.loops; ++l) {
+        const int n = patch.loop_size(l);
+        const std::uint8_t* le = patch.loop_edge.data() + patch.loop_begin[l];
+        if (patch.kind[l] == emc::LoopKind::Fan) {
+          const int ap = patch.apex[l];
+          for (int r = 1; r + 1 < n; ++r) {
+            const int e1 = le[(ap + r) % n], e2 = le[(ap + r + 1) % n];
+            tri(gid[le[ap]], gid[e1], gid[e2], patch.pt[e1].tag);
+          }
+          continue;
+        }
+        const std::uint32_t x = next++;
+        put(x, patch.extra[l]);
+        if (patch.kind[l] == emc::LoopKind::Feature)
+          vclass[x] = static_cast<std::uint8_t>(patch.rank[l] == 3 ? VertexClass::Corner : VertexClass::Line);
+        for (int r = 0; r < n; ++r) {
+          const int e1 = le[r], e2 = le[(r + 1) % n];
+          const std::uint32_t ti = tri(x, gid[e1], gid[e2], patch.pt[e1].tag);
+          if (patch.kind[l] == emc::LoopKind::Feature)
+            bases.push_back({std::min(gid[e1], gid[e2]), std::max(gid[e1], gid[e2]), ti});
+        }
+      }
+    }
+  }, 256);
+  res.time_cells_s = seconds_since(t_cells);
+  ctx.check_cancel();
+  ctx.progress("isosurface", 0.7);
+
+  const auto t_flip = Clock::now();
+  std::vector<std::array<std::uint32_t, 2>> feature_edges;
+  if (params.flip_features) {
+    std::vector<emc::FanBase> bases;
+    for (auto& v : bases_local) bases.insert(bases.end(), v.begin(), v.end());
+    res.flips = emc::flip_fan_edges(soup.positions, soup.triangles, bases, feature_edges);
+  }
+  res.time_flip_s = seconds_since(t_flip);
+
+  const auto t_mesh = Clock::now();
+  bool tagged = false;
+  for (std::int32_t tg : tri_tag) tagged |= tg > 0;
+  if (tagged) {
+    soup.face_region.resize(ttotal);
+    for (std::size_t f = 0; f < ttotal; ++f) soup.face_region[f] = std::max(0, tri_tag[f]);
+  }
+  res.memory_peak_bytes = d.memory_bytes() + band.keys.capacity() * 8 + band.block_start.capacity() * 4 +
+                          signs.capacity() + (vbase.capacity() + tbase.capacity()) * 4 + soup.positions.capacity() * 8 +
+                          soup.triangles.capacity() * 4 + tri_tag.capacity() * 4 + vclass.capacity();
+  std::vector<std::int32_t>().swap(tri_tag);
+  BuildStats bs;
+  out = build_mesh(soup, &bs);
+  res.faces = out.n_faces();
+  res.vertices = out.n_vertices();
+  std::size_t boundary = 0;
+  for (auto eh : out.edges()) boundary += out.is_boundary(eh);
+  res.closed = boundary == 0;
+  res.manifold = bs.nonmanifold_edges == 0 && bs.vertices_split == 0 && bs.faces_isolated == 0 && bs.faces_added == ttotal;
+  if (params.write_feature_properties) {
+    OpenMesh::EPropHandleT<bool> feat;
+    if (!out.get_property_handle(feat, kEdgeFeature)) out.add_property(feat, kEdgeFeature);
+    for (auto eh : out.edges()) out.property(feat, eh) = false;
+    OpenMesh::VPropHandleT<std::uint8_t> cls;
+    if (!out.get_property_handle(cls, kVertexClass)) out.add_property(cls, kVertexClass);
+    // build_mesh keeps vertex order (and adds no copies for a manifold soup).
+    for (auto vh : out.vertices())
+      out.property(cls, vh) = std::size_t(vh.idx()) < vtotal ? vclass[std::size_t(vh.idx())] : 0;
+    for (const auto& fe : feature_edges) {
+      const auto heh = out.find_halfedge(VertexHandle(int(fe[0])), VertexHandle(int(fe[1])));
+      if (heh.is_valid()) {
+        out.property(feat, out.edge_handle(heh)) = true;
+        ++res.feature_edges;
+      }
+    }
+  }
+  res.time_mesh_s = seconds_since(t_mesh);
+  res.time_s = seconds_since(t_start);
+  ctx.progress("isosurface", 1.0);
+  ctx.log().info("isosurface: {} band cells ({} surface), {} faces, {} feature points ({} corners), {} flips, {:.3f} s",
+                 res.band_cells, res.surface_cells, res.faces, res.edge_points + res.corner_points, res.corner_points,
+                 res.flips, res.time_s);
+  return res;
+}
+
+}  // namespace meshprep
