@@ -106,6 +106,7 @@ void evaluate_cell(const TriDexel& d, const Settings& s, int i, int j, int k, st
   patch.signs = signs;
   patch.edge_mask = 0;
   patch.synthesized = 0;
+  patch.rejected_features = 0;
   patch.loops = 0;
   const auto in = [signs](int c) { return (signs >> c) & 1; };
   for (int e = 0; e < 12; ++e) {

@@ -46,6 +46,7 @@ struct CellPatch {
   std::uint8_t signs = 0;        // bit c set = corner c inside
   std::uint16_t edge_mask = 0;   // sign-change edges
   int synthesized = 0;           // edge points without a dexel crossing
+  int rejected_features = 0;     // feature loops whose fan would fold or degenerate
   std::array<EdgePoint, 12> pt;  // indexed by edge
   int loops = 0;
   std::array<std::uint8_t, 5> loop_begin{};  // loop l = loop_edge[loop_begin[l] .. loop_begin[l+1])

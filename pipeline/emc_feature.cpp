@@ -58,6 +58,18 @@ bool feature_point(const Settings& s, CellPatch& patch, int l) {
   for (int r = 0; r < rank; ++r) x += svd.matrixV().col(r) * (svd.matrixU().col(r).dot(rhs) / sv(r));
   Vec3 p = mean + Vec3(x(0), x(1), x(2));
   for (int a = 0; a < 3; ++a) p[a] = std::clamp(p[a], -s.clamp_margin, 1 + s.clamp_margin);
+  // The fan must be a proper disk: no face of (near) zero area, none turned against the normals
+  // at its two loop points (a point clamped onto a face segment, or far off the crossings'
+  // planes); otherwise the loop keeps its plain triangulation.
+  for (int q = 0; q < n; ++q) {
+    const EdgePoint& e1 = patch.pt[le[q]];
+    const EdgePoint& e2 = patch.pt[le[(q + 1) % n]];
+    const Vec3 fn = (e1.p - p) % (e2.p - p);
+    if (!(fn.norm() > 1e-6) || !((fn | (e1.n + e2.n)) > 0)) {
+      ++patch.rejected_features;
+      return false;
+    }
+  }
   patch.kind[l] = LoopKind::Feature;
   patch.rank[l] = static_cast<std::uint8_t>(rank);
   patch.extra[l] = p;

@@ -223,7 +223,7 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   };
   std::vector<std::uint32_t> vbase(nb + 1, 0), tbase(nb + 1, 0);
   struct Stats {
-    std::size_t surface = 0, loops = 0, feature = 0, edge = 0, corner = 0, center = 0, synth = 0;
+    std::size_t surface = 0, loops = 0, feature = 0, edge = 0, corner = 0, center = 0, synth = 0, rejected = 0;
   };
   tbb::combinable<Stats> stats;
   parallel_for_range(nb, [&](std::size_t b, std::size_t e) {
@@ -238,6 +238,7 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
       tbase[q + 1] = static_cast<std::uint32_t>(patch.triangles());
       ++st.surface;
       st.loops += patch.loops;
+      st.rejected += patch.rejected_features;
       for (int l = 0; l < patch.loops; ++l) {
         st.feature += patch.kind[l] == emc::LoopKind::Feature;
         st.edge += patch.kind[l] == emc::LoopKind::Feature && patch.rank[l] == 2;
@@ -262,6 +263,7 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
     res.surface_cells += s.surface, res.loops += s.loops, res.feature_loops += s.feature;
     res.edge_points += s.edge, res.corner_points += s.corner, res.center_points += s.center;
     res.synthesized_crossings += s.synth;
+    res.rejected_feature_points += s.rejected;
   });
   ctx.check_cancel();
   ctx.progress("isosurface", 0.4);

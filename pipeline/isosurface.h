@@ -55,6 +55,7 @@ struct IsosurfaceResult {
   std::size_t feature_loops = 0;     // loops replaced by a feature fan
   std::size_t edge_points = 0;       // rank-2 feature points
   std::size_t corner_points = 0;     // rank-3 feature points
+  std::size_t rejected_feature_points = 0;  // feature fans that would fold or degenerate (plain triangulation kept)
   std::size_t center_points = 0;     // extra vertices for long non-feature loops
   std::size_t synthesized_crossings = 0;  // sign-change edges without a crossing (axes disagreed)
   std::size_t flips = 0;             // edge flips done between fans

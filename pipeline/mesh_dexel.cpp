@@ -1,0 +1,368 @@
+// Triangle mesh -> tri-dexels (wrap.h): projection of every triangle onto the grid lines it
+// covers, a winding-number inside rule per line, a three-axis vote per grid vertex on bitsets,
+// and the rebuild of every line to one crossing per voted sign-change edge.
+#include "pipeline/core/error.h"
+#include "pipeline/core/parallel.h"
+#include "pipeline/wrap.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+namespace meshprep {
+namespace {
+
+struct Hit {
+  double s = 0;
+  std::uint32_t tri = 0;
+  std::int32_t dir = 0;  // +1 entering (normal[a] < 0), -1 leaving
+};
+
+// Raw hits of one axis, grouped by line (CSR).
+struct RawAxis {
+  std::vector<std::uint32_t> offset;  // line_count + 1
+  std::vector<Hit> hits;
+};
+
+// Edge function of the directed 2D edge p -> q at x, evaluated in a canonical order of (p, q)
+// so the two triangles of an edge get exactly opposite values. Exact zeros are broken by one
+// global symbolic perturbation of every grid vertex, (-e, -e^2, -e^3) in (x, y, z): along its
+// own line a vertex then lies just below a crossing at the same s (the lower_bound rule of
+// TriDexel::inside), and across lines a line through an edge or a vertex of a consistent fan is
+// counted by exactly one triangle. In the (b, c) plane of axis a the perturbation is
+// (-e^2, -e^3) for a = 0, (-e^3, -e) for a = 1, (-e, -e^2) for a = 2: `b_major` says whether the
+// b component is the larger one.
+struct EdgeValue {
+  double v;  // the edge function (0 on the edge)
+  bool pos;  // its sign under the perturbation (never 0)
+};
+inline EdgeValue edge_fn(double px, double py, double qx, double qy, double x, double y, bool b_major) {
+  const bool swap = qx < px || (qx == px && qy < py);
+  if (swap) std::swap(px, qx), std::swap(py, qy);
+  const double v = (qx - px) * (y - py) - (qy - py) * (x - px);
+  double sv = v;
+  if (v == 0) {
+    // The perturbation's term of (qx - px) (y - py) - (qy - py) (x - px), moved by (dx, dy) < 0.
+    const double dx = qx - px, dy = qy - py;
+    if (b_major) sv = dy != 0 ? dy : -dx;
+    else sv = dx != 0 ? -dx : dy;
+  }
+  return swap ? EdgeValue{-v, sv < 0} : EdgeValue{v, sv > 0};
+}
+
+// Visits every (line, s, dir) hit of triangle t along axis a.
+template <class Fn>
+void triangle_hits(const std::vector<double>& gp, const std::uint32_t* tv, int a, const std::array<int, 3>& n, Fn&& fn) {
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  const bool b_major = a != 1;
+  const double* p0 = &gp[3 * std::size_t(tv[0])];
+  const double* p1 = &gp[3 * std::size_t(tv[1])];
+  const double* p2 = &gp[3 * std::size_t(tv[2])];
+  const double area = (p1[b] - p0[b]) * (p2[c] - p0[c]) - (p1[c] - p0[c]) * (p2[b] - p0[b]);
+  if (area == 0 || !std::isfinite(area)) return;
+  const int b0 = std::max(0, static_cast<int>(std::ceil(std::min({p0[b], p1[b], p2[b]}))));
+  const int b1 = std::min(n[b] - 1, static_cast<int>(std::floor(std::max({p0[b], p1[b], p2[b]}))));
+  const int c0 = std::max(0, static_cast<int>(std::ceil(std::min({p0[c], p1[c], p2[c]}))));
+  const int c1 = std::min(n[c] - 1, static_cast<int>(std::floor(std::max({p0[c], p1[c], p2[c]}))));
+  for (int ic = c0; ic <= c1; ++ic)
+    for (int ib = b0; ib <= b1; ++ib) {
+      const double x = ib, y = ic;
+      const EdgeValue f0 = edge_fn(p1[b], p1[c], p2[b], p2[c], x, y, b_major);  // opposite vertex 0
+      const EdgeValue f1 = edge_fn(p2[b], p2[c], p0[b], p0[c], x, y, b_major);
+      const EdgeValue f2 = edge_fn(p0[b], p0[c], p1[b], p1[c], x, y, b_major);
+      const bool pos = f0.pos && f1.pos && f2.pos, neg = !f0.pos && !f1.pos && !f2.pos;
+      if (!pos && !neg) continue;
+      const double e1 = f1.v, e2 = f2.v;
+      const double sum = f0.v + e1 + e2;
+      if (sum == 0) continue;
+      // Exact when the triangle is normal to the axis (all p[a] equal).
+      const double s = p0[a] + (e1 * (p1[a] - p0[a]) + e2 * (p2[a] - p0[a])) / sum;
+      // pos: the projected triangle is counter-clockwise in (b, c), so normal[a] > 0: leaving.
+      fn(std::size_t(ib) + std::size_t(n[b]) * std::size_t(ic), s, pos ? -1 : 1);
+    }
+}
+
+// Per-vertex bits, rows (j, k) of `words` 64-bit words along x.
+struct Bits {
+  int nx = 0, ny = 0, nz = 0, words = 0;
+  std::vector<std::uint64_t> w;
+  explicit Bits(const std::array<int, 3>& n) : nx(n[0]), ny(n[1]), nz(n[2]), words((n[0] + 63) / 64) {
+    w.assign(std::size_t(words) * ny * nz, 0);
+  }
+  std::uint64_t* row(int j, int k) { return w.data() + (std::size_t(j) + std::size_t(ny) * k) * words; }
+  const std::uint64_t* row(int j, int k) const { return w.data() + (std::size_t(j) + std::size_t(ny) * k) * words; }
+  void flip(int i, int j, int k) { row(j, k)[i >> 6] ^= std::uint64_t(1) << (i & 63); }
+  bool get(int i, int j, int k) const { return (row(j, k)[i >> 6] >> (i & 63)) & 1; }
+};
+
+// Calls fn(t) for the vertex index t after every hit of the line at which the nonzero-winding
+// inside state changes.
+template <class Fn>
+void transitions(const Hit* h, const Hit* end, Fn&& fn) {
+  int w = 0;
+  for (; h != end; ++h) {
+    const int before = w;
+    w += h->dir;
+    if ((before != 0) != (w != 0)) fn(*h);
+  }
+}
+
+}  // namespace
+
+TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats* stats_out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MeshDexelStats st;
+  const std::size_t nv = soup.vertex_count(), nt = soup.triangle_count();
+  for (std::uint32_t v : soup.triangles)
+    if (v >= nv) throw Error(ExitCode::InvalidInput, "wrap", "a triangle index is out of range");
+  const auto& n = grid.n;
+  // Grid coordinates of the vertices, once (the same doubles for every triangle of a vertex).
+  std::vector<double> gp(3 * nv);
+  parallel_for_each_index(nv, [&](std::size_t v) {
+    for (int a = 0; a < 3; ++a) gp[3 * v + a] = (soup.positions[3 * v + a] - grid.origin[a]) / grid.h;
+  });
+  std::vector<Vec3> normal(nt);
+  std::vector<std::uint8_t> degenerate(nt, 0);
+  parallel_for_each_index(nt, [&](std::size_t t) {
+    const std::uint32_t* tv = &soup.triangles[3 * t];
+    const Vec3 p0(&soup.positions[3 * std::size_t(tv[0])]), p1(&soup.positions[3 * std::size_t(tv[1])]),
+        p2(&soup.positions[3 * std::size_t(tv[2])]);
+    Vec3 nn = (p1 - p0) % (p2 - p0);
+    const double len = nn.norm();
+    if (len > 0 && std::isfinite(len)) normal[t] = nn / len;
+    else degenerate[t] = 1, normal[t] = Vec3(0, 0, 0);
+  });
+  for (std::uint8_t dg : degenerate) st.triangles += !dg;
+
+  // Raw hits per axis: count, prefix, fill, sort each line.
+  std::array<RawAxis, 3> raw;
+  TriDexel probe(grid);
+  for (int a = 0; a < 3; ++a) {
+    const std::size_t lines = probe.line_count(a);
+    std::unique_ptr<std::atomic<std::uint32_t>[]> cnt(new std::atomic<std::uint32_t>[lines + 1]);
+    for (std::size_t l = 0; l <= lines; ++l) cnt[l].store(0, std::memory_order_relaxed);
+    parallel_for_each_index(nt, [&](std::size_t t) {
+      if (degenerate[t]) return;
+      triangle_hits(gp, &soup.triangles[3 * t], a, n, [&](std::size_t line, double, int) {
+        cnt[line + 1].fetch_add(1, std::memory_order_relaxed);
+      });
+    }, 256);
+    auto& off = raw[a].offset;
+    off.resize(lines + 1);
+    off[0] = 0;
+    std::uint64_t total = 0;
+    for (std::size_t l = 0; l < lines; ++l) {
+      total += cnt[l + 1].load(std::memory_order_relaxed);
+      if (total > 0xffffffffull) throw Error(ExitCode::ResourceLimit, "wrap", "the mesh crosses the grid lines over 4e9 times");
+      off[l + 1] = static_cast<std::uint32_t>(total);
+    }
+    for (std::size_t l = 0; l < lines; ++l) cnt[l].store(off[l], std::memory_order_relaxed);
+    raw[a].hits.resize(total);
+    Hit* hits = raw[a].hits.data();
+    parallel_for_each_index(nt, [&](std::size_t t) {
+      if (degenerate[t]) return;
+      triangle_hits(gp, &soup.triangles[3 * t], a, n, [&](std::size_t line, double s, int dir) {
+        hits[cnt[line].fetch_add(1, std::memory_order_relaxed)] = {s, static_cast<std::uint32_t>(t), dir};
+      });
+    }, 256);
+    parallel_for_each_index(lines, [&](std::size_t l) {
+      std::sort(hits + off[l], hits + off[l + 1], [](const Hit& x, const Hit& y) { return x.s != y.s ? x.s < y.s : x.tri < y.tri; });
+    }, 4096);
+    st.raw_hits += total;
+  }
+
+  // Inside bits of every axis: toggles after each transition, then a prefix xor along the axis.
+  std::array<Bits, 3> S{Bits(n), Bits(n), Bits(n)};
+  const auto toggle_index = [](double s) { return static_cast<int>(std::floor(s)) + 1; };
+  // axis 0: line (j, k) is row (j, k).
+  tbb::parallel_for(0, n[2], [&](int k) {
+    for (int j = 0; j < n[1]; ++j) {
+      const std::size_t l = std::size_t(j) + std::size_t(n[1]) * k;
+      const Hit* h = raw[0].hits.data();
+      transitions(h + raw[0].offset[l], h + raw[0].offset[l + 1], [&](const Hit& x) {
+        const int t = toggle_index(x.s);
+        if (t >= 0 && t < n[0]) S[0].flip(t, j, k);
+      });
+      std::uint64_t* r = S[0].row(j, k);
+      std::uint64_t carry = 0;
+      for (int q = 0; q < S[0].words; ++q) {
+        std::uint64_t x = r[q];
+        x ^= x << 1, x ^= x << 2, x ^= x << 4, x ^= x << 8, x ^= x << 16, x ^= x << 32;
+        x ^= carry;
+        r[q] = x;
+        carry = (x >> 63) ? ~std::uint64_t(0) : 0;
+      }
+    }
+  });
+  // axis 1 (b = z, c = x): line (k, i) toggles bit i of row (t, k); prefix over j.
+  tbb::parallel_for(0, n[2], [&](int k) {
+    for (int i = 0; i < n[0]; ++i) {
+      const std::size_t l = std::size_t(k) + std::size_t(n[2]) * i;
+      const Hit* h = raw[1].hits.data();
+      transitions(h + raw[1].offset[l], h + raw[1].offset[l + 1], [&](const Hit& x) {
+        const int t = toggle_index(x.s);
+        if (t >= 0 && t < n[1]) S[1].flip(i, t, k);
+      });
+    }
+    for (int j = 1; j < n[1]; ++j) {
+      std::uint64_t* r = S[1].row(j, k);
+      const std::uint64_t* p = S[1].row(j - 1, k);
+      for (int q = 0; q < S[1].words; ++q) r[q] ^= p[q];
+    }
+  });
+  // axis 2 (b = x, c = y): line (i, j) toggles bit i of row (j, t); prefix over k.
+  tbb::parallel_for(0, n[1], [&](int j) {
+    for (int i = 0; i < n[0]; ++i) {
+      const std::size_t l = std::size_t(i) + std::size_t(n[0]) * j;
+      const Hit* h = raw[2].hits.data();
+      transitions(h + raw[2].offset[l], h + raw[2].offset[l + 1], [&](const Hit& x) {
+        const int t = toggle_index(x.s);
+        if (t >= 0 && t < n[2]) S[2].flip(i, j, t);
+      });
+    }
+    for (int k = 1; k < n[2]; ++k) {
+      std::uint64_t* r = S[2].row(j, k);
+      const std::uint64_t* p = S[2].row(j, k - 1);
+      for (int q = 0; q < S[2].words; ++q) r[q] ^= p[q];
+    }
+  });
+
+  // The vote, grid boundary outside, padding bits clear.
+  Bits M(n);
+  const int W = M.words;
+  std::vector<std::uint64_t> valid(W, ~std::uint64_t(0));
+  if (n[0] % 64) valid[W - 1] = (std::uint64_t(1) << (n[0] % 64)) - 1;
+  valid[0] &= ~std::uint64_t(1);
+  valid[(n[0] - 1) >> 6] &= ~(std::uint64_t(1) << ((n[0] - 1) & 63));
+  tbb::parallel_for(0, n[2], [&](int k) {
+    for (int j = 0; j < n[1]; ++j) {
+      std::uint64_t* m = M.row(j, k);
+      if (j == 0 || k == 0 || j == n[1] - 1 || k == n[2] - 1) continue;
+      const std::uint64_t *x = S[0].row(j, k), *y = S[1].row(j, k), *z = S[2].row(j, k);
+      for (int q = 0; q < W; ++q) m[q] = ((x[q] & y[q]) | (x[q] & z[q]) | (y[q] & z[q])) & valid[q];
+    }
+  });
+  // Disagreement per line: axis 0 per row; axes 1 and 2 as column masks over j (per k) and k (per j).
+  std::vector<std::uint8_t> bad0(std::size_t(n[1]) * n[2], 0);
+  std::vector<std::uint64_t> col1(std::size_t(n[2]) * W, 0), col2(std::size_t(n[1]) * W, 0);
+  std::size_t disagree = 0;
+  for (int a = 0; a < 3; ++a) {
+    disagree += parallel_reduce_range(std::size_t(n[2]), std::size_t(0), [&](std::size_t k0, std::size_t k1) {
+      std::size_t cntd = 0;
+      for (int k = int(k0); k < int(k1); ++k)
+        for (int j = 0; j < n[1]; ++j) {
+          const std::uint64_t *s = S[a].row(j, k), *m = M.row(j, k);
+          std::uint64_t any = 0;
+          for (int q = 0; q < W; ++q) {
+            const std::uint64_t d = (s[q] ^ m[q]) & (q == W - 1 && n[0] % 64 ? (std::uint64_t(1) << (n[0] % 64)) - 1 : ~std::uint64_t(0));
+            cntd += static_cast<std::size_t>(__builtin_popcountll(d));
+            any |= d;
+            if (a == 1) col1[std::size_t(k) * W + q] |= d;
+          }
+          if (a == 0 && any) bad0[std::size_t(j) + std::size_t(n[1]) * k] = 1;
+        }
+      return cntd;
+    }, [](std::size_t x, std::size_t y) { return x + y; }, 1);
+  }
+  st.disagreeing_vertices = disagree;
+  tbb::parallel_for(0, n[1], [&](int j) {
+    for (int k = 0; k < n[2]; ++k) {
+      const std::uint64_t *s = S[2].row(j, k), *m = M.row(j, k);
+      for (int q = 0; q < W; ++q) col2[std::size_t(j) * W + q] |= s[q] ^ m[q];
+    }
+  });
+  for (auto& s : S) std::vector<std::uint64_t>().swap(s.w);
+
+  // Rebuild every line.
+  TriDexel out(grid);
+  std::atomic<std::size_t> rebuilt{0}, synthesized{0}, dropped{0};
+  for (int a = 0; a < 3; ++a) {
+    const int b = TriDexel::axis_b(a), c = TriDexel::axis_c(a);
+    const RawAxis& R = raw[a];
+    out.build_axis(a, [&](int ib, int ic, std::vector<Crossing>& cr) {
+      const std::size_t l = std::size_t(ib) + std::size_t(n[b]) * std::size_t(ic);
+      const Hit* h = R.hits.data() + R.offset[l];
+      const Hit* end = R.hits.data() + R.offset[l + 1];
+      std::array<int, 3> v{};
+      v[b] = ib, v[c] = ic;
+      bool flagged = a == 0 ? bad0[l] != 0
+                            : a == 1 ? ((col1[std::size_t(v[2]) * W + (v[0] >> 6)] >> (v[0] & 63)) & 1) != 0
+                                     : ((col2[std::size_t(v[1]) * W + (v[0] >> 6)] >> (v[0] & 63)) & 1) != 0;
+      const auto emit = [&](const Hit& x, bool entering) {
+        Vec3 nn = normal[x.tri];
+        if ((entering && nn[a] > 0) || (!entering && nn[a] < 0)) nn = -nn;
+        cr.push_back({x.s, nn, soup.region(x.tri)});
+      };
+      if (!flagged) {
+        // Clean line: every hit is a transition and no edge holds two of them.
+        bool clean = true;
+        int w = 0, last_edge = -1;
+        for (const Hit* x = h; x != end && clean; ++x) {
+          const int before = w;
+          w += x->dir;
+          const int edge = static_cast<int>(std::floor(x->s));
+          clean = ((before != 0) != (w != 0)) && edge != last_edge;
+          last_edge = edge;
+        }
+        if (clean) {
+          bool entering = true;
+          for (const Hit* x = h; x != end; ++x, entering = !entering) emit(*x, entering);
+          return;
+        }
+      }
+      rebuilt.fetch_add(1, std::memory_order_relaxed);
+      // Winding state before each hit, to tell the hits that are transitions on this line.
+      int w = 0;
+      const Hit* x = h;
+      v[a] = 0;
+      bool m0 = M.get(v[0], v[1], v[2]);
+      std::size_t kept = 0;
+      for (int t = 0; t + 1 < n[a]; ++t) {
+        v[a] = t + 1;
+        const bool m1 = M.get(v[0], v[1], v[2]);
+        const Hit *eff = nullptr, *oriented = nullptr, *any = nullptr;
+        const bool entering = m1 && !m0;
+        for (; x != end && x->s < t + 1.0; ++x) {
+          const int before = w;
+          w += x->dir;
+          if (m0 == m1) continue;
+          const bool is_eff = (before != 0) != (w != 0) && (x->dir > 0) == entering;
+          const bool is_or = (x->dir > 0) == entering;
+          // entering: the first of each kind; leaving: the last.
+          if (is_eff && (!eff || !entering)) eff = x;
+          if (is_or && (!oriented || !entering)) oriented = x;
+          if (!any || !entering) any = x;
+        }
+        if (m0 != m1) {
+          const Hit* pick = eff ? eff : oriented ? oriented : any;
+          if (pick) {
+            emit(*pick, entering);
+            ++kept;
+          } else {
+            Vec3 nn(0, 0, 0);
+            nn[a] = entering ? -1 : 1;
+            cr.push_back({t + 0.5, nn, -1});
+            synthesized.fetch_add(1, std::memory_order_relaxed);
+          }
+        }
+        m0 = m1;
+      }
+      dropped.fetch_add(static_cast<std::size_t>(end - h) - kept, std::memory_order_relaxed);
+    });
+    std::vector<Hit>().swap(raw[a].hits);
+  }
+  st.lines_rebuilt = rebuilt.load();
+  st.synthesized = synthesized.load();
+  st.dropped = dropped.load();
+  st.crossings = out.crossing_count();
+  st.memory_peak_bytes = out.memory_bytes() + st.raw_hits * sizeof(Hit) + 4 * M.w.size() * 8 + gp.size() * 8 + nt * 25;
+  st.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (stats_out) *stats_out = st;
+  return out;
+}
+
+}  // namespace meshprep

@@ -1,0 +1,65 @@
+// The `wrap` stage (wrap.h): bbox -> grid -> mesh_dexels -> extract_isosurface.
+#include "pipeline/wrap.h"
+
+#include "pipeline/core/error.h"
+#include "pipeline/core/mesh_build.h"
+
+#include <chrono>
+#include <limits>
+
+namespace meshprep {
+
+WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
+  const auto t0 = std::chrono::steady_clock::now();
+  WrapResult res;
+  IsosurfaceParams ip;
+  ip.feature_angle_deg = params.feature_angle_deg;
+  ip.corner_angle_deg = params.corner_angle_deg;
+  ip.singular_value_threshold = params.singular_value_threshold;
+  ip.flip_features = params.flip_features;
+  ip.max_faces = params.max_faces;
+  GridParams gp;
+  gp.resolution = params.resolution;
+  gp.voxel_size = params.voxel_size;
+  gp.padding_cells = params.padding_cells;
+  gp.max_resolution = params.max_resolution;
+
+  TriangleSoup soup = to_soup(mesh);
+  res.faces_in = soup.triangle_count();
+  if (soup.triangle_count() == 0) throw Error(ExitCode::InvalidInput, "wrap", "the mesh has no faces");
+  if (!params.keep_regions) soup.face_region.clear();
+  Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  for (std::size_t v = 0; v < soup.vertex_count(); ++v)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], soup.positions[3 * v + a]), hi[a] = std::max(hi[a], soup.positions[3 * v + a]);
+  Grid grid = make_grid(lo, hi, gp);
+  // make_grid puts the bbox faces of the longest axis on grid planes; flat faces there (a print
+  // bed, a CAD block) would put crossings on grid vertices (clamped edge points, slivers). Shift
+  // by fractions of a cell no dyadic or decimal coordinate hits (within the padding).
+  static constexpr double kShift[3] = {0.3183098861837907, 0.2718281828459045, 0.1414213562373095};
+  for (int a = 0; a < 3; ++a) grid.origin[a] -= kShift[a] * grid.h;
+  res.grid_vertices = grid.n;
+  res.voxel_size = grid.h;
+  ctx.check_cancel();
+  ctx.progress("wrap", 0.05);
+
+  TriDexel dexels = mesh_dexels(soup, grid, &res.dexels);
+  res.time_dexels_s = res.dexels.time_s;
+  ctx.check_cancel();
+  ctx.progress("wrap", 0.4);
+  const std::vector<std::string> names = soup.region_names;
+  soup = TriangleSoup();
+
+  Mesh out;
+  res.surface = extract_isosurface(dexels, ip, out, ctx);
+  if (params.keep_regions) region_names(out) = names;
+  mesh = std::move(out);
+  res.faces_out = mesh.n_faces();
+  res.vertices_out = mesh.n_vertices();
+  res.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ctx.log().info("wrap: {} faces -> {} faces on a {}x{}x{} grid (h = {:.4g}), {} lines rebuilt, {} synthesized crossings, {:.3f} s",
+                 res.faces_in, res.faces_out, grid.n[0], grid.n[1], grid.n[2], grid.h, res.dexels.lines_rebuilt,
+                 res.dexels.synthesized, res.time_s);
+  return res;
+}
+
+}  // namespace meshprep
