@@ -1,0 +1,289 @@
+// The remesh stage's entry: parameter checks, the reference, feature recovery, features (from the
+// mesh's properties or detected by the features stage's detector), per-vertex sizes (uniform, or
+// curvature-adaptive with gradation), the Botsch-Kobbelt rounds, and the achieved numbers.
+#include "pipeline/remesh.h"
+
+#include "pipeline/core/error.h"
+#include "pipeline/core/geometry.h"
+#include "pipeline/core/parallel.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/curvature.h"
+#include "pipeline/features.h"
+#include "pipeline/remesh_detail.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+namespace meshprep {
+
+using namespace remesh_detail;
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void validate(const RemeshParams& p) {
+  auto fail = [](const std::string& reason) { throw Error(ExitCode::InvalidJob, "remesh", reason); };
+  auto nonneg = [](double x) { return x >= 0 && std::isfinite(x); };
+  if (!nonneg(p.target_edge_length)) fail("target_edge_length must be >= 0");
+  if (!(p.target_edge_length_rel > 0 && p.target_edge_length_rel <= 1)) fail("target_edge_length_rel must be in (0, 1]");
+  if (!nonneg(p.min_edge_length)) fail("min_edge_length must be >= 0");
+  if (!(p.min_edge_length_rel > 0 && p.min_edge_length_rel <= 1)) fail("min_edge_length_rel must be in (0, 1]");
+  if (!nonneg(p.max_edge_length)) fail("max_edge_length must be >= 0");
+  if (!(p.max_edge_length_rel >= 0 && p.max_edge_length_rel <= 1)) fail("max_edge_length_rel must be in [0, 1]");
+  if (!nonneg(p.approximation_error)) fail("approximation_error must be >= 0");
+  if (!(p.approximation_error_rel > 0 && p.approximation_error_rel <= 1)) fail("approximation_error_rel must be in (0, 1]");
+  if (!(p.gradation >= 1 && p.gradation <= 10)) fail("gradation must be in [1, 10]");
+  if (p.iterations < 1 || p.iterations > 200) fail("iterations must be in [1, 200]");
+  if (!(p.feature_angle_deg >= 0 && p.feature_angle_deg < 180)) fail("feature_angle_deg must be in [0, 180)");
+  if (!(p.corner_angle_deg >= 0 && p.corner_angle_deg <= 180)) fail("corner_angle_deg must be in [0, 180]");
+  if (!(p.recovery_edge_angle_deg > 0 && p.recovery_edge_angle_deg < 180)) fail("recovery_edge_angle_deg must be in (0, 180)");
+  if (!(p.recovery_cluster_angle_deg > 0 && p.recovery_cluster_angle_deg <= 45))
+    fail("recovery_cluster_angle_deg must be in (0, 45]");
+  if (!(p.recovery_max_move > 0 && p.recovery_max_move <= 10)) fail("recovery_max_move must be in (0, 10]");
+  if (!(p.relaxation > 0 && p.relaxation <= 1)) fail("relaxation must be in (0, 1]");
+}
+
+// Adaptive sizes from |kmax| (v:kmax, else fitted here), clamped, then graded by relaxing
+// L(b) <= L(a) + (g − 1)|ab| over the edges until nothing changes.
+void adaptive_sizes(State& s, double lmin, double lmax, double err) {
+  Mesh& m = s.mesh;
+  std::vector<double> kmax(m.n_vertices(), 0);
+  OpenMesh::VPropHandleT<double> hk;
+  if (m.get_property_handle(hk, kVertexKmax)) {
+    for (auto v : m.vertices()) kmax[v.idx()] = m.property(hk, v);
+  } else {
+    std::vector<Vec3> normals;
+    std::vector<double> areas;
+    compute_face_geometry(m, normals, areas);
+    std::vector<std::uint8_t> feat(m.n_edges(), 0);
+    for (auto e : m.edges()) feat[e.idx()] = s.is_feature(e);
+    kmax = compute_curvature(m, normals, areas, feat, 2).kmax;
+  }
+  for (auto v : m.vertices()) {
+    const double k = std::abs(kmax[v.idx()]);
+    double l = lmax;
+    if (k > 0) {
+      const double r = 1.0 / k;
+      l = r > err ? 2.0 * std::sqrt(err * (2.0 * r - err)) : lmin;
+    }
+    m.property(s.size, v) = std::clamp(l, lmin, lmax);
+  }
+  const double g = s.params.gradation - 1.0;
+  for (int pass = 0; pass < 1000; ++pass) {
+    bool changed = false;
+    for (auto e : m.edges()) {
+      const HalfedgeHandle h = m.halfedge_handle(e, 0);
+      const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+      const double len = (m.point(a) - m.point(b)).norm();
+      double& la = m.property(s.size, a);
+      double& lb = m.property(s.size, b);
+      if (lb > la + g * len) lb = la + g * len, changed = true;
+      else if (la > lb + g * len) la = lb + g * len, changed = true;
+    }
+    if (!changed) break;
+  }
+}
+
+void mesh_stats(const State& s, RemeshResult& r) {
+  const Mesh& m = s.mesh;
+  double amin = M_PI, amin_nc = M_PI;
+  for (auto f : m.faces()) {
+    Vec3 q[3];
+    bool corner = false;
+    int k = 0;
+    for (auto v : m.fv_range(f)) {
+      corner |= s.fixed(v);
+      q[k++] = m.point(v);
+    }
+    const double a = geom::triangle_angles(q[0], q[1], q[2]).min();
+    amin = std::min(amin, a);
+    if (!corner) amin_nc = std::min(amin_nc, a);
+  }
+  r.min_angle_deg = geom::rad_to_deg(amin);
+  r.min_angle_non_corner_deg = geom::rad_to_deg(amin_nc);
+  std::size_t interior = 0, six = 0;
+  for (auto v : m.vertices()) {
+    if (m.is_boundary(v) || m.is_isolated(v)) continue;
+    ++interior;
+    six += m.valence(v) == 6;
+  }
+  r.valence6_share = interior ? double(six) / double(interior) : 0;
+  r.feature_edges_out = 0;
+  for (auto e : m.edges()) r.feature_edges_out += s.is_feature(e);
+  r.corners = 0;
+  for (auto v : m.vertices()) r.corners += s.fixed(v);
+}
+
+double max_distance(const Mesh& m, const ReferenceSurface& ref) {
+  const std::size_t nf = m.n_faces(), nv = m.n_vertices();
+  const double dv = parallel_reduce_range(
+      nv, 0.0,
+      [&](std::size_t b, std::size_t e) {
+        double d = 0;
+        for (std::size_t i = b; i < e; ++i) d = std::max(d, ref.closest_point(m.point(VertexHandle(int(i)))).distance);
+        return d;
+      },
+      [](double a, double b) { return std::max(a, b); });
+  const double df = parallel_reduce_range(
+      nf, 0.0,
+      [&](std::size_t b, std::size_t e) {
+        double d = 0;
+        for (std::size_t i = b; i < e; ++i) {
+          Vec3 c(0, 0, 0);
+          for (auto v : m.fv_range(FaceHandle(int(i)))) c += m.point(v);
+          d = std::max(d, ref.closest_point(c / 3.0).distance);
+        }
+        return d;
+      },
+      [](double a, double b) { return std::max(a, b); });
+  return std::max(dv, df);
+}
+
+}  // namespace
+
+RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
+  const double t0 = now_s();
+  validate(params);
+  RemeshResult r;
+  r.faces_in = mesh.n_faces();
+  r.vertices_in = mesh.n_vertices();
+  if (mesh.n_faces() == 0) {
+    r.time_s = now_s() - t0;
+    return r;
+  }
+  for (auto f : mesh.faces())
+    if (mesh.valence(f) != 3) throw Error(ExitCode::InvalidInput, "remesh", "face " + std::to_string(f.idx()) + " is not a triangle");
+  ctx.check_cancel();
+  mesh.garbage_collection();
+  region_property(mesh);
+  const double diag = bbox_diagonal(mesh);
+  const double L = params.target_edge_length > 0 ? params.target_edge_length : params.target_edge_length_rel * diag;
+  r.target_edge_length = L;
+
+  // Reference for the distance measure (ctx's, else the input) and for projection.
+  std::shared_ptr<const ReferenceSurface> measure = ctx.reference_ptr();
+  if (!measure) measure = std::make_shared<const ReferenceSurface>(mesh);
+  std::shared_ptr<const ReferenceSurface> projection = measure;
+  bool hints_are_indices = !ctx.reference_ptr();
+
+  State s(mesh, params);
+  s.result = &r;
+  const double t_rec = now_s();
+  if (params.recover_features && recover_features(mesh, params, r) > 0) {
+    // The recovered mesh is the shape to keep: project to it, and re-detect its features.
+    projection = std::make_shared<const ReferenceSurface>(mesh);
+    hints_are_indices = true;
+    OpenMesh::EPropHandleT<bool> ef;
+    if (mesh.get_property_handle(ef, kEdgeFeature)) mesh.remove_property(ef);
+  }
+  r.recover_time_s = now_s() - t_rec;
+  ctx.check_cancel();
+  FeatureHandles fh = find_feature_properties(mesh);
+  r.features_from_property = fh.edge_feature.is_valid();
+  if (!fh.edge_feature.is_valid()) {
+    FeaturesParams fp;
+    fp.angle_deg = params.feature_angle_deg;
+    fp.corner_angle_deg = params.corner_angle_deg;
+    fp.curvature = false;
+    detect_features(mesh, fp, ctx);
+    fh = find_feature_properties(mesh);
+  }
+  if (r.recovered_feature_vertices > 0) {
+    r.recovered_feature_edges = 0;
+    for (auto e : mesh.edges()) r.recovered_feature_edges += mesh.property(fh.edge_feature, e);
+    r.features_from_property = false;  // the input's e:feature (if any) described the chamfer
+  }
+  s.feature = fh.edge_feature;
+  s.line = fh.edge_line;
+  if (fh.vertex_class.is_valid()) {
+    s.vclass = fh.vertex_class;
+  } else {
+    mesh.add_property(s.vclass, kVertexClass);
+    classify_vertices(s, params.corner_angle_deg);
+  }
+  s.region = region_property(mesh);
+  for (auto e : mesh.edges()) r.feature_edges_in += s.is_feature(e);
+  mesh.add_property(s.size);
+  mesh.add_property(s.hint_face);
+  mesh.add_property(s.hint_segment);
+  s.ref = projection.get();
+
+  // Sizes.
+  if (params.adaptive) {
+    const double lmin = params.min_edge_length > 0 ? params.min_edge_length : params.min_edge_length_rel * diag;
+    const double lmax = params.max_edge_length > 0 ? params.max_edge_length
+                        : params.max_edge_length_rel > 0 ? params.max_edge_length_rel * diag : L;
+    const double err = params.approximation_error > 0 ? params.approximation_error : params.approximation_error_rel * diag;
+    adaptive_sizes(s, std::min(lmin, lmax), lmax, err);
+  } else {
+    for (auto v : mesh.vertices()) mesh.property(s.size, v) = L;
+  }
+  r.min_size = INFINITY;
+  r.max_size = 0;
+  for (auto v : mesh.vertices()) {
+    r.min_size = std::min(r.min_size, mesh.property(s.size, v));
+    r.max_size = std::max(r.max_size, mesh.property(s.size, v));
+  }
+  // Projection hints: an incident face when the projection reference is this mesh, else a query.
+  {
+    Mesh& m = mesh;
+    parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
+      const VertexHandle v(static_cast<int>(i));
+      std::uint32_t hint = ~0u;
+      if (hints_are_indices) {
+        for (auto f : m.vf_range(v)) { hint = std::uint32_t(f.idx()); break; }
+      } else {
+        const ClosestPoint cp = s.ref->closest_point(m.point(v));
+        if (cp.found) hint = cp.face;
+      }
+      m.property(s.hint_face, v) = hint;
+    });
+  }
+  build_segments(s);
+  r.setup_time_s = now_s() - t0 - r.recover_time_s;
+
+  for (int it = 0; it < params.iterations; ++it) {
+    ctx.check_cancel();
+    double t = now_s();
+    r.splits += split_long_edges(s);
+    r.split_time_s += now_s() - t;
+    t = now_s();
+    r.collapses += collapse_short_edges(s);
+    mesh.garbage_collection();
+    r.collapse_time_s += now_s() - t;
+    t = now_s();
+    r.flips += flip_to_valence(s);
+    r.flip_time_s += now_s() - t;
+    t = now_s();
+    r.relax_reverted += relax_and_project(s);
+    r.relax_time_s += now_s() - t;
+    r.iterations = it + 1;
+    ctx.progress("remesh", double(it + 1) / params.iterations);
+  }
+
+  mesh_stats(s, r);
+  mesh.remove_property(s.size);
+  mesh.remove_property(s.hint_face);
+  mesh.remove_property(s.hint_segment);
+  if (fh.kmin.is_valid()) mesh.remove_property(fh.kmin);
+  if (fh.kmax.is_valid()) mesh.remove_property(fh.kmax);
+  if (fh.dmin.is_valid()) mesh.remove_property(fh.dmin);
+  if (fh.dmax.is_valid()) mesh.remove_property(fh.dmax);
+  mesh.update_face_normals();
+  r.faces_out = mesh.n_faces();
+  r.vertices_out = mesh.n_vertices();
+  r.max_distance = max_distance(mesh, *measure);
+  r.time_s = now_s() - t0;
+  ctx.log().info("remesh: {} -> {} faces in {} iterations (L {:.4g}), {} splits, {} collapses, {} flips, min angle {:.2f} deg, "
+                 "valence-6 {:.1f}%, max distance {:.3g}, {:.3f} s",
+                 r.faces_in, r.faces_out, r.iterations, L, r.splits, r.collapses, r.flips, r.min_angle_deg,
+                 100 * r.valence6_share, r.max_distance, r.time_s);
+  return r;
+}
+
+}  // namespace meshprep

@@ -1,0 +1,106 @@
+// The `remesh` stage: feature-sensitive isotropic (or curvature-adaptive) remeshing after Botsch &
+// Kobbelt 2004: split edges longer than 4/3 L, collapse edges shorter than 4/5 L, flip towards
+// valence 6 (4 on the boundary), tangential area-weighted relaxation and projection back to the
+// reference surface. Feature edges (e:feature, else detected by dihedral angle) are kept: their
+// vertices slide only along the input's feature polylines, corners never move, feature edges are
+// never flipped and collapse only along their own line; boundaries and region borders are
+// features always. Optionally, chamfered (aliased) sharp edges — a marching-cubes box whose edges
+// are cut into bands of in-between normals — are recovered first (Vorsatz et al. 2001, Kobbelt et
+// al. 2001's extended marching cubes feature point): band vertices move to the intersection of the
+// adjacent tangent planes, edges are flipped along the new line, and the line is marked.
+// Guarantees: manifold output with the input's topology (link condition on every collapse), no
+// flipped or degenerate faces (every operation checks the normals of the faces it changes, and a
+// relaxation step that would flip a face is undone for that face's vertices).
+#pragma once
+
+#include "pipeline/core/context.h"
+#include "pipeline/core/mesh.h"
+
+#include <cstddef>
+
+namespace meshprep {
+
+struct RemeshParams {
+  // Target edge length in input units; 0 = use target_edge_length_rel. In adaptive mode this is
+  // the upper size bound unless max_edge_length(_rel) is given. Default 0, range >= 0.
+  double target_edge_length = 0;
+  // Target edge length as a fraction of the input's bbox diagonal, used when
+  // target_edge_length == 0. Default 0.01, range (0, 1].
+  double target_edge_length_rel = 0.01;
+  // Curvature-adaptive sizes: L = 2·sqrt(2·err·r − err²) per vertex (the chord of a circle of
+  // radius r = 1/|kmax| whose sagitta is err), clamped to [min, max] and graded. Default false.
+  bool adaptive = false;
+  // Smallest adaptive edge length (input units); 0 = use min_edge_length_rel. Default 0, range >= 0.
+  double min_edge_length = 0;
+  // Same as a fraction of the bbox diagonal. Default 0.002, range (0, 1].
+  double min_edge_length_rel = 0.002;
+  // Largest adaptive edge length (input units); 0 = use max_edge_length_rel, and when that is 0
+  // too, the target edge length. Default 0, range >= 0.
+  double max_edge_length = 0;
+  // Same as a fraction of the bbox diagonal; 0 = the target edge length. Default 0, range [0, 1].
+  double max_edge_length_rel = 0;
+  // Chordal deviation bound err of the adaptive sizes (input units); 0 = use
+  // approximation_error_rel. Default 0, range >= 0.
+  double approximation_error = 0;
+  // Same as a fraction of the bbox diagonal. Default 0.001, range (0, 1].
+  double approximation_error_rel = 0.001;
+  // Size gradation (as MMG's hgrad): the sizes of neighbouring vertices a, b satisfy
+  // L(b) <= L(a) + (gradation − 1)·|ab|. Adaptive mode only. Default 1.5, range [1, 10].
+  double gradation = 1.5;
+  // Split / collapse / flip / relax rounds. Default 10, range [1, 200].
+  int iterations = 10;
+  // Feature edges by dihedral angle (deg, 0 = flat) when the mesh has no "e:feature" property
+  // (and after a feature recovery). Default 30, range [0, 180).
+  double feature_angle_deg = 30;
+  // A vertex where a feature line turns by more than this is a corner (deg); used with
+  // feature_angle_deg. Default 60, range [0, 180].
+  double corner_angle_deg = 60;
+  // Recover chamfered sharp edges before remeshing (see the header comment). Default true.
+  bool recover_features = true;
+  // Two normal clusters around a vertex form a chamfered sharp edge when they differ by at least
+  // this (deg). Default 40, range (0, 180).
+  double recovery_edge_angle_deg = 40;
+  // Face normals within this of a cluster's seed join the cluster (deg); a cluster is a plane of
+  // the sharp edge only when all its normals are within this of their mean. Default 8, range (0, 45].
+  double recovery_cluster_angle_deg = 8;
+  // A band vertex moves to the plane intersection only when that is within this many local mean
+  // edge lengths. Default 2, range (0, 10].
+  double recovery_max_move = 2;
+  // Project the vertices back to the reference surface after each relaxation. Default true.
+  bool project = true;
+  // Tangential relaxation step (1 = move to the area-weighted centroid). Default 1, range (0, 1].
+  double relaxation = 1;
+};
+
+struct RemeshResult {
+  std::size_t faces_in = 0, faces_out = 0;
+  std::size_t vertices_in = 0, vertices_out = 0;
+  double target_edge_length = 0;            // absolute L used (uniform mode; the max in adaptive mode)
+  double min_size = 0, max_size = 0;        // range of the per-vertex sizes used
+  std::size_t splits = 0, collapses = 0, flips = 0;
+  std::size_t relax_reverted = 0;           // vertex moves undone because a face would flip
+  int iterations = 0;
+  bool features_from_property = false;      // the mesh's "e:feature" decided
+  std::size_t feature_edges_in = 0, feature_edges_out = 0;
+  std::size_t corners = 0;                  // corner + line-end vertices (never moved)
+  std::size_t recovered_feature_vertices = 0;  // band vertices moved onto a plane intersection
+  std::size_t recovered_corners = 0;           // of those: rank-3 (corner) points
+  std::size_t recovery_flips = 0;              // edges flipped to align with the recovered lines
+  std::size_t recovered_feature_edges = 0;     // feature edges after recovery (re-detected)
+  double min_angle_deg = 0;                 // smallest interior angle of the output
+  double min_angle_non_corner_deg = 0;      // smallest angle of faces without a corner / line end
+  double valence6_share = 0;                // interior vertices of valence 6 / interior vertices
+  // Largest distance from the output (vertices and face centroids) to the reference (ctx's, else
+  // the input before recovery), input units.
+  double max_distance = 0;
+  double setup_time_s = 0, recover_time_s = 0, split_time_s = 0, collapse_time_s = 0, flip_time_s = 0,
+         relax_time_s = 0, time_s = 0;
+};
+
+// Remeshes `mesh` in place; keeps f:region and writes e:feature (and e:feature_line, ids carried
+// from the input when it had them) and v:class on the output. Curvature properties (v:kmin ...)
+// are removed (they describe the input's vertices). Throws Error(InvalidJob) on out-of-range
+// params, Error(InvalidInput) on a non-triangle mesh, Cancelled when ctx is cancelled.
+RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx);
+
+}  // namespace meshprep

@@ -1,0 +1,71 @@
+// Internals of the remesh stage shared by its files: the working state (property handles, the
+// reference and the input's feature polylines for projection) and the phases.
+#pragma once
+
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/remesh.h"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace meshprep::remesh_detail {
+
+// The input's feature edges as segments, linked along their lines: next[s][k] is the segment
+// continuing s beyond endpoint k (-1 at a corner, a line end or a branching vertex). A vertex on a
+// line walks along these links to its closest segment, so it never jumps to another line.
+struct FeatureSegments {
+  std::vector<std::array<Vec3, 2>> ends;
+  std::vector<std::array<int, 2>> next;
+  std::size_t size() const { return ends.size(); }
+  // Closest point to p on the line through segment `seg`, walking from it; updates seg.
+  Vec3 project(const Vec3& p, int& seg) const;
+  // Closest segment to p among all whose direction is within ~8° of `dir` (brute force, rare).
+  int find(const Vec3& p, const Vec3& dir) const;
+};
+
+struct State {
+  Mesh& mesh;
+  const RemeshParams& params;
+  OpenMesh::EPropHandleT<bool> feature;
+  OpenMesh::EPropHandleT<int> line;     // valid when the input had e:feature_line
+  OpenMesh::VPropHandleT<std::uint8_t> vclass;
+  OpenMesh::FPropHandleT<int> region;
+  OpenMesh::VPropHandleT<double> size;  // target edge length per vertex
+  OpenMesh::VPropHandleT<std::uint32_t> hint_face;
+  OpenMesh::VPropHandleT<int> hint_segment;
+  const ReferenceSurface* ref = nullptr;
+  std::shared_ptr<const ReferenceSurface> own_ref;
+  FeatureSegments segments;
+  RemeshResult* result = nullptr;
+
+  State(Mesh& m, const RemeshParams& p) : mesh(m), params(p) {}
+  bool is_feature(EdgeHandle e) const { return mesh.property(feature, e); }
+  VertexClass cls(VertexHandle v) const { return VertexClass(mesh.property(vclass, v)); }
+  bool fixed(VertexHandle v) const { return cls(v) == VertexClass::Corner || cls(v) == VertexClass::LineEnd; }
+  double edge_target(HalfedgeHandle h) const {
+    return 0.5 * (mesh.property(size, mesh.from_vertex_handle(h)) + mesh.property(size, mesh.to_vertex_handle(h)));
+  }
+};
+
+// Vertex classes from e:feature: 0 feature edges smooth, 2 a line vertex unless the line turns by
+// more than corner_angle_deg there, otherwise (1 or >= 3) a corner / line end.
+void classify_vertices(State& s, double corner_angle_deg);
+// Segments from the current mesh's feature edges; sets hint_segment of line vertices.
+void build_segments(State& s);
+
+// One pass each; return the number of operations done.
+std::size_t split_long_edges(State& s);
+std::size_t collapse_short_edges(State& s);
+std::size_t flip_to_valence(State& s);
+// Tangential relaxation + projection (Jacobi, parallel); returns moves undone by the flip check.
+std::size_t relax_and_project(State& s);
+// Projection only (all movable vertices).
+void project_all(State& s);
+
+// Chamfer recovery on the mesh (before remeshing); fills the recovery counts of the result and
+// returns the number of vertices moved.
+std::size_t recover_features(Mesh& mesh, const RemeshParams& params, RemeshResult& r);
+
+}  // namespace meshprep::remesh_detail

@@ -1,0 +1,213 @@
+// Topological operations of the remesh stage (Botsch & Kobbelt 2004 §3): split edges longer than
+// 4/3 L at their midpoint, collapse edges shorter than 4/5 L into one endpoint (never creating an
+// edge longer than 4/3 L, link condition, no flipped or degenerate face, feature rules), and flip
+// edges when that brings the four vertices closer to valence 6 (4 on the boundary). Properties are
+// maintained by hand: e:feature / e:feature_line on the new and merged edges, v:class, sizes and
+// projection hints on new vertices, f:region on new faces.
+#include "pipeline/core/geometry.h"
+#include "pipeline/remesh_detail.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace meshprep::remesh_detail {
+
+namespace {
+
+constexpr double kMinAngleRad = 1.0 * M_PI / 180.0;  // a new face below this counts as degenerate
+
+bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 n = geom::triangle_normal_unnormalized(a, b, c);
+  if (!(n.sqrnorm() > 0)) return true;
+  return geom::triangle_angles(a, b, c).min() < kMinAngleRad;
+}
+
+}  // namespace
+
+std::size_t split_long_edges(State& s) {
+  Mesh& m = s.mesh;
+  std::size_t total = 0;
+  for (int pass = 0; pass < 32; ++pass) {
+    std::size_t done = 0;
+    const std::size_t ne = m.n_edges();
+    for (std::size_t i = 0; i < ne; ++i) {
+      const EdgeHandle e(static_cast<int>(i));
+      if (m.status(e).deleted()) continue;
+      const HalfedgeHandle h = m.halfedge_handle(e, 0);
+      const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+      const double len = (m.point(a) - m.point(b)).norm();
+      if (!(len > 4.0 / 3.0 * s.edge_target(h))) continue;
+      const bool feat = s.is_feature(e);
+      const int line = s.line.is_valid() ? m.property(s.line, e) : -1;
+      // Regions of the two faces and their opposite vertices, to label the four new faces.
+      const HalfedgeHandle o = m.opposite_halfedge_handle(h);
+      const FaceHandle f0 = m.face_handle(h), f1 = m.face_handle(o);
+      const VertexHandle c0 = f0.is_valid() ? m.to_vertex_handle(m.next_halfedge_handle(h)) : VertexHandle();
+      const int r0 = f0.is_valid() ? m.property(s.region, f0) : 0, r1 = f1.is_valid() ? m.property(s.region, f1) : 0;
+      const Vec3 mid = 0.5 * (m.point(a) + m.point(b));
+      const VertexHandle v = m.add_vertex(mid);
+      m.split(e, v);
+      m.property(s.size, v) = 0.5 * (m.property(s.size, a) + m.property(s.size, b));
+      m.property(s.hint_face, v) = m.property(s.hint_face, a);
+      m.property(s.vclass, v) = std::uint8_t(feat ? VertexClass::Line : VertexClass::Smooth);
+      int seg = -1;
+      if (feat) {
+        seg = s.cls(a) == VertexClass::Line ? m.property(s.hint_segment, a)
+              : s.cls(b) == VertexClass::Line ? m.property(s.hint_segment, b) : -1;
+        if (seg < 0) seg = s.segments.find(mid, m.point(b) - m.point(a));
+      }
+      m.property(s.hint_segment, v) = seg;
+      for (auto vh : m.voh_range(v)) {
+        const VertexHandle w = vh.to();
+        const EdgeHandle ve = vh.edge();
+        const bool on_line = feat && (w == a || w == b);
+        m.property(s.feature, ve) = on_line;
+        if (s.line.is_valid()) m.property(s.line, ve) = on_line ? line : -1;
+        if (const FaceHandle f = m.face_handle(vh); f.is_valid()) {
+          bool has_c0 = false;
+          for (auto fv : m.fv_range(f)) has_c0 |= fv == c0;
+          m.property(s.region, f) = has_c0 ? r0 : r1;
+        }
+      }
+      ++done;
+    }
+    total += done;
+    if (!done) break;
+  }
+  return total;
+}
+
+namespace {
+
+// Whether collapsing h (from v0 into v1, v1 keeping its position) is allowed.
+bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
+  Mesh& m = s.mesh;
+  const VertexHandle v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
+  const EdgeHandle e = m.edge_handle(h);
+  const VertexClass c0 = s.cls(v0), c1 = s.cls(v1);
+  if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd) return false;
+  if (c0 == VertexClass::Line && (!s.is_feature(e) || c1 == VertexClass::Smooth)) return false;
+  if (m.is_boundary(v0) && !m.is_boundary(e)) return false;
+  if (!m.is_collapse_ok(h)) return false;
+  // The two triangles that vanish: their opposite vertices must keep valence >= 3 and must not
+  // carry two feature edges of the same triangle (a feature loop would fold into itself).
+  const HalfedgeHandle o = m.opposite_halfedge_handle(h);
+  VertexHandle vl, vr;
+  if (m.face_handle(h).is_valid()) {
+    const HalfedgeHandle n = m.next_halfedge_handle(h);
+    vl = m.to_vertex_handle(n);
+    if (s.is_feature(m.edge_handle(n)) && s.is_feature(m.edge_handle(m.next_halfedge_handle(n)))) return false;
+    if (m.valence(vl) <= 3) return false;
+  }
+  if (m.face_handle(o).is_valid()) {
+    const HalfedgeHandle n = m.next_halfedge_handle(o);
+    vr = m.to_vertex_handle(n);
+    if (s.is_feature(m.edge_handle(n)) && s.is_feature(m.edge_handle(m.next_halfedge_handle(n)))) return false;
+    if (m.valence(vr) <= 3) return false;
+  }
+  if (m.valence(v0) + m.valence(v1) <= 6 && !m.is_boundary(v0)) return false;  // tetrahedron-like
+  const Vec3 p1 = m.point(v1);
+  const double hi2 = hi * hi;
+  for (auto vv : m.vv_range(v0))
+    if (vv != v1 && (m.point(vv) - p1).sqrnorm() > hi2) return false;
+  // Faces around v0 that survive: no flip, no degenerate face.
+  for (auto fh : m.voh_range(v0)) {
+    const FaceHandle f = m.face_handle(fh);
+    if (!f.is_valid()) continue;
+    const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
+    if (b == v1 || c == v1) continue;
+    const Vec3 pa = m.point(v0), pb = m.point(b), pc = m.point(c);
+    const Vec3 before = geom::triangle_normal(pa, pb, pc), after = geom::triangle_normal(p1, pb, pc);
+    if (degenerate(p1, pb, pc)) return false;
+    if (OpenMesh::dot(before, after) < 0.5) return false;  // turns by more than 60°
+  }
+  return true;
+}
+
+}  // namespace
+
+std::size_t collapse_short_edges(State& s) {
+  Mesh& m = s.mesh;
+  std::size_t done = 0;
+  const std::size_t ne = m.n_edges();
+  for (std::size_t i = 0; i < ne; ++i) {
+    const EdgeHandle e(static_cast<int>(i));
+    if (m.status(e).deleted()) continue;
+    HalfedgeHandle h = m.halfedge_handle(e, 0);
+    const double target = s.edge_target(h);
+    const double len = (m.point(m.from_vertex_handle(h)) - m.point(m.to_vertex_handle(h))).norm();
+    if (!(len < 0.8 * target)) continue;
+    const double hi = 4.0 / 3.0 * target;
+    // Remove the less constrained endpoint (a smooth vertex before a line vertex).
+    const HalfedgeHandle h0 = h, h1 = m.opposite_halfedge_handle(h);
+    const int rank0 = int(s.cls(m.from_vertex_handle(h0))), rank1 = int(s.cls(m.from_vertex_handle(h1)));
+    const HalfedgeHandle first = rank1 < rank0 ? h1 : h0, second = rank1 < rank0 ? h0 : h1;
+    if (collapse_ok(s, first, hi)) h = first;
+    else if (collapse_ok(s, second, hi)) h = second;
+    else continue;
+    // Feature flags of the edges that merge: (v0, vl) into (v1, vl), (v0, vr) into (v1, vr).
+    const VertexHandle v1 = m.to_vertex_handle(h);
+    VertexHandle opp[2];
+    bool feat[2] = {false, false};
+    int line[2] = {-1, -1};
+    const HalfedgeHandle sides[2] = {h, m.opposite_halfedge_handle(h)};
+    for (int k = 0; k < 2; ++k) {
+      if (!m.face_handle(sides[k]).is_valid()) continue;
+      const HalfedgeHandle n = m.next_halfedge_handle(sides[k]), p = m.next_halfedge_handle(n);
+      opp[k] = m.to_vertex_handle(n);
+      const EdgeHandle en = m.edge_handle(n), ep = m.edge_handle(p);
+      feat[k] = s.is_feature(en) || s.is_feature(ep);
+      if (s.line.is_valid()) line[k] = s.is_feature(en) ? m.property(s.line, en) : m.property(s.line, ep);
+    }
+    m.collapse(h);
+    for (int k = 0; k < 2; ++k) {
+      if (!opp[k].is_valid()) continue;
+      const HalfedgeHandle vh = m.find_halfedge(v1, opp[k]);
+      if (!vh.is_valid()) continue;
+      m.property(s.feature, m.edge_handle(vh)) = feat[k];
+      if (s.line.is_valid()) m.property(s.line, m.edge_handle(vh)) = feat[k] ? line[k] : -1;
+    }
+    ++done;
+  }
+  return done;
+}
+
+std::size_t flip_to_valence(State& s) {
+  Mesh& m = s.mesh;
+  std::size_t done = 0;
+  auto target = [&](VertexHandle v) { return m.is_boundary(v) ? 4 : 6; };
+  const std::size_t ne = m.n_edges();
+  for (std::size_t i = 0; i < ne; ++i) {
+    const EdgeHandle e(static_cast<int>(i));
+    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) continue;
+    const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
+    const VertexHandle a = m.to_vertex_handle(h), b = m.to_vertex_handle(o);
+    const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
+    const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
+    const int va = int(m.valence(a)), vb = int(m.valence(b)), vc = int(m.valence(c)), vd = int(m.valence(d));
+    const int before = std::abs(va - target(a)) + std::abs(vb - target(b)) + std::abs(vc - target(c)) +
+                       std::abs(vd - target(d));
+    const int after = std::abs(va - 1 - target(a)) + std::abs(vb - 1 - target(b)) + std::abs(vc + 1 - target(c)) +
+                      std::abs(vd + 1 - target(d));
+    if (after >= before || va <= 3 || vb <= 3) continue;
+    if (!m.is_flip_ok(e)) continue;
+    // Geometry: faces (b, a, c) and (a, b, d) become (c, d, a)... checked by normals and angles.
+    const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+    const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
+    const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
+    if (degenerate(pc, pd, pa) || degenerate(pd, pc, pb)) continue;
+    const Vec3 avg = n0 + n1;
+    if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) continue;
+    const double bend_before = geom::angle_between(n0, n1), bend_after = geom::angle_between(m0, m1);
+    if (bend_after > bend_before + geom::deg_to_rad(10)) continue;
+    // Do not trade a fair pair for a much worse one (keeps the minimum angle up).
+    const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
+    const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
+    if (q_after < 0.5 * q_before) continue;
+    m.flip(e);
+    ++done;
+  }
+  return done;
+}
+
+}  // namespace meshprep::remesh_detail
