@@ -87,6 +87,7 @@ struct RemeshResult {
   std::size_t recovered_corners = 0;           // of those: rank-3 (corner) points
   std::size_t recovery_flips = 0;              // edges flipped to align with the recovered lines
   std::size_t recovered_feature_edges = 0;     // feature edges after recovery (re-detected)
+  bool recovery_rejected = false;              // recovery left a fold and was undone
   double min_angle_deg = 0;                 // smallest interior angle of the output
   double min_angle_non_corner_deg = 0;      // smallest angle of faces without a corner / line end
   double valence6_share = 0;                // interior vertices of valence 6 / interior vertices

@@ -4,7 +4,7 @@
 // point of Kobbelt et al. 2001's extended marching cubes). Per face: cluster the normals of its
 // neighbourhood (greedy, largest faces first); when two or three flat clusters (all normals within
 // 2° of their mean, all centroids on the mean plane) differ by at least recovery_edge_angle_deg
-// and the face belongs to none of them, it is a band face. The intersection of the clusters'
+// and the face belongs to none of them while its vertices lie on them, it is a band face. The intersection of the clusters'
 // planes closest to its centroid is the least-squares point with the small eigenvalues of the
 // normal matrix dropped (rank 2: a point on the edge line, rank 3: the corner). A rank-2 band face
 // is split 1→3 at its point; a rank-3 point is snapped to the nearest band vertex (one vertex per
@@ -92,33 +92,52 @@ FacePoint feature_point(const Mesh& m, std::size_t fi, const std::vector<Vec3>& 
         flat[k] = OpenMesh::dot(normal[order[i]], mean[k]) >= cos_flat &&
                   std::abs(OpenMesh::dot(mean[k], centroid[order[i]]) - offset[k]) <= 0.01 * mean_len;
   }
-  // Planes: the largest flat cluster, then the largest flat ones differing from all chosen.
+  // Planes: the largest flat cluster A; then B, the flat cluster turned furthest from A (by at
+  // least recovery_edge_angle_deg, at most 150°, at least a tenth of A's area), so a flat band of
+  // in-between normals is never taken for B; then, for a corner, C: the largest flat cluster off
+  // the A-B pencil by at least recovery_edge_angle_deg.
+  const double sin_edge = std::sin(geom::deg_to_rad(p.recovery_edge_angle_deg));
   const double cos_edge = std::cos(geom::deg_to_rad(p.recovery_edge_angle_deg));
+  const double cos_max = std::cos(geom::deg_to_rad(150.0));
   int chosen[3], nc = 0;
-  for (int pass = 0; pass < 3; ++pass) {
+  for (int k = 0; k < ncl; ++k)
+    if (flat[k] && (nc == 0 || cl[k].area > cl[chosen[0]].area)) chosen[0] = k, nc = 1;
+  if (nc == 1) {
     int best = -1;
     for (int k = 0; k < ncl; ++k) {
-      if (!flat[k]) continue;
-      bool distinct = true;
-      for (int j = 0; j < nc; ++j) distinct &= k != chosen[j] && OpenMesh::dot(mean[k], mean[chosen[j]]) <= cos_edge;
-      if (distinct && (best < 0 || cl[k].area > cl[best].area)) best = k;
+      const double d = OpenMesh::dot(mean[k], mean[chosen[0]]);
+      if (!flat[k] || k == chosen[0] || d > cos_edge || d < cos_max || cl[k].area < 0.1 * cl[chosen[0]].area) continue;
+      if (best < 0 || d < OpenMesh::dot(mean[best], mean[chosen[0]])) best = k;
     }
-    if (best < 0) break;
-    chosen[nc++] = best;
+    if (best >= 0) chosen[nc++] = best;
+  }
+  if (nc == 2) {
+    const Vec3 axis = OpenMesh::cross(mean[chosen[0]], mean[chosen[1]]).normalized();
+    int best = -1;
+    for (int k = 0; k < ncl; ++k) {
+      if (!flat[k] || k == chosen[0] || k == chosen[1] || std::abs(OpenMesh::dot(mean[k], axis)) < sin_edge) continue;
+      if (cl[k].area < 0.1 * cl[chosen[0]].area) continue;
+      if (best < 0 || cl[k].area > cl[best].area) best = k;
+    }
+    if (best >= 0) chosen[nc++] = best;
   }
   FacePoint out;
   if (nc < 2) return out;
-  // The face is a band face: in none of the planes, its own cluster much smaller than each plane,
-  // and its normal inside the cone of the planes' normals (n = Σ α_k n_k, all α_k > 0.05).
+  // The face is a band face: in none of the planes and its normal inside the cone of the planes'
+  // normals (n = Σ α_k n_k, all α_k > -0.05, at least two > 0.05).
   int own = -1;
   for (std::size_t i = 0; i < order.size(); ++i)
     if (std::size_t(order[i]) == fi) own = member[i];
-  double smallest = INFINITY;
-  for (int j = 0; j < nc; ++j) {
+  for (int j = 0; j < nc; ++j)
     if (own == chosen[j] || OpenMesh::dot(normal[fi], mean[chosen[j]]) >= cos_join) return out;
-    smallest = std::min(smallest, cl[chosen[j]].area);
+  // Every vertex of a band face lies on one of the planes (a chamfer cuts the sharp edge, it does
+  // not round it: a blend's vertices lie off the planes of its flat neighbours).
+  for (auto v : m.fv_range(f)) {
+    bool on_plane = false;
+    for (int j = 0; j < nc && !on_plane; ++j)
+      on_plane = std::abs(OpenMesh::dot(mean[chosen[j]], m.point(v)) - offset[chosen[j]]) <= 0.01 * mean_len;
+    if (!on_plane) return out;
   }
-  if (own >= 0 && cl[own].area >= 0.5 * smallest) return out;
   {
     Eigen::Matrix<double, 3, Eigen::Dynamic> N(3, nc);
     for (int j = 0; j < nc; ++j) N.col(j) = Eigen::Vector3d(mean[chosen[j]][0], mean[chosen[j]][1], mean[chosen[j]][2]);
@@ -184,9 +203,42 @@ bool quad_ok_after_flip(const Mesh& m, EdgeHandle e) {
          OpenMesh::dot(geom::triangle_normal(c, d, a), geom::triangle_normal(d, c, b)) > -0.5;
 }
 
+
+// Largest angle between the normals of two faces sharing an edge (rad).
+double max_dihedral(const Mesh& m) {
+  std::vector<Vec3> n(m.n_faces());
+  for (auto f : m.faces()) n[f.idx()] = m.calc_face_normal(f);
+  double worst = 0;
+  for (auto e : m.edges()) {
+    if (m.is_boundary(e)) continue;
+    const FaceHandle a = m.face_handle(m.halfedge_handle(e, 0)), b = m.face_handle(m.halfedge_handle(e, 1));
+    worst = std::max(worst, geom::angle_between(n[a.idx()], n[b.idx()]));
+  }
+  return worst;
+}
+
+std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r);
+
 }  // namespace
 
+// Recovery with a safety net: when it leaves a fold (two neighbouring faces turned by more than
+// max(135°, the input's largest turn)), the mesh is restored and nothing counts as recovered.
 std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r) {
+  const Mesh before = m;
+  const double limit = std::max(max_dihedral(m), geom::deg_to_rad(135.0)) + 1e-9;
+  const std::size_t moved = recover_once(m, p, r);
+  if (moved && max_dihedral(m) > limit) {
+    m = before;
+    r.recovered_feature_vertices = r.recovered_corners = r.recovery_flips = 0;
+    r.recovery_rejected = true;
+    return 0;
+  }
+  return moved;
+}
+
+namespace {
+
+std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r) {
   const std::size_t nf = m.n_faces();
   std::vector<Vec3> normal(nf), centroid(nf);
   std::vector<double> area(nf);
@@ -273,5 +325,7 @@ std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r) {
   }
   return moved;
 }
+
+}  // namespace
 
 }  // namespace meshprep::remesh_detail

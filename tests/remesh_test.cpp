@@ -20,7 +20,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <string>
 
 namespace meshprep {
 namespace {
@@ -116,6 +118,223 @@ TEST(Remesh, CadBoxFlatFacesExactFeaturesExactCornersKept) {
   expect_same_topology(qo, qi);
   EXPECT_TRUE(qo.topology.closed);
 }
+
+// Distance from p to the closed polygon of `segments` points on the circle of radius 1 at height z.
+double polygon_distance(const Vec3& p, int segments, double z) {
+  double best = INFINITY;
+  for (int k = 0; k < segments; ++k) {
+    const double a0 = 2 * M_PI * k / segments, a1 = 2 * M_PI * (k + 1) / segments;
+    const Vec3 a(std::cos(a0), std::sin(a0), z), b(std::cos(a1), std::sin(a1), z);
+    const Vec3 ab = b - a;
+    const double t = std::clamp(OpenMesh::dot(p - a, ab) / ab.sqrnorm(), 0.0, 1.0);
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  return best;
+}
+
+TEST(Remesh, NeedleCylinderBecomesRegularWithExactCapsAndRims) {
+  Context ctx;
+  // One ring: the side is 64 needles of 2 x 0.098 pairs, the caps are fans of slivers.
+  const Mesh input = test::to_mesh(test::cylinder(1, 0, 2, 64, 1));
+  const QualityReport qi = quality(input, input);
+  Mesh m = input;
+  RemeshParams p;
+  p.target_edge_length = 0.1;
+  const RemeshResult r = remesh(m, p, ctx);
+  std::printf("cylinder: input min angle %.2f -> %zu faces, min angle %.2f, valence-6 %.3f, max distance %.2e\n",
+              qi.triangle_quality.min_angle_deg, r.faces_out, r.min_angle_deg, r.valence6_share, r.max_distance);
+  EXPECT_LT(qi.triangle_quality.min_angle_deg, 5.0);
+  EXPECT_EQ(r.corners, 0u);  // the rims turn by 5.6° per vertex: closed lines without corners
+  const FeatureHandles fh = find_feature_properties(m);
+  for (auto v : m.vertices()) {
+    const Vec3 q = m.point(v);
+    if (VertexClass(m.property(fh.vertex_class, v)) == VertexClass::Line) {
+      ASSERT_TRUE(q[2] == 0.0 || q[2] == 2.0) << q;
+      EXPECT_LT(polygon_distance(q, 64, q[2]), 1e-12);  // on the input's rim polygon
+    }
+  }
+  // Cap faces: exactly ±z.
+  std::size_t cap_faces = 0;
+  for (auto f : m.faces()) {
+    const Vec3 n = face_normal(m, f);
+    if (std::abs(n[2]) < 0.5) continue;
+    ++cap_faces;
+    EXPECT_LT(geom::angle_between(n, Vec3(0, 0, n[2] > 0 ? 1 : -1)), 1e-6);
+  }
+  EXPECT_GT(cap_faces, 500u);
+  EXPECT_GT(r.min_angle_deg, 25.0);
+  EXPECT_GT(r.valence6_share, 0.7);
+  double vertex_distance = 0;
+  const ReferenceSurface ref(input);
+  for (auto v : m.vertices()) vertex_distance = std::max(vertex_distance, ref.closest_point(m.point(v)).distance);
+  EXPECT_LT(vertex_distance, 1e-9);  // every vertex projected onto the input prism
+  EXPECT_LT(r.max_distance, 2e-3);   // centroids: chords of ~0.1 across the prism's 64 edges
+  const QualityReport qo = quality(m, input);
+  expect_same_topology(qo, qi);
+  EXPECT_LT(qo.distance->hausdorff, 2.5e-3);
+}
+
+TEST(Remesh, OpenGridKeepsItsBoundaryAndRegionsKeepTheirSides) {
+  Context ctx;
+  TriangleSoup soup = test::box({0, 0, 0}, {1, 1, 1}, 3);
+  soup.face_region.resize(soup.triangle_count());
+  for (std::size_t t = 0; t < soup.triangle_count(); ++t) soup.face_region[t] = int(t / 18);  // one region per side
+  Mesh m = test::to_mesh(soup);
+  RemeshParams p;
+  p.target_edge_length = 0.15;
+  remesh(m, p, ctx);
+  std::size_t wrong = 0;
+  for (auto f : m.faces()) {
+    const Vec3 n = face_normal(m, f);
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(n[k]) > std::abs(n[axis])) axis = k;
+    // test::box emits the sides in the order -x, +x, -y, +y, -z, +z.
+    wrong += face_region(m, f) != 2 * axis + (n[axis] > 0);
+  }
+  EXPECT_EQ(wrong, 0u);
+
+  Mesh g = test::to_mesh(test::grid(1, 1, 3, 3));
+  const Mesh g_in = g;
+  remesh(g, p, ctx);
+  const QualityReport qi = quality(g_in, g_in), qo = quality(g, g_in);
+  expect_same_topology(qo, qi);
+  EXPECT_EQ(qo.topology.boundary_loops, 1u);
+  for (auto v : g.vertices()) {
+    const Vec3 q = g.point(v);
+    EXPECT_EQ(q[2], 0.0);
+    if (g.is_boundary(v)) EXPECT_TRUE(q[0] == 0.0 || q[0] == 1.0 || q[1] == 0.0 || q[1] == 1.0) << q;
+  }
+  EXPECT_GT(qo.triangle_quality.min_angle_deg, 25.0);
+}
+
+// Mean length of the edges whose midpoint is within `radius` + 1e-3 of `center`.
+double mean_edge_on_sphere(const Mesh& m, const Vec3& center, double radius) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (auto e : m.edges()) {
+    const auto h = m.halfedge_handle(e, 0);
+    const Vec3 a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+    if (std::abs((0.5 * (a + b) - center).norm() - radius) > 0.05 * radius) continue;
+    sum += (a - b).norm();
+    ++n;
+  }
+  return n ? sum / double(n) : 0;
+}
+
+TEST(Remesh, AdaptiveSizesFollowCurvature) {
+  Context ctx;
+  const Vec3 big(0, 0, 0), small(3, 0, 0);
+  const Mesh input = test::to_mesh(test::concat(test::sphere(big, 1, 4), test::sphere(small, 0.25, 4)));
+  Mesh m = input;
+  RemeshParams p;
+  p.adaptive = true;
+  p.approximation_error = 1e-3;
+  p.min_edge_length = 0.01;
+  p.max_edge_length = 0.5;
+  const RemeshResult r = remesh(m, p, ctx);
+  const double lb = mean_edge_on_sphere(m, big, 1), ls = mean_edge_on_sphere(m, small, 0.25);
+  // Chord with sagitta 1e-3: 2·sqrt(1e-3·(2r − 1e-3)) = 0.0894 (r = 1), 0.0447 (r = 0.25).
+  std::printf("adaptive: sizes %.4f..%.4f, mean edge big sphere %.4f, small sphere %.4f, %zu faces, max distance %.2e\n",
+              r.min_size, r.max_size, lb, ls, r.faces_out, r.max_distance);
+  EXPECT_NEAR(lb, 0.0894, 0.2 * 0.0894);
+  EXPECT_NEAR(ls, 0.0447, 0.2 * 0.0447);
+  EXPECT_LT(ls / lb, 0.65);
+  const QualityReport qi = quality(input, input), qo = quality(m, input);
+  expect_same_topology(qo, qi);
+  EXPECT_GT(qo.triangle_quality.min_angle_deg, 25.0);
+  EXPECT_LT(qo.distance->hausdorff, 3e-3);
+}
+
+TEST(Remesh, AliasedBoxGetsItsSharpEdgesBack) {
+  Context ctx;
+  const Mesh input = test::to_mesh(test::aliased_box(0, 1, 24, 0.37));
+  const double before = area_share_off_axis(input, 5);
+  Mesh m = input;
+  RemeshParams p;
+  p.target_edge_length = 0.04;
+  const RemeshResult r = remesh(m, p, ctx);
+  const double after = area_share_off_axis(m, 5);
+  std::printf("aliased box: %zu faces, %.2f%% of the area > 5 deg off; recovered %zu points (%zu corners), %zu flips, "
+              "%zu feature edges -> %zu faces, %.4f%% off, min angle %.2f (non-corner %.2f), corners %zu\n",
+              input.n_faces(), 100 * before, r.recovered_feature_vertices, r.recovered_corners, r.recovery_flips,
+              r.recovered_feature_edges, r.faces_out, 100 * after, r.min_angle_deg, r.min_angle_non_corner_deg, r.corners);
+  EXPECT_GT(before, 0.005);  // one grid cell wide chamfers along all 12 edges
+  EXPECT_LT(after, 1e-3);
+  EXPECT_GE(r.recovered_corners, 8u);
+  // A vertex near each of the 8 box corners (the recovered corner points; the remesh may slide a
+  // corner that the re-detected lines do not meet at by up to a quarter edge).
+  double corner_gap = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 corner(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+    double d = INFINITY;
+    for (auto v : m.vertices()) d = std::min(d, (m.point(v) - corner).norm());
+    corner_gap = std::max(corner_gap, d);
+  }
+  std::printf("aliased box: largest distance from a box corner to the nearest vertex %.2e\n", corner_gap);
+  EXPECT_LT(corner_gap, 0.25 * p.target_edge_length);
+  EXPECT_GT(r.min_angle_non_corner_deg, 20.0);
+  const QualityReport qi = quality(input, input), qo = quality(m, input);
+  expect_same_topology(qo, qi);
+  // Every vertex on the box surface (the recovered edges are the box's own).
+  double worst = 0;
+  for (auto v : m.vertices()) {
+    const Vec3 q = m.point(v);
+    double d = INFINITY;
+    for (int k = 0; k < 3; ++k) d = std::min({d, std::abs(q[k]), std::abs(q[k] - 1)});
+    worst = std::max(worst, d);
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(Remesh, RejectsBadParams) {
+  Context ctx;
+  Mesh m = test::to_mesh(test::box());
+  RemeshParams p;
+  p.iterations = 0;
+  EXPECT_THROW(remesh(m, p, ctx), Error);
+  p = RemeshParams{};
+  p.target_edge_length_rel = 0;
+  EXPECT_THROW(remesh(m, p, ctx), Error);
+  p = RemeshParams{};
+  p.gradation = 0.5;
+  EXPECT_THROW(remesh(m, p, ctx), Error);
+  EXPECT_EQ(m.n_faces(), 12u);
+}
+
+// ---- shared meshes: a job clean -> features -> remesh ----
+
+std::filesystem::path shared(const char* name) { return std::filesystem::path(MESHPREP_SHARED_MESHES) / name; }
+
+void remesh_real(const char* name, double rel) {
+  if (!std::filesystem::exists(shared(name))) GTEST_SKIP() << "shared meshes absent";
+  Context ctx;
+  Mesh m = build_mesh(io::read_mesh(shared(name)));
+  clean(m, CleanParams{}, ctx);
+  detect_features(m, FeaturesParams{}, ctx);
+  const Mesh input = m;
+  const QualityReport qi = quality(input, input);
+  RemeshParams p;
+  p.target_edge_length_rel = rel;
+  const RemeshResult r = remesh(m, p, ctx);
+  const QualityReport qo = quality(m, input);
+  std::printf("%s: %zu -> %zu faces, %.3f s (%.3f s/iteration); min angle %.2f -> %.2f (non-corner %.2f), "
+              "faces < 25 deg: %zu..; valence-6 %.3f -> %.3f; normal deviation p95 %.2f deg; hausdorff %.2e rel; "
+              "recovered %zu\n",
+              name, r.faces_in, r.faces_out, r.time_s, r.time_s / r.iterations, qi.triangle_quality.min_angle_deg,
+              r.min_angle_deg, r.min_angle_non_corner_deg, qo.triangle_quality.count_min_angle_below_20deg,
+              qi.valence.valence6_share, r.valence6_share, qo.normal_deviation->all.p95_deg, qo.distance->hausdorff_rel,
+              r.recovered_feature_vertices);
+  expect_same_topology(qo, qi);
+  EXPECT_TRUE(qo.topology.closed);
+  EXPECT_EQ(qo.topology.nonmanifold_edges, 0u);
+  EXPECT_LT(qo.distance->hausdorff_rel, 5e-3);
+  if (const char* out = std::getenv("MESHPREP_REMESH_OUT"))
+    io::write_mesh(to_soup(m), std::filesystem::path(out) / (std::string(name) + ".remeshed.stl"));
+}
+
+TEST(Remesh, FandiskJob) { remesh_real("fandisk.off", 0.01); }
+TEST(Remesh, WheelPartJob) { remesh_real("091_wheel_assembly_part.stl", 0.01); }
 
 }  // namespace
 }  // namespace meshprep
