@@ -202,7 +202,12 @@ class VolumeDexels {
         ++i;
       }
     }
-    if (have_prev && prev.d > 0) push(prev.s, unit(a));  // the volume box ends inside
+    if (have_prev && prev.d > 0) {
+      // The volume box ends inside; the next grid vertex (outside the box) must stay outside.
+      double s = prev.s;
+      if (!prev.vertex && k < ng && s >= k) s = std::nextafter(static_cast<double>(k), -std::numeric_limits<double>::infinity());
+      push(s, unit(a));
+    }
   }
 
  private:
