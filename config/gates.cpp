@@ -16,6 +16,10 @@ const std::vector<Gate>& gate_catalogue() {
       {"max_hausdorff", "/distance/hausdorff", K::Max, 0, true},
       {"max_hausdorff_rel", "/distance/hausdorff_rel", K::Max, 0, true},
       {"max_rms_distance_rel", "/distance/rms_rel", K::Max, 0, true},
+      // Against the exact analytic surface (CSG inputs only; absent otherwise, so the gate fails).
+      {"max_exact_area_fraction_over_5deg", "/exact_deviation/area_fraction_over_5deg", K::Max, 0, true},
+      {"max_exact_normal_deviation_p95_deg", "/exact_deviation/p95_deg", K::Max, 0, true},
+      {"max_exact_distance_rel", "/exact_deviation/max_distance_rel", K::Max, 0, true},
       {"min_angle_deg", "/triangle_quality/min_angle_deg", K::Min, 0, true},
       {"max_angle_deg", "/triangle_quality/max_angle_deg", K::Max, 0, true},
       {"max_aspect_ratio", "/triangle_quality/max_aspect_ratio", K::Max, 0, true},

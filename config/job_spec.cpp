@@ -1,6 +1,10 @@
 #include "config/job_spec.h"
 
+#include "config/csg_parse.h"
+#include "pipeline/csg_tree.h"
+
 #include <algorithm>
+#include <cmath>
 #include <cctype>
 #include <fstream>
 #include <sstream>
@@ -91,6 +95,7 @@ class JobParser {
     for (const char* required : {"version", "input", "stages", "output"})
       if (!doc.contains(required)) diag_.error("", std::string("missing required key '") + required + "'");
     check_stage_outputs();
+    check_solid_stages();
     if (spec_.name.empty()) spec_.name = spec_.job_file.stem().string();
     spec_.canonical_json = doc.dump();
     return finish();
@@ -136,17 +141,113 @@ class JobParser {
     return true;
   }
 
+  // `input`: a mesh path (string or {"path"}), a CSG solid ({"csg": node}) or a sampled volume
+  // ({"volume": {...}}); exactly one of path / csg / volume.
   void input(const json& v, const std::string& at) {
     if (v.is_string()) {  // shorthand: "input": "part.stl"
       path_value(v, at, job_dir_, spec_.input);
       return;
     }
-    if (!v.is_object()) return diag_.error(at, "must be an object {\"path\": ...}, not " + type_name(v));
+    if (!v.is_object()) return diag_.error(at, "must be a path or an object {\"path\" | \"csg\" | \"volume\": ...}, not " + type_name(v));
+    static const std::vector<std::string> keys = {"path", "csg", "volume"};
+    int sources = 0;
     for (auto it = v.begin(); it != v.end(); ++it) {
-      if (it.key() == "path") path_value(it.value(), at + "/path", job_dir_, spec_.input);
-      else diag_.unknown_key(at + "/" + escape_pointer(it.key()), it.key(), {"path"});
+      const std::string a = at + "/" + escape_pointer(it.key());
+      if (it.key() == "path") ++sources, path_value(it.value(), a, job_dir_, spec_.input);
+      else if (it.key() == "csg") ++sources, csg_input(it.value(), a);
+      else if (it.key() == "volume") ++sources, volume_input(it.value(), a);
+      else diag_.unknown_key(a, it.key(), keys);
     }
-    if (!v.contains("path")) diag_.error(at, "missing required key 'path'");
+    if (sources == 0) diag_.error(at, "needs one of 'path' (a mesh), 'csg' (a solid) or 'volume' (a sampled volume)");
+    if (sources > 1) diag_.error(at, "give only one of 'path', 'csg' and 'volume'");
+  }
+
+  void csg_input(const json& v, const std::string& at) {
+    CsgTree tree = parse_csg(v, at, diag_);
+    resolve_csg_paths(tree);
+    spec_.csg = std::make_shared<const CsgTree>(std::move(tree));
+  }
+
+  // Relative mesh paths inside the CSG are relative to the job file's folder.
+  void resolve_csg_paths(CsgTree& tree) {
+    csg::for_each_node(tree.root, [&](csg::Node& node) {
+      auto* m = std::get_if<csg::MeshSolid>(&node.v);
+      if (!m || m->path.empty()) return;
+      const fs::path p(m->path);
+      if (!p.is_absolute()) m->path = (job_dir_ / p).lexically_normal().string();
+    });
+  }
+
+  bool number_triple(const json& v, const std::string& at, std::array<double, 3>& out, bool positive) {
+    if (!v.is_array() || v.size() != 3) {
+      diag_.error(at, "must be an array of 3 numbers, not " + type_name(v));
+      return false;
+    }
+    for (int i = 0; i < 3; ++i) {
+      if (!v[i].is_number() || !std::isfinite(v[i].get<double>())) {
+        diag_.error(at + "/" + std::to_string(i), "must be a finite number, not " + type_name(v[i]));
+        return false;
+      }
+      if (positive && !(v[i].get<double>() > 0)) {
+        diag_.error(at + "/" + std::to_string(i), "must be > 0");
+        return false;
+      }
+      out[i] = v[i].get<double>();
+    }
+    return true;
+  }
+
+  bool choice(const json& v, const std::string& at, const std::vector<std::string>& known, std::string& out) {
+    std::string s;
+    if (!string_value(v, at, s)) return false;
+    if (std::find(known.begin(), known.end(), s) == known.end()) {
+      diag_.unknown_value(at, s, known);
+      return false;
+    }
+    out = s;
+    return true;
+  }
+
+  void volume_input(const json& v, const std::string& at) {
+    if (!v.is_object()) return diag_.error(at, "must be an object {\"path\", \"iso\", ...}, not " + type_name(v));
+    VolumeInputSpec vol;
+    static const std::vector<std::string> keys = {"path", "format", "dims", "spacing", "origin",
+                                                  "type", "endian", "iso", "inside"};
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      const std::string k = it.key(), a = at + "/" + escape_pointer(k);
+      const json& x = it.value();
+      if (k == "path") path_value(x, a, job_dir_, vol.path);
+      else if (k == "format") choice(x, a, {"auto", "raw", "nrrd", "vtk"}, vol.format);
+      else if (k == "type")
+        choice(x, a, {"uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", "float64"}, vol.type);
+      else if (k == "endian") choice(x, a, {"little", "big"}, vol.endian);
+      else if (k == "spacing") number_triple(x, a, vol.spacing, true);
+      else if (k == "origin") number_triple(x, a, vol.origin, false);
+      else if (k == "dims") {
+        std::array<double, 3> d{};
+        if (!number_triple(x, a, d, true)) continue;
+        for (int i = 0; i < 3; ++i) {
+          if (d[i] != std::floor(d[i]) || d[i] < 2 || d[i] > 65536) {
+            diag_.error(a + "/" + std::to_string(i), "must be an integer in [2, 65536]");
+            break;
+          }
+          vol.dims[i] = static_cast<int>(d[i]);
+        }
+      } else if (k == "iso") {
+        if (!x.is_number() || !std::isfinite(x.get<double>())) diag_.error(a, "must be a finite number, not " + type_name(x));
+        else vol.iso = x.get<double>();
+      } else if (k == "inside") {
+        std::string side;
+        if (choice(x, a, {"above", "below"}, side)) vol.inside_above = side == "above";
+      } else diag_.unknown_key(a, k, keys);
+    }
+    for (const char* required : {"path", "iso"})
+      if (!v.contains(required)) diag_.error(at, std::string("missing required key '") + required + "'");
+    std::string ext = vol.path.extension().string();
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (vol.format == "auto") vol.format = ext == ".nrrd" || ext == ".nhdr" ? "nrrd" : ext == ".vtk" ? "vtk" : "raw";
+    if (vol.format == "raw" && !v.contains("dims")) diag_.error(at, "a raw volume needs 'dims' (samples per axis)");
+    spec_.volume = vol;
   }
 
   void reference(const json& v, const std::string& at) {
@@ -249,6 +350,20 @@ class JobParser {
     for (const auto& s : spec_.stages)
       if (s.type == "features") return;
     diag_.error("/output/features", "needs a 'features' stage in /stages");
+  }
+
+  // A solid input (CSG or volume) becomes a mesh in the `isosurface` stage, which must come first;
+  // with a mesh input there is nothing to extract from.
+  void check_solid_stages() {
+    const bool solid = spec_.csg || spec_.volume;
+    for (std::size_t i = 0; i < spec_.stages.size(); ++i) {
+      const auto& s = spec_.stages[i];
+      if (s.type != "isosurface") continue;
+      if (!solid) diag_.error(s.pointer, "'isosurface' needs a CSG or volume input (input.csg / input.volume); use 'wrap' for a mesh");
+      else if (i != 0) diag_.error(s.pointer, "'isosurface' must be the first stage");
+    }
+    if (solid && (spec_.stages.empty() || spec_.stages.front().type != "isosurface"))
+      diag_.error("/stages", "a CSG or volume input needs an 'isosurface' stage first");
   }
 
   void gates(const json& v, const std::string& at) {

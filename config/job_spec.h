@@ -6,10 +6,16 @@
 #include "config/validation.h"
 #include "pipeline/quality.h"
 
+#include <array>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+namespace meshprep {
+struct CsgTree;  // pipeline/csg_tree.h
+}
 
 namespace meshprep::config {
 
@@ -36,12 +42,28 @@ struct Gate {
   bool required = true; // for True: the value must be true (a gate "closed": false is no gate)
 };
 
+// A sampled volume as input (`input.volume`): the solid is where the trilinear interpolant of the
+// samples is above (or below) `iso`; an `isosurface` stage turns it into a mesh.
+struct VolumeInputSpec {
+  std::filesystem::path path;
+  std::string format = "auto";             // auto (from the extension) | raw | nrrd | vtk
+  std::array<int, 3> dims{0, 0, 0};        // raw only (required there): samples per axis
+  std::array<double, 3> spacing{1, 1, 1};  // raw only: sample spacing (NRRD / VTK: from the header)
+  std::array<double, 3> origin{0, 0, 0};   // raw only
+  std::string type = "uint8";              // raw only: uint8 int8 uint16 int16 uint32 int32 float32 float64
+  std::string endian = "little";           // raw only
+  double iso = 0;                          // required
+  bool inside_above = true;                // `inside`: "above" (default) or "below" the iso value
+};
+
 struct JobSpec {
   int version = kJobVersion;
   std::string name;
   std::filesystem::path job_file;     // absolute
   std::filesystem::path output_root;  // the job file's folder, or --output-dir
-  std::filesystem::path input;        // resolved mesh path
+  std::filesystem::path input;        // resolved mesh path (empty for CSG and volume inputs)
+  std::shared_ptr<const CsgTree> csg;           // `input.csg`: a solid described in the job
+  std::optional<VolumeInputSpec> volume;        // `input.volume`: a sampled volume
   std::optional<std::filesystem::path> reference;
   std::vector<StageSpec> stages;
   QualityParams quality;              // the report's own parameters (`quality` key)

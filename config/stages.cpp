@@ -107,6 +107,89 @@ const ParamTable<DecimateParams>& decimate_table() {
   return t;
 }
 
+const ParamTable<RemeshParams>& remesh_table() {
+  static const ParamTable<RemeshParams> t = [] {
+    using P = RemeshParams;
+    ParamTable<P> p;
+    p.number("target_edge_length", &P::target_edge_length, 0, kInf,
+             "target edge length, input units; 0 = use target_edge_length_rel (default 0)")
+        .number("target_edge_length_rel", &P::target_edge_length_rel, 0, 1,
+                "target edge length as a fraction of the bbox diagonal (default 0.01)", true)
+        .flag("adaptive", &P::adaptive,
+              "curvature-adaptive sizes within [min, max] from approximation_error, graded (default false)")
+        .number("min_edge_length", &P::min_edge_length, 0, kInf, "smallest adaptive edge length; 0 = min_edge_length_rel (default 0)")
+        .number("min_edge_length_rel", &P::min_edge_length_rel, 0, 1, "the same as a fraction of the bbox diagonal (default 0.002)", true)
+        .number("max_edge_length", &P::max_edge_length, 0, kInf,
+                "largest adaptive edge length; 0 = max_edge_length_rel, else the target (default 0)")
+        .number("max_edge_length_rel", &P::max_edge_length_rel, 0, 1, "the same as a fraction of the bbox diagonal (default 0)")
+        .number("approximation_error", &P::approximation_error, 0, kInf,
+                "chordal deviation bound of the adaptive sizes, input units; 0 = approximation_error_rel (default 0)")
+        .number("approximation_error_rel", &P::approximation_error_rel, 0, 1,
+                "the same as a fraction of the bbox diagonal (default 0.001)", true)
+        .number("gradation", &P::gradation, 1, 10, "size gradation between neighbours, like MMG's hgrad (default 1.5)")
+        .integer("iterations", &P::iterations, 1, 200, "split / collapse / flip / relax rounds (default 10)")
+        .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
+                "feature edges by dihedral angle when no features stage ran, degrees (default 30)")
+        .number("corner_angle_deg", &P::corner_angle_deg, 0, 180, "corner angle when no features stage ran, degrees (default 60)")
+        .flag("recover_features", &P::recover_features,
+              "recover chamfered (aliased) sharp edges first: band vertices onto the tangent-plane intersection (default true)")
+        .number("recovery_edge_angle_deg", &P::recovery_edge_angle_deg, 0, 180,
+                "two normal clusters at least this far apart form a chamfered sharp edge, degrees (default 40)", true)
+        .number("recovery_cluster_angle_deg", &P::recovery_cluster_angle_deg, 0, 45,
+                "normal spread of one plane of a chamfered edge, degrees (default 8)", true)
+        .number("recovery_max_move", &P::recovery_max_move, 0, 10,
+                "largest recovery move, in local mean edge lengths (default 2)", true)
+        .flag("project", &P::project, "project the vertices back to the reference surface (default true)")
+        .number("relaxation", &P::relaxation, 0, 1, "tangential relaxation step, 1 = to the area-weighted centroid (default 1)", true);
+    return p;
+  }();
+  return t;
+}
+
+const ParamTable<IsosurfaceStageParams>& isosurface_table() {
+  static const ParamTable<IsosurfaceStageParams> t = [] {
+    using P = IsosurfaceStageParams;
+    ParamTable<P> p;
+    p.integer("resolution", &P::resolution, 0, 2048,
+              "cells along the longest side of the padded bounding box; 0 = 64 for CSG, the volume's own spacing "
+              "for a volume; more than 2048 is refused (default 0)")
+        .number("voxel_size", &P::voxel_size, 0, kInf, "cell size in input units, instead of resolution (default 0)")
+        .integer("padding_cells", &P::padding_cells, 1, 16, "empty cells around the bounding box (default 2)")
+        .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
+                "a cell whose surface normals span a cone wider than this gets a feature point (Extended Marching "
+                "Cubes); 180 = plain Marching Cubes, degrees (default 30)", true)
+        .number("corner_angle_deg", &P::corner_angle_deg, 0, 90, "a feature point is a corner beyond this, degrees (default 30)", true)
+        .number("singular_value_threshold", &P::singular_value_threshold, 0, 0.99,
+                "relative singular values dropped in the feature-point solve (default 0.1)")
+        .flag("flip_features", &P::flip_features, "flip edges so neighbouring feature points connect (default true)")
+        .count("max_faces", &P::max_faces, 1, 1e10, "cap on the output faces (default 50000000)");
+    return p;
+  }();
+  return t;
+}
+
+const ParamTable<WrapParams>& wrap_table() {
+  static const ParamTable<WrapParams> t = [] {
+    using P = WrapParams;
+    ParamTable<P> p;
+    p.integer("resolution", &P::resolution, 4, 2048,
+              "cells along the longest side of the padded bounding box; more than 2048 is refused (default 128)")
+        .number("voxel_size", &P::voxel_size, 0, kInf, "cell size in input units, instead of resolution (default 0)")
+        .integer("padding_cells", &P::padding_cells, 1, 16, "empty cells around the bounding box (default 2)")
+        .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
+                "a cell whose surface normals span a cone wider than this gets a feature point; 180 = plain "
+                "Marching Cubes, degrees (default 30)", true)
+        .number("corner_angle_deg", &P::corner_angle_deg, 0, 90, "a feature point is a corner beyond this, degrees (default 30)", true)
+        .number("singular_value_threshold", &P::singular_value_threshold, 0, 0.99,
+                "relative singular values dropped in the feature-point solve (default 0.1)")
+        .flag("flip_features", &P::flip_features, "flip edges so neighbouring feature points connect (default true)")
+        .count("max_faces", &P::max_faces, 1, 1e10, "cap on the output faces (default 50000000)")
+        .flag("keep_regions", &P::keep_regions, "output faces keep the region of the input face they came from (default true)");
+    return p;
+  }();
+  return t;
+}
+
 const ParamTable<QualityParams>& quality_table() {
   static const ParamTable<QualityParams> t = [] {
     ParamTable<QualityParams> p;
@@ -157,6 +240,23 @@ const std::vector<StageType>& stage_types() {
         "collapsed only along their line, corners fixed; distance, normal and quality bounds enforced; never flips"},
        [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(decimate_table(), o, at, out, d); },
        [] { return decimate_table().schema_properties(); }},
+      {{"remesh",
+        "feature-sensitive isotropic or curvature-adaptive remeshing (Botsch & Kobbelt 2004): split, collapse, "
+        "flip to valence 6, tangential relaxation, projection; features slide along their lines, corners fixed; "
+        "chamfered sharp edges recovered"},
+       [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(remesh_table(), o, at, out, d); },
+       [] { return remesh_table().schema_properties(); }},
+      {{"isosurface",
+        "a CSG or volume input into a closed, manifold mesh by Extended Marching Cubes (Kobbelt et al. 2001) on exact "
+        "Hermite data: feature points on sharp edges and corners; must be the first stage"},
+       [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(isosurface_table(), o, at, out, d); },
+       [] { return isosurface_table().schema_properties(); }},
+      {{"wrap",
+        "the current mesh, however dirty (holes, self-intersections, overlaps), into one closed, manifold surface "
+        "that keeps sharp edges: tri-dexels by triangle projection with a three-axis inside vote, then Extended "
+        "Marching Cubes"},
+       [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(wrap_table(), o, at, out, d); },
+       [] { return wrap_table().schema_properties(); }},
   };
   return types;
 }

@@ -7,6 +7,9 @@
 #include "pipeline/clean.h"
 #include "pipeline/decimate.h"
 #include "pipeline/features.h"
+#include "pipeline/isosurface_stage.h"
+#include "pipeline/remesh.h"
+#include "pipeline/wrap.h"
 #include "pipeline/quality.h"
 
 #include <nlohmann/json.hpp>
@@ -17,7 +20,7 @@
 
 namespace meshprep::config {
 
-using StageParams = std::variant<CleanParams, FeaturesParams, DecimateParams>;
+using StageParams = std::variant<CleanParams, FeaturesParams, DecimateParams, RemeshParams, IsosurfaceStageParams, WrapParams>;
 
 struct StageSpec {
   std::string type;     // the JSON `type`

@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Sets up (Debian packages), builds, and runs the bundled example job: cleaning a CAD-style
-# bracket export (slivers, a repeated face, a collapsed face) into a closed mesh with a report.
+# Sets up (Debian packages), builds, and runs the bundled example jobs: cleaning a CAD-style
+# bracket export (slivers, a repeated face, a collapsed face) into a closed mesh with a report,
+# and a milled block (CSG: a box minus a ball-end and a flat-end tool path and a drilled hole)
+# extracted with sharp edges by Extended Marching Cubes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh -DMESHPREP_TESTS=OFF
 ./build/service/meshprep run examples/bracket_clean.json
-echo "mesh:   examples/out/bracket_clean.stl"
-echo "report: examples/out/bracket_clean.report.json (and .report.html)"
+./build/service/meshprep run examples/milling.json
+echo "meshes:  examples/out/bracket_clean.stl, examples/out/milling.stl"
+echo "reports: examples/out/bracket_clean.report.json, examples/out/milling.report.json (and .report.html)"

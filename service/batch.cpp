@@ -10,6 +10,7 @@
 #include "service/batch_summary.h"
 #include "service/batch_worker.h"
 #include "service/sha256.h"
+#include "service/solid_input.h"
 
 #include <chrono>
 #include <csignal>
@@ -153,16 +154,15 @@ Prepared BatchRun::prepare(const PlannedJob& job) {
   config::JobSpec spec;
   try {
     spec = config::parse_job(text, dir / "job.json", popts);
-    row.input = spec.input.string();
-    Sha256 in_sha;
-    in_sha.update_file(spec.input);
+    row.input = spec.volume ? spec.volume->path.string() : spec.csg ? "csg" : spec.input.string();
+    const std::string input_sha = input_sha256(spec);
     std::string ref_sha;
     if (spec.reference) {
       Sha256 h;
       h.update_file(*spec.reference);
       ref_sha = h.hex();
     }
-    row.key = resume_key(spec.canonical_json, in_sha.hex(), ref_sha);
+    row.key = resume_key(spec.canonical_json, input_sha, ref_sha);
   } catch (const Error& e) {
     return fail(e.code(), e.where() + ": " + e.reason());
   }

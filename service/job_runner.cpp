@@ -5,16 +5,19 @@
 #include "io/mesh_io.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/csg.h"
 #include "pipeline/features.h"
 #include "pipeline/quality.h"
 #include "service/mesh_loading.h"
 #include "service/report_html.h"
 #include "service/report_json.h"
 #include "service/sha256.h"
+#include "service/solid_input.h"
 #include "service/stage_runner.h"
 
 #include <chrono>
 #include <new>
+#include <optional>
 
 namespace meshprep::service {
 
@@ -80,6 +83,26 @@ json region_summary(const Mesh& mesh) {
   for (std::size_t i = 0; i < faces.size(); ++i)
     out.push_back({{"id", i}, {"name", i < names.size() ? names[i] : "region" + std::to_string(i)}, {"faces", faces[i]}});
   return out;
+}
+
+json exact_deviation_to_json(const CsgDeviation& d) {
+  return {{"surface", "exact CSG"},
+          {"faces", d.faces},
+          {"samples", d.samples},
+          {"area", d.area},
+          {"area_fraction_over_1deg", d.share_over_1deg},
+          {"area_fraction_over_5deg", d.share_over_5deg},
+          {"area_fraction_over_10deg", d.share_over_10deg},
+          {"p50_deg", d.normal_p50_deg},
+          {"p95_deg", d.normal_p95_deg},
+          {"max_deg", d.normal_max_deg},
+          {"max_distance", d.max_distance},
+          {"rms_distance", d.rms_distance},
+          {"max_distance_rel", d.max_distance_rel},
+          {"rms_distance_rel", d.rms_distance_rel},
+          {"bbox_diagonal", d.bbox_diagonal},
+          {"crease_samples", d.crease_samples},
+          {"exact", d.exact}};
 }
 
 }  // namespace
@@ -155,9 +178,19 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     report["schema"] = kReportSchema;
     report["tool"] = {{"name", "meshprep"}, {"version", MESHPREP_VERSION}};
 
-    LoadedMesh input = load_mesh(spec.input, ctx);
-    report["input"] = input.info;
-    Mesh mesh = std::move(input.mesh);
+    Mesh mesh;
+    std::string input_sha256;
+    std::optional<SolidInput> solid;
+    if (has_solid_input(spec)) {
+      solid = load_solid(spec, ctx);
+      report["input"] = solid->info;
+      input_sha256 = solid->sha256;
+    } else {
+      LoadedMesh input = load_mesh(spec.input, ctx);
+      report["input"] = input.info;
+      input_sha256 = input.info.value("sha256", "");
+      mesh = std::move(input.mesh);
+    }
 
     std::shared_ptr<const ReferenceSurface> reference;
     std::string reference_sha256;
@@ -168,22 +201,24 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       report["reference"] = ref.info;
     }
     report["job"] = {{"name", spec.name}, {"file", spec.job_file.string()},
-                     {"hash", job_hash(spec.canonical_json, input.info.value("sha256", ""), reference_sha256)}};
+                     {"hash", job_hash(spec.canonical_json, input_sha256, reference_sha256)}};
 
     json stages = json::array();
     bool leading_clean = true;
     for (const auto& stage : spec.stages) {
-      // The reference is the cleaned input: fixed once the leading `clean` stages are done.
-      if (!reference && stage.type != "clean" && leading_clean) {
+      // The reference is the cleaned input (for a solid: the extracted surface), fixed once the
+      // leading `isosurface` and `clean` stages are done.
+      const bool leading = stage.type == "clean" || stage.type == "isosurface";
+      if (!reference && !leading && leading_clean) {
         reference = std::make_shared<ReferenceSurface>(mesh);
-        report["reference"] = {{"source", "cleaned input"}, {"faces", mesh.n_faces()}};
+        report["reference"] = {{"source", solid ? "extracted surface" : "cleaned input"}, {"faces", mesh.n_faces()}};
       }
-      leading_clean = leading_clean && stage.type == "clean";
+      leading_clean = leading_clean && leading;
       ctx.set_reference(reference);
       ctx.check_cancel();
       const auto t0 = std::chrono::steady_clock::now();
       const std::size_t faces_in = mesh.n_faces();
-      json details = run_stage(stage, mesh, ctx);
+      json details = run_stage(stage, mesh, ctx, solid ? &*solid : nullptr);
       const double dt = seconds_since(t0);
       ctx.log().info("stage {} ({}): {} -> {} faces in {:.3f} s", stage.type, stage.pointer, faces_in, mesh.n_faces(), dt);
       stages.push_back(stage_entry(stage.type, dt, faces_in, mesh.n_faces(), std::move(details)));
@@ -191,7 +226,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     report["stages"] = stages;
     if (!reference) {
       reference = std::make_shared<ReferenceSurface>(mesh);
-      report["reference"] = {{"source", "cleaned input"}, {"faces", mesh.n_faces()}};
+      report["reference"] = {{"source", solid ? "extracted surface" : "cleaned input"}, {"faces", mesh.n_faces()}};
     }
     ctx.set_reference(reference);
 
@@ -199,6 +234,10 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     const auto t_q = std::chrono::steady_clock::now();
     const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx);
     report.update(quality_to_json(quality));
+    if (solid && solid->csg) {  // against the exact analytic surface
+      const CsgDeviation d = measure_against_csg(mesh, *solid->csg);
+      report["exact_deviation"] = exact_deviation_to_json(d);
+    }
     ctx.log().info("quality report in {:.3f} s", seconds_since(t_q));
 
     outcome.gates = evaluate_gates(spec.gates, report);

@@ -1,5 +1,7 @@
 #include "service/serve_jobs.h"
 
+#include "pipeline/csg_tree.h"
+
 #include <ctime>
 #include <random>
 
@@ -59,8 +61,7 @@ config::JobSpec resolve_served_job(std::string_view spec_text, const std::string
 
   const json doc = json::parse(spec_text);  // parse_job accepted it, so this cannot fail
   config::Diagnostics diag;
-  const auto check = [&](const std::string& key, const fs::path& p) {
-    const std::string ptr = path_pointer(doc, key), raw = path_text(doc, key);
+  const auto check_at = [&](const std::string& ptr, const std::string& raw, const fs::path& p) {
     if (!path_within(base, p)) {
       diag.error(ptr, "'" + raw + "' leaves " + (upload ? "the job's uploaded files" : "the server's data root") +
                           " (paths must stay below it; '..', absolute paths and symlinks out are refused)");
@@ -70,7 +71,16 @@ config::JobSpec resolve_served_job(std::string_view spec_text, const std::string
                                   : "is not a file below the server's data root"));
     }
   };
-  check("input", spec.input);
+  const auto check = [&](const std::string& key, const fs::path& p) { check_at(path_pointer(doc, key), path_text(doc, key), p); };
+  if (spec.volume) {
+    check_at("/input/volume/path", spec.volume->path.filename().string(), spec.volume->path);
+  } else if (spec.csg) {
+    csg::for_each_node(spec.csg->root, [&](const csg::Node& node) {
+      if (const auto* m = std::get_if<csg::MeshSolid>(&node.v)) check_at("/input/csg", m->path, m->path);
+    });
+  } else {
+    check("input", spec.input);
+  }
   if (spec.reference) check("reference", *spec.reference);
   check_output_names(spec, diag);
   if (!diag.ok()) throw config::JobSpecError(upload ? "uploaded job" : "job", diag);

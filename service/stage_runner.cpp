@@ -3,6 +3,8 @@
 #include "pipeline/clean.h"
 #include "pipeline/decimate.h"
 #include "pipeline/features.h"
+#include "pipeline/remesh.h"
+#include "pipeline/wrap.h"
 #include "service/report_json.h"
 
 namespace meshprep::service {
@@ -113,6 +115,97 @@ json to_json(const DecimateResult& r) {
           {"time_s", r.time_s}};
 }
 
+json to_json(const RemeshResult& r) {
+  return {{"faces_in", r.faces_in},
+          {"faces_out", r.faces_out},
+          {"vertices_in", r.vertices_in},
+          {"vertices_out", r.vertices_out},
+          {"target_edge_length", r.target_edge_length},
+          {"min_size", r.min_size},
+          {"max_size", r.max_size},
+          {"splits", r.splits},
+          {"collapses", r.collapses},
+          {"flips", r.flips},
+          {"relax_reverted", r.relax_reverted},
+          {"iterations", r.iterations},
+          {"features_from_property", r.features_from_property},
+          {"feature_edges_in", r.feature_edges_in},
+          {"feature_edges_out", r.feature_edges_out},
+          {"corners", r.corners},
+          {"recovered_feature_vertices", r.recovered_feature_vertices},
+          {"recovered_corners", r.recovered_corners},
+          {"recovery_flips", r.recovery_flips},
+          {"recovered_feature_edges", r.recovered_feature_edges},
+          {"min_angle_deg", r.min_angle_deg},
+          {"min_angle_non_corner_deg", r.min_angle_non_corner_deg},
+          {"valence6_share", r.valence6_share},
+          {"max_distance", r.max_distance},
+          {"setup_time_s", r.setup_time_s},
+          {"recover_time_s", r.recover_time_s},
+          {"split_time_s", r.split_time_s},
+          {"collapse_time_s", r.collapse_time_s},
+          {"flip_time_s", r.flip_time_s},
+          {"relax_time_s", r.relax_time_s},
+          {"time_s", r.time_s}};
+}
+
+json to_json(const IsosurfaceResult& s) {
+  return {{"band_cells", s.band_cells},
+          {"closure_cells", s.closure_cells},
+          {"surface_cells", s.surface_cells},
+          {"loops", s.loops},
+          {"feature_loops", s.feature_loops},
+          {"edge_points", s.edge_points},
+          {"corner_points", s.corner_points},
+          {"center_points", s.center_points},
+          {"synthesized_crossings", s.synthesized_crossings},
+          {"flips", s.flips},
+          {"feature_edges", s.feature_edges},
+          {"faces", s.faces},
+          {"vertices", s.vertices},
+          {"closed", s.closed},
+          {"manifold", s.manifold},
+          {"memory_peak_bytes", s.memory_peak_bytes},
+          {"time_band_s", s.time_band_s},
+          {"time_cells_s", s.time_cells_s},
+          {"time_flip_s", s.time_flip_s},
+          {"time_mesh_s", s.time_mesh_s},
+          {"time_s", s.time_s}};
+}
+
+json to_json(const Grid& g) {
+  return {{"cells", {g.n[0] - 1, g.n[1] - 1, g.n[2] - 1}}, {"cell_size", g.h}, {"origin", {g.origin[0], g.origin[1], g.origin[2]}}};
+}
+
+json to_json(const IsosurfaceStageResult& r) {
+  return {{"grid", to_json(r.grid)},
+          {"crossings", r.crossings},
+          {"dexel_bytes", r.dexel_bytes},
+          {"dexel_time_s", r.dexel_time_s},
+          {"surface", to_json(r.surface)},
+          {"time_s", r.time_s}};
+}
+
+json to_json(const WrapResult& r) {
+  return {{"faces_in", r.faces_in},
+          {"faces_out", r.faces_out},
+          {"vertices_out", r.vertices_out},
+          {"grid_vertices", r.grid_vertices},
+          {"voxel_size", r.voxel_size},
+          {"dexels", {{"triangles", r.dexels.triangles},
+                      {"raw_hits", r.dexels.raw_hits},
+                      {"crossings", r.dexels.crossings},
+                      {"disagreeing_vertices", r.dexels.disagreeing_vertices},
+                      {"lines_rebuilt", r.dexels.lines_rebuilt},
+                      {"synthesized", r.dexels.synthesized},
+                      {"dropped", r.dexels.dropped},
+                      {"memory_peak_bytes", r.dexels.memory_peak_bytes},
+                      {"time_s", r.dexels.time_s}}},
+          {"surface", to_json(r.surface)},
+          {"time_dexels_s", r.time_dexels_s},
+          {"time_s", r.time_s}};
+}
+
 template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
@@ -122,10 +215,16 @@ Overloaded(F...) -> Overloaded<F...>;
 
 }  // namespace
 
-json run_stage(const config::StageSpec& stage, Mesh& mesh, Context& ctx) {
+json run_stage(const config::StageSpec& stage, Mesh& mesh, Context& ctx, const SolidInput* solid) {
   return std::visit(Overloaded{[&](const CleanParams& p) { return to_json(clean(mesh, p, ctx)); },
                                [&](const FeaturesParams& p) { return to_json(detect_features(mesh, p, ctx)); },
-                               [&](const DecimateParams& p) { return to_json(decimate(mesh, p, ctx)); }},
+                               [&](const DecimateParams& p) { return to_json(decimate(mesh, p, ctx)); },
+                               [&](const RemeshParams& p) { return to_json(remesh(mesh, p, ctx)); },
+                               [&](const WrapParams& p) { return to_json(wrap(mesh, p, ctx)); },
+                               [&](const IsosurfaceStageParams& p) {
+                                 if (!solid) throw Error(ExitCode::InvalidJob, stage.pointer, "'isosurface' needs a CSG or volume input");
+                                 return to_json(run_isosurface(p, *solid, mesh, ctx));
+                               }},
                     stage.params);
 }
 

@@ -5,11 +5,13 @@
 #include "config/stages.h"
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
+#include "service/solid_input.h"
 
 #include <nlohmann/json.hpp>
 
 namespace meshprep::service {
 
-nlohmann::json run_stage(const config::StageSpec& stage, Mesh& mesh, Context& ctx);
+// `solid` is the job's CSG or volume input (null for a mesh input); only `isosurface` reads it.
+nlohmann::json run_stage(const config::StageSpec& stage, Mesh& mesh, Context& ctx, const SolidInput* solid = nullptr);
 
 }  // namespace meshprep::service

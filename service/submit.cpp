@@ -1,5 +1,7 @@
 #include "service/submit.h"
 
+#include "pipeline/csg_tree.h"
+
 #include "config/job_spec.h"
 #include "io/atomic_file.h"
 #include "service/http_auth.h"
@@ -38,7 +40,19 @@ json upload_document(const fs::path& job_file, const config::JobSpec& spec, std:
     if (doc[key].is_object()) doc[key]["path"] = name;
     else doc[key] = name;
   };
-  rename_path("input", spec.input, spec.input.filename().string());
+  if (spec.volume) {
+    std::string name = spec.volume->path.filename().string();
+    files.push_back({spec.volume->path, name});
+    doc["input"]["volume"]["path"] = name;
+  } else if (spec.csg) {
+    csg::for_each_node(spec.csg->root, [&](const csg::Node& node) {
+      if (std::holds_alternative<csg::MeshSolid>(node.v))
+        throw Error(ExitCode::InvalidJob, "/input/csg",
+                    "submit cannot upload the mesh files of a CSG input yet; run it with `meshprep run` or `batch`");
+    });
+  } else {
+    rename_path("input", spec.input, spec.input.filename().string());
+  }
   if (spec.reference) rename_path("reference", *spec.reference, spec.reference->filename().string());
   const auto relative_output = [&](const char* key, const fs::path& p) {
     doc["output"][key] = fs::relative(p, fs::weakly_canonical(spec.output_root)).generic_string();

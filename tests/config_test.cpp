@@ -2,6 +2,7 @@
 // with a did-you-mean, ranges and types checked, paths resolved and kept inside the output root,
 // hostile documents (deep nesting, oversize) refused cleanly.
 #include "config/job_spec.h"
+#include "pipeline/csg_tree.h"
 
 #include <gtest/gtest.h>
 
@@ -97,7 +98,7 @@ TEST(JobSpec, UnknownKeysGetDidYouMean) {
 
 TEST(JobSpec, MissingAndMistypedTopLevelKeys) {
   Diagnostics d = errors_of(R"({"input": 3, "stages": {}, "version": "1"})");
-  EXPECT_TRUE(has(d, "/input", "must be an object")) << d.summary();
+  EXPECT_TRUE(has(d, "/input", "must be a path or an object")) << d.summary();
   EXPECT_TRUE(has(d, "/stages", "must be an array")) << d.summary();
   EXPECT_TRUE(has(d, "/version", "must be an integer")) << d.summary();
   EXPECT_TRUE(has(d, "", "missing required key 'output'")) << d.summary();
@@ -224,4 +225,88 @@ TEST(JobSchema, ShippedSchemaFileMatchesTheParser) {
   const auto file = nlohmann::json::parse(in);
   EXPECT_EQ(file, meshprep::config::job_schema())
       << "config/job.schema.json is stale: regenerate with `meshprep schema job > config/job.schema.json`";
+}
+
+// Solid inputs: a CSG tree or a sampled volume, turned into a mesh by a leading isosurface stage.
+static std::string solid_job(const std::string& input, const std::string& stages) {
+  return R"({"version": 1, "input": )" + input + R"(, "stages": )" + stages +
+         R"(, "output": {"mesh": "out/part.stl", "report": "out/report.json"}})";
+}
+
+TEST(JobSpec, CsgInputWithIsosurfaceStageParses) {
+  const JobSpec spec = parse_job(
+      solid_job(R"({"csg": {"difference": [{"box": {"min": [0,0,0], "max": [2,2,1]}},
+                                         {"cylinder": {"a": [1,1,-1], "b": [1,1,2], "radius": 0.4}},
+                                         {"mesh": {"path": "tool.stl"}}]}})",
+                R"([{"type": "isosurface", "resolution": 96, "feature_angle_deg": 25}, {"type": "remesh"}])"),
+      kJob);
+  ASSERT_TRUE(spec.csg);
+  EXPECT_TRUE(spec.input.empty());
+  ASSERT_EQ(spec.stages.size(), 2u);
+  const auto& iso = std::get<meshprep::IsosurfaceStageParams>(spec.stages[0].params);
+  EXPECT_EQ(iso.resolution, 96);
+  EXPECT_EQ(iso.feature_angle_deg, 25);
+  // A mesh primitive's path is resolved against the job's folder.
+  std::string mesh_path;
+  meshprep::csg::for_each_node(spec.csg->root, [&](const meshprep::csg::Node& n) {
+    if (const auto* m = std::get_if<meshprep::csg::MeshSolid>(&n.v)) mesh_path = m->path;
+  });
+  EXPECT_EQ(mesh_path, "/jobs/car/tool.stl");
+}
+
+TEST(JobSpec, BadCsgIsRefusedWithPointers) {
+  const Diagnostics d = errors_of(solid_job(
+      R"({"csg": {"union": [{"sphre": {"center": [0,0,0], "radius": 1}},
+                            {"sphere": {"center": [0,0,0], "radius": -1}}]}})",
+      R"([{"type": "isosurface", "resolution": 5000}])"));
+  EXPECT_TRUE(has(d, "/input/csg/union/0/sphre", "did you mean 'sphere'")) << d.summary();
+  EXPECT_TRUE(has(d, "/input/csg/union/1/sphere/radius", "")) << d.summary();
+  EXPECT_TRUE(has(d, "/stages/0/resolution", "")) << d.summary();
+}
+
+TEST(JobSpec, SolidInputsNeedALeadingIsosurfaceStage) {
+  const std::string csg = R"({"csg": {"sphere": {"center": [0,0,0], "radius": 1}}})";
+  EXPECT_TRUE(has(errors_of(solid_job(csg, R"([{"type": "remesh"}])")), "/stages", "isosurface"));
+  EXPECT_TRUE(has(errors_of(solid_job(csg, R"([{"type": "isosurface"}, {"type": "isosurface"}])")), "/stages/1",
+                  "first stage"));
+  // A mesh input has nothing to extract from: wrap is the stage for meshes.
+  EXPECT_TRUE(has(errors_of(minimal(R"([{"type": "isosurface"}])")), "/stages/0", "wrap"));
+  EXPECT_TRUE(has(errors_of(solid_job(R"({"path": "a.stl", "csg": {"sphere": {"center": [0,0,0], "radius": 1}}})",
+                                      R"([{"type": "isosurface"}])")),
+                  "/input", "only one"));
+}
+
+TEST(JobSpec, VolumeInputIsReadAndChecked) {
+  const JobSpec spec = parse_job(
+      solid_job(R"({"volume": {"path": "ct/tooth.raw", "dims": [103, 94, 161], "type": "uint8",
+                               "spacing": [1, 1, 1], "iso": 100, "inside": "above"}})",
+                R"([{"type": "isosurface"}])"),
+      kJob);
+  ASSERT_TRUE(spec.volume);
+  EXPECT_EQ(spec.volume->path, fs::path("/jobs/car/ct/tooth.raw"));
+  EXPECT_EQ(spec.volume->format, "raw");
+  EXPECT_EQ(spec.volume->dims[2], 161);
+  EXPECT_EQ(spec.volume->iso, 100);
+  const Diagnostics d = errors_of(solid_job(
+      R"({"volume": {"path": "v.raw", "dims": [10, 1.5, 4], "type": "uint9", "inside": "abov"}})",
+      R"([{"type": "isosurface"}])"));
+  EXPECT_TRUE(has(d, "/input/volume/dims/1", "integer")) << d.summary();
+  EXPECT_TRUE(has(d, "/input/volume/type", "uint8")) << d.summary();
+  EXPECT_TRUE(has(d, "/input/volume/inside", "above")) << d.summary();
+  EXPECT_TRUE(has(d, "/input/volume", "missing required key 'iso'")) << d.summary();
+}
+
+TEST(JobSpec, RemeshAndWrapParamsAreRead) {
+  const JobSpec spec = parse_job(minimal(R"([{"type": "wrap", "resolution": 256, "keep_regions": false},
+                                             {"type": "remesh", "target_edge_length_rel": 0.005, "adaptive": true,
+                                              "iterations": 5}])"),
+                                 kJob);
+  const auto& w = std::get<meshprep::WrapParams>(spec.stages[0].params);
+  EXPECT_EQ(w.resolution, 256);
+  EXPECT_FALSE(w.keep_regions);
+  const auto& r = std::get<meshprep::RemeshParams>(spec.stages[1].params);
+  EXPECT_EQ(r.target_edge_length_rel, 0.005);
+  EXPECT_TRUE(r.adaptive);
+  EXPECT_EQ(r.iterations, 5);
+  EXPECT_TRUE(has(errors_of(minimal(R"([{"type": "remesh", "iteratons": 3}])")), "/stages/0/iteratons", "iterations"));
 }

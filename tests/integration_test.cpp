@@ -1,6 +1,7 @@
 // Whole jobs on real meshes (../shared/data/meshes; skipped when absent) and on the bundled
 // example, judged by our report and by OpenFOAM's surfaceCheck, the CFD community's own judge of
 // a surface (skipped when OpenFOAM is not installed).
+#include "tests/support/foam.h"
 #include "tests/support/process.h"
 
 #include <gtest/gtest.h>
@@ -9,8 +10,11 @@
 #include <filesystem>
 
 namespace fs = std::filesystem;
+using meshprep::test::have_surface_check;
 using meshprep::test::read_text;
 using meshprep::test::run_command;
+using meshprep::test::surface_check;
+using meshprep::test::SurfaceCheck;
 using meshprep::test::TempDir;
 using meshprep::test::write_text;
 using nlohmann::json;
@@ -19,27 +23,6 @@ namespace {
 
 const fs::path kShared = MESHPREP_SHARED_MESHES;
 const fs::path kRepo = fs::path(MESHPREP_TEST_DATA).parent_path().parent_path();
-const char* kFoamRc = "/usr/share/openfoam/etc/bashrc";
-
-bool have_surface_check() { return fs::exists(kFoamRc) && fs::exists("/usr/bin/surfaceCheck"); }
-
-struct SurfaceCheck {
-  bool closed = false, no_illegal = false;
-  std::string log;
-};
-
-// surfaceCheck always exits 0; its verdicts are in the text.
-SurfaceCheck surface_check(const fs::path& mesh) {
-  TempDir dir("surfacecheck");
-  const auto r = run_command("bash -c 'source " + std::string(kFoamRc) + " >/dev/null 2>&1; cd " + dir.path().string() +
-                             " && surfaceCheck " + mesh.string() + "'");
-  SurfaceCheck s;
-  s.log = r.out + r.err;
-  s.closed = s.log.find("Surface is closed. All edges connected to two faces.") != std::string::npos;
-  s.no_illegal = s.log.find("Surface has no illegal triangles.") != std::string::npos;
-  return s;
-}
-
 struct JobRun {
   int exit_code = -1;
   json summary, report;

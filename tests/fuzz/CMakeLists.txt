@@ -13,3 +13,8 @@ add_custom_target(fuzz_readers DEPENDS fuzz_stl fuzz_obj fuzz_ply fuzz_off fuzz_
 add_executable(fuzz_job fuzz_job.cpp)
 target_link_libraries(fuzz_job PRIVATE meshprep_config meshprep_warnings)
 target_link_options(fuzz_job PRIVATE -fsanitize=fuzzer)
+
+# The volume readers (NRRD, legacy VTK) and volume_dexels on what they read.
+add_executable(fuzz_nrrd fuzz_nrrd.cpp)
+target_link_libraries(fuzz_nrrd PRIVATE meshprep_io meshprep_pipeline meshprep_warnings)
+target_link_options(fuzz_nrrd PRIVATE -fsanitize=fuzzer)

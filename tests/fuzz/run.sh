@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Builds the reader and job-parser fuzzers with clang (build-fuzz/, ASan+UBSan+libFuzzer) and runs each for
 # SECONDS (default 20) from the committed seeds. Crashes are written to build-fuzz/fuzz-artifacts/.
-# Usage: tests/fuzz/run.sh [SECONDS] [format ...]   (targets: stl obj ply off gz job)
+# Usage: tests/fuzz/run.sh [SECONDS] [format ...]   (targets: stl obj ply off gz job nrrd)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 seconds="${1:-20}"
 shift || true
 formats=("$@")
-[ ${#formats[@]} -eq 0 ] && formats=(stl obj ply off gz job)
+[ ${#formats[@]} -eq 0 ] && formats=(stl obj ply off gz job nrrd)
 build="${MESHPREP_FUZZ_BUILD:-$root/build-fuzz}"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DMESHPREP_FUZZ=ON -DMESHPREP_TESTS=ON >/dev/null

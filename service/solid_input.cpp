@@ -1,0 +1,158 @@
+#include "service/solid_input.h"
+
+#include "io/mesh_io.h"
+#include "io/volume_io.h"
+#include "pipeline/csg.h"
+#include "pipeline/dexel.h"
+#include "pipeline/isosurface.h"
+#include "service/sha256.h"
+
+#include <chrono>
+
+namespace meshprep::service {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void require_file(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw Error(ExitCode::InvalidInput, path.string(), "no such file (or not a regular file)");
+}
+
+json volume_info(const Volume& v) {
+  const auto [lo, hi] = volume_bounds(v);
+  return {{"dims", v.dims},
+          {"spacing", {v.spacing[0], v.spacing[1], v.spacing[2]}},
+          {"origin", {v.origin[0], v.origin[1], v.origin[2]}},
+          {"bbox_min", {lo[0], lo[1], lo[2]}},
+          {"bbox_max", {hi[0], hi[1], hi[2]}}};
+}
+
+}  // namespace
+
+bool has_solid_input(const config::JobSpec& spec) { return spec.csg || spec.volume; }
+
+std::string input_sha256(const config::JobSpec& spec) {
+  Sha256 sha;
+  if (spec.csg) {
+    bool any = false;
+    csg::for_each_node(spec.csg->root, [&](const csg::Node& node) {
+      if (const auto* m = std::get_if<csg::MeshSolid>(&node.v)) {
+        Sha256 file;
+        file.update_file(m->path);
+        sha.update(file.hex());
+        any = true;
+      }
+    });
+    return any ? sha.hex() : "";
+  }
+  sha.update_file(spec.volume ? spec.volume->path : spec.input);
+  return sha.hex();
+}
+
+SolidInput load_solid(const config::JobSpec& spec, Context& ctx) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SolidInput out;
+  Sha256 files;
+  if (spec.csg) {
+    auto tree = std::make_shared<CsgTree>(*spec.csg);
+    json meshes = json::array();
+    std::size_t primitives = 0;
+    csg::for_each_node(tree->root, [&](csg::Node& node) {
+      if (std::holds_alternative<csg::Union>(node.v) || std::holds_alternative<csg::Intersection>(node.v) ||
+          std::holds_alternative<csg::Difference>(node.v) || std::holds_alternative<csg::Transform>(node.v))
+        return;
+      ++primitives;
+      auto* m = std::get_if<csg::MeshSolid>(&node.v);
+      if (!m) return;
+      const fs::path path(m->path);
+      require_file(path);
+      io::ReadInfo read;
+      auto soup = std::make_shared<TriangleSoup>(io::read_mesh(path, {}, &read));
+      Sha256 sha;
+      sha.update_file(path);
+      files.update(sha.hex());
+      meshes.push_back({{"path", m->path}, {"triangles", read.triangles}, {"sha256", sha.hex()}});
+      m->soup = std::move(soup);
+    });
+    const auto [lo, hi] = csg_bounds(*tree);
+    out.csg = std::move(tree);
+    out.info = {{"kind", "csg"},
+                {"primitives", primitives},
+                {"meshes", meshes},
+                {"bbox_min", {lo[0], lo[1], lo[2]}},
+                {"bbox_max", {hi[0], hi[1], hi[2]}}};
+    if (!meshes.empty()) out.sha256 = files.hex();
+  } else if (spec.volume) {
+    const config::VolumeInputSpec& vs = *spec.volume;
+    require_file(vs.path);
+    Volume volume;
+    if (vs.format == "raw") {
+      io::VoxelType type{};
+      io::Endian endian{};
+      io::parse_voxel_type(vs.type, type);
+      io::parse_endian(vs.endian, endian);
+      volume = io::read_volume_raw(vs.path, vs.dims, Vec3(vs.spacing[0], vs.spacing[1], vs.spacing[2]),
+                                   Vec3(vs.origin[0], vs.origin[1], vs.origin[2]), type, endian);
+    } else {
+      volume = io::read_volume(vs.path);
+    }
+    Sha256 sha;
+    sha.update_file(vs.path);
+    out.sha256 = sha.hex();
+    out.iso = vs.iso;
+    out.inside_above = vs.inside_above;
+    out.info = volume_info(volume);
+    out.info["kind"] = "volume";
+    out.info["path"] = vs.path.string();
+    out.info["volume_format"] = vs.format;
+    out.info["iso"] = vs.iso;
+    out.info["inside"] = vs.inside_above ? "above" : "below";
+    out.info["sha256"] = out.sha256;
+    out.volume = std::make_shared<Volume>(std::move(volume));
+  } else {
+    throw Error(ExitCode::Processing, "input", "the job has no CSG or volume input");
+  }
+  out.info["time_s"] = seconds_since(t0);
+  ctx.log().info("read {} input in {:.3f} s", out.info["kind"].get<std::string>(), out.info["time_s"].get<double>());
+  return out;
+}
+
+IsosurfaceStageResult run_isosurface(const IsosurfaceStageParams& params, const SolidInput& solid, Mesh& mesh,
+                                     Context& ctx) {
+  const auto t0 = std::chrono::steady_clock::now();
+  IsosurfaceStageResult r;
+  TriDexel dexels;
+  if (solid.csg) {
+    const auto [lo, hi] = csg_bounds(*solid.csg);
+    r.grid = make_grid(lo, hi, params.grid());
+    dexels = csg_dexels(*solid.csg, r.grid);
+  } else if (solid.volume) {
+    const auto [lo, hi] = volume_bounds(*solid.volume);
+    GridParams gp = params.grid();
+    if (params.resolution == 0 && params.voxel_size == 0)  // automatic: the volume's own sampling
+      gp.voxel_size = volume_grid_params(*solid.volume).voxel_size;
+    r.grid = make_grid(lo, hi, gp);
+    dexels = volume_dexels(*solid.volume, solid.iso, r.grid, solid.inside_above);
+  } else {
+    throw Error(ExitCode::InvalidJob, "isosurface", "needs a CSG or volume input");
+  }
+  r.crossings = dexels.crossing_count();
+  r.dexel_bytes = dexels.memory_bytes();
+  r.dexel_time_s = seconds_since(t0);
+  ctx.log().info("isosurface: {} on a {}x{}x{} grid (cell {:g}): {} crossings in {:.3f} s", solid.csg ? "CSG" : "volume",
+                 r.grid.n[0] - 1, r.grid.n[1] - 1, r.grid.n[2] - 1, r.grid.h, r.crossings, r.dexel_time_s);
+  ctx.check_cancel();
+  r.surface = extract_isosurface(dexels, params.extraction(), mesh, ctx);
+  r.time_s = seconds_since(t0);
+  return r;
+}
+
+}  // namespace meshprep::service
