@@ -207,6 +207,18 @@ double sweep_signed_distance(const Prim& s, const Vec3& x, double* tau_out) {
   double tau = 0.5 * (a + b), best = f(tau);
   for (double t : {0.0, 1.0})
     if (const double ft = f(t); ft < best) best = ft, tau = t;
+  // Inside, the depth is flat in τ where an end face is nearest (a point on the floor has depth
+  // 0 under every tool position covering it), and the search may stop at a position whose side
+  // wall touches the point. Prefer the position with the axis horizontally nearest, when it is
+  // as deep, so the floor or top face (not a side wall) is the closest feature.
+  // Points on the surface up to rounding (|best| within tol) are treated the same way.
+  const double vxy2 = v[0] * v[0] + v[1] * v[1];
+  const double tol = 1e-12 * (s.r + std::abs(s.z1 - s.z0));
+  if (best <= tol && vxy2 > 0) {
+    const Vec3 e = x - s.p0;
+    const double txy = std::clamp((e[0] * v[0] + e[1] * v[1]) / vxy2, 0.0, 1.0);
+    if (f(txy) <= best + tol) tau = txy;
+  }
   if (tau_out) *tau_out = tau;
   return best;
 }

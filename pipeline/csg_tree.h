@@ -105,13 +105,16 @@ struct Node {
 template <class N, class Fn>
 void for_each_node(N& node, Fn&& fn) {
   fn(node);
-  auto* kids = static_cast<std::conditional_t<std::is_const_v<N>, const std::vector<Node>*, std::vector<Node>*>>(nullptr);
-  if (const auto* u = std::get_if<Union>(&node.v)) kids = &u->children;
-  else if (const auto* i = std::get_if<Intersection>(&node.v)) kids = &i->children;
-  else if (const auto* d = std::get_if<Difference>(&node.v)) kids = &d->children;
-  else if (const auto* t = std::get_if<Transform>(&node.v)) kids = &t->child;
-  if (kids)
-    for (const auto& k : *kids) for_each_node(k, fn);
+  std::visit(
+      [&](auto& x) {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, Union> || std::is_same_v<T, Intersection> || std::is_same_v<T, Difference>) {
+          for (auto& k : x.children) for_each_node(k, fn);
+        } else if constexpr (std::is_same_v<T, Transform>) {
+          for (auto& k : x.child) for_each_node(k, fn);
+        }
+      },
+      node.v);
 }
 
 }  // namespace csg
