@@ -1,0 +1,183 @@
+// Whole jobs with the remesh, isosurface and wrap stages: the bundled milling example, CAD exports
+// through clean → features → remesh, dirty meshes wrapped, a CT volume extracted. Each is judged
+// by our report and by OpenFOAM's surfaceCheck (skipped when not installed); real meshes come from
+// ../shared/data/meshes (skipped when absent).
+#include "tests/support/foam.h"
+#include "tests/support/process.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+namespace fs = std::filesystem;
+using meshprep::test::have_surface_check;
+using meshprep::test::read_text;
+using meshprep::test::run_command;
+using meshprep::test::surface_check;
+using meshprep::test::SurfaceCheck;
+using meshprep::test::TempDir;
+using meshprep::test::write_text;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kShared = MESHPREP_SHARED_MESHES;
+const fs::path kRepo = fs::path(MESHPREP_TEST_DATA).parent_path().parent_path();
+
+struct JobRun {
+  int exit_code = -1;
+  json summary, report;
+  fs::path mesh;
+  std::string err;
+};
+
+// Runs `job` (its output keys are filled in: out.stl, report.json) in a fresh folder under `dir`.
+JobRun run_job(const TempDir& dir, const std::string& name, json job) {
+  job["version"] = 1;
+  job["output"] = {{"mesh", name + ".stl"}, {"report", name + ".report.json"}};
+  write_text(dir / (name + ".json"), job.dump(2));
+  JobRun run;
+  const auto r = run_command(std::string(MESHPREP_BINARY) + " run " + (dir / (name + ".json")).string());
+  run.exit_code = r.exit_code;
+  run.err = r.err;
+  if (!r.out.empty()) run.summary = json::parse(r.out, nullptr, false);
+  if (fs::exists(dir / (name + ".report.json"))) run.report = json::parse(read_text(dir / (name + ".report.json")));
+  run.mesh = dir / (name + ".stl");
+  return run;
+}
+
+void expect_surface_check_accepts(const fs::path& mesh) {
+  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
+  const SurfaceCheck sc = surface_check(mesh);
+  EXPECT_TRUE(sc.closed) << sc.log;
+  EXPECT_TRUE(sc.no_illegal) << sc.log;
+}
+
+void expect_closed_manifold(const json& report) {
+  EXPECT_EQ(report["topology"]["closed"], true);
+  EXPECT_EQ(report["topology"]["manifold"], true);
+  EXPECT_EQ(report["topology"]["boundary_edges"], 0);
+  EXPECT_EQ(report["topology"]["nonmanifold_edges"], 0);
+  EXPECT_EQ(report["triangle_quality"]["degenerate_faces"], 0);
+}
+
+#define REQUIRE_SHARED(name)                                                 \
+  if (!fs::exists(kShared / (name))) GTEST_SKIP() << "no " << (kShared / (name)) << " (../shared absent)"
+
+}  // namespace
+
+// The bundled milling job: a block minus a ball-end path, a flat-end path and a drilled hole.
+TEST(Example, MillingJobKeepsItsRidgesAndSurfaceCheckAcceptsIt) {
+  TempDir out("milling");
+  const auto r = run_command(std::string(MESHPREP_BINARY) + " run --output-dir " + out.path().string() + " " +
+                             (kRepo / "examples/milling.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json report = json::parse(read_text(out / "out/milling.report.json"));
+  expect_closed_manifold(report);
+  EXPECT_EQ(report["topology"]["components"], 1);
+  const json& iso = report["stages"][0]["details"];
+  EXPECT_GT(iso["surface"]["edge_points"].get<int>(), 500);  // the ridges the tools leave
+  EXPECT_GT(iso["surface"]["corner_points"].get<int>(), 4);
+  // Against the exact surface: normals right almost everywhere, distance well under a cell.
+  const json& exact = report["exact_deviation"];
+  EXPECT_LT(exact["area_fraction_over_5deg"].get<double>(), 0.002) << exact.dump(2);
+  EXPECT_LT(exact["max_distance_rel"].get<double>(), 0.005) << exact.dump(2);
+  expect_surface_check_accepts(out / "out/milling.stl");
+}
+
+// Planar, cylindrical and spherical parts at 64 cells: Extended Marching Cubes against plain
+// Marching Cubes (feature_angle_deg 180) on the same exact Hermite data.
+TEST(Isosurface, FeaturePointsRemoveTheNormalNoiseOfMarchingCubes) {
+  TempDir dir("emc_vs_mc");
+  const json csg = json::parse(R"({"difference": [
+      {"union": [{"box": {"min": [0,0,0], "max": [4,3,2]}}, {"sphere": {"center": [4,1.5,1], "radius": 1.2}}]},
+      {"cylinder": {"a": [1.5,1.5,-1], "b": [1.5,1.5,3], "radius": 0.7}}]})");
+  double share[2] = {0, 0}, dist[2] = {0, 0};
+  for (int mc = 0; mc < 2; ++mc) {
+    const JobRun run = run_job(dir, mc ? "mc" : "emc",
+                               {{"input", {{"csg", csg}}},
+                                {"stages", {{{"type", "isosurface"}, {"resolution", 64},
+                                             {"feature_angle_deg", mc ? 180 : 30}}}}});
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    expect_closed_manifold(run.report);
+    EXPECT_EQ(run.report["topology"]["genus"], 1);
+    share[mc] = run.report["exact_deviation"]["area_fraction_over_5deg"];
+    dist[mc] = run.report["exact_deviation"]["max_distance_rel"];
+  }
+  // Measured: EMC 0.22 %, MC 6.7 % of the area more than 5 degrees off; distance 0.20 % / 0.48 %.
+  EXPECT_LT(share[0], 0.003);
+  EXPECT_GT(share[1], 0.03);
+  EXPECT_GT(share[1], 10 * share[0]);
+  EXPECT_LT(dist[0], 0.005);
+  EXPECT_LT(dist[0], dist[1]);
+}
+
+TEST(Isosurface, BadCsgIsAnInvalidJobWithPointers) {
+  TempDir dir("bad_csg");
+  const JobRun run = run_job(dir, "bad",
+                             {{"input", {{"csg", {{"union", {{{"sphre", {{"center", {0, 0, 0}}, {"radius", 1}}}},
+                                                             {{"cylinder", {{"a", {0, 0, 0}}, {"b", {0, 0, 1}}, {"radius", -2}}}}}}}}}},
+                              {"stages", {{{"type", "isosurface"}, {"resolution", 100000}}}}});
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("/input/csg/union/0/sphre"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("did you mean 'sphere'"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("/input/csg/union/1/cylinder/radius"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("/stages/0/resolution"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(run.mesh));
+}
+
+// Sampled volumes: a CT scan (raw) and an NRRD ball.
+TEST(Isosurface, CtToothVolumeGivesAClosedSurface) {
+  REQUIRE_SHARED("tooth_103x94x161_uint8.raw");
+  TempDir dir("tooth");
+  const JobRun run = run_job(
+      dir, "tooth",
+      {{"input", {{"volume", {{"path", (kShared / "tooth_103x94x161_uint8.raw").string()}, {"dims", {103, 94, 161}},
+                              {"type", "uint8"}, {"iso", 100}}}}},
+       {"stages", {{{"type", "isosurface"}}}}});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  expect_closed_manifold(run.report);
+  EXPECT_EQ(run.report["input"]["kind"], "volume");
+  EXPECT_GT(run.report["topology"]["faces"].get<int>(), 50000);
+}
+
+TEST(Isosurface, NrrdBallGivesOneClosedSphere) {
+  REQUIRE_SHARED("BallBinary30x30x30.nrrd");
+  TempDir dir("ball");
+  const JobRun run = run_job(dir, "ball",
+                             {{"input", {{"volume", {{"path", (kShared / "BallBinary30x30x30.nrrd").string()}, {"iso", 0.5}}}}},
+                              {"stages", {{{"type", "isosurface"}}}}});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  expect_closed_manifold(run.report);
+  EXPECT_EQ(run.report["topology"]["components"], 1);
+  EXPECT_EQ(run.report["topology"]["genus"], 0);
+  expect_surface_check_accepts(run.mesh);
+}
+
+// Wrapping dirty meshes into one closed surface.
+TEST(Wrap, BrokenPrintModelBecomesClosedAndSurfaceCheckAcceptsIt) {
+  REQUIRE_SHARED("thingi10k_1038439.stl");
+  TempDir dir("wrap_thingi");
+  const JobRun run = run_job(dir, "thingi",
+                             {{"input", (kShared / "thingi10k_1038439.stl").string()},
+                              {"stages", {{{"type", "wrap"}, {"resolution", 256}}}},
+                              {"gates", {{"closed", true}, {"manifold", true}}}});
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
+  expect_closed_manifold(run.report);
+  expect_surface_check_accepts(run.mesh);
+}
+
+TEST(Wrap, MotorBikeBecomesClosedAndSurfaceCheckAcceptsIt) {
+  REQUIRE_SHARED("motorBike.obj.gz");
+  TempDir dir("wrap_moto");
+  const JobRun run = run_job(dir, "moto",
+                             {{"input", (kShared / "motorBike.obj.gz").string()},
+                              {"stages", {{{"type", "wrap"}, {"resolution", 256}}}},
+                              {"gates", {{"closed", true}, {"manifold", true}}}});
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
+  expect_closed_manifold(run.report);
+  const json& wrap = run.report["stages"][0]["details"];
+  EXPECT_GT(wrap["dexels"]["disagreeing_vertices"].get<int>(), 0);  // the input is dirty: the vote mattered
+  expect_surface_check_accepts(run.mesh);
+}
