@@ -217,7 +217,7 @@ CsgDeviation measure_against_csg(const Mesh& mesh, const CsgTree& tree, const Cs
   // Vertex distances (for the max).
   std::vector<Vec3> verts;
   for (const auto v : mesh.vertices())
-    if (!mesh.status(v).deleted()) verts.push_back(mesh.point(v));
+    if (!mesh.status(v).deleted() && !mesh.is_isolated(v)) verts.push_back(mesh.point(v));  // surface vertices only
   std::vector<double> vdist(verts.size(), 0);
   parallel_for_range(verts.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) vdist[i] = M.closest(verts[i]).distance;

@@ -207,6 +207,20 @@ double sweep_signed_distance(const Prim& s, const Vec3& x, double* tau_out) {
   double tau = 0.5 * (a + b), best = f(tau);
   for (double t : {0.0, 1.0})
     if (const double ft = f(t); ft < best) best = ft, tau = t;
+  // The minimum may be flat (a point on the floor or top of the swept tool is on the surface of
+  // a whole range of tool positions): take the middle of the range, where the point is deepest
+  // inside the tool's other faces, so the closest face (and its normal) is the swept one.
+  const double tol = 1e-12 * std::max({s.r, s.z1 - s.z0, v.norm()});
+  auto edge = [&](double inside, double outside) {  // f(inside) <= best + tol < f(outside)
+    if (f(outside) <= best + tol) return outside;
+    for (int it = 0; it < 60; ++it) {
+      const double m = 0.5 * (inside + outside);
+      (f(m) <= best + tol ? inside : outside) = m;
+    }
+    return inside;
+  };
+  const double lo = edge(tau, 0.0), hi = edge(tau, 1.0);
+  if (hi - lo > 1e-9) tau = 0.5 * (lo + hi), best = std::min(best, f(tau));
   if (tau_out) *tau_out = tau;
   return best;
 }

@@ -575,6 +575,80 @@ TEST(CsgMeasure, CompositeBoundaryAndCreases) {
   EXPECT_EQ(bulge.share_over_1deg, 0);
 }
 
+// A torus tessellation against the CSG torus: every sample's distance is its tube distance
+// | |x - q| - r | (q the nearest point of the centre circle), computed independently here.
+TEST(CsgMeasure, TorusTessellationAgainstTorus) {
+  const double R = 3, r = 1;
+  const Mesh m = test::to_mesh(test::torus(R, r, 48, 24));
+  CsgMeasureParams p;
+  p.samples_per_face = 1;
+  const CsgDeviation d = measure_against_csg(m, tree(Node{csg::Torus{Vec3(0, 0, 0), Vec3(0, 0, 1), R, r}}), p);
+  double maxd = 0;
+  for (const auto f : m.faces()) {
+    Vec3 v[3];
+    int k = 0;
+    for (const auto vh : m.fv_range(f)) v[k++] = m.point(vh);
+    const Vec3 x = (v[0] + v[1] + v[2]) / 3;
+    const double rho = std::hypot(x[0], x[1]);
+    const Vec3 q(x[0] * R / rho, x[1] * R / rho, 0);
+    maxd = std::max(maxd, std::abs((x - q).norm() - r));
+  }
+  EXPECT_GT(maxd, 1e-3);
+  EXPECT_NEAR(d.max_distance, maxd, 1e-12);
+  EXPECT_LT(d.share_over_10deg, 1e-12);
+}
+
+// A flat tool cuts a straight slot through a block (y in [0.5, 1.5], z >= 0.6): the solid is the
+// union of three boxes; their faces on its boundary tessellate it exactly (no distance, no
+// normal deviation), so the sweep's closest points (walls and floor of the slot, normals
+// flipped by the difference) are exact.
+TEST(CsgMeasure, FlatToolSlotExact) {
+  csg::Milling mill{{csg::MillingTool::Type::Flat, 0.5, 3}, {Vec3(-1, 1, 0.6), Vec3(5, 1, 0.6)}};
+  const CsgTree t = tree(Node{csg::Difference{{box(Vec3(0, 0, 0), Vec3(4, 2, 1)), Node{mill}}}});
+  auto on_boundary = [](const Vec3& c) {
+    const double e = 1e-12;
+    const bool outer = c[0] < e || c[0] > 4 - e || c[1] < e || c[1] > 2 - e || c[2] < e ||
+                       (std::abs(c[2] - 1) < e && (c[1] < 0.5 || c[1] > 1.5));
+    const bool slot = (std::abs(c[2] - 0.6) < e && c[1] > 0.5 && c[1] < 1.5) ||
+                      ((std::abs(c[1] - 0.5) < e || std::abs(c[1] - 1.5) < e) && c[2] > 0.6);
+    return outer || slot;
+  };
+  TriangleSoup all = test::concat(test::concat(test::box(Vec3(0, 0, 0), Vec3(4, 2, 0.6), 4),
+                                               test::box(Vec3(0, 0, 0.6), Vec3(4, 0.5, 1), 4)),
+                                  test::box(Vec3(0, 1.5, 0.6), Vec3(4, 2, 1), 4));
+  TriangleSoup s;
+  s.positions = all.positions;
+  for (std::size_t f = 0; f < all.triangle_count(); ++f) {
+    Vec3 c(0, 0, 0);
+    for (int k = 0; k < 3; ++k) {
+      const auto q = all.vertex(all.triangles[3 * f + k]);
+      c += Vec3(q[0], q[1], q[2]) / 3;
+    }
+    if (on_boundary(c)) s.triangles.insert(s.triangles.end(), all.triangles.begin() + 3 * f, all.triangles.begin() + 3 * f + 3);
+  }
+  const Mesh m = test::to_mesh(s);
+  const CsgDeviation d = measure_against_csg(m, t);
+  EXPECT_NEAR(d.area, 30.4, 1e-9);  // bottom 8, ends 2 x 1.6, sides 2 x 4, top 2 x 2, floor 4, walls 2 x 1.6
+  EXPECT_LT(d.max_distance, 1e-12);
+  EXPECT_EQ(d.share_over_1deg, 0);
+  EXPECT_LT(d.normal_max_deg, 1e-6);
+}
+
+TEST(CsgMeasure, NonUniformScaleIsFlaggedInexact) {
+  csg::Transform x;
+  x.scale = Vec3(2, 1, 1);
+  x.child.push_back(sphere(Vec3(0, 0, 0), 1));
+  const CsgDeviation d = measure_against_csg(test::to_mesh(test::sphere(Vec3(0, 0, 0), 1, 2)), tree(Node{x}));
+  EXPECT_FALSE(d.exact);
+  x.scale = Vec3(2, 2, 2);
+  const Mesh m = test::to_mesh(test::sphere(Vec3(0, 0, 0), 2, 2));
+  const CsgDeviation u = measure_against_csg(m, tree(Node{x}));
+  EXPECT_TRUE(u.exact);
+  const CsgDeviation plain = measure_against_csg(m, tree(sphere(Vec3(0, 0, 0), 2)));
+  EXPECT_NEAR(u.max_distance, plain.max_distance, 1e-14);
+  EXPECT_NEAR(u.rms_distance, plain.rms_distance, 1e-14);
+}
+
 TEST(CsgMeasure, RejectsBadParams) {
   const Mesh m = test::to_mesh(test::box());
   CsgMeasureParams p;
