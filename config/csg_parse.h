@@ -25,7 +25,8 @@ namespace meshprep::config {
 
 inline constexpr int kMaxCsgDepth = 64;
 inline constexpr std::size_t kMaxCsgNodes = 100000;
-inline constexpr std::size_t kMaxCsgPathPoints = 10000000;
+// Each milling segment compiles to one or two primitives (~1 KB): a million points ~ 1-2 GB.
+inline constexpr std::size_t kMaxCsgPathPoints = 1000000;
 
 // `pointer` is the JSON Pointer of `node` in the job ("/input/csg").
 CsgTree parse_csg(const nlohmann::json& node, const std::string& pointer, Diagnostics& diag);

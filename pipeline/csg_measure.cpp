@@ -73,7 +73,7 @@ struct Measurer {
   bool crease_point(int i, int j, const Vec3& x, Vec3& y, Vec3& ni, Vec3& nj) const {
     Vec3 z = x;
     for (int outer = 0; outer < 12; ++outer) {
-      for (int it = 0; it < 20; ++it) {
+      for (int it = 0; it < 12; ++it) {
         Vec3 gi, gj, fi, fj;
         const double si = sd_grad(i, z, gi, fi), sj = sd_grad(j, z, gj, fj);
         const double c = OpenMesh::dot(gi, gj), det = 1 - c * c;
@@ -103,41 +103,64 @@ struct Measurer {
     return true;
   }
 
+  // Branch and bound over the operation tree: a node's relevant boundary lies in its box (a
+  // difference's in its first child's, an intersection's in the boxes' intersection).
+  void search(int node, const Vec3& x, Result& best, Result& fallback, std::vector<std::pair<double, int>>& near) const {
+    const OpNode& op = C.ops[node];
+    if (box_distance(op.lo, op.hi, x) >= best.distance) return;
+    if (op.type != OpNode::Type::Prim) {
+      std::pair<double, int> order[8];
+      if (op.kids.size() <= 8) {  // nearer children first
+        const std::size_t n = op.kids.size();
+        for (std::size_t k = 0; k < n; ++k) order[k] = {box_distance(C.ops[op.kids[k]].lo, C.ops[op.kids[k]].hi, x), op.kids[k]};
+        std::sort(order, order + n);
+        for (std::size_t k = 0; k < n; ++k) search(order[k].second, x, best, fallback, near);
+      } else {
+        for (int k : op.kids) search(k, x, best, fallback, near);
+      }
+      return;
+    }
+    const int p = op.prim;
+    const SurfacePoint s = prim_closest(C, p, x);
+    const double d = std::abs(s.sd);
+    if (d >= best.distance) return;
+    Vec3 ns[3] = {Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(0, 0, 0)};
+    for (int k = 0; k < s.normals; ++k) ns[k] = orient[p] * s.n[k];
+    Vec3 probe = ns[0];
+    if (s.normals > 1) {
+      Vec3 sum(0, 0, 0);
+      for (int k = 0; k < s.normals; ++k) sum += ns[k];
+      probe = sum.norm() > 0 ? sum.normalized() : ns[0];
+    }
+    if (d < fallback.distance) {
+      fallback.distance = d, fallback.normals = s.normals;
+      for (int k = 0; k < s.normals; ++k) fallback.n[k] = ns[k];
+    }
+    if (!on_boundary(s.p, &probe, 1)) {
+      near.push_back({d, p});  // hidden: a crease of this primitive may be the closest point
+      return;
+    }
+    best.distance = d, best.normals = s.normals, best.crease = false;
+    for (int k = 0; k < s.normals; ++k) best.n[k] = ns[k];
+  }
+
   Result closest(const Vec3& x) const {
-    thread_local std::vector<std::pair<double, int>> order;
     thread_local std::vector<std::pair<double, int>> near;
-    order.clear(), near.clear();
-    for (int p = 0; p < static_cast<int>(C.prims.size()); ++p) order.push_back({box_distance(C.prims[p].lo, C.prims[p].hi, x), p});
-    std::sort(order.begin(), order.end());
+    near.clear();
     Result best;
     Result fallback;
-    for (const auto& [bd, p] : order) {
-      if (bd >= best.distance) break;
-      const SurfacePoint s = prim_closest(C, p, x);
-      const double d = std::abs(s.sd);
-      if (d >= best.distance) continue;
-      near.push_back({d, p});
-      Vec3 ns[3] = {Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(0, 0, 0)};
-      for (int k = 0; k < s.normals; ++k) ns[k] = orient[p] * s.n[k];
-      Vec3 probe = ns[0];
-      if (s.normals > 1) {
-        Vec3 sum(0, 0, 0);
-        for (int k = 0; k < s.normals; ++k) sum += ns[k];
-        probe = sum.norm() > 0 ? sum.normalized() : ns[0];
-      }
-      if (d < fallback.distance) {
-        fallback.distance = d, fallback.normals = s.normals;
-        for (int k = 0; k < s.normals; ++k) fallback.n[k] = ns[k];
-      }
-      if (!on_boundary(s.p, &probe, 1)) continue;
-      best.distance = d, best.normals = s.normals, best.crease = false;
-      for (int k = 0; k < s.normals; ++k) best.n[k] = ns[k];
-    }
+    search(C.root, x, best, fallback, near);
     // Creases of two nearby primitive surfaces.
     for (std::size_t a = 0; a < near.size(); ++a)
       for (std::size_t b = a + 1; b < near.size(); ++b) {
         if (near[a].first >= best.distance || near[b].first >= best.distance) continue;
         const int i = near[a].second, j = near[b].second;
+        // (A primitive whose own closest point is on the boundary is not in `near`: any crease
+        // point of it is at least that far.) The crease lies in both boxes.
+        Vec3 lo, hi;
+        for (int k = 0; k < 3; ++k)
+          lo[k] = std::max(C.prims[i].lo[k], C.prims[j].lo[k]), hi[k] = std::min(C.prims[i].hi[k], C.prims[j].hi[k]);
+        if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2] || box_distance(lo, hi, x) >= best.distance) continue;
         Vec3 y, ni, nj;
         if (!crease_point(i, j, x, y, ni, nj)) continue;
         const double d = (x - y).norm();

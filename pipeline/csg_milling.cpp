@@ -200,7 +200,7 @@ double sweep_signed_distance(const Prim& s, const Vec3& x, double* tau_out) {
   double a = 0, b = 1;
   double c = b - g * (b - a), d = a + g * (b - a);
   double fc = f(c), fd = f(d);
-  for (int it = 0; it < 90 && b - a > 1e-17; ++it) {
+  for (int it = 0; it < 90 && b - a > 1e-13; ++it) {
     if (fc <= fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
     else a = c, c = d, fc = fd, d = a + g * (b - a), fd = f(d);
   }
@@ -219,8 +219,12 @@ double sweep_signed_distance(const Prim& s, const Vec3& x, double* tau_out) {
     }
     return inside;
   };
-  const double lo = edge(tau, 0.0), hi = edge(tau, 1.0);
-  if (hi - lo > 1e-9) tau = 0.5 * (lo + hi), best = std::min(best, f(tau));
+  const bool flat_lo = tau > 1e-9 && f(std::max(0.0, tau - 1e-9)) <= best + tol;
+  const bool flat_hi = tau < 1 - 1e-9 && f(std::min(1.0, tau + 1e-9)) <= best + tol;
+  if (flat_lo || flat_hi) {
+    const double lo = flat_lo ? edge(tau, 0.0) : tau, hi = flat_hi ? edge(tau, 1.0) : tau;
+    if (hi - lo > 1e-9) tau = 0.5 * (lo + hi), best = std::min(best, f(tau));
+  }
   if (tau_out) *tau_out = tau;
   return best;
 }
