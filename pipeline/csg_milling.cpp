@@ -69,22 +69,21 @@ void sweep_line(const Prim& s, const Vec3& o, const Vec3& d, std::vector<Ival>& 
   const double det = d[0] * (-v[1]) - d[1] * (-v[0]);
   const bool conic = det * det > 1e-24 * dxy2 * vxy2 && dxy2 > 0 && vxy2 > 0;
   if (!conic) {
-    // |e_xy + μ u|^2 <= r^2 with μ linear in (λ, τ): two parallel lines (or nothing).
-    Vec3 u(0, 0, 0);
-    double ka = 0, kb = 0;  // μ = ka λ + kb τ
-    if (vxy2 > 0) u = Vec3(-v[0], -v[1], 0), ka = -(d[0] * v[0] + d[1] * v[1]) / vxy2, kb = 1;
-    else if (dxy2 > 0) u = Vec3(d[0], d[1], 0), ka = 1, kb = 0;
-    const Vec3 exy(e[0], e[1], 0);
+    // d_xy and v_xy parallel: w_xy = e_xy + μ u with u the unit direction of the longer one and
+    // μ = (d_xy.u) λ - (v_xy.u) τ (a length): |e_xy + μ u| <= r is a μ-range, two parallel
+    // lines in (λ, τ) (or nothing / everything).
     if (vxy2 > 0 || dxy2 > 0) {
-      const double uu = u.sqrnorm();
-      const double mc = -OpenMesh::dot(exy, u) / uu;
+      const Vec3 u = vxy2 >= dxy2 ? Vec3(v[0], v[1], 0) / std::sqrt(vxy2) : Vec3(d[0], d[1], 0) / std::sqrt(dxy2);
+      const double ka = d[0] * u[0] + d[1] * u[1], kb = -(v[0] * u[0] + v[1] * u[1]);
+      const Vec3 exy(e[0], e[1], 0);
+      const double mc = -OpenMesh::dot(exy, u);
       const Vec3 m = exy + mc * u;
       const double h2 = (s.r - m.norm()) * (s.r + m.norm());
       if (!(h2 > 0)) return;
-      const double half = std::sqrt(h2 / uu);
+      const double half = std::sqrt(h2);
       lin[nl++] = {-ka, -kb, mc - half, S1};  // μ >= mc - half
       lin[nl++] = {ka, kb, -(mc + half), S2};  // μ <= mc + half
-    } else if (exy.sqrnorm() > s.r * s.r) {
+    } else if (e[0] * e[0] + e[1] * e[1] >= s.r * s.r) {
       return;
     }
   }
@@ -96,9 +95,11 @@ void sweep_line(const Prim& s, const Vec3& o, const Vec3& d, std::vector<Ival>& 
   const double tol_lin = 1e-11, tol_q = 1e-11 * s.r * scale;
   auto feasible = [&](double lam, double tau) {
     for (int i = 0; i < nl; ++i) {
-      const double g = lin[i].a * lam + lin[i].b * tau + lin[i].c;
+      const double ta = lin[i].a * lam, tb = lin[i].b * tau;
+      const double g = ta + tb + lin[i].c;
       const double gs = lin[i].id == T0 || lin[i].id == T1 ? 1.0 : scale;
-      if (g > tol_lin * gs) return false;
+      // Tolerance: the constraint's scale plus the rounding of its terms.
+      if (g > tol_lin * gs + 1e-14 * (std::abs(ta) + std::abs(tb) + std::abs(lin[i].c))) return false;
     }
     return !conic || qval(lam, tau) <= tol_q;
   };
