@@ -163,11 +163,16 @@ class Compiler {
     if (md.tri.empty()) throw Error(ExitCode::InvalidInput, m.path, "the mesh primitive has no triangles");
     build_mesh_bins(md);
     if (surfaces_) {
+      orient_mesh_normals(md);
       std::vector<double> pos;
       std::vector<std::uint32_t> tris;
       pos.reserve(3 * md.tri.size());
       for (std::size_t i = 0; i < md.tri.size(); ++i)
         pos.insert(pos.end(), {md.tri[i][0], md.tri[i][1], md.tri[i][2]}), tris.push_back(static_cast<std::uint32_t>(i));
+      for (std::size_t t = 0; t < md.normal.size(); ++t) {  // wind every face outward (its normal oriented)
+        const Vec3 n = OpenMesh::cross(md.tri[3 * t + 1] - md.tri[3 * t], md.tri[3 * t + 2] - md.tri[3 * t]);
+        if (OpenMesh::dot(n, md.normal[t]) < 0) std::swap(tris[3 * t + 1], tris[3 * t + 2]);
+      }
       md.surface = std::make_unique<ReferenceSurface>(std::move(pos), std::move(tris));
     }
     out_.meshes.push_back(std::move(md));
@@ -420,13 +425,15 @@ bool prim_contains(const Compiled& c, int prim, const Vec3& xw) {
   }
 }
 
-SurfacePoint prim_closest(const Compiled& c, int prim, const Vec3& xw) {
+SurfacePoint prim_closest(const Compiled& c, int prim, const Vec3& xw, const Vec3* preferred) {
   const Prim& p = c.prims[prim];
   if (p.kind == PrimKind::Mesh) {
     const MeshData& m = c.meshes[p.mesh];
-    const ClosestPoint cp = m.surface->closest_point(xw);
+    ReferenceSurface::QueryOptions q;
+    q.preferred_normal = preferred;
+    const ClosestPoint cp = m.surface->closest_point(xw, q);
     SurfacePoint s;
-    s.p = cp.point, s.n[0] = cp.normal, s.normals = 1;
+    s.p = cp.point, s.n[0] = cp.face < m.normal.size() ? m.normal[cp.face] : cp.normal, s.normals = 1;
     s.sd = mesh_contains(m, xw) ? -cp.distance : cp.distance;
     return s;
   }

@@ -119,7 +119,9 @@ struct SurfacePoint {
   std::array<Vec3, 3> n{};
   int normals = 0;
 };
-SurfacePoint prim_closest(const Compiled& c, int prim, const Vec3& x);
+// preferred: for a mesh primitive, ties between faces (a point in front of an edge) go to the
+// face whose normal is closest to it.
+SurfacePoint prim_closest(const Compiled& c, int prim, const Vec3& x, const Vec3* preferred = nullptr);
 
 // Kernels in the primitive's own frame (csg_primitives.cpp, csg_milling.cpp).
 void sphere_line(const Vec3& c, double r, const Vec3& o, const Vec3& d, std::vector<Ival>& out);
@@ -136,6 +138,8 @@ bool sweep_contains(const Prim& s, const Vec3& x);
 SurfacePoint cylinder_closest_point(const Vec3& a, const Vec3& b, double r, const Vec3& x);
 // Builds the bins of a mesh primitive (tri and normal filled).
 void build_mesh_bins(MeshData& m);
+// Makes every triangle normal point out of the (parity) solid; needs the bins.
+void orient_mesh_normals(MeshData& m);
 SurfacePoint local_closest(const Prim& p, const Vec3& x);  // not for Mesh
 
 // Real roots of sum coef[i] x^i (degree <= 4, coef[deg] != 0) in [lo, hi], ascending; returns count.

@@ -105,7 +105,8 @@ struct Measurer {
 
   // Branch and bound over the operation tree: a node's relevant boundary lies in its box (a
   // difference's in its first child's, an intersection's in the boxes' intersection).
-  void search(int node, const Vec3& x, Result& best, Result& fallback, std::vector<std::pair<double, int>>& near) const {
+  void search(int node, const Vec3& x, const Vec3* nf, Result& best, Result& fallback,
+              std::vector<std::pair<double, int>>& near) const {
     const OpNode& op = C.ops[node];
     if (box_distance(op.lo, op.hi, x) >= best.distance) return;
     if (op.type != OpNode::Type::Prim) {
@@ -114,14 +115,14 @@ struct Measurer {
         const std::size_t n = op.kids.size();
         for (std::size_t k = 0; k < n; ++k) order[k] = {box_distance(C.ops[op.kids[k]].lo, C.ops[op.kids[k]].hi, x), op.kids[k]};
         std::sort(order, order + n);
-        for (std::size_t k = 0; k < n; ++k) search(order[k].second, x, best, fallback, near);
+        for (std::size_t k = 0; k < n; ++k) search(order[k].second, x, nf, best, fallback, near);
       } else {
-        for (int k : op.kids) search(k, x, best, fallback, near);
+        for (int k : op.kids) search(k, x, nf, best, fallback, near);
       }
       return;
     }
     const int p = op.prim;
-    const SurfacePoint s = prim_closest(C, p, x);
+    const SurfacePoint s = prim_closest(C, p, x, nf);
     const double d = std::abs(s.sd);
     if (d >= best.distance) return;
     Vec3 ns[3] = {Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(0, 0, 0)};
@@ -144,12 +145,13 @@ struct Measurer {
     for (int k = 0; k < s.normals; ++k) best.n[k] = ns[k];
   }
 
-  Result closest(const Vec3& x) const {
+  // nf: the sample's face normal (null for vertices), breaks ties between mesh faces.
+  Result closest(const Vec3& x, const Vec3* nf = nullptr) const {
     thread_local std::vector<std::pair<double, int>> near;
     near.clear();
     Result best;
     Result fallback;
-    search(C.root, x, best, fallback, near);
+    search(C.root, x, nf, best, fallback, near);
     // Creases of two nearby primitive surfaces.
     for (std::size_t a = 0; a < near.size(); ++a)
       for (std::size_t b = a + 1; b < near.size(); ++b) {
@@ -229,7 +231,7 @@ CsgDeviation measure_against_csg(const Mesh& mesh, const CsgTree& tree, const Cs
       const Vec3 x = w[0] * t[0] + w[1] * t[1] + w[2] * t[2];
       const Vec3 nf = geom::triangle_normal(t[0], t[1], t[2]);
       weight[s] = geom::triangle_area(t[0], t[1], t[2]) / double(pattern.size());
-      const auto r = M.closest(x);
+      const auto r = M.closest(x, &nf);
       dist[s] = r.distance;
       crease[s] = r.crease;
       double a = kInf;

@@ -79,6 +79,18 @@ void build_mesh_bins(MeshData& m) {
   }
 }
 
+void orient_mesh_normals(MeshData& m) {
+  // Inside is parity, so the soup's winding is not trusted: each triangle's normal is made to
+  // point out of the solid, probed at its centroid (an interior point of the triangle).
+  double lo = kInf, hi = -kInf;
+  for (const Vec3& v : m.tri) lo = std::min({lo, v[0], v[1], v[2]}), hi = std::max({hi, v[0], v[1], v[2]});
+  const double eps = 1e-9 * std::max(hi - lo, 1e-300);
+  for (std::size_t t = 0; t < m.normal.size(); ++t) {
+    const Vec3 c = (m.tri[3 * t] + m.tri[3 * t + 1] + m.tri[3 * t + 2]) / 3;
+    if (mesh_contains(m, c + eps * m.normal[t]) && !mesh_contains(m, c - eps * m.normal[t])) m.normal[t] = -m.normal[t];
+  }
+}
+
 void mesh_line(const MeshData& m, int axis, const Vec3& o, double h, std::vector<Ival>& out, std::vector<Hit>& hits) {
   const int b = (axis + 1) % 3, c = (axis + 2) % 3;
   const auto& B = m.bins[axis];

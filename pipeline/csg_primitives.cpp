@@ -287,9 +287,10 @@ SurfacePoint cylinder_closest(const Vec3& a, const Vec3& wh, double len, double 
     const double pr = std::min(rho, r), pz = std::clamp(z, 0.0, len);
     s.p = a + pz * wh + pr * er;
     s.sd = (x - s.p).norm();
-    if (out_r) s.n[s.normals++] = er;
-    if (out_lo) s.n[s.normals++] = -wh;
-    if (out_hi) s.n[s.normals++] = wh;
+    const double tol = 1e-12 * std::max(r, len);  // level with a face up to rounding
+    if (out_r || std::abs(rho - r) <= tol) s.n[s.normals++] = er;
+    if (out_lo || std::abs(z) <= tol) s.n[s.normals++] = -wh;
+    if ((out_hi || std::abs(z - len) <= tol) && s.normals < 3) s.n[s.normals++] = wh;
     return s;
   }
   const double ds = r - rho, dl = z, dh = len - z;
@@ -331,6 +332,15 @@ SurfacePoint local_closest(const Prim& p, const Vec3& x) {
         else if (x[a] > p.p1[a]) q[a] = p.p1[a], outside = true, s.n[s.normals++] = e;
       }
       if (outside) {
+        // Faces through the closest point that x is not outside of (x level with them) are
+        // adjacent too: a point beyond an edge, level with a face, is closest to that edge.
+        const double tol = 1e-12 * (p.p1 - p.p0).norm();  // level up to rounding
+        for (int a = 0; a < 3 && s.normals < 3; ++a) {
+          Vec3 e(0, 0, 0);
+          e[a] = 1;
+          if (x[a] >= p.p0[a] && x[a] <= p.p1[a] && std::abs(x[a] - p.p0[a]) <= tol) s.n[s.normals++] = -e;
+          else if (x[a] >= p.p0[a] && x[a] <= p.p1[a] && std::abs(x[a] - p.p1[a]) <= tol) s.n[s.normals++] = e;
+        }
         s.p = q, s.sd = (x - q).norm();
         return s;
       }

@@ -634,6 +634,38 @@ TEST(CsgMeasure, FlatToolSlotExact) {
   EXPECT_LT(d.normal_max_deg, 1e-6);
 }
 
+// A mesh primitive (here an inverted box soup: parity ignores orientation) measures like the
+// analytic box, also under a rotation.
+TEST(CsgMeasure, MeshPrimitiveLikeAnalytic) {
+  TriangleSoup inv = test::box(Vec3(0, 0, 0), Vec3(2, 1, 1), 2);
+  for (std::size_t t = 0; t < inv.triangle_count(); ++t) std::swap(inv.triangles[3 * t + 1], inv.triangles[3 * t + 2]);
+  csg::MeshSolid ms;
+  ms.soup = std::make_shared<TriangleSoup>(inv);
+  csg::Transform rot;
+  rot.rotate_deg = Vec3(0, 0, 20), rot.translate = Vec3(0.5, 0, 0);
+  rot.child.push_back(Node{ms});
+  csg::Transform rot_box = rot;
+  rot_box.child[0] = box(Vec3(0, 0, 0), Vec3(2, 1, 1));
+  // The mesh: the same box, rotated by 23° (3° more), at 4 x 4 per face.
+  TriangleSoup s = test::box(Vec3(0, 0, 0), Vec3(2, 1, 1), 4);
+  const double th = 23 * M_PI / 180, c = std::cos(th), sn = std::sin(th);
+  for (std::size_t i = 0; i < s.vertex_count(); ++i) {
+    const double x = s.positions[3 * i], y = s.positions[3 * i + 1];
+    s.positions[3 * i] = 0.5 + c * x - sn * y, s.positions[3 * i + 1] = sn * x + c * y;
+  }
+  const Mesh m = test::to_mesh(s);
+  const CsgDeviation dm = measure_against_csg(m, tree(Node{rot}));
+  const CsgDeviation da = measure_against_csg(m, tree(Node{rot_box}));
+  EXPECT_NEAR(dm.share_over_1deg, da.share_over_1deg, 1e-12);
+  // The 4 side faces (0.6 of the area); z-face samples past the box's edge are closest to the
+  // edge, whose adjacent z-face normal matches theirs.
+  EXPECT_NEAR(dm.share_over_1deg, 0.6, 1e-12);
+  EXPECT_NEAR(dm.normal_p50_deg, da.normal_p50_deg, 1e-9);
+  EXPECT_NEAR(dm.normal_max_deg, da.normal_max_deg, 1e-9);
+  EXPECT_NEAR(dm.max_distance, da.max_distance, 1e-12);
+  EXPECT_NEAR(dm.rms_distance, da.rms_distance, 1e-12);
+}
+
 TEST(CsgMeasure, NonUniformScaleIsFlaggedInexact) {
   csg::Transform x;
   x.scale = Vec3(2, 1, 1);
