@@ -402,6 +402,18 @@ void prim_line(const Compiled& c, int prim, const Vec3& o_w, const Vec3& d_w, st
     case PrimKind::Sweep: sweep_line(p, o, d, out); break;
     case PrimKind::Mesh: throw Error(ExitCode::Processing, "csg", "prim_line: mesh primitive needs an axis line");
   }
+  // Safety net for rounding at near-tangent lines (e.g. two polished torus roots crossing):
+  // positive lengths, strictly increasing, touching pieces merged.
+  std::size_t w = first;
+  for (std::size_t i = first; i < out.size(); ++i) {
+    if (!(out[i].out.t > out[i].in.t)) continue;
+    if (w > first && out[i].in.t <= out[w - 1].out.t) {
+      if (out[i].out.t > out[w - 1].out.t) out[w - 1].out = out[i].out;
+      continue;
+    }
+    out[w++] = out[i];
+  }
+  out.resize(w);
   if (!p.identity)
     for (std::size_t i = first; i < out.size(); ++i) {
       for (Hit* h : {&out[i].in, &out[i].out}) {

@@ -17,6 +17,14 @@
 // λ-extreme points. A ball tool (length >= 2·radius) is the capsule swept by its ball (a capsule
 // again) united with its shank swept as a flat tool. At crease points (two constraints active)
 // the normal is the adjacent face normal facing the line's travel most (entering: most opposed).
+// Limits of "exact": a line grazing a surface (within ~1e-15 relative of tangency) has an
+// ill-conditioned crossing (error up to ~sqrt(eps)·radius, inherent to the data); a milling
+// segment within ~1e-8 rad of a grid axis but not parallel to it is solved as parallel (error
+// ~ angle · segment length). Measured: random tool paths vs bisection of point membership agree
+// to <= 7e-15 relative elsewhere.
+// Lines lying in a face plane of a box follow TriDexel::inside's convention for points on a
+// crossing (inside on a leaving face, outside on an entering one), so the three lines through a
+// grid vertex on a grid-aligned face agree.
 #pragma once
 
 #include "pipeline/core/mesh.h"
@@ -99,7 +107,10 @@ struct CsgDeviation {
 // the composite's boundary; near creases the closest point of the intersection curve of two
 // primitive surfaces (projected by alternating projections and a tangent step). The normal is
 // the exact surface normal there; on an edge of a primitive (box, cylinder rim) or on a crease
-// of two primitives it is the adjacent face normal closest to the mesh face normal.
+// of two primitives it is the adjacent face normal closest to the mesh face normal. Exact for
+// samples nearer the surface than its feature size (tool radius, primitive size); for samples far
+// inside overlapping primitives the crease search is local (an upper bound on the distance).
+// Cost ~20 µs per sample near a 50-segment milling path (2 threads).
 CsgDeviation measure_against_csg(const Mesh& mesh, const CsgTree& tree, const CsgMeasureParams& params = {});
 
 }  // namespace meshprep
