@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <random>
 
 namespace meshprep {
 namespace {
@@ -440,6 +441,66 @@ TEST(CsgDexels, MillingSlantedPathsMatchBisection) {
   EXPECT_LT(worst, 1e-12);
   std::printf("  %zu crossings vs bisection: max error %.2e (relative)\n", checked, worst);
   EXPECT_EQ(normal_bad, 0u);
+}
+
+// Random 3-segment tool paths (general directions and nearly horizontal ramps, ball and flat,
+// with and without a rotation) against bisection of point membership, grazing crossings
+// (|n·axis| < 1e-3, ill-conditioned by nature) left out.
+TEST(CsgDexels, MillingRandomPathsMatchBisection) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(0, 1);
+  double worst = 0;
+  std::size_t checked = 0, bad_normals = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<Vec3> path;
+    Vec3 p(U(rng) * 4, U(rng) * 4, U(rng) * 2);
+    path.push_back(p);
+    for (int k = 0; k < 3; ++k) {
+      Vec3 v(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
+      if (trial % 4 >= 2) v[2] *= 1e-8;  // nearly horizontal
+      p += 2 * v;
+      path.push_back(p);
+    }
+    csg::Milling m{{trial % 2 ? csg::MillingTool::Type::Ball : csg::MillingTool::Type::Flat, 0.3 + 0.3 * U(rng), 2}, path};
+    csg::Transform tr;
+    tr.rotate_deg = trial % 3 == 0 ? Vec3(10, 20, 30) : Vec3(0, 0, 0);
+    tr.child.push_back(Node{m});
+    const CsgTree t = tree(Node{tr});
+    const CsgSolid solid(t);
+    const auto [lo, hi] = solid.bounds();
+    GridParams gp;
+    gp.resolution = 20;
+    const Grid g = make_grid(lo, hi, gp);
+    const TriDexel dx = solid.dexels(g);
+    check_invariants(dx);
+    for (int a = 0; a < 3; ++a) {
+      const int b = TriDexel::axis_b(a), c = TriDexel::axis_c(a);
+      for (int ic = 0; ic < g.n[c]; ++ic)
+        for (int ib = 0; ib < g.n[b]; ++ib) {
+          const auto line = dx.line(a, ib, ic);
+          for (std::size_t i = 0; i < line.size(); ++i) {
+            if (std::abs(line[i].normal[a]) < 1e-3) continue;
+            const bool entering = i % 2 == 0;
+            double s0 = line[i].s - 1e-6, s1 = line[i].s + 1e-6;
+            auto in = [&](double s) { return solid.contains(dx.point(a, ib, ic, s)); };
+            if (in(s0) == entering || in(s1) != entering) continue;
+            for (int it = 0; it < 80; ++it) {
+              const double mid = 0.5 * (s0 + s1);
+              if (mid <= s0 || mid >= s1) break;
+              (in(mid) == entering ? s1 : s0) = mid;
+            }
+            worst = std::max(worst, std::abs(0.5 * (s0 + s1) - line[i].s) * g.h / (hi - lo).norm());
+            const Vec3 q = dx.point(a, ib, ic, line[i].s);
+            bad_normals += solid.contains(q + 1e-7 * line[i].normal) || !solid.contains(q - 1e-7 * line[i].normal);
+            ++checked;
+          }
+        }
+    }
+  }
+  EXPECT_GT(checked, 2000u);
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(bad_normals, 0u);
+  std::printf("  %zu crossings vs bisection: max error %.2e (relative)\n", checked, worst);
 }
 
 TEST(CsgDexels, MeshPrimitiveMatchesAnalyticBox) {
