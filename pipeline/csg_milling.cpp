@@ -69,22 +69,21 @@ void sweep_line(const Prim& s, const Vec3& o, const Vec3& d, std::vector<Ival>& 
   const double det = d[0] * (-v[1]) - d[1] * (-v[0]);
   const bool conic = det * det > 1e-24 * dxy2 * vxy2 && dxy2 > 0 && vxy2 > 0;
   if (!conic) {
-    // |e_xy + μ u|^2 <= r^2 with μ linear in (λ, τ): two parallel lines (or nothing).
-    Vec3 u(0, 0, 0);
-    double ka = 0, kb = 0;  // μ = ka λ + kb τ
-    if (vxy2 > 0) u = Vec3(-v[0], -v[1], 0), ka = -(d[0] * v[0] + d[1] * v[1]) / vxy2, kb = 1;
-    else if (dxy2 > 0) u = Vec3(d[0], d[1], 0), ka = 1, kb = 0;
-    const Vec3 exy(e[0], e[1], 0);
+    // d_xy and v_xy parallel: w_xy = e_xy + μ u with u the unit direction of the longer one and
+    // μ = (d_xy.u) λ - (v_xy.u) τ (a length): |e_xy + μ u| <= r is a μ-range, two parallel
+    // lines in (λ, τ) (or nothing / everything).
     if (vxy2 > 0 || dxy2 > 0) {
-      const double uu = u.sqrnorm();
-      const double mc = -OpenMesh::dot(exy, u) / uu;
+      const Vec3 u = vxy2 >= dxy2 ? Vec3(v[0], v[1], 0) / std::sqrt(vxy2) : Vec3(d[0], d[1], 0) / std::sqrt(dxy2);
+      const double ka = d[0] * u[0] + d[1] * u[1], kb = -(v[0] * u[0] + v[1] * u[1]);
+      const Vec3 exy(e[0], e[1], 0);
+      const double mc = -OpenMesh::dot(exy, u);
       const Vec3 m = exy + mc * u;
       const double h2 = (s.r - m.norm()) * (s.r + m.norm());
       if (!(h2 > 0)) return;
-      const double half = std::sqrt(h2 / uu);
+      const double half = std::sqrt(h2);
       lin[nl++] = {-ka, -kb, mc - half, S1};  // μ >= mc - half
       lin[nl++] = {ka, kb, -(mc + half), S2};  // μ <= mc + half
-    } else if (exy.sqrnorm() > s.r * s.r) {
+    } else if (e[0] * e[0] + e[1] * e[1] >= s.r * s.r) {
       return;
     }
   }
@@ -96,9 +95,11 @@ void sweep_line(const Prim& s, const Vec3& o, const Vec3& d, std::vector<Ival>& 
   const double tol_lin = 1e-11, tol_q = 1e-11 * s.r * scale;
   auto feasible = [&](double lam, double tau) {
     for (int i = 0; i < nl; ++i) {
-      const double g = lin[i].a * lam + lin[i].b * tau + lin[i].c;
+      const double ta = lin[i].a * lam, tb = lin[i].b * tau;
+      const double g = ta + tb + lin[i].c;
       const double gs = lin[i].id == T0 || lin[i].id == T1 ? 1.0 : scale;
-      if (g > tol_lin * gs) return false;
+      // Tolerance: the constraint's scale plus the rounding of its terms.
+      if (g > tol_lin * gs + 1e-14 * (std::abs(ta) + std::abs(tb) + std::abs(lin[i].c))) return false;
     }
     return !conic || qval(lam, tau) <= tol_q;
   };
@@ -200,24 +201,30 @@ double sweep_signed_distance(const Prim& s, const Vec3& x, double* tau_out) {
   double a = 0, b = 1;
   double c = b - g * (b - a), d = a + g * (b - a);
   double fc = f(c), fd = f(d);
-  for (int it = 0; it < 90 && b - a > 1e-17; ++it) {
+  for (int it = 0; it < 90 && b - a > 1e-13; ++it) {
     if (fc <= fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
     else a = c, c = d, fc = fd, d = a + g * (b - a), fd = f(d);
   }
   double tau = 0.5 * (a + b), best = f(tau);
   for (double t : {0.0, 1.0})
     if (const double ft = f(t); ft < best) best = ft, tau = t;
-  // Inside, the depth is flat in τ where an end face is nearest (a point on the floor has depth
-  // 0 under every tool position covering it), and the search may stop at a position whose side
-  // wall touches the point. Prefer the position with the axis horizontally nearest, when it is
-  // as deep, so the floor or top face (not a side wall) is the closest feature.
-  // Points on the surface up to rounding (|best| within tol) are treated the same way.
-  const double vxy2 = v[0] * v[0] + v[1] * v[1];
-  const double tol = 1e-12 * (s.r + std::abs(s.z1 - s.z0));
-  if (best <= tol && vxy2 > 0) {
-    const Vec3 e = x - s.p0;
-    const double txy = std::clamp((e[0] * v[0] + e[1] * v[1]) / vxy2, 0.0, 1.0);
-    if (f(txy) <= best + tol) tau = txy;
+  // The minimum may be flat (a point on the floor or top of the swept tool is on the surface of
+  // a whole range of tool positions): take the middle of the range, where the point is deepest
+  // inside the tool's other faces, so the closest face (and its normal) is the swept one.
+  const double tol = 1e-12 * std::max({s.r, s.z1 - s.z0, v.norm()});
+  auto edge = [&](double inside, double outside) {  // f(inside) <= best + tol < f(outside)
+    if (f(outside) <= best + tol) return outside;
+    for (int it = 0; it < 60; ++it) {
+      const double m = 0.5 * (inside + outside);
+      (f(m) <= best + tol ? inside : outside) = m;
+    }
+    return inside;
+  };
+  const bool flat_lo = tau > 1e-9 && f(std::max(0.0, tau - 1e-9)) <= best + tol;
+  const bool flat_hi = tau < 1 - 1e-9 && f(std::min(1.0, tau + 1e-9)) <= best + tol;
+  if (flat_lo || flat_hi) {
+    const double lo = flat_lo ? edge(tau, 0.0) : tau, hi = flat_hi ? edge(tau, 1.0) : tau;
+    if (hi - lo > 1e-9) tau = 0.5 * (lo + hi), best = std::min(best, f(tau));
   }
   if (tau_out) *tau_out = tau;
   return best;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <random>
 
 namespace meshprep {
 namespace {
@@ -442,6 +443,66 @@ TEST(CsgDexels, MillingSlantedPathsMatchBisection) {
   EXPECT_EQ(normal_bad, 0u);
 }
 
+// Random 3-segment tool paths (general directions and nearly horizontal ramps, ball and flat,
+// with and without a rotation) against bisection of point membership, grazing crossings
+// (|n·axis| < 1e-3, ill-conditioned by nature) left out.
+TEST(CsgDexels, MillingRandomPathsMatchBisection) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(0, 1);
+  double worst = 0;
+  std::size_t checked = 0, bad_normals = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<Vec3> path;
+    Vec3 p(U(rng) * 4, U(rng) * 4, U(rng) * 2);
+    path.push_back(p);
+    for (int k = 0; k < 3; ++k) {
+      Vec3 v(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
+      if (trial % 4 >= 2) v[2] *= 1e-8;  // nearly horizontal
+      p += 2 * v;
+      path.push_back(p);
+    }
+    csg::Milling m{{trial % 2 ? csg::MillingTool::Type::Ball : csg::MillingTool::Type::Flat, 0.3 + 0.3 * U(rng), 2}, path};
+    csg::Transform tr;
+    tr.rotate_deg = trial % 3 == 0 ? Vec3(10, 20, 30) : Vec3(0, 0, 0);
+    tr.child.push_back(Node{m});
+    const CsgTree t = tree(Node{tr});
+    const CsgSolid solid(t);
+    const auto [lo, hi] = solid.bounds();
+    GridParams gp;
+    gp.resolution = 20;
+    const Grid g = make_grid(lo, hi, gp);
+    const TriDexel dx = solid.dexels(g);
+    check_invariants(dx);
+    for (int a = 0; a < 3; ++a) {
+      const int b = TriDexel::axis_b(a), c = TriDexel::axis_c(a);
+      for (int ic = 0; ic < g.n[c]; ++ic)
+        for (int ib = 0; ib < g.n[b]; ++ib) {
+          const auto line = dx.line(a, ib, ic);
+          for (std::size_t i = 0; i < line.size(); ++i) {
+            if (std::abs(line[i].normal[a]) < 1e-3) continue;
+            const bool entering = i % 2 == 0;
+            double s0 = line[i].s - 1e-6, s1 = line[i].s + 1e-6;
+            auto in = [&](double s) { return solid.contains(dx.point(a, ib, ic, s)); };
+            if (in(s0) == entering || in(s1) != entering) continue;
+            for (int it = 0; it < 80; ++it) {
+              const double mid = 0.5 * (s0 + s1);
+              if (mid <= s0 || mid >= s1) break;
+              (in(mid) == entering ? s1 : s0) = mid;
+            }
+            worst = std::max(worst, std::abs(0.5 * (s0 + s1) - line[i].s) * g.h / (hi - lo).norm());
+            const Vec3 q = dx.point(a, ib, ic, line[i].s);
+            bad_normals += solid.contains(q + 1e-7 * line[i].normal) || !solid.contains(q - 1e-7 * line[i].normal);
+            ++checked;
+          }
+        }
+    }
+  }
+  EXPECT_GT(checked, 2000u);
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(bad_normals, 0u);
+  std::printf("  %zu crossings vs bisection: max error %.2e (relative)\n", checked, worst);
+}
+
 TEST(CsgDexels, MeshPrimitiveMatchesAnalyticBox) {
   csg::MeshSolid ms;
   ms.soup = std::make_shared<TriangleSoup>(test::box(Vec3(0, 0, 0), Vec3(2, 1, 1.5), 3));
@@ -573,6 +634,112 @@ TEST(CsgMeasure, CompositeBoundaryAndCreases) {
   EXPECT_NEAR(bulge.max_distance, R, 1e-12);  // the top face's centre vertex
   EXPECT_NEAR(bulge.rms_distance, std::sqrt(sq / area), 1e-12);
   EXPECT_EQ(bulge.share_over_1deg, 0);
+}
+
+// A torus tessellation against the CSG torus: every sample's distance is its tube distance
+// | |x - q| - r | (q the nearest point of the centre circle), computed independently here.
+TEST(CsgMeasure, TorusTessellationAgainstTorus) {
+  const double R = 3, r = 1;
+  const Mesh m = test::to_mesh(test::torus(R, r, 48, 24));
+  CsgMeasureParams p;
+  p.samples_per_face = 1;
+  const CsgDeviation d = measure_against_csg(m, tree(Node{csg::Torus{Vec3(0, 0, 0), Vec3(0, 0, 1), R, r}}), p);
+  double maxd = 0;
+  for (const auto f : m.faces()) {
+    Vec3 v[3];
+    int k = 0;
+    for (const auto vh : m.fv_range(f)) v[k++] = m.point(vh);
+    const Vec3 x = (v[0] + v[1] + v[2]) / 3;
+    const double rho = std::hypot(x[0], x[1]);
+    const Vec3 q(x[0] * R / rho, x[1] * R / rho, 0);
+    maxd = std::max(maxd, std::abs((x - q).norm() - r));
+  }
+  EXPECT_GT(maxd, 1e-3);
+  EXPECT_NEAR(d.max_distance, maxd, 1e-12);
+  EXPECT_LT(d.share_over_10deg, 1e-12);
+}
+
+// A flat tool cuts a straight slot through a block (y in [0.5, 1.5], z >= 0.6): the solid is the
+// union of three boxes; their faces on its boundary tessellate it exactly (no distance, no
+// normal deviation), so the sweep's closest points (walls and floor of the slot, normals
+// flipped by the difference) are exact.
+TEST(CsgMeasure, FlatToolSlotExact) {
+  csg::Milling mill{{csg::MillingTool::Type::Flat, 0.5, 3}, {Vec3(-1, 1, 0.6), Vec3(5, 1, 0.6)}};
+  const CsgTree t = tree(Node{csg::Difference{{box(Vec3(0, 0, 0), Vec3(4, 2, 1)), Node{mill}}}});
+  auto on_boundary = [](const Vec3& c) {
+    const double e = 1e-12;
+    const bool outer = c[0] < e || c[0] > 4 - e || c[1] < e || c[1] > 2 - e || c[2] < e ||
+                       (std::abs(c[2] - 1) < e && (c[1] < 0.5 || c[1] > 1.5));
+    const bool slot = (std::abs(c[2] - 0.6) < e && c[1] > 0.5 && c[1] < 1.5) ||
+                      ((std::abs(c[1] - 0.5) < e || std::abs(c[1] - 1.5) < e) && c[2] > 0.6);
+    return outer || slot;
+  };
+  TriangleSoup all = test::concat(test::concat(test::box(Vec3(0, 0, 0), Vec3(4, 2, 0.6), 4),
+                                               test::box(Vec3(0, 0, 0.6), Vec3(4, 0.5, 1), 4)),
+                                  test::box(Vec3(0, 1.5, 0.6), Vec3(4, 2, 1), 4));
+  TriangleSoup s;
+  s.positions = all.positions;
+  for (std::size_t f = 0; f < all.triangle_count(); ++f) {
+    Vec3 c(0, 0, 0);
+    for (int k = 0; k < 3; ++k) {
+      const auto q = all.vertex(all.triangles[3 * f + k]);
+      c += Vec3(q[0], q[1], q[2]) / 3;
+    }
+    if (on_boundary(c)) s.triangles.insert(s.triangles.end(), all.triangles.begin() + 3 * f, all.triangles.begin() + 3 * f + 3);
+  }
+  const Mesh m = test::to_mesh(s);
+  const CsgDeviation d = measure_against_csg(m, t);
+  EXPECT_NEAR(d.area, 30.4, 1e-9);  // bottom 8, ends 2 x 1.6, sides 2 x 4, top 2 x 2, floor 4, walls 2 x 1.6
+  EXPECT_LT(d.max_distance, 1e-12);
+  EXPECT_EQ(d.share_over_1deg, 0);
+  EXPECT_LT(d.normal_max_deg, 1e-6);
+}
+
+// A mesh primitive (here an inverted box soup: parity ignores orientation) measures like the
+// analytic box, also under a rotation.
+TEST(CsgMeasure, MeshPrimitiveLikeAnalytic) {
+  TriangleSoup inv = test::box(Vec3(0, 0, 0), Vec3(2, 1, 1), 2);
+  for (std::size_t t = 0; t < inv.triangle_count(); ++t) std::swap(inv.triangles[3 * t + 1], inv.triangles[3 * t + 2]);
+  csg::MeshSolid ms;
+  ms.soup = std::make_shared<TriangleSoup>(inv);
+  csg::Transform rot;
+  rot.rotate_deg = Vec3(0, 0, 20), rot.translate = Vec3(0.5, 0, 0);
+  rot.child.push_back(Node{ms});
+  csg::Transform rot_box = rot;
+  rot_box.child[0] = box(Vec3(0, 0, 0), Vec3(2, 1, 1));
+  // The mesh: the same box, rotated by 23° (3° more), at 4 x 4 per face.
+  TriangleSoup s = test::box(Vec3(0, 0, 0), Vec3(2, 1, 1), 4);
+  const double th = 23 * M_PI / 180, c = std::cos(th), sn = std::sin(th);
+  for (std::size_t i = 0; i < s.vertex_count(); ++i) {
+    const double x = s.positions[3 * i], y = s.positions[3 * i + 1];
+    s.positions[3 * i] = 0.5 + c * x - sn * y, s.positions[3 * i + 1] = sn * x + c * y;
+  }
+  const Mesh m = test::to_mesh(s);
+  const CsgDeviation dm = measure_against_csg(m, tree(Node{rot}));
+  const CsgDeviation da = measure_against_csg(m, tree(Node{rot_box}));
+  EXPECT_NEAR(dm.share_over_1deg, da.share_over_1deg, 1e-12);
+  // The 4 side faces (0.6 of the area); z-face samples past the box's edge are closest to the
+  // edge, whose adjacent z-face normal matches theirs.
+  EXPECT_NEAR(dm.share_over_1deg, 0.6, 1e-12);
+  EXPECT_NEAR(dm.normal_p50_deg, da.normal_p50_deg, 1e-9);
+  EXPECT_NEAR(dm.normal_max_deg, da.normal_max_deg, 1e-9);
+  EXPECT_NEAR(dm.max_distance, da.max_distance, 1e-12);
+  EXPECT_NEAR(dm.rms_distance, da.rms_distance, 1e-12);
+}
+
+TEST(CsgMeasure, NonUniformScaleIsFlaggedInexact) {
+  csg::Transform x;
+  x.scale = Vec3(2, 1, 1);
+  x.child.push_back(sphere(Vec3(0, 0, 0), 1));
+  const CsgDeviation d = measure_against_csg(test::to_mesh(test::sphere(Vec3(0, 0, 0), 1, 2)), tree(Node{x}));
+  EXPECT_FALSE(d.exact);
+  x.scale = Vec3(2, 2, 2);
+  const Mesh m = test::to_mesh(test::sphere(Vec3(0, 0, 0), 2, 2));
+  const CsgDeviation u = measure_against_csg(m, tree(Node{x}));
+  EXPECT_TRUE(u.exact);
+  const CsgDeviation plain = measure_against_csg(m, tree(sphere(Vec3(0, 0, 0), 2)));
+  EXPECT_NEAR(u.max_distance, plain.max_distance, 1e-14);
+  EXPECT_NEAR(u.rms_distance, plain.rms_distance, 1e-14);
 }
 
 TEST(CsgMeasure, RejectsBadParams) {
