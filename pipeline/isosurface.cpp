@@ -8,12 +8,14 @@
 #include "pipeline/core/parallel.h"
 #include "pipeline/emc_detail.h"
 #include "pipeline/emc_flip.h"
+#include "pipeline/emc_mesh.h"
 
 #include <tbb/combinable.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -212,8 +214,11 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   ctx.check_cancel();
   ctx.progress("isosurface", 0.2);
 
-  // Pass 1: vertex and face counts per cell. A cell owns the vertices of its three edges at
-  // the minimum corner (edges 0, 4, 8), then its loops' extra vertices.
+  // One pass over chunks of the band: each cell's patch is evaluated once and emitted into its
+  // chunk's buffers with vertex references (cell, slot). A cell owns the vertices of its three
+  // edges at the minimum corner (edges 0, 4, 8; slots 0..2 in axis order), then its loops' extra
+  // vertices. After a prefix sum over the per-cell vertex counts the references become indices;
+  // chunks are contiguous band ranges, so concatenating them gives the global order.
   const auto t_cells = Clock::now();
   const auto owned_mask = [](std::uint8_t s) {
     int m = 0;
@@ -221,81 +226,49 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
       if (((s >> 0) & 1) != ((s >> (1 << a)) & 1)) m |= 1 << a;
     return m;
   };
-  std::vector<std::uint32_t> vbase(nb + 1, 0), tbase(nb + 1, 0);
   struct Stats {
     std::size_t surface = 0, loops = 0, feature = 0, edge = 0, corner = 0, center = 0, synth = 0, rejected = 0;
   };
+  struct RefBase {
+    std::uint64_t a, b;
+    std::uint32_t tri;  // chunk-local
+  };
+  struct Chunk {
+    std::vector<double> pos;
+    std::vector<std::uint8_t> vclass;
+    std::vector<std::uint64_t> ref;  // 3 per face: (cell << 4) | slot
+    std::vector<std::int32_t> tag;
+    std::vector<RefBase> bases;
+  };
+  constexpr std::size_t kChunk = 1024;
+  const std::size_t nchunks = (nb + kChunk - 1) / kChunk;
+  std::vector<Chunk> chunks(nchunks);
+  std::vector<std::uint64_t> vbase(nb + 1, 0);
   tbb::combinable<Stats> stats;
-  parallel_for_range(nb, [&](std::size_t b, std::size_t e) {
-    emc::CellPatch patch;
+  std::atomic<bool> band_defect{false};
+  tbb::parallel_for(std::size_t(0), nchunks, [&](std::size_t ci) {
+    Chunk& ch = chunks[ci];
     Stats& st = stats.local();
-    for (std::size_t q = b; q < e; ++q) {
-      const std::uint8_t s = signs[q];
-      if (s == 0 || s == 0xff) continue;
-      const auto c = ck.cell(band.keys[q]);
-      emc::evaluate_cell(d, set, c[0], c[1], c[2], s, patch);
-      vbase[q + 1] = static_cast<std::uint32_t>(__builtin_popcount(owned_mask(s)) + patch.extra_vertices());
-      tbase[q + 1] = static_cast<std::uint32_t>(patch.triangles());
-      ++st.surface;
-      st.loops += patch.loops;
-      st.rejected += patch.rejected_features;
-      for (int l = 0; l < patch.loops; ++l) {
-        st.feature += patch.kind[l] == emc::LoopKind::Feature;
-        st.edge += patch.kind[l] == emc::LoopKind::Feature && patch.rank[l] == 2;
-        st.corner += patch.kind[l] == emc::LoopKind::Feature && patch.rank[l] == 3;
-        st.center += patch.kind[l] == emc::LoopKind::Center;
-      }
-      // Synthesized points counted once, by the owner of the edge.
-      for (int a = 0; a < 3; ++a)
-        if ((owned_mask(s) >> a & 1) && patch.pt[4 * a].synthesized) ++st.synth;
-    }
-  }, 256);
-  std::uint64_t vtotal = 0, ttotal = 0;
-  for (std::size_t q = 0; q < nb; ++q) {
-    vtotal += vbase[q + 1], ttotal += tbase[q + 1];
-    if (ttotal > params.max_faces || vtotal >= 0xffffffffull)
-      throw Error(ExitCode::ResourceLimit, "isosurface",
-                  "the surface would have more than max_faces = " + std::to_string(params.max_faces) +
-                      " faces; use a coarser grid (larger voxel_size / lower resolution) or raise max_faces");
-    vbase[q + 1] = static_cast<std::uint32_t>(vtotal), tbase[q + 1] = static_cast<std::uint32_t>(ttotal);
-  }
-  stats.combine_each([&](const Stats& s) {
-    res.surface_cells += s.surface, res.loops += s.loops, res.feature_loops += s.feature;
-    res.edge_points += s.edge, res.corner_points += s.corner, res.center_points += s.center;
-    res.synthesized_crossings += s.synth;
-    res.rejected_feature_points += s.rejected;
-  });
-  ctx.check_cancel();
-  ctx.progress("isosurface", 0.4);
-
-  // Pass 2: emit.
-  TriangleSoup soup;
-  soup.positions.resize(3 * vtotal);
-  soup.triangles.resize(3 * ttotal);
-  std::vector<std::int32_t> tri_tag(ttotal, -1);
-  std::vector<std::uint8_t> vclass(vtotal, 0);
-  tbb::enumerable_thread_specific<std::vector<emc::FanBase>> bases_local;
-  parallel_for_range(nb, [&](std::size_t b, std::size_t e) {
     emc::CellPatch patch;
-    auto& bases = bases_local.local();
-    for (std::size_t q = b; q < e; ++q) {
+    const std::size_t q0 = ci * kChunk, q1 = std::min(nb, q0 + kChunk);
+    for (std::size_t q = q0; q < q1; ++q) {
       const std::uint8_t s = signs[q];
       if (s == 0 || s == 0xff) continue;
       const auto c = ck.cell(band.keys[q]);
       emc::evaluate_cell(d, set, c[0], c[1], c[2], s, patch);
       const Vec3 base = grid.vertex(c[0], c[1], c[2]);
-      const auto put = [&](std::uint32_t v, const Vec3& local) {
+      const auto put = [&](const Vec3& local, std::uint8_t cls) {
         const Vec3 w = base + grid.h * local;
-        soup.positions[3 * std::size_t(v)] = w[0], soup.positions[3 * std::size_t(v) + 1] = w[1];
-        soup.positions[3 * std::size_t(v) + 2] = w[2];
+        ch.pos.insert(ch.pos.end(), {w[0], w[1], w[2]});
+        ch.vclass.push_back(cls);
       };
-      std::array<std::uint32_t, 12> gid{};
-      std::uint32_t next = vbase[q];
+      std::array<std::uint64_t, 12> ref{};
       const int own = owned_mask(s);
+      std::uint64_t slot = 0;
       for (int a = 0; a < 3; ++a)
         if (own >> a & 1) {
-          gid[4 * a] = next;
-          put(next++, patch.pt[4 * a].p);
+          ref[4 * a] = (std::uint64_t(q) << 4) | slot++;
+          put(patch.pt[4 * a].p, 0);
         }
       for (int ed = 0; ed < 12; ++ed) {
         if (!(patch.edge_mask >> ed & 1) || (ed & 3) == 0) continue;
@@ -304,16 +277,17 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
         o[TriDexel::axis_b(a)] += db;
         o[TriDexel::axis_c(a)] += dc;
         const std::int64_t oq = band.find(ck.key(o[0], o[1], o[2]));
-        if (oq < 0) throw Error(ExitCode::Processing, "isosurface", "internal: the band misses the owner of an edge");
+        if (oq < 0) {
+          band_defect = true;
+          continue;
+        }
         const int om = owned_mask(signs[oq]);
-        gid[ed] = vbase[oq] + static_cast<std::uint32_t>(__builtin_popcount(om & ((1 << a) - 1)));
+        ref[ed] = (std::uint64_t(oq) << 4) | std::uint64_t(__builtin_popcount(om & ((1 << a) - 1)));
       }
-      std::uint32_t t = tbase[q];
-      const auto tri = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z, std::int32_t tag) {
-        soup.triangles[3 * std::size_t(t)] = x, soup.triangles[3 * std::size_t(t) + 1] = y;
-        soup.triangles[3 * std::size_t(t) + 2] = z;
-        tri_tag[t] = tag;
-        return t++;
+      const auto tri = [&](std::uint64_t x, std::uint64_t y, std::uint64_t z, std::int32_t tag) {
+        ch.ref.insert(ch.ref.end(), {x, y, z});
+        ch.tag.push_back(tag);
+        return static_cast<std::uint32_t>(ch.tag.size() - 1);
       };
       for (int l = 0; l < patch.loops; ++l) {
         const int n = patch.loop_size(l);
@@ -322,23 +296,79 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
           const int ap = patch.apex[l];
           for (int r = 1; r + 1 < n; ++r) {
             const int e1 = le[(ap + r) % n], e2 = le[(ap + r + 1) % n];
-            tri(gid[le[ap]], gid[e1], gid[e2], patch.pt[e1].tag);
+            tri(ref[le[ap]], ref[e1], ref[e2], patch.pt[e1].tag);
           }
           continue;
         }
-        const std::uint32_t x = next++;
-        put(x, patch.extra[l]);
-        if (patch.kind[l] == emc::LoopKind::Feature)
-          vclass[x] = static_cast<std::uint8_t>(patch.rank[l] == 3 ? VertexClass::Corner : VertexClass::Line);
+        const bool feature = patch.kind[l] == emc::LoopKind::Feature;
+        const std::uint64_t x = (std::uint64_t(q) << 4) | slot++;
+        put(patch.extra[l], feature ? static_cast<std::uint8_t>(patch.rank[l] == 3 ? VertexClass::Corner : VertexClass::Line) : 0);
         for (int r = 0; r < n; ++r) {
           const int e1 = le[r], e2 = le[(r + 1) % n];
-          const std::uint32_t ti = tri(x, gid[e1], gid[e2], patch.pt[e1].tag);
-          if (patch.kind[l] == emc::LoopKind::Feature)
-            bases.push_back({std::min(gid[e1], gid[e2]), std::max(gid[e1], gid[e2]), ti});
+          const std::uint32_t ti = tri(x, ref[e1], ref[e2], patch.pt[e1].tag);
+          if (feature) ch.bases.push_back({std::min(ref[e1], ref[e2]), std::max(ref[e1], ref[e2]), ti});
         }
+        st.feature += feature;
+        st.edge += feature && patch.rank[l] == 2;
+        st.corner += feature && patch.rank[l] == 3;
+        st.center += !feature;
       }
+      vbase[q + 1] = slot;
+      ++st.surface;
+      st.loops += patch.loops;
+      st.rejected += patch.rejected_features;
+      // Synthesized points counted once, by the owner of the edge.
+      for (int a = 0; a < 3; ++a)
+        if ((own >> a & 1) && patch.pt[4 * a].synthesized) ++st.synth;
     }
-  }, 256);
+  });
+  if (band_defect) throw Error(ExitCode::Processing, "isosurface", "internal: the band misses the owner of an edge");
+  std::size_t ttotal = 0;
+  std::vector<std::size_t> tfirst(nchunks + 1, 0);
+  for (std::size_t ci = 0; ci < nchunks; ++ci) tfirst[ci + 1] = tfirst[ci] + chunks[ci].tag.size();
+  ttotal = tfirst[nchunks];
+  if (ttotal > params.max_faces)
+    throw Error(ExitCode::ResourceLimit, "isosurface",
+                "the surface has " + std::to_string(ttotal) + " faces, over max_faces = " + std::to_string(params.max_faces) +
+                    "; use a coarser grid (larger voxel_size / lower resolution) or raise max_faces");
+  for (std::size_t q = 0; q < nb; ++q) vbase[q + 1] += vbase[q];
+  const std::uint64_t vtotal = vbase[nb];
+  if (vtotal >= 0xffffffffull) throw Error(ExitCode::ResourceLimit, "isosurface", "the surface has over 4e9 vertices");
+  stats.combine_each([&](const Stats& s) {
+    res.surface_cells += s.surface, res.loops += s.loops, res.feature_loops += s.feature;
+    res.edge_points += s.edge, res.corner_points += s.corner, res.center_points += s.center;
+    res.synthesized_crossings += s.synth;
+    res.rejected_feature_points += s.rejected;
+  });
+  ctx.check_cancel();
+  ctx.progress("isosurface", 0.5);
+
+  TriangleSoup soup;
+  soup.positions.resize(3 * vtotal);
+  soup.triangles.resize(3 * ttotal);
+  std::vector<std::int32_t> tri_tag(ttotal, -1);
+  std::vector<std::uint8_t> vclass(vtotal, 0);
+  std::vector<emc::FanBase> bases;
+  std::vector<std::size_t> bfirst(nchunks + 1, 0);
+  for (std::size_t ci = 0; ci < nchunks; ++ci) bfirst[ci + 1] = bfirst[ci] + chunks[ci].bases.size();
+  bases.resize(bfirst[nchunks]);
+  const auto index_of = [&](std::uint64_t r) { return static_cast<std::uint32_t>(vbase[r >> 4] + (r & 15)); };
+  tbb::parallel_for(std::size_t(0), nchunks, [&](std::size_t ci) {
+    Chunk& ch = chunks[ci];
+    const std::size_t v0 = vbase[std::min(nb, ci * kChunk)];
+    std::copy(ch.pos.begin(), ch.pos.end(), soup.positions.begin() + 3 * v0);
+    std::copy(ch.vclass.begin(), ch.vclass.end(), vclass.begin() + v0);
+    const std::size_t t0 = tfirst[ci];
+    for (std::size_t k = 0; k < ch.ref.size(); ++k) soup.triangles[3 * t0 + k] = index_of(ch.ref[k]);
+    std::copy(ch.tag.begin(), ch.tag.end(), tri_tag.begin() + t0);
+    for (std::size_t k = 0; k < ch.bases.size(); ++k) {
+      const RefBase& rb = ch.bases[k];
+      bases[bfirst[ci] + k] = {index_of(rb.a), index_of(rb.b), static_cast<std::uint32_t>(t0 + rb.tri)};
+    }
+    Chunk().pos.swap(ch.pos);
+    std::vector<std::uint64_t>().swap(ch.ref);
+  });
+  std::vector<Chunk>().swap(chunks);
   res.time_cells_s = seconds_since(t_cells);
   ctx.check_cancel();
   ctx.progress("isosurface", 0.7);
@@ -346,8 +376,6 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   const auto t_flip = Clock::now();
   std::vector<std::array<std::uint32_t, 2>> feature_edges;
   if (params.flip_features) {
-    std::vector<emc::FanBase> bases;
-    for (auto& v : bases_local) bases.insert(bases.end(), v.begin(), v.end());
     res.flips = emc::flip_fan_edges(soup.positions, soup.triangles, bases, feature_edges);
   }
   res.time_flip_s = seconds_since(t_flip);
@@ -360,17 +388,25 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
     for (std::size_t f = 0; f < ttotal; ++f) soup.face_region[f] = std::max(0, tri_tag[f]);
   }
   res.memory_peak_bytes = d.memory_bytes() + band.keys.capacity() * 8 + band.block_start.capacity() * 4 +
-                          signs.capacity() + (vbase.capacity() + tbase.capacity()) * 4 + soup.positions.capacity() * 8 +
+                          signs.capacity() + vbase.capacity() * 8 + soup.positions.capacity() * 8 +
                           soup.triangles.capacity() * 4 + tri_tag.capacity() * 4 + vclass.capacity();
   std::vector<std::int32_t>().swap(tri_tag);
-  BuildStats bs;
-  out = build_mesh(soup, &bs);
+  std::size_t pinched = 0;
+  if (emc::build_closed_mesh(soup, out, pinched)) {
+    res.closed = true;
+    res.manifold = pinched == 0;
+  } else {
+    // Not reached by construction; kept so a defect shows in the result instead of a crash.
+    BuildStats bs;
+    out = build_mesh(soup, &bs);
+    std::size_t boundary = 0;
+    for (auto eh : out.edges()) boundary += out.is_boundary(eh);
+    res.closed = boundary == 0;
+    res.manifold = bs.nonmanifold_edges == 0 && bs.vertices_split == 0 && bs.faces_isolated == 0;
+    ctx.log().warn("isosurface: the output needed the general mesh builder ({} boundary edges)", boundary);
+  }
   res.faces = out.n_faces();
   res.vertices = out.n_vertices();
-  std::size_t boundary = 0;
-  for (auto eh : out.edges()) boundary += out.is_boundary(eh);
-  res.closed = boundary == 0;
-  res.manifold = bs.nonmanifold_edges == 0 && bs.vertices_split == 0 && bs.faces_isolated == 0 && bs.faces_added == ttotal;
   if (params.write_feature_properties) {
     OpenMesh::EPropHandleT<bool> feat;
     if (!out.get_property_handle(feat, kEdgeFeature)) out.add_property(feat, kEdgeFeature);

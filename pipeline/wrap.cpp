@@ -49,10 +49,9 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   const std::vector<std::string> names = soup.region_names;
   soup = TriangleSoup();
 
-  Mesh out;
-  res.surface = extract_isosurface(dexels, ip, out, ctx);
-  if (params.keep_regions) region_names(out) = names;
-  mesh = std::move(out);
+  // The input is in `soup` no more: extract straight into `mesh` (OpenMesh has no move).
+  res.surface = extract_isosurface(dexels, ip, mesh, ctx);
+  if (params.keep_regions) region_names(mesh) = names;
   res.faces_out = mesh.n_faces();
   res.vertices_out = mesh.n_vertices();
   res.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

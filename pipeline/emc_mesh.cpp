@@ -1,0 +1,93 @@
+#include "pipeline/emc_mesh.h"
+
+#include "pipeline/core/parallel.h"
+
+#include <atomic>
+#include <vector>
+
+namespace meshprep::emc {
+
+bool build_closed_mesh(const TriangleSoup& soup, Mesh& out, std::size_t& nonmanifold_vertices) {
+  const std::size_t nf = soup.triangle_count(), nv = soup.vertex_count(), nh = 3 * nf;
+  if (nf == 0 || nh > 0x7fffffffu) return false;
+  const std::uint32_t* T = soup.triangles.data();
+  // Outgoing halfedges per vertex (CSR), then each halfedge u -> v finds its opposite v -> u
+  // among v's few outgoing ones.
+  std::vector<std::uint32_t> first(nv + 1, 0);
+  for (std::size_t h = 0; h < nh; ++h) {
+    if (T[h] >= nv) return false;
+    ++first[T[h] + 1];
+  }
+  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  std::vector<std::uint32_t> out_he(nh);
+  {
+    std::vector<std::uint32_t> cur(first.begin(), first.end() - 1);
+    for (std::size_t h = 0; h < nh; ++h) out_he[cur[T[h]]++] = static_cast<std::uint32_t>(h);
+  }
+  const auto to = [&](std::size_t h) { return T[h - h % 3 + (h % 3 + 1) % 3]; };
+  std::vector<std::uint32_t> opp(nh);
+  std::atomic<bool> ok{true};
+  parallel_for_range(nh, [&](std::size_t b, std::size_t e) {
+    for (std::size_t h = b; h < e; ++h) {
+      const std::uint32_t u = T[h], v = to(h);
+      int found = 0;
+      for (std::uint32_t q = first[v]; q < first[v + 1]; ++q)
+        if (to(out_he[q]) == u) opp[h] = out_he[q], ++found;
+      // Exactly one opposite and no second halfedge u -> v.
+      int same = 0;
+      for (std::uint32_t q = first[u]; q < first[u + 1]; ++q) same += to(out_he[q]) == v;
+      if (found != 1 || same != 1 || u == v) ok.store(false, std::memory_order_relaxed);
+    }
+  });
+  if (!ok) return false;
+  std::vector<std::uint32_t>().swap(out_he);
+
+  out = Mesh();  // OpenMesh has no move assignment: build in place
+  Mesh& m = out;
+  m.reserve(nv, nh / 2, nf);
+  const double* P = soup.positions.data();
+  for (std::size_t v = 0; v < nv; ++v) m.new_vertex(Vec3(P[3 * v], P[3 * v + 1], P[3 * v + 2]));
+  std::vector<std::uint32_t> heh(nh);
+  for (std::size_t h = 0; h < nh; ++h) {
+    if (opp[h] < h) continue;
+    const HalfedgeHandle he = m.new_edge(VertexHandle(int(T[h])), VertexHandle(int(to(h))));
+    heh[h] = static_cast<std::uint32_t>(he.idx());
+    heh[opp[h]] = static_cast<std::uint32_t>(he.idx() ^ 1);
+  }
+  std::vector<std::uint32_t>().swap(opp);
+  for (std::size_t t = 0; t < nf; ++t) m.new_face();
+  parallel_for_each_index(nf, [&](std::size_t t) {
+    const FaceHandle f(static_cast<int>(t));
+    for (int k = 0; k < 3; ++k) {
+      const HalfedgeHandle h(int(heh[3 * t + k])), hn(int(heh[3 * t + (k + 1) % 3]));
+      m.set_face_handle(h, f);
+      m.set_next_halfedge_handle(h, hn);
+    }
+    m.set_halfedge_handle(f, HalfedgeHandle(int(heh[3 * t])));
+  });
+  for (std::size_t h = 0; h < nh; ++h) m.set_halfedge_handle(VertexHandle(int(T[h])), HalfedgeHandle(int(heh[h])));
+
+  // Vertex fans: the faces met circulating from the vertex's halfedge must be all of its faces.
+  const auto valence = [&](std::size_t v) { return first[v + 1] - first[v]; };
+  nonmanifold_vertices = parallel_reduce_range(nv, std::size_t(0), [&](std::size_t b, std::size_t e) {
+    std::size_t bad = 0;
+    for (std::size_t v = b; v < e; ++v) {
+      if (!valence(v)) continue;
+      std::uint32_t n = 0;
+      for (auto it = m.cvoh_begin(VertexHandle(int(v))); it.is_valid() && n <= valence(v); ++it) ++n;
+      bad += n != valence(v);
+    }
+    return bad;
+  }, [](std::size_t a, std::size_t b) { return a + b; });
+
+  if (!soup.face_region.empty()) {
+    const auto region = region_property(m);
+    for (std::size_t t = 0; t < nf; ++t) m.property(region, FaceHandle(int(t))) = soup.face_region[t];
+  } else {
+    region_property(m);
+  }
+  region_names(m) = soup.region_names;
+  return true;
+}
+
+}  // namespace meshprep::emc
