@@ -124,6 +124,7 @@ void bench(const std::string& name, const TriangleSoup& soup, int resolution, co
                 "mesh build %.3f s\n",
                 w.dexels.time_s, w.dexels.raw_hits, w.dexels.lines_rebuilt, w.surface.time_band_s, w.surface.band_cells,
                 w.surface.time_cells_s, w.surface.time_flip_s, w.surface.time_mesh_s);
+    std::fflush(stdout);
     const TriangleSoup out = to_soup(m);
     quality(out, ref, r);
     if (!out_dir.empty()) io::write_mesh(out, std::filesystem::path(out_dir) / (name + "_wrap.stl"));

@@ -86,18 +86,19 @@ const CubeTables& cube() {
   return t;
 }
 
-bool vertex_inside(const TriDexel& d, int i, int j, int k) {
+bool vertex_inside(const TriDexel& d, int i, int j, int k, bool one_axis) {
   const auto& n = d.grid().n;
   if (i <= 0 || j <= 0 || k <= 0 || i >= n[0] - 1 || j >= n[1] - 1 || k >= n[2] - 1) return false;
+  if (one_axis) return d.vertex_inside(0, i, j, k);
   const int votes = int(d.vertex_inside(0, i, j, k)) + int(d.vertex_inside(1, i, j, k));
   if (votes != 1) return votes == 2;
   return d.vertex_inside(2, i, j, k);
 }
 
-std::uint8_t cell_signs(const TriDexel& d, int i, int j, int k) {
+std::uint8_t cell_signs(const TriDexel& d, int i, int j, int k, bool one_axis) {
   std::uint8_t m = 0;
   for (int c = 0; c < 8; ++c)
-    if (vertex_inside(d, i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))) m |= std::uint8_t(1u << c);
+    if (vertex_inside(d, i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1), one_axis)) m |= std::uint8_t(1u << c);
   return m;
 }
 

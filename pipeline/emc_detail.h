@@ -71,8 +71,9 @@ struct CellPatch {
 
 // Inside test of grid vertex (i, j, k): majority of the three dexel lines through it; vertices
 // on the grid boundary are outside.
-bool vertex_inside(const TriDexel& d, int i, int j, int k);
-std::uint8_t cell_signs(const TriDexel& d, int i, int j, int k);
+// With `one_axis` the x line alone decides (for consistent dexels).
+bool vertex_inside(const TriDexel& d, int i, int j, int k, bool one_axis = false);
+std::uint8_t cell_signs(const TriDexel& d, int i, int j, int k, bool one_axis = false);
 
 // Fills `patch` for cell (i, j, k) with corner signs `signs` (edge points, loops, feature points).
 void evaluate_cell(const TriDexel& d, const Settings& s, int i, int j, int k, std::uint8_t signs, CellPatch& patch);

@@ -42,20 +42,26 @@ bool feature_point(const Settings& s, CellPatch& patch, int l) {
   Vec3 mean(0, 0, 0);
   for (int x = 0; x < m; ++x) mean += patch.pt[idx[x]].p;
   mean /= m;
-  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 12, 3> A(m, 3);
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1> rhs(m);
+  // Normal equations of the (at most 12) planes: M = A^T A is 3x3 with eigenvalues sigma^2 of A
+  // (unit normals, so the truncation at 0.1 sigma_max keeps M well conditioned); the fixed-size
+  // JacobiSVD of M gives V and sigma^2.
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
   for (int x = 0; x < m; ++x) {
     const EdgePoint& ep = patch.pt[idx[x]];
-    A.row(x) << ep.n[0], ep.n[1], ep.n[2];
-    rhs(x) = ep.n | (ep.p - mean);
+    const Eigen::Vector3d nn(ep.n[0], ep.n[1], ep.n[2]);
+    M += nn * nn.transpose();
+    atb += nn * (ep.n | (ep.p - mean));
   }
-  Eigen::JacobiSVD<decltype(A)> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const auto& sv = svd.singularValues();
-  int rank = std::min<int>(corner ? 3 : 2, static_cast<int>(sv.size()));
-  while (rank > 0 && sv(rank - 1) < s.sv_threshold * sv(0)) --rank;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullV);
+  const Eigen::Vector3d sv2 = svd.singularValues();
+  const Eigen::Matrix3d V = svd.matrixV();
+  const double smax = std::sqrt(std::max(0.0, sv2(0)));
+  int rank = corner ? 3 : 2;
+  while (rank > 0 && !(std::sqrt(std::max(0.0, sv2(rank - 1))) >= s.sv_threshold * smax && sv2(rank - 1) > 0)) --rank;
   if (rank < 2) return false;
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
-  for (int r = 0; r < rank; ++r) x += svd.matrixV().col(r) * (svd.matrixU().col(r).dot(rhs) / sv(r));
+  for (int r = 0; r < rank; ++r) x += V.col(r) * (V.col(r).dot(atb) / sv2(r));
   Vec3 p = mean + Vec3(x(0), x(1), x(2));
   for (int a = 0; a < 3; ++a) p[a] = std::clamp(p[a], -s.clamp_margin, 1 + s.clamp_margin);
   // The fan must be a proper disk: no face of (near) zero area, none turned against the normals
@@ -65,7 +71,7 @@ bool feature_point(const Settings& s, CellPatch& patch, int l) {
     const EdgePoint& e1 = patch.pt[le[q]];
     const EdgePoint& e2 = patch.pt[le[(q + 1) % n]];
     const Vec3 fn = (e1.p - p) % (e2.p - p);
-    if (!(fn.norm() > 1e-6) || !((fn | (e1.n + e2.n)) > 0)) {
+    if (!(fn.norm() > std::max(1e-9, s.clearance)) || !((fn | (e1.n + e2.n)) > 0)) {
       ++patch.rejected_features;
       return false;
     }

@@ -37,7 +37,8 @@ std::size_t flip_fan_edges(const std::vector<double>& positions, std::vector<std
     if (made.count(key)) continue;
     const Vec3 n_old = normal(f1, a, b) + normal(f2, b, a);
     const Vec3 n1 = normal(f1, a, f2), n2 = normal(f2, b, f1);
-    if (!((n1 | n_old) > 0) || !((n2 | n_old) > 0)) continue;
+    const double floor_area = 1e-3 * n_old.norm();  // no sliver that float output would flatten
+    if (!((n1 | n_old) > 0) || !((n2 | n_old) > 0) || n1.norm() < floor_area || n2.norm() < floor_area) continue;
     t1[0] = f1, t1[1] = a, t1[2] = f2;
     t2[0] = f2, t2[1] = b, t2[2] = f1;
     --valence[a];

@@ -73,7 +73,7 @@ void check_params(const IsosurfaceParams& p) {
   if (!(p.corner_angle_deg > 0 && p.corner_angle_deg <= 90)) bad("corner_angle_deg must be in (0, 90]");
   if (!(p.singular_value_threshold >= 0 && p.singular_value_threshold < 1)) bad("singular_value_threshold must be in [0, 1)");
   if (!(p.feature_clamp_margin >= 0 && p.feature_clamp_margin <= 1)) bad("feature_clamp_margin must be in [0, 1]");
-  if (!(p.vertex_clearance >= 0 && p.vertex_clearance <= 0.01)) bad("vertex_clearance must be in [0, 0.01]");
+  if (!(p.vertex_clearance >= 0 && p.vertex_clearance <= 0.1)) bad("vertex_clearance must be in [0, 0.1]");
   if (p.max_faces < 1) bad("max_faces must be >= 1");
 }
 
@@ -126,16 +126,17 @@ bool face_mixed(std::uint8_t signs, int f) {
 }
 
 // Adds the cells across every mixed face until the band is closed. Returns the cells added.
-std::size_t close_band(const TriDexel& d, const CellKeys& ck, Band& band, std::vector<std::uint8_t>& signs) {
+std::size_t close_band(const TriDexel& d, const CellKeys& ck, Band& band, std::vector<std::uint8_t>& signs, bool consistent) {
   const auto signs_of = [&](const std::vector<std::uint64_t>& keys, std::vector<std::uint8_t>& out) {
     out.resize(keys.size());
     parallel_for_each_index(keys.size(), [&](std::size_t q) {
       const auto c = ck.cell(keys[q]);
-      out[q] = emc::cell_signs(d, c[0], c[1], c[2]);
+      out[q] = emc::cell_signs(d, c[0], c[1], c[2], consistent);
     }, 256);
   };
   signs_of(band.keys, signs);
   band.index(ck.block_count());
+  if (consistent) return 0;
   std::size_t added = 0;
   // Cells whose faces are still to be checked: all at first, then only the ones just added.
   std::vector<std::uint64_t> check_keys;
@@ -207,7 +208,7 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   Band band;
   band.keys = touched_cells(d, ck);
   std::vector<std::uint8_t> signs;
-  res.closure_cells = close_band(d, ck, band, signs);
+  res.closure_cells = close_band(d, ck, band, signs, params.consistent_dexels);
   const std::size_t nb = band.keys.size();
   res.band_cells = nb;
   res.time_band_s = seconds_since(t_start);
@@ -251,6 +252,10 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
     Stats& st = stats.local();
     emc::CellPatch patch;
     const std::size_t q0 = ci * kChunk, q1 = std::min(nb, q0 + kChunk);
+    ch.pos.reserve(3 * 2 * (q1 - q0));
+    ch.vclass.reserve(2 * (q1 - q0));
+    ch.ref.reserve(3 * 3 * (q1 - q0));
+    ch.tag.reserve(3 * (q1 - q0));
     for (std::size_t q = q0; q < q1; ++q) {
       const std::uint8_t s = signs[q];
       if (s == 0 || s == 0xff) continue;

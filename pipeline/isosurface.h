@@ -37,11 +37,17 @@ struct IsosurfaceParams {
   double feature_clamp_margin = 0;
   // Flip edges between fans so neighbouring feature points are connected. Default true.
   bool flip_features = true;
-  // Crossings closer than this (grid units) to a grid vertex are moved to this distance, so no
-  // two edge vertices of a cell coincide. Default 1e-7, range [0, 0.01].
-  double vertex_clearance = 1e-7;
+  // Crossings closer than this (grid units) to a grid vertex are moved to this distance, so edge
+  // vertices of a cell never coincide and stay distinct when written as float (binary STL: 1e-3
+  // of a cell is ~2^13 float ulps of the coordinates for grids up to 8192 cells); feature fans
+  // with a face of doubled area below this (cell units) are rejected. Default 1e-3, range [0, 0.1].
+  double vertex_clearance = 1e-3;
   // Cap on output faces; past it Error(ResourceLimit). Default 50'000'000, range >= 1.
   std::size_t max_faces = 50'000'000;
+  // The producer guarantees the three axes agree at every vertex and every sign-change edge has
+  // its crossing (mesh_dexels does): vertex signs are then read off one line and the band needs
+  // no closure pass. Default false (majority of three lines, closure), as for any TriDexel.
+  bool consistent_dexels = false;
   // Write "e:feature" on edges between feature points and "v:class" (Line / Corner) on feature
   // points. Default true.
   bool write_feature_properties = true;

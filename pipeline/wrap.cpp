@@ -18,6 +18,7 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   ip.singular_value_threshold = params.singular_value_threshold;
   ip.flip_features = params.flip_features;
   ip.max_faces = params.max_faces;
+  ip.consistent_dexels = true;  // mesh_dexels rebuilds every line to the voted signs
   GridParams gp;
   gp.resolution = params.resolution;
   gp.voxel_size = params.voxel_size;
