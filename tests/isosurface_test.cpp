@@ -149,6 +149,7 @@ TEST(Isosurface, SphereIsClosedGenusZeroOnTheSurface) {
   const auto c = check_surface(m);
   EXPECT_TRUE(c.closed_manifold());
   EXPECT_EQ(c.euler, 2);
+  EXPECT_EQ(c.degenerate_faces, 0u);
   EXPECT_EQ(res.feature_loops, 0u);  // a smooth sphere has no feature cells at this resolution
   const double exact = 4.0 / 3 * std::numbers::pi * r * r * r;
   EXPECT_NEAR(c.volume, exact, 0.01 * exact);
@@ -239,6 +240,7 @@ TEST(Isosurface, RandomSignFieldsAreClosedManifold) {
       EXPECT_TRUE(c.closed_manifold()) << "seed " << seed;
       EXPECT_TRUE(r.closed && r.manifold) << "seed " << seed;
       EXPECT_EQ(r.synthesized_crossings, 0u);
+      EXPECT_EQ(c.degenerate_faces, 0u);
       EXPECT_GT(c.volume, 0);
     }
 }

@@ -142,6 +142,7 @@ TEST(Wrap, SphereWithHolesIsClosed) {
   double worst = 0;
   for (auto vh : m.vertices()) worst = std::max(worst, std::abs(m.point(vh).norm() - rad));
   EXPECT_LT(worst, r.voxel_size);
+  EXPECT_EQ(c.degenerate_faces, 0u);
   const double exact = 4.0 / 3 * std::numbers::pi;
   EXPECT_NEAR(c.volume, exact, 0.02 * exact);
 }
