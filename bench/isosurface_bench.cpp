@@ -79,6 +79,7 @@ template <class Fn>
 Run in_child(Fn&& fn) {
   int fd[2];
   if (pipe(fd) != 0) return {};
+  std::fflush(stdout);  // or the child repeats the buffered lines
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);

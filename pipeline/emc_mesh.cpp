@@ -44,24 +44,29 @@ bool build_closed_mesh(const TriangleSoup& soup, Mesh& out, std::size_t& nonmani
 
   out = Mesh();  // OpenMesh has no move assignment: build in place
   Mesh& m = out;
-  m.reserve(nv, nh / 2, nf);
+  // One resize of every property array, then all links written in parallel (new_vertex /
+  // new_edge / new_face resize every property per element).
+  m.resize(nv, nh / 2, nf);
   const double* P = soup.positions.data();
-  for (std::size_t v = 0; v < nv; ++v) m.new_vertex(Vec3(P[3 * v], P[3 * v + 1], P[3 * v + 2]));
+  parallel_for_each_index(nv, [&](std::size_t v) {
+    m.set_point(VertexHandle(int(v)), Vec3(P[3 * v], P[3 * v + 1], P[3 * v + 2]));
+  });
   std::vector<std::uint32_t> heh(nh);
+  std::uint32_t edges = 0;
   for (std::size_t h = 0; h < nh; ++h) {
     if (opp[h] < h) continue;
-    const HalfedgeHandle he = m.new_edge(VertexHandle(int(T[h])), VertexHandle(int(to(h))));
-    heh[h] = static_cast<std::uint32_t>(he.idx());
-    heh[opp[h]] = static_cast<std::uint32_t>(he.idx() ^ 1);
+    heh[h] = 2 * edges, heh[opp[h]] = 2 * edges + 1;
+    ++edges;
   }
   std::vector<std::uint32_t>().swap(opp);
-  for (std::size_t t = 0; t < nf; ++t) m.new_face();
   parallel_for_each_index(nf, [&](std::size_t t) {
     const FaceHandle f(static_cast<int>(t));
     for (int k = 0; k < 3; ++k) {
-      const HalfedgeHandle h(int(heh[3 * t + k])), hn(int(heh[3 * t + (k + 1) % 3]));
-      m.set_face_handle(h, f);
-      m.set_next_halfedge_handle(h, hn);
+      const std::size_t h = 3 * t + k;
+      const HalfedgeHandle hh{static_cast<int>(heh[h])}, hn{static_cast<int>(heh[3 * t + (k + 1) % 3])};
+      m.set_vertex_handle(hh, VertexHandle(int(to(h))));
+      m.set_face_handle(hh, f);
+      m.set_next_halfedge_handle(hh, hn);
     }
     m.set_halfedge_handle(f, HalfedgeHandle(int(heh[3 * t])));
   });
