@@ -28,7 +28,7 @@ struct Settings {
   double sin_corner = 0;      // corner when max |n . edge direction| > this
   double sv_threshold = 0.1;
   double clamp_margin = 0;
-  double clearance = 1e-7;
+  double clearance = 0.01;
   bool features = true;
 };
 

@@ -71,7 +71,7 @@ bool feature_point(const Settings& s, CellPatch& patch, int l) {
     const EdgePoint& e1 = patch.pt[le[q]];
     const EdgePoint& e2 = patch.pt[le[(q + 1) % n]];
     const Vec3 fn = (e1.p - p) % (e2.p - p);
-    if (!(fn.norm() > std::max(1e-9, s.clearance)) || !((fn | (e1.n + e2.n)) > 0)) {
+    if (!(fn.norm() > 1e-3) || !((fn | (e1.n + e2.n)) > 0)) {
       ++patch.rejected_features;
       return false;
     }

@@ -32,16 +32,18 @@ struct IsosurfaceParams {
   // (the paper's 0.1 on unit normals: keeps the solve stable for two nearly parallel planes, so a
   // corner of nearly coplanar faces falls back to an edge point). Default 0.1, range [0, 1).
   double singular_value_threshold = 0.1;
+  // A feature fan with a face of doubled area below 1e-3 cell² or turned against the normals at
+  // its loop points is rejected (the loop keeps its plain triangulation).
   // Feature points are clamped into their cell enlarged by this many cells on every side (the
   // least-squares point of noisy normals can leave the cell and fold the fan). Default 0, range [0, 1].
   double feature_clamp_margin = 0;
   // Flip edges between fans so neighbouring feature points are connected. Default true.
   bool flip_features = true;
-  // Crossings closer than this (grid units) to a grid vertex are moved to this distance, so edge
-  // vertices of a cell never coincide and stay distinct when written as float (binary STL: 1e-3
-  // of a cell is ~2^13 float ulps of the coordinates for grids up to 8192 cells); feature fans
-  // with a face of doubled area below this (cell units) are rejected. Default 1e-3, range [0, 0.1].
-  double vertex_clearance = 1e-3;
+  // Crossings closer than this (grid units) to a grid vertex are moved to this distance, so the
+  // corner-clipping triangles of a surface passing near a vertex keep an area of at least
+  // ~clearance²/2 cell² and stay proper triangles when written as float (binary STL).
+  // Default 0.01 (moves a point by at most 1% of a cell), range [0, 0.1].
+  double vertex_clearance = 0.01;
   // Cap on output faces; past it Error(ResourceLimit). Default 50'000'000, range >= 1.
   std::size_t max_faces = 50'000'000;
   // The producer guarantees the three axes agree at every vertex and every sign-change edge has
