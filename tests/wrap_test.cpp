@@ -54,8 +54,8 @@ void add_triangle(TriangleSoup& s, const Vec3& a, const Vec3& b, const Vec3& c) 
   s.triangles.insert(s.triangles.end(), {base, base + 1, base + 2});
 }
 
-WrapResult run_wrap(const TriangleSoup& soup, Mesh& m, int resolution) {
-  m = test::to_mesh(soup);
+// (Mesh m = to_mesh(...) constructs; OpenMesh's copy assignment would drop custom properties.)
+WrapResult run_wrap(Mesh& m, int resolution) {
   Context ctx;
   WrapParams p;
   p.resolution = resolution;
@@ -64,8 +64,8 @@ WrapResult run_wrap(const TriangleSoup& soup, Mesh& m, int resolution) {
 
 TEST(Wrap, CleanBoxIsReproducedWithExactFeatures) {
   const Vec3 lo(0.1, 0.2, 0.3), hi(1.3, 0.9, 1.05);
-  Mesh m;
-  const WrapResult r = run_wrap(test::box(lo, hi, 3), m, 40);
+  Mesh m = test::to_mesh(test::box(lo, hi, 3));
+  const WrapResult r = run_wrap(m, 40);
   const auto c = check_surface(m);
   EXPECT_TRUE(c.closed_manifold());
   EXPECT_EQ(c.euler, 2);
@@ -84,8 +84,8 @@ TEST(Wrap, BoxWithMissingFaceAndAStrayTriangle) {
   TriangleSoup s = filter(test::box(lo, hi, 4), [&](const Vec3& c) { return c[2] < hi[2] - 1e-9; });  // no top face
   // A thin fin piercing the +x side face, oblique to all three axes.
   add_triangle(s, Vec3(0.9, 0.3, 0.25), Vec3(1.04, 0.33, 0.31), Vec3(0.95, 0.36, 0.37));
-  Mesh m;
-  const WrapResult r = run_wrap(s, m, 48);
+  Mesh m = test::to_mesh(s);
+  const WrapResult r = run_wrap(m, 48);
   const auto c = check_surface(m);
   EXPECT_TRUE(c.closed_manifold());
   EXPECT_TRUE(r.surface.closed && r.surface.manifold);
@@ -105,9 +105,14 @@ TEST(Wrap, BoxWithMissingFaceAndAStrayTriangle) {
 TEST(Wrap, OverlappingBoxesUnite) {
   // Two raw overlapping boxes (their faces cross): the wrap is the union.
   const Vec3 a0(0, 0, 0), a1(1, 1, 1), b0(0.43, 0.37, 0.29), b1(1.47, 1.33, 1.39);
-  const TriangleSoup s = test::concat(test::box(a0, a1, 2), test::box(b0, b1, 2));
-  Mesh m;
-  const WrapResult r = run_wrap(s, m, 48);
+  TriangleSoup sb = test::box(b0, b1, 2);
+  sb.face_region.assign(sb.triangle_count(), 0);  // concat shifts b past a: region 1
+  TriangleSoup sa = test::box(a0, a1, 2);
+  sa.face_region.assign(sa.triangle_count(), 0);
+  TriangleSoup s = test::concat(sa, sb);
+  s.region_names = {"a", "b"};
+  Mesh m = test::to_mesh(s);
+  const WrapResult r = run_wrap(m, 48);
   const auto c = check_surface(m);
   EXPECT_TRUE(c.closed_manifold());
   EXPECT_EQ(c.components, 1u);
@@ -126,6 +131,17 @@ TEST(Wrap, OverlappingBoxesUnite) {
   }
   EXPECT_LT(worst, 1e-6);
   EXPECT_GE(r.surface.corner_points, 8u);
+  // Regions kept: faces only box b has (x > 1.1) come from its triangles (region 1), faces only
+  // box a has (x < 0.3) from region 0.
+  std::size_t wrong = 0, counted = 0;
+  for (auto fh : m.faces()) {
+    const Vec3 g = m.calc_face_centroid(fh);
+    if (g[0] > 1.1) ++counted, wrong += face_region(m, fh) != 1;
+    if (g[0] < 0.3) ++counted, wrong += face_region(m, fh) != 0;
+  }
+  EXPECT_GT(counted, 100u);
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_EQ(region_names(m).size(), 2u);
 }
 
 TEST(Wrap, SphereWithHolesIsClosed) {
@@ -133,8 +149,8 @@ TEST(Wrap, SphereWithHolesIsClosed) {
   TriangleSoup s = filter(test::sphere(Vec3(0, 0, 0), rad, 4), [&](const Vec3& c) {
     return c[2] < 0.99 * rad && !(c[0] > 0.98 * rad && std::abs(c[1]) < 0.1);  // a cap and a side hole
   });
-  Mesh m;
-  const WrapResult r = run_wrap(s, m, 64);
+  Mesh m = test::to_mesh(s);
+  const WrapResult r = run_wrap(m, 64);
   const auto c = check_surface(m);
   EXPECT_TRUE(c.closed_manifold());
   EXPECT_EQ(c.components, 1u);
@@ -150,8 +166,8 @@ TEST(Wrap, SphereWithHolesIsClosed) {
 TEST(Wrap, InvertedMeshComesOutOutward) {
   TriangleSoup s = test::sphere(Vec3(0, 0, 0), 1, 3);
   for (std::size_t t = 0; t < s.triangle_count(); ++t) std::swap(s.triangles[3 * t + 1], s.triangles[3 * t + 2]);
-  Mesh m;
-  run_wrap(s, m, 32);
+  Mesh m = test::to_mesh(s);
+  run_wrap(m, 32);
   const auto c = check_surface(m);
   EXPECT_TRUE(c.closed_manifold());
   EXPECT_GT(c.volume, 0.95 * 4.0 / 3 * std::numbers::pi * 0.99);
