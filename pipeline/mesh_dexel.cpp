@@ -140,9 +140,8 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
 
   // Raw hits per axis: count, prefix, fill, sort each line.
   std::array<RawAxis, 3> raw;
-  TriDexel probe(grid);
   for (int a = 0; a < 3; ++a) {
-    const std::size_t lines = probe.line_count(a);
+    const std::size_t lines = std::size_t(n[TriDexel::axis_b(a)]) * std::size_t(n[TriDexel::axis_c(a)]);
     std::unique_ptr<std::atomic<std::uint32_t>[]> cnt(new std::atomic<std::uint32_t>[lines + 1]);
     for (std::size_t l = 0; l <= lines; ++l) cnt[l].store(0, std::memory_order_relaxed);
     parallel_for_each_index(nt, [&](std::size_t t) {
