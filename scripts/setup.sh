@@ -15,7 +15,7 @@ if [[ "${MESHPREP_TEST_DEPS:-0}" == 1 ]]; then
 fi
 # Benchmark extras (bench/run.sh): the peers measured side by side.
 if [[ "${MESHPREP_BENCH_DEPS:-0}" == 1 ]]; then
-  PACKAGES+=(libmeshoptimizer-dev libcgal-dev libopenvdb-dev)
+  PACKAGES+=(libmeshoptimizer-dev libcgal-dev libopenvdb-dev libboost-iostreams-dev)
 fi
 missing=()
 for p in "${PACKAGES[@]}"; do
