@@ -15,6 +15,8 @@
 #include "service/solid_input.h"
 #include "service/stage_runner.h"
 
+#include "pipeline/core/timer.h"
+
 #include <chrono>
 #include <new>
 #include <optional>
@@ -25,10 +27,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Writes every output or none: a failure part-way removes what was already renamed into place.
 class OutputSet {

@@ -2,6 +2,7 @@
 
 #include "io/mesh_io.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/core/timer.h"
 #include "service/sha256.h"
 
 #include <chrono>
@@ -19,7 +20,7 @@ LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
   sha.update_file(path);
   BuildStats build;
   LoadedMesh out{build_mesh(soup, &build), {}};
-  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double dt = seconds_since(t0);
   out.info = {{"path", path.string()},
               {"format", read.format},
               {"binary", read.binary},

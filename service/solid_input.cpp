@@ -7,6 +7,8 @@
 #include "pipeline/isosurface.h"
 #include "service/sha256.h"
 
+#include "pipeline/core/timer.h"
+
 #include <chrono>
 
 namespace meshprep::service {
@@ -15,10 +17,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 void require_file(const fs::path& path) {
   std::error_code ec;

@@ -2,6 +2,7 @@
 // example, judged by our report and by OpenFOAM's surfaceCheck, the CFD community's own judge of
 // a surface (skipped when OpenFOAM is not installed).
 #include "tests/support/foam.h"
+#include "tests/support/jobs.h"
 #include "tests/support/process.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,8 @@
 
 namespace fs = std::filesystem;
 using meshprep::test::have_surface_check;
+using meshprep::test::JobRun;
+using meshprep::test::run_job_file;
 using meshprep::test::read_text;
 using meshprep::test::run_command;
 using meshprep::test::surface_check;
@@ -23,13 +26,6 @@ namespace {
 
 const fs::path kShared = MESHPREP_SHARED_MESHES;
 const fs::path kRepo = fs::path(MESHPREP_TEST_DATA).parent_path().parent_path();
-struct JobRun {
-  int exit_code = -1;
-  json summary, report;
-  fs::path mesh;
-  std::string err;
-};
-
 JobRun run_clean_job(const fs::path& input, const std::string& clean_params = "", const std::string& gates = "{}") {
   static int n = 0;
   const fs::path dir = fs::temp_directory_path() / ("meshprep_integration_" + std::to_string(::getpid())) /
@@ -40,14 +36,7 @@ JobRun run_clean_job(const fs::path& input, const std::string& clean_params = ""
                           R"(}], "output": {"mesh": "out.stl", "format": "stl_ascii", "report": "report.json"},
                           "gates": )" + gates + "}";
   write_text(dir / "job.json", job);
-  JobRun run;
-  const auto r = run_command(std::string(MESHPREP_BINARY) + " run " + (dir / "job.json").string());
-  run.exit_code = r.exit_code;
-  run.err = r.err;
-  if (!r.out.empty()) run.summary = json::parse(r.out, nullptr, false);
-  if (fs::exists(dir / "report.json")) run.report = json::parse(read_text(dir / "report.json"));
-  run.mesh = dir / "out.stl";
-  return run;
+  return run_job_file(MESHPREP_BINARY, dir / "job.json", dir / "report.json", dir / "out.stl");
 }
 
 fs::path shared_mesh(const std::string& name) { return kShared / name; }

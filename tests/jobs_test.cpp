@@ -3,6 +3,7 @@
 // by our report and by OpenFOAM's surfaceCheck (skipped when not installed); real meshes come from
 // ../shared/data/meshes (skipped when absent).
 #include "tests/support/foam.h"
+#include "tests/support/jobs.h"
 #include "tests/support/process.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,8 @@
 
 namespace fs = std::filesystem;
 using meshprep::test::have_surface_check;
+using meshprep::test::JobRun;
+using meshprep::test::run_job_file;
 using meshprep::test::read_text;
 using meshprep::test::run_command;
 using meshprep::test::surface_check;
@@ -25,26 +28,12 @@ namespace {
 const fs::path kShared = MESHPREP_SHARED_MESHES;
 const fs::path kRepo = fs::path(MESHPREP_TEST_DATA).parent_path().parent_path();
 
-struct JobRun {
-  int exit_code = -1;
-  json summary, report;
-  fs::path mesh;
-  std::string err;
-};
-
-// Runs `job` (its output keys are filled in: out.stl, report.json) in a fresh folder under `dir`.
+// Runs `job` in `dir` as <name>.json; its outputs are set to <name>.stl and <name>.report.json.
 JobRun run_job(const TempDir& dir, const std::string& name, json job) {
   job["version"] = 1;
   job["output"] = {{"mesh", name + ".stl"}, {"report", name + ".report.json"}};
   write_text(dir / (name + ".json"), job.dump(2));
-  JobRun run;
-  const auto r = run_command(std::string(MESHPREP_BINARY) + " run " + (dir / (name + ".json")).string());
-  run.exit_code = r.exit_code;
-  run.err = r.err;
-  if (!r.out.empty()) run.summary = json::parse(r.out, nullptr, false);
-  if (fs::exists(dir / (name + ".report.json"))) run.report = json::parse(read_text(dir / (name + ".report.json")));
-  run.mesh = dir / (name + ".stl");
-  return run;
+  return run_job_file(MESHPREP_BINARY, dir / (name + ".json"), dir / (name + ".report.json"), dir / (name + ".stl"));
 }
 
 void expect_surface_check_accepts(const fs::path& mesh) {

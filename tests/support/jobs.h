@@ -1,0 +1,23 @@
+// Running `meshprep run` from a test: exit code, the summary it prints, the report it wrote.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+namespace meshprep::test {
+
+struct JobRun {
+  int exit_code = -1;
+  nlohmann::json summary;  // stdout (null when it was not JSON)
+  nlohmann::json report;   // the report file (null when none was written)
+  std::filesystem::path mesh;
+  std::string err;         // stderr (logs, diagnostics)
+};
+
+// Runs `binary run job_file`; `report` and `mesh` are where the job writes them.
+JobRun run_job_file(const std::string& binary, const std::filesystem::path& job_file,
+                    const std::filesystem::path& report, const std::filesystem::path& mesh);
+
+}  // namespace meshprep::test
