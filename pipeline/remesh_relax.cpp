@@ -179,6 +179,9 @@ std::size_t relax_and_project(State& s) {
       o.hint_face = m.property(s.hint_face, v);
       o.preferred_normal = &normal;
       const ClosestPoint cp = s.ref->closest_point(q, o);
+      // A closest point on a sheet facing away (the other side of a thin wall) is no projection
+      // of this vertex: it stays where it is.
+      if (cp.found && OpenMesh::dot(cp.normal, normal) < 0.5) return;
       if (cp.found) {
         q = cp.point;
         m.property(s.hint_face, v) = cp.face;
@@ -199,7 +202,8 @@ std::size_t relax_and_project(State& s) {
       for (auto fv : m.fv_range(f)) vs[k++] = fv;
       const Vec3 a = pos[vs[0].idx()], b = pos[vs[1].idx()], c = pos[vs[2].idx()];
       const Vec3 n = geom::triangle_normal(a, b, c);
-      bool ok = OpenMesh::dot(n, fnormal[i]) > 0;
+      // A face that had no normal (zero area) only has to get no worse in its smallest angle.
+      bool ok = fnormal[i].sqrnorm() == 0 || OpenMesh::dot(n, fnormal[i]) > 0;
       if (ok) {
         const double after = geom::triangle_angles(a, b, c).min();
         if (after < min_angle) {

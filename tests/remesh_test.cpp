@@ -306,7 +306,9 @@ TEST(Remesh, RejectsBadParams) {
 
 std::filesystem::path shared(const char* name) { return std::filesystem::path(MESHPREP_SHARED_MESHES) / name; }
 
-void remesh_real(const char* name, double rel) {
+// `cad_quality`: also no self-intersections and the minimum angle away from corners above 20°
+// (the wheel part does not meet these yet: see the printed counts).
+void remesh_real(const char* name, double rel, bool cad_quality) {
   if (!std::filesystem::exists(shared(name))) GTEST_SKIP() << "shared meshes absent";
   Context ctx;
   Mesh m = build_mesh(io::read_mesh(shared(name)));
@@ -318,23 +320,52 @@ void remesh_real(const char* name, double rel) {
   p.target_edge_length_rel = rel;
   const RemeshResult r = remesh(m, p, ctx);
   const QualityReport qo = quality(m, input);
+  // Where the small angles are: faces under 20° by the classes of their vertices.
+  const FeatureHandles fh = find_feature_properties(m);
+  std::size_t small_smooth = 0, small_line = 0, small_corner = 0;
+  for (auto f : m.faces()) {
+    Vec3 q[3];
+    int k = 0, worst = 0;
+    for (auto v : m.fv_range(f)) {
+      q[k++] = m.point(v);
+      const auto c = VertexClass(m.property(fh.vertex_class, v));
+      worst = std::max(worst, c == VertexClass::Smooth ? 0 : c == VertexClass::Line ? 1 : 2);
+    }
+    if (geom::triangle_angles(q[0], q[1], q[2]).min() >= geom::deg_to_rad(20)) continue;
+    (worst == 0 ? small_smooth : worst == 1 ? small_line : small_corner)++;
+  }
+  std::printf("%s: faces under 20 deg: %zu with only smooth vertices, %zu with line vertices, %zu with a corner; "
+              "%zu splits, %zu collapses, %zu flips, %zu relaxation moves undone, %zu feature edges, %zu corners\n", name,
+              small_smooth, small_line, small_corner, r.splits, r.collapses, r.flips, r.relax_reverted, r.feature_edges_out,
+              r.corners);
   std::printf("%s: %zu -> %zu faces, %.3f s (%.3f s/iteration); min angle %.2f -> %.2f (non-corner %.2f), "
-              "faces < 25 deg: %zu..; valence-6 %.3f -> %.3f; normal deviation p95 %.2f deg; hausdorff %.2e rel; "
+              "faces < 20 deg: %zu; valence-6 %.3f -> %.3f; normal deviation p95 %.2f deg; hausdorff %.2e rel; "
               "recovered %zu\n",
               name, r.faces_in, r.faces_out, r.time_s, r.time_s / r.iterations, qi.triangle_quality.min_angle_deg,
               r.min_angle_deg, r.min_angle_non_corner_deg, qo.triangle_quality.count_min_angle_below_20deg,
               qi.valence.valence6_share, r.valence6_share, qo.normal_deviation->all.p95_deg, qo.distance->hausdorff_rel,
               r.recovered_feature_vertices);
-  expect_same_topology(qo, qi);
+  std::printf("%s: %zu self-intersecting face pairs, %zu degenerate faces\n", name, qo.topology.self_intersecting_pairs,
+              qo.triangle_quality.degenerate_faces);
+  EXPECT_EQ(qo.topology.euler_characteristic, qi.topology.euler_characteristic);
+  EXPECT_EQ(qo.topology.components, qi.topology.components);
+  EXPECT_EQ(qo.topology.genus, qi.topology.genus);
+  EXPECT_TRUE(qo.topology.manifold);
   EXPECT_TRUE(qo.topology.closed);
   EXPECT_EQ(qo.topology.nonmanifold_edges, 0u);
+  EXPECT_EQ(qo.triangle_quality.degenerate_faces, 0u);
+  if (cad_quality) {
+    EXPECT_EQ(qo.topology.self_intersecting_pairs, 0u);
+    EXPECT_GT(r.min_angle_non_corner_deg, 20.0);
+    EXPECT_GE(r.valence6_share, qi.valence.valence6_share);
+  }
   EXPECT_LT(qo.distance->hausdorff_rel, 5e-3);
   if (const char* out = std::getenv("MESHPREP_REMESH_OUT"))
     io::write_mesh(to_soup(m), std::filesystem::path(out) / (std::string(name) + ".remeshed.stl"));
 }
 
-TEST(Remesh, FandiskJob) { remesh_real("fandisk.off", 0.01); }
-TEST(Remesh, WheelPartJob) { remesh_real("091_wheel_assembly_part.stl", 0.01); }
+TEST(Remesh, FandiskJob) { remesh_real("fandisk.off", 0.01, true); }
+TEST(Remesh, WheelPartJob) { remesh_real("091_wheel_assembly_part.stl", 0.01, false); }
 
 }  // namespace
 }  // namespace meshprep
