@@ -258,6 +258,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     r.collapse_time_s += now_s() - t;
     t = now_s();
     r.flips += flip_to_valence(s);
+    r.flips += flip_slivers(s);
     r.flip_time_s += now_s() - t;
     t = now_s();
     r.relax_reverted += relax_and_project(s);

@@ -59,6 +59,7 @@ void build_segments(State& s);
 std::size_t split_long_edges(State& s);
 std::size_t collapse_short_edges(State& s);
 std::size_t flip_to_valence(State& s);
+std::size_t flip_slivers(State& s);
 // Tangential relaxation + projection (Jacobi, parallel); returns moves undone by the flip check.
 std::size_t relax_and_project(State& s);
 // Projection only (all movable vertices).

@@ -1,7 +1,8 @@
 // Topological operations of the remesh stage (Botsch & Kobbelt 2004 §3): split edges longer than
 // 4/3 L at their midpoint, collapse edges shorter than 4/5 L into one endpoint (never creating an
 // edge longer than 4/3 L, link condition, no flipped or degenerate face, feature rules), and flip
-// edges when that brings the four vertices closer to valence 6 (4 on the boundary). Properties are
+// edges when that brings the four vertices closer to valence 6 (4 on the boundary); then flip
+// non-Delaunay edges of slivers (a face under 10°) when that raises the pair's smallest angle. Properties are
 // maintained by hand: e:feature / e:feature_line on the new and merged edges, v:class, sizes and
 // projection hints on new vertices, f:region on new faces.
 #include "pipeline/core/geometry.h"
@@ -110,7 +111,16 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
   const double hi2 = hi * hi;
   for (auto vv : m.vv_range(v0))
     if (vv != v1 && (m.point(vv) - p1).sqrnorm() > hi2) return false;
-  // Faces around v0 that survive: no flip, no degenerate face.
+  // Faces around v0 that survive: no flip, and no new face under 1° unless the fan already had
+  // a smaller angle (a sliver neighbourhood of a CAD tessellation must be allowed to improve).
+  double fan_min = M_PI;
+  for (auto fh : m.voh_range(v0)) {
+    const FaceHandle f = m.face_handle(fh);
+    if (!f.is_valid()) continue;
+    const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
+    fan_min = std::min(fan_min, geom::triangle_angles(m.point(v0), m.point(b), m.point(c)).min());
+  }
+  const double floor_angle = std::min(kMinAngleRad, fan_min);
   for (auto fh : m.voh_range(v0)) {
     const FaceHandle f = m.face_handle(fh);
     if (!f.is_valid()) continue;
@@ -118,7 +128,8 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
     if (b == v1 || c == v1) continue;
     const Vec3 pa = m.point(v0), pb = m.point(b), pc = m.point(c);
     const Vec3 before = geom::triangle_normal(pa, pb, pc), after = geom::triangle_normal(p1, pb, pc);
-    if (degenerate(p1, pb, pc)) return false;
+    const Vec3 nu = geom::triangle_normal_unnormalized(p1, pb, pc);
+    if (!(nu.sqrnorm() > 0) || geom::triangle_angles(p1, pb, pc).min() < floor_angle) return false;
     if (OpenMesh::dot(before, after) < 0.5) return false;  // turns by more than 60°
   }
   return true;
@@ -204,6 +215,37 @@ std::size_t flip_to_valence(State& s) {
     const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
     const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
     if (q_after < 0.5 * q_before) continue;
+    m.flip(e);
+    ++done;
+  }
+  return done;
+}
+
+std::size_t flip_slivers(State& s) {
+  Mesh& m = s.mesh;
+  std::size_t done = 0;
+  const double bad = geom::deg_to_rad(10.0);
+  const std::size_t ne = m.n_edges();
+  for (std::size_t i = 0; i < ne; ++i) {
+    const EdgeHandle e(static_cast<int>(i));
+    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) continue;
+    const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
+    const VertexHandle a = m.to_vertex_handle(h), b = m.to_vertex_handle(o);
+    const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
+    const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
+    const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+    const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
+    if (q_before >= bad) continue;
+    // Delaunay test: the angles opposite the edge sum to more than 180°.
+    if (geom::angle_between(pa - pc, pb - pc) + geom::angle_between(pa - pd, pb - pd) <= M_PI) continue;
+    if (m.valence(a) <= 3 || m.valence(b) <= 3 || !m.is_flip_ok(e)) continue;
+    const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
+    const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
+    const Vec3 avg = n0 + n1;
+    if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) continue;
+    if (geom::angle_between(m0, m1) > geom::angle_between(n0, n1) + geom::deg_to_rad(5)) continue;
+    const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
+    if (!(q_after > q_before)) continue;
     m.flip(e);
     ++done;
   }

@@ -4,7 +4,8 @@
 // projected to the reference (closest point, seeded by the face it projected to last time); a
 // line vertex moves towards the midpoint of its two line neighbours and is projected to the
 // input's feature polyline by a walk along the line; corners and line ends stay. A move that would
-// flip a face or make it degenerate is undone for that face's vertices (repeated to a fixpoint).
+// flip a face or give it an angle under 0.05° (unless it had a smaller one) is undone for that
+// face's vertices (repeated to a fixpoint).
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/remesh_detail.h"
@@ -192,7 +193,7 @@ std::size_t relax_and_project(State& s) {
   // Undo moves that flip or degenerate a face, to a fixpoint (all moves undone is the old, valid state).
   std::vector<std::atomic<std::uint8_t>> keep(nv);
   std::size_t reverted = 0;
-  const double min_angle = geom::deg_to_rad(1.0);
+  const double min_angle = geom::deg_to_rad(0.05);
   for (int round = 0; round < 50; ++round) {
     std::atomic<std::size_t> bad{0};
     parallel_for_each_index(nf, [&](std::size_t i) {

@@ -203,7 +203,9 @@ TEST(Remesh, OpenGridKeepsItsBoundaryAndRegionsKeepTheirSides) {
   for (auto v : g.vertices()) {
     const Vec3 q = g.point(v);
     EXPECT_EQ(q[2], 0.0);
-    if (g.is_boundary(v)) EXPECT_TRUE(q[0] == 0.0 || q[0] == 1.0 || q[1] == 0.0 || q[1] == 1.0) << q;
+    if (g.is_boundary(v)) {
+      EXPECT_TRUE(q[0] == 0.0 || q[0] == 1.0 || q[1] == 0.0 || q[1] == 1.0) << q;
+    }
   }
   EXPECT_GT(qo.triangle_quality.min_angle_deg, 25.0);
 }
@@ -345,8 +347,8 @@ void remesh_real(const char* name, double rel, bool cad_quality) {
               r.min_angle_deg, r.min_angle_non_corner_deg, qo.triangle_quality.count_min_angle_below_20deg,
               qi.valence.valence6_share, r.valence6_share, qo.normal_deviation->all.p95_deg, qo.distance->hausdorff_rel,
               r.recovered_feature_vertices);
-  std::printf("%s: %zu self-intersecting face pairs, %zu degenerate faces\n", name, qo.topology.self_intersecting_pairs,
-              qo.triangle_quality.degenerate_faces);
+  std::printf("%s: %zu self-intersecting face pairs (input %zu), %zu degenerate faces\n", name,
+              qo.topology.self_intersecting_pairs, qi.topology.self_intersecting_pairs, qo.triangle_quality.degenerate_faces);
   EXPECT_EQ(qo.topology.euler_characteristic, qi.topology.euler_characteristic);
   EXPECT_EQ(qo.topology.components, qi.topology.components);
   EXPECT_EQ(qo.topology.genus, qi.topology.genus);
