@@ -89,6 +89,13 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
   if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd) return false;
   if (c0 == VertexClass::Line && (!s.is_feature(e) || c1 == VertexClass::Smooth)) return false;
   if (m.is_boundary(v0) && !m.is_boundary(e)) return false;
+  // Cheap geometric test first: no new edge longer than hi.
+  {
+    const Vec3 p1 = m.point(v1);
+    const double hi2 = hi * hi;
+    for (auto vv : m.vv_range(v0))
+      if (vv != v1 && (m.point(vv) - p1).sqrnorm() > hi2) return false;
+  }
   if (!m.is_collapse_ok(h)) return false;
   // The two triangles that vanish: their opposite vertices must keep valence >= 3 and must not
   // carry two feature edges of the same triangle (a feature loop would fold into itself).
@@ -108,9 +115,6 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
   }
   if (m.valence(v0) + m.valence(v1) <= 6 && !m.is_boundary(v0)) return false;  // tetrahedron-like
   const Vec3 p1 = m.point(v1);
-  const double hi2 = hi * hi;
-  for (auto vv : m.vv_range(v0))
-    if (vv != v1 && (m.point(vv) - p1).sqrnorm() > hi2) return false;
   // Faces around v0 that survive: no flip, and no new face under 1° unless the fan already had
   // a smaller angle (a sliver neighbourhood of a CAD tessellation must be allowed to improve).
   double fan_min = M_PI;

@@ -40,6 +40,15 @@ FacePoint feature_point(const Mesh& m, std::size_t fi, const std::vector<Vec3>& 
                         const std::vector<Vec3>& centroid, const RemeshParams& p, std::vector<int>& nb,
                         std::vector<int>& order, std::vector<int>& member) {
   const FaceHandle f(static_cast<int>(fi));
+  // Cheap exit: two planes at least recovery_edge_angle_deg apart need a face around this one
+  // turned by at least half of it (a band face touches both planes).
+  {
+    const double cos_half = std::cos(0.5 * geom::deg_to_rad(p.recovery_edge_angle_deg));
+    bool spread = false;
+    for (auto v : m.fv_range(f))
+      for (auto g : m.vf_range(v)) spread |= OpenMesh::dot(normal[g.idx()], normal[fi]) < cos_half;
+    if (!spread) return FacePoint{};
+  }
   nb.clear();
   double mean_len = 0;
   int nl = 0;
