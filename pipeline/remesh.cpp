@@ -1,6 +1,6 @@
 // The remesh stage's entry: parameter checks, the reference, feature recovery, features (from the
 // mesh's properties or detected by the features stage's detector), per-vertex sizes (uniform, or
-// curvature-adaptive with gradation), the Botsch-Kobbelt rounds, and the achieved numbers.
+// curvature-adaptive; capped by the feature lines' lengths; graded), the Botsch-Kobbelt rounds, and the achieved numbers.
 #include "pipeline/remesh.h"
 
 #include "pipeline/core/error.h"
@@ -48,6 +48,72 @@ void validate(const RemeshParams& p) {
   if (!(p.relaxation > 0 && p.relaxation <= 1)) fail("relaxation must be in (0, 1]");
 }
 
+// Sizes of L(b) <= L(a) + (g − 1)|ab| over the edges, relaxed until nothing changes.
+void grade_sizes(State& s) {
+  Mesh& m = s.mesh;
+  const double g = s.params.gradation - 1.0;
+  for (int pass = 0; pass < 1000; ++pass) {
+    bool changed = false;
+    for (auto e : m.edges()) {
+      const HalfedgeHandle h = m.halfedge_handle(e, 0);
+      const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+      const double len = (m.point(a) - m.point(b)).norm();
+      double& la = m.property(s.size, a);
+      double& lb = m.property(s.size, b);
+      if (lb > la + g * len) lb = la + g * len, changed = true;
+      else if (la > lb + g * len) la = lb + g * len, changed = true;
+    }
+    if (!changed) break;
+  }
+}
+
+// Feature size: a feature line between two corners (or line ends) of length l caps the sizes of
+// its vertices at l, a closed line without corners at a third of its length, so short CAD lines
+// and small holes are not spanned by slivers. Returns whether any size was lowered.
+bool cap_sizes_by_feature_lines(State& s) {
+  Mesh& m = s.mesh;
+  bool lowered = false;
+  std::vector<std::uint8_t> visited(m.n_halfedges(), 0);
+  std::vector<VertexHandle> chain;
+  auto next_on_line = [&](HalfedgeHandle in) {  // the feature halfedge leaving to(in), not back
+    const VertexHandle w = m.to_vertex_handle(in);
+    for (auto oh : m.voh_range(w))
+      if (oh != m.opposite_halfedge_handle(in) && s.is_feature(m.edge_handle(oh))) return HalfedgeHandle(oh);
+    return HalfedgeHandle();
+  };
+  auto walk = [&](HalfedgeHandle start, bool closed) {
+    chain.clear();
+    double length = 0;
+    HalfedgeHandle h = start;
+    for (std::size_t step = 0; step < m.n_edges() && h.is_valid(); ++step) {
+      visited[h.idx()] = visited[m.opposite_halfedge_handle(h).idx()] = 1;
+      length += m.calc_edge_length(h);
+      chain.push_back(m.from_vertex_handle(h));
+      const VertexHandle w = m.to_vertex_handle(h);
+      if (s.fixed(w) || h == start && step > 0) break;
+      h = next_on_line(h);
+      if (h == start) break;
+    }
+    if (!closed) chain.push_back(m.to_vertex_handle(h.is_valid() ? h : start));
+    const double cap = closed ? length / 3 : length;
+    for (const VertexHandle v : chain) {
+      double& l = m.property(s.size, v);
+      if (cap < l) l = cap, lowered = true;
+    }
+  };
+  for (auto v : m.vertices()) {
+    if (!s.fixed(v)) continue;
+    for (auto oh : m.voh_range(v))
+      if (s.is_feature(m.edge_handle(oh)) && !visited[oh.idx()]) walk(oh, false);
+  }
+  for (auto v : m.vertices()) {
+    if (s.cls(v) != VertexClass::Line) continue;
+    for (auto oh : m.voh_range(v))
+      if (s.is_feature(m.edge_handle(oh)) && !visited[oh.idx()]) walk(oh, true);
+  }
+  return lowered;
+}
+
 // Adaptive sizes from |kmax| (v:kmax, else fitted here), clamped, then graded by relaxing
 // L(b) <= L(a) + (g − 1)|ab| over the edges until nothing changes.
 void adaptive_sizes(State& s, double lmin, double lmax, double err) {
@@ -72,20 +138,6 @@ void adaptive_sizes(State& s, double lmin, double lmax, double err) {
       l = r > err ? 2.0 * std::sqrt(err * (2.0 * r - err)) : lmin;
     }
     m.property(s.size, v) = std::clamp(l, lmin, lmax);
-  }
-  const double g = s.params.gradation - 1.0;
-  for (int pass = 0; pass < 1000; ++pass) {
-    bool changed = false;
-    for (auto e : m.edges()) {
-      const HalfedgeHandle h = m.halfedge_handle(e, 0);
-      const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
-      const double len = (m.point(a) - m.point(b)).norm();
-      double& la = m.property(s.size, a);
-      double& lb = m.property(s.size, b);
-      if (lb > la + g * len) lb = la + g * len, changed = true;
-      else if (la > lb + g * len) la = lb + g * len, changed = true;
-    }
-    if (!changed) break;
   }
 }
 
@@ -223,6 +275,12 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   } else {
     for (auto v : mesh.vertices()) mesh.property(s.size, v) = L;
   }
+  if (params.feature_sizing) {
+    const double floor_size = params.min_edge_length > 0 ? params.min_edge_length : params.min_edge_length_rel * diag;
+    if (cap_sizes_by_feature_lines(s))
+      for (auto v : mesh.vertices()) mesh.property(s.size, v) = std::max(mesh.property(s.size, v), std::min(floor_size, L));
+  }
+  if (params.adaptive || params.feature_sizing) grade_sizes(s);
   r.min_size = INFINITY;
   r.max_size = 0;
   for (auto v : mesh.vertices()) {

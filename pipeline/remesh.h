@@ -30,7 +30,8 @@ struct RemeshParams {
   // Curvature-adaptive sizes: L = 2·sqrt(2·err·r − err²) per vertex (the chord of a circle of
   // radius r = 1/|kmax| whose sagitta is err), clamped to [min, max] and graded. Default false.
   bool adaptive = false;
-  // Smallest adaptive edge length (input units); 0 = use min_edge_length_rel. Default 0, range >= 0.
+  // Smallest adaptive (or feature-sized) edge length (input units); 0 = use min_edge_length_rel.
+  // Default 0, range >= 0.
   double min_edge_length = 0;
   // Same as a fraction of the bbox diagonal. Default 0.002, range (0, 1].
   double min_edge_length_rel = 0.002;
@@ -45,8 +46,12 @@ struct RemeshParams {
   // Same as a fraction of the bbox diagonal. Default 0.001, range (0, 1].
   double approximation_error_rel = 0.001;
   // Size gradation (as MMG's hgrad): the sizes of neighbouring vertices a, b satisfy
-  // L(b) <= L(a) + (gradation − 1)·|ab|. Adaptive mode only. Default 1.5, range [1, 10].
+  // L(b) <= L(a) + (gradation − 1)·|ab|. Adaptive mode and feature sizing. Default 1.5, range [1, 10].
   double gradation = 1.5;
+  // Cap the sizes on a feature line by its length (between corners / line ends; a third of it for
+  // a closed line), floored at the min edge length, and grade them (gradation) into the
+  // surroundings, so short CAD lines and small holes are not spanned by slivers. Default false.
+  bool feature_sizing = false;
   // Split / collapse / flip / relax rounds. Default 10, range [1, 200].
   int iterations = 10;
   // Feature edges by dihedral angle (deg, 0 = flat) when the mesh has no "e:feature" property

@@ -98,20 +98,18 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
   }
   if (!m.is_collapse_ok(h)) return false;
   // The two triangles that vanish: their opposite vertices must keep valence >= 3 and must not
-  // carry two feature edges of the same triangle (a feature loop would fold into itself).
+  // carry two feature edges of the same triangle (a feature loop would fold into itself) unless
+  // the triangle is a sliver (under 5°) of two feature paths along one line, which merge.
   const HalfedgeHandle o = m.opposite_halfedge_handle(h);
-  VertexHandle vl, vr;
-  if (m.face_handle(h).is_valid()) {
-    const HalfedgeHandle n = m.next_halfedge_handle(h);
-    vl = m.to_vertex_handle(n);
-    if (s.is_feature(m.edge_handle(n)) && s.is_feature(m.edge_handle(m.next_halfedge_handle(n)))) return false;
-    if (m.valence(vl) <= 3) return false;
-  }
-  if (m.face_handle(o).is_valid()) {
-    const HalfedgeHandle n = m.next_halfedge_handle(o);
-    vr = m.to_vertex_handle(n);
-    if (s.is_feature(m.edge_handle(n)) && s.is_feature(m.edge_handle(m.next_halfedge_handle(n)))) return false;
-    if (m.valence(vr) <= 3) return false;
+  const double sliver = geom::deg_to_rad(5.0);
+  for (const HalfedgeHandle side : {h, o}) {
+    if (!m.face_handle(side).is_valid()) continue;
+    const HalfedgeHandle n = m.next_halfedge_handle(side);
+    const VertexHandle opp = m.to_vertex_handle(n);
+    if (s.is_feature(m.edge_handle(n)) && s.is_feature(m.edge_handle(m.next_halfedge_handle(n))) &&
+        geom::triangle_angles(m.point(v0), m.point(v1), m.point(opp)).min() >= sliver)
+      return false;
+    if (m.valence(opp) <= 3) return false;
   }
   if (m.valence(v0) + m.valence(v1) <= 6 && !m.is_boundary(v0)) return false;  // tetrahedron-like
   const Vec3 p1 = m.point(v1);

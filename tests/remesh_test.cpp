@@ -210,6 +210,24 @@ TEST(Remesh, OpenGridKeepsItsBoundaryAndRegionsKeepTheirSides) {
   EXPECT_GT(qo.triangle_quality.min_angle_deg, 25.0);
 }
 
+TEST(Remesh, SmoothTorusBecomesRegular) {
+  Context ctx;
+  const Mesh input = test::to_mesh(test::torus(3, 1, 128, 64));
+  Mesh m = input;
+  RemeshParams p;
+  p.target_edge_length = 0.12;
+  const RemeshResult r = remesh(m, p, ctx);
+  const QualityReport qi = quality(input, input), qo = quality(m, input);
+  std::printf("torus: %zu -> %zu faces, min angle %.2f, faces under 20 deg %zu, valence-6 %.3f, hausdorff %.2e\n",
+              r.faces_in, r.faces_out, r.min_angle_deg, qo.triangle_quality.count_min_angle_below_20deg, r.valence6_share,
+              qo.distance->hausdorff);
+  EXPECT_EQ(r.feature_edges_out, 0u);
+  EXPECT_GT(r.min_angle_deg, 25.0);
+  EXPECT_GT(r.valence6_share, 0.9);
+  expect_same_topology(qo, qi);
+  EXPECT_EQ(qo.topology.genus, 1);
+}
+
 // Mean length of the edges whose midpoint is within `radius` + 1e-3 of `center`.
 double mean_edge_on_sphere(const Mesh& m, const Vec3& center, double radius) {
   double sum = 0;
