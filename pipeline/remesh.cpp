@@ -90,7 +90,7 @@ bool cap_sizes_by_feature_lines(State& s) {
       length += m.calc_edge_length(h);
       chain.push_back(m.from_vertex_handle(h));
       const VertexHandle w = m.to_vertex_handle(h);
-      if (s.fixed(w) || h == start && step > 0) break;
+      if (s.fixed(w)) break;
       h = next_on_line(h);
       if (h == start) break;
     }

@@ -7,10 +7,13 @@
 // features always. Optionally, chamfered (aliased) sharp edges — a marching-cubes box whose edges
 // are cut into bands of in-between normals — are recovered first (Vorsatz et al. 2001, Kobbelt et
 // al. 2001's extended marching cubes feature point): band vertices move to the intersection of the
-// adjacent tangent planes, edges are flipped along the new line, and the line is marked.
-// Guarantees: manifold output with the input's topology (link condition on every collapse), no
-// flipped or degenerate faces (every operation checks the normals of the faces it changes, and a
-// relaxation step that would flip a face is undone for that face's vertices).
+// adjacent tangent planes, edges are flipped along the new line, and the features are re-detected
+// on the recovered mesh, which becomes the projection target (a recovery that leaves a fold is
+// undone). Guarantees: manifold output with the input's topology (link condition on every
+// collapse), no flipped faces (every operation checks the normals of the faces it changes, and a
+// relaxation step that would flip a face is undone for that face's vertices); no operation
+// creates a face under 1° (collapses, flips) or 0.05° (relaxation) unless it replaces a worse one.
+// Not guaranteed: freedom from self-intersections where the input has sheets closer than L.
 #pragma once
 
 #include "pipeline/core/context.h"

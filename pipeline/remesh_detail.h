@@ -62,8 +62,6 @@ std::size_t flip_to_valence(State& s);
 std::size_t flip_slivers(State& s);
 // Tangential relaxation + projection (Jacobi, parallel); returns moves undone by the flip check.
 std::size_t relax_and_project(State& s);
-// Projection only (all movable vertices).
-void project_all(State& s);
 
 // Chamfer recovery on the mesh (before remeshing); fills the recovery counts of the result and
 // returns the number of vertices moved.
