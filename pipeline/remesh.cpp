@@ -272,6 +272,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
                         : params.max_edge_length_rel > 0 ? params.max_edge_length_rel * diag : L;
     const double err = params.approximation_error > 0 ? params.approximation_error : params.approximation_error_rel * diag;
     adaptive_sizes(s, std::min(lmin, lmax), lmax, err);
+    r.target_edge_length = lmax;
   } else {
     for (auto v : mesh.vertices()) mesh.property(s.size, v) = L;
   }

@@ -190,41 +190,47 @@ std::size_t relax_and_project(State& s) {
     }
     pos[i] = q;
   });
-  // Undo moves that flip or degenerate a face, to a fixpoint (all moves undone is the old, valid state).
-  std::vector<std::atomic<std::uint8_t>> keep(nv);
-  std::size_t reverted = 0;
+  // Undo moves that flip or degenerate a face, to a fixpoint: a full parallel pass, then only the
+  // faces around the vertices just moved back (all moves undone is the old, valid state, so this
+  // terminates).
   const double min_angle = geom::deg_to_rad(0.05);
-  for (int round = 0; round < 50; ++round) {
-    std::atomic<std::size_t> bad{0};
-    parallel_for_each_index(nf, [&](std::size_t i) {
-      const FaceHandle f(static_cast<int>(i));
-      VertexHandle vs[3];
-      int k = 0;
-      for (auto fv : m.fv_range(f)) vs[k++] = fv;
-      const Vec3 a = pos[vs[0].idx()], b = pos[vs[1].idx()], c = pos[vs[2].idx()];
-      const Vec3 n = geom::triangle_normal(a, b, c);
-      // A face that had no normal (zero area) only has to get no worse in its smallest angle.
-      bool ok = fnormal[i].sqrnorm() == 0 || OpenMesh::dot(n, fnormal[i]) > 0;
-      if (ok) {
-        const double after = geom::triangle_angles(a, b, c).min();
-        if (after < min_angle) {
-          const double before = geom::triangle_angles(m.point(vs[0]), m.point(vs[1]), m.point(vs[2])).min();
-          ok = after >= before;
-        }
+  auto face_ok = [&](FaceHandle f) {
+    VertexHandle vs[3];
+    int k = 0;
+    for (auto fv : m.fv_range(f)) vs[k++] = fv;
+    const Vec3 a = pos[vs[0].idx()], b = pos[vs[1].idx()], c = pos[vs[2].idx()];
+    const Vec3& old_n = fnormal[std::size_t(f.idx())];
+    // A face that had no normal (zero area) only has to get no worse in its smallest angle.
+    if (old_n.sqrnorm() != 0 && !(OpenMesh::dot(geom::triangle_normal(a, b, c), old_n) > 0)) return false;
+    const double after = geom::triangle_angles(a, b, c).min();
+    if (after >= min_angle) return true;
+    return after >= geom::triangle_angles(m.point(vs[0]), m.point(vs[1]), m.point(vs[2])).min();
+  };
+  std::vector<std::atomic<std::uint8_t>> revert(nv);
+  parallel_for_each_index(nf, [&](std::size_t i) {
+    const FaceHandle f(static_cast<int>(i));
+    if (face_ok(f)) return;
+    for (auto fv : m.fv_range(f)) revert[fv.idx()].store(1, std::memory_order_relaxed);
+  });
+  std::vector<int> pending, next;
+  for (std::size_t i = 0; i < nv; ++i)
+    if (revert[i].load(std::memory_order_relaxed)) pending.push_back(int(i));
+  std::size_t reverted = 0;
+  while (!pending.empty()) {
+    next.clear();
+    for (const int vi : pending) {
+      const VertexHandle v(vi);
+      if (pos[vi] == m.point(v)) continue;
+      pos[vi] = m.point(v);
+      ++reverted;
+    }
+    for (const int vi : pending)
+      for (auto f : m.vf_range(VertexHandle(vi))) {
+        if (face_ok(f)) continue;
+        for (auto fv : m.fv_range(f))
+          if (pos[fv.idx()] != m.point(fv)) next.push_back(fv.idx());
       }
-      if (ok) return;
-      for (const VertexHandle vh : vs)
-        if (pos[vh.idx()] != m.point(vh)) {
-          keep[vh.idx()].store(1, std::memory_order_relaxed);
-          bad.fetch_add(1, std::memory_order_relaxed);
-        }
-    });
-    if (bad.load() == 0) break;
-    for (std::size_t i = 0; i < nv; ++i)
-      if (keep[i].load(std::memory_order_relaxed) && pos[i] != m.point(VertexHandle(static_cast<int>(i)))) {
-        pos[i] = m.point(VertexHandle(static_cast<int>(i)));
-        ++reverted;
-      }
+    pending.swap(next);
   }
   parallel_for_each_index(nv, [&](std::size_t i) { m.set_point(VertexHandle(static_cast<int>(i)), pos[i]); });
   return reverted;
