@@ -6,10 +6,12 @@
 // maintained by hand: e:feature / e:feature_line on the new and merged edges, v:class, sizes and
 // projection hints on new vertices, f:region on new faces.
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/parallel.h"
 #include "pipeline/remesh_detail.h"
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace meshprep::remesh_detail {
 
@@ -188,7 +190,14 @@ std::size_t collapse_short_edges(State& s) {
 std::size_t flip_to_valence(State& s) {
   Mesh& m = s.mesh;
   std::size_t done = 0;
-  auto target = [&](VertexHandle v) { return m.is_boundary(v) ? 4 : 6; };
+  // Valences and targets in flat arrays, updated by each flip (no circulation per test).
+  std::vector<int> valence(m.n_vertices()), tgt(m.n_vertices());
+  parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
+    const VertexHandle v(static_cast<int>(i));
+    valence[i] = int(m.valence(v));
+    tgt[i] = m.is_boundary(v) ? 4 : 6;
+  });
+  auto target = [&](VertexHandle v) { return tgt[std::size_t(v.idx())]; };
   const std::size_t ne = m.n_edges();
   for (std::size_t i = 0; i < ne; ++i) {
     const EdgeHandle e(static_cast<int>(i));
@@ -197,7 +206,7 @@ std::size_t flip_to_valence(State& s) {
     const VertexHandle a = m.to_vertex_handle(h), b = m.to_vertex_handle(o);
     const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
     const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
-    const int va = int(m.valence(a)), vb = int(m.valence(b)), vc = int(m.valence(c)), vd = int(m.valence(d));
+    const int va = valence[a.idx()], vb = valence[b.idx()], vc = valence[c.idx()], vd = valence[d.idx()];
     const int before = std::abs(va - target(a)) + std::abs(vb - target(b)) + std::abs(vc - target(c)) +
                        std::abs(vd - target(d));
     const int after = std::abs(va - 1 - target(a)) + std::abs(vb - 1 - target(b)) + std::abs(vc + 1 - target(c)) +
@@ -218,6 +227,7 @@ std::size_t flip_to_valence(State& s) {
     const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
     if (q_after < 0.5 * q_before) continue;
     m.flip(e);
+    --valence[a.idx()], --valence[b.idx()], ++valence[c.idx()], ++valence[d.idx()];
     ++done;
   }
   return done;
@@ -236,10 +246,17 @@ std::size_t flip_slivers(State& s) {
     const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
     const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
     const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+    // Delaunay test first (cheap, no trigonometry): the angles opposite the edge sum to more than
+    // 180° exactly when their cotangents sum below zero.
+    const Vec3 ca = pa - pc, cb = pb - pc, da = pa - pd, db = pb - pd;
+    auto cot = [](const Vec3& u, const Vec3& v) {  // ±inf for a zero-area corner (0° or 180°)
+      const double sn = OpenMesh::cross(u, v).norm(), cs = OpenMesh::dot(u, v);
+      return sn > 0 ? cs / sn : (cs < 0 ? -INFINITY : INFINITY);
+    };
+    const double cot_sum = cot(ca, cb) + cot(da, db);
+    if (!(cot_sum < 0)) continue;
     const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
     if (q_before >= bad) continue;
-    // Delaunay test: the angles opposite the edge sum to more than 180°.
-    if (geom::angle_between(pa - pc, pb - pc) + geom::angle_between(pa - pd, pb - pd) <= M_PI) continue;
     if (m.valence(a) <= 3 || m.valence(b) <= 3 || !m.is_flip_ok(e)) continue;
     const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
     const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
