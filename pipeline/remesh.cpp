@@ -226,7 +226,8 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   State s(mesh, params);
   s.result = &r;
   const double t_rec = now_s();
-  if (params.recover_features && recover_features(mesh, params, r) > 0) {
+  std::vector<VertexHandle> recovered_corners;
+  if (params.recover_features && recover_features(mesh, params, r, recovered_corners) > 0) {
     // The recovered mesh is the shape to keep: project to it, and re-detect its features.
     projection = std::make_shared<const ReferenceSurface>(mesh);
     hints_are_indices = true;
@@ -258,6 +259,8 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     mesh.add_property(s.vclass, kVertexClass);
     classify_vertices(s, params.corner_angle_deg);
   }
+  // Recovered corner points stay where the planes meet, whatever lines the re-detection found.
+  for (const VertexHandle v : recovered_corners) mesh.property(s.vclass, v) = std::uint8_t(VertexClass::Corner);
   s.region = region_property(mesh);
   for (auto e : mesh.edges()) r.feature_edges_in += s.is_feature(e);
   mesh.add_property(s.size);

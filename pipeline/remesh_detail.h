@@ -63,8 +63,9 @@ std::size_t flip_slivers(State& s);
 // Tangential relaxation + projection (Jacobi, parallel); returns moves undone by the flip check.
 std::size_t relax_and_project(State& s);
 
-// Chamfer recovery on the mesh (before remeshing); fills the recovery counts of the result and
-// returns the number of vertices moved.
-std::size_t recover_features(Mesh& mesh, const RemeshParams& params, RemeshResult& r);
+// Chamfer recovery on the mesh (before remeshing); fills the recovery counts of the result,
+// the vertices snapped to rank-3 (corner) points, and returns the number of vertices moved.
+std::size_t recover_features(Mesh& mesh, const RemeshParams& params, RemeshResult& r,
+                             std::vector<VertexHandle>& corners);
 
 }  // namespace meshprep::remesh_detail

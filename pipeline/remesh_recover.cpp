@@ -226,18 +226,20 @@ double max_dihedral(const Mesh& m) {
   return worst;
 }
 
-std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r);
+std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corner_vertices);
 
 }  // namespace
 
 // Recovery with a safety net: when it leaves a fold (two neighbouring faces turned by more than
 // max(135°, the input's largest turn)), the mesh is restored and nothing counts as recovered.
-std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r) {
+std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corners) {
   const Mesh before = m;
   const double limit = std::max(max_dihedral(m), geom::deg_to_rad(135.0)) + 1e-9;
-  const std::size_t moved = recover_once(m, p, r);
+  corners.clear();
+  const std::size_t moved = recover_once(m, p, r, corners);
   if (moved && max_dihedral(m) > limit) {
     m = before;
+    corners.clear();
     r.recovered_feature_vertices = r.recovered_corners = r.recovery_flips = 0;
     r.recovery_rejected = true;
     return 0;
@@ -247,7 +249,7 @@ std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r) {
 
 namespace {
 
-std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r) {
+std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corner_vertices) {
   const std::size_t nf = m.n_faces();
   std::vector<Vec3> normal(nf), centroid(nf);
   std::vector<double> area(nf);
@@ -280,6 +282,7 @@ std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r) {
         if (const double d = (m.point(v) - fp[i].x).sqrnorm(); d < best_d) best_d = d, best = v;
       m.set_point(best, fp[i].x);
       it = corners.emplace(key, best).first;
+      corner_vertices.push_back(best);
       ++r.recovered_corners;
     }
     corner_face[i] = 1;

@@ -212,23 +212,27 @@ std::size_t relax_and_project(State& s) {
     if (face_ok(f)) return;
     for (auto fv : m.fv_range(f)) revert[fv.idx()].store(1, std::memory_order_relaxed);
   });
+  // Each vertex is moved back once and queued once (its position then equals the old one).
   std::vector<int> pending, next;
-  for (std::size_t i = 0; i < nv; ++i)
-    if (revert[i].load(std::memory_order_relaxed)) pending.push_back(int(i));
   std::size_t reverted = 0;
+  for (std::size_t i = 0; i < nv; ++i) {
+    const VertexHandle v(static_cast<int>(i));
+    if (!revert[i].load(std::memory_order_relaxed) || pos[i] == m.point(v)) continue;
+    pos[i] = m.point(v);
+    pending.push_back(int(i));
+    ++reverted;
+  }
   while (!pending.empty()) {
     next.clear();
-    for (const int vi : pending) {
-      const VertexHandle v(vi);
-      if (pos[vi] == m.point(v)) continue;
-      pos[vi] = m.point(v);
-      ++reverted;
-    }
     for (const int vi : pending)
       for (auto f : m.vf_range(VertexHandle(vi))) {
         if (face_ok(f)) continue;
         for (auto fv : m.fv_range(f))
-          if (pos[fv.idx()] != m.point(fv)) next.push_back(fv.idx());
+          if (pos[fv.idx()] != m.point(fv)) {
+            pos[fv.idx()] = m.point(fv);
+            next.push_back(fv.idx());
+            ++reverted;
+          }
       }
     pending.swap(next);
   }
