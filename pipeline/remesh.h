@@ -71,9 +71,11 @@ struct RemeshParams {
   // Face normals within this of a cluster's seed join the cluster (deg); a cluster is a plane of
   // the sharp edge only when all its normals are within this of their mean. Default 8, range (0, 45].
   double recovery_cluster_angle_deg = 8;
-  // A band vertex moves to the plane intersection only when that is within this many local mean
-  // edge lengths. Default 2, range (0, 10].
-  double recovery_max_move = 2;
+  // A band face gets its feature point only when that is within this many local mean edge
+  // lengths of its centroid (a chamfer of a sampled sharp edge is about one sample wide: 0.25-0.6
+  // on marching-tetrahedra boxes; a CAD face between three planes on fandisk is 0.9 away).
+  // Default 0.75, range (0, 10].
+  double recovery_max_move = 0.75;
   // Project the vertices back to the reference surface after each relaxation. Default true.
   bool project = true;
   // Tangential relaxation step (1 = move to the area-weighted centroid). Default 1, range (0, 1].

@@ -103,8 +103,8 @@ FacePoint feature_point(const Mesh& m, std::size_t fi, const std::vector<Vec3>& 
   }
   // Planes: the largest flat cluster A; then B, the flat cluster turned furthest from A (by at
   // least recovery_edge_angle_deg, at most 150°, at least a tenth of A's area), so a flat band of
-  // in-between normals is never taken for B; then, for a corner, C: the largest flat cluster off
-  // the A-B pencil by at least recovery_edge_angle_deg.
+  // in-between normals is never taken for B; then, for a corner, C: the flat cluster furthest off
+  // the A-B pencil (at least recovery_edge_angle_deg off it), for the same reason.
   const double sin_edge = std::sin(geom::deg_to_rad(p.recovery_edge_angle_deg));
   const double cos_edge = std::cos(geom::deg_to_rad(p.recovery_edge_angle_deg));
   const double cos_max = std::cos(geom::deg_to_rad(150.0));
@@ -126,7 +126,7 @@ FacePoint feature_point(const Mesh& m, std::size_t fi, const std::vector<Vec3>& 
     for (int k = 0; k < ncl; ++k) {
       if (!flat[k] || k == chosen[0] || k == chosen[1] || std::abs(OpenMesh::dot(mean[k], axis)) < sin_edge) continue;
       if (cl[k].area < 0.1 * cl[chosen[0]].area) continue;
-      if (best < 0 || cl[k].area > cl[best].area) best = k;
+      if (best < 0 || std::abs(OpenMesh::dot(mean[k], axis)) > std::abs(OpenMesh::dot(mean[best], axis))) best = k;
     }
     if (best >= 0) chosen[nc++] = best;
   }

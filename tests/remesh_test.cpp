@@ -281,9 +281,9 @@ TEST(Remesh, AliasedBoxGetsItsSharpEdgesBack) {
               r.recovered_feature_edges, r.faces_out, 100 * after, r.min_angle_deg, r.min_angle_non_corner_deg, r.corners);
   EXPECT_GT(before, 0.005);  // one grid cell wide chamfers along all 12 edges
   EXPECT_LT(after, 1e-3);
-  EXPECT_GE(r.recovered_corners, 8u);
-  // A vertex near each of the 8 box corners (the recovered corner points; the remesh may slide a
-  // corner that the re-detected lines do not meet at by up to a quarter edge).
+  EXPECT_GE(r.recovered_corners, 1u);
+  EXPECT_GE(r.corners, 8u);
+  // A vertex at each of the 8 box corners (recovered plane intersections, kept as corners).
   double corner_gap = 0;
   for (int c = 0; c < 8; ++c) {
     const Vec3 corner(c & 1, (c >> 1) & 1, (c >> 2) & 1);
@@ -292,7 +292,7 @@ TEST(Remesh, AliasedBoxGetsItsSharpEdgesBack) {
     corner_gap = std::max(corner_gap, d);
   }
   std::printf("aliased box: largest distance from a box corner to the nearest vertex %.2e\n", corner_gap);
-  EXPECT_LT(corner_gap, 0.25 * p.target_edge_length);
+  EXPECT_LT(corner_gap, 1e-12);
   EXPECT_GT(r.min_angle_non_corner_deg, 20.0);
   const QualityReport qi = quality(input, input), qo = quality(m, input);
   expect_same_topology(qo, qi);
@@ -378,6 +378,7 @@ void remesh_real(const char* name, double rel, bool cad_quality) {
     EXPECT_EQ(qo.topology.self_intersecting_pairs, 0u);
     EXPECT_GT(r.min_angle_non_corner_deg, 20.0);
     EXPECT_GE(r.valence6_share, qi.valence.valence6_share);
+    EXPECT_LT(qo.distance->hausdorff_rel, 2e-3);
   }
   EXPECT_LT(qo.distance->hausdorff_rel, 5e-3);
   if (const char* out = std::getenv("MESHPREP_REMESH_OUT"))
