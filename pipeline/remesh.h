@@ -65,11 +65,12 @@ struct RemeshParams {
   double corner_angle_deg = 60;
   // Recover chamfered sharp edges before remeshing (see the header comment). Default true.
   bool recover_features = true;
-  // Two normal clusters around a vertex form a chamfered sharp edge when they differ by at least
-  // this (deg). Default 40, range (0, 180).
+  // Two flat normal clusters in a face's 2-ring form a chamfered sharp edge when they differ by at
+  // least this (deg). Default 40, range (0, 180).
   double recovery_edge_angle_deg = 40;
-  // Face normals within this of a cluster's seed join the cluster (deg); a cluster is a plane of
-  // the sharp edge only when all its normals are within this of their mean. Default 8, range (0, 45].
+  // Face normals within this of a cluster's seed join the cluster (deg); a cluster counts as a
+  // plane only when flat: all its normals within 2° of their mean, its centroids within 1% of the
+  // mean edge length of the mean plane. Default 8, range (0, 45].
   double recovery_cluster_angle_deg = 8;
   // A band face gets its feature point only when that is within this many local mean edge
   // lengths of its centroid (a chamfer of a sampled sharp edge is about one sample wide: 0.25-0.6
