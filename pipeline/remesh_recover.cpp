@@ -226,19 +226,20 @@ double max_dihedral(const Mesh& m) {
   return worst;
 }
 
-std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corner_vertices);
+std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corner_vertices,
+                         Mesh& snapshot, double& fold_limit);
 
 }  // namespace
 
 // Recovery with a safety net: when it leaves a fold (two neighbouring faces turned by more than
 // max(135°, the input's largest turn)), the mesh is restored and nothing counts as recovered.
 std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corners) {
-  const Mesh before = m;
-  const double limit = std::max(max_dihedral(m), geom::deg_to_rad(135.0)) + 1e-9;
+  Mesh before;
+  double limit = 0;
   corners.clear();
-  const std::size_t moved = recover_once(m, p, r, corners);
+  const std::size_t moved = recover_once(m, p, r, corners, before, limit);
   if (moved && max_dihedral(m) > limit) {
-    m = before;
+    m = std::move(before);
     corners.clear();
     r.recovered_feature_vertices = r.recovered_corners = r.recovery_flips = 0;
     r.recovery_rejected = true;
@@ -249,7 +250,10 @@ std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r, st
 
 namespace {
 
-std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corner_vertices) {
+// Snapshot and fold limit are taken only when there is something to recover (after the
+// read-only band detection), so a mesh without chamfers is never copied.
+std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corner_vertices,
+                         Mesh& snapshot, double& fold_limit) {
   const std::size_t nf = m.n_faces();
   std::vector<Vec3> normal(nf), centroid(nf);
   std::vector<double> area(nf);
@@ -266,6 +270,11 @@ std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::v
     std::vector<int> nb, order, member;
     for (std::size_t i = b; i < e; ++i) fp[i] = feature_point(m, i, normal, area, centroid, p, nb, order, member);
   }, 256);
+  bool any = false;
+  for (const FacePoint& f : fp) any |= f.rank > 0;
+  if (!any) return 0;
+  snapshot = m;
+  fold_limit = std::max(max_dihedral(m), geom::deg_to_rad(135.0)) + 1e-9;
   // Corners: one snapped vertex per rank-3 point (grouped on a grid of 1e-6 · bbox diagonal).
   const double q = std::max(1e-6 * bbox_diagonal(m), 1e-300);
   std::map<std::array<long long, 3>, VertexHandle> corners;
