@@ -171,13 +171,23 @@ void mesh_stats(const State& s, RemeshResult& r) {
   for (auto v : m.vertices()) r.corners += s.fixed(v);
 }
 
-double max_distance(const Mesh& m, const ReferenceSurface& ref) {
+// With `hint` (a face of `ref` near each vertex: the last projection), queries start from it; the
+// answers are the same, only cheaper.
+double max_distance(const Mesh& m, const ReferenceSurface& ref, const OpenMesh::VPropHandleT<std::uint32_t>* hint) {
   const std::size_t nf = m.n_faces(), nv = m.n_vertices();
+  auto query = [&](const Vec3& p, VertexHandle near) {
+    ReferenceSurface::QueryOptions o;
+    if (hint) o.hint_face = m.property(*hint, near);
+    return ref.closest_point(p, o).distance;
+  };
   const double dv = parallel_reduce_range(
       nv, 0.0,
       [&](std::size_t b, std::size_t e) {
         double d = 0;
-        for (std::size_t i = b; i < e; ++i) d = std::max(d, ref.closest_point(m.point(VertexHandle(int(i)))).distance);
+        for (std::size_t i = b; i < e; ++i) {
+          const VertexHandle v(static_cast<int>(i));
+          d = std::max(d, query(m.point(v), v));
+        }
         return d;
       },
       [](double a, double b) { return std::max(a, b); });
@@ -187,8 +197,12 @@ double max_distance(const Mesh& m, const ReferenceSurface& ref) {
         double d = 0;
         for (std::size_t i = b; i < e; ++i) {
           Vec3 c(0, 0, 0);
-          for (auto v : m.fv_range(FaceHandle(int(i)))) c += m.point(v);
-          d = std::max(d, ref.closest_point(c / 3.0).distance);
+          VertexHandle first;
+          for (auto v : m.fv_range(FaceHandle(static_cast<int>(i)))) {
+            if (!first.is_valid()) first = v;
+            c += m.point(v);
+          }
+          d = std::max(d, query(c / 3.0, first));
         }
         return d;
       },
@@ -330,6 +344,9 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   }
 
   mesh_stats(s, r);
+  r.faces_out = mesh.n_faces();
+  r.vertices_out = mesh.n_vertices();
+  r.max_distance = max_distance(mesh, *measure, measure == projection ? &s.hint_face : nullptr);
   mesh.remove_property(s.size);
   mesh.remove_property(s.hint_face);
   mesh.remove_property(s.hint_segment);
@@ -338,9 +355,6 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   if (fh.dmin.is_valid()) mesh.remove_property(fh.dmin);
   if (fh.dmax.is_valid()) mesh.remove_property(fh.dmax);
   mesh.update_face_normals();
-  r.faces_out = mesh.n_faces();
-  r.vertices_out = mesh.n_vertices();
-  r.max_distance = max_distance(mesh, *measure);
   r.time_s = now_s() - t0;
   ctx.log().info("remesh: {} -> {} faces in {} iterations (L {:.4g}), {} splits, {} collapses, {} flips, min angle {:.2f} deg, "
                  "valence-6 {:.1f}%, max distance {:.3g}, {:.3f} s",
