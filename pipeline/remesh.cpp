@@ -1,6 +1,6 @@
 // The remesh stage's entry: parameter checks, the reference, feature recovery, features (from the
 // mesh's properties or detected by the features stage's detector), per-vertex sizes (uniform, or
-// curvature-adaptive with gradation), the Botsch-Kobbelt rounds, and the achieved numbers.
+// curvature-adaptive; capped by the feature lines' lengths; graded), the Botsch-Kobbelt rounds, and the achieved numbers.
 #include "pipeline/remesh.h"
 
 #include "pipeline/core/error.h"
@@ -48,6 +48,72 @@ void validate(const RemeshParams& p) {
   if (!(p.relaxation > 0 && p.relaxation <= 1)) fail("relaxation must be in (0, 1]");
 }
 
+// Sizes of L(b) <= L(a) + (g − 1)|ab| over the edges, relaxed until nothing changes.
+void grade_sizes(State& s) {
+  Mesh& m = s.mesh;
+  const double g = s.params.gradation - 1.0;
+  for (int pass = 0; pass < 1000; ++pass) {
+    bool changed = false;
+    for (auto e : m.edges()) {
+      const HalfedgeHandle h = m.halfedge_handle(e, 0);
+      const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+      const double len = (m.point(a) - m.point(b)).norm();
+      double& la = m.property(s.size, a);
+      double& lb = m.property(s.size, b);
+      if (lb > la + g * len) lb = la + g * len, changed = true;
+      else if (la > lb + g * len) la = lb + g * len, changed = true;
+    }
+    if (!changed) break;
+  }
+}
+
+// Feature size: a feature line between two corners (or line ends) of length l caps the sizes of
+// its vertices at l, a closed line without corners at a third of its length, so short CAD lines
+// and small holes are not spanned by slivers. Returns whether any size was lowered.
+bool cap_sizes_by_feature_lines(State& s) {
+  Mesh& m = s.mesh;
+  bool lowered = false;
+  std::vector<std::uint8_t> visited(m.n_halfedges(), 0);
+  std::vector<VertexHandle> chain;
+  auto next_on_line = [&](HalfedgeHandle in) {  // the feature halfedge leaving to(in), not back
+    const VertexHandle w = m.to_vertex_handle(in);
+    for (auto oh : m.voh_range(w))
+      if (oh != m.opposite_halfedge_handle(in) && s.is_feature(m.edge_handle(oh))) return HalfedgeHandle(oh);
+    return HalfedgeHandle();
+  };
+  auto walk = [&](HalfedgeHandle start, bool closed) {
+    chain.clear();
+    double length = 0;
+    HalfedgeHandle h = start;
+    for (std::size_t step = 0; step < m.n_edges() && h.is_valid(); ++step) {
+      visited[h.idx()] = visited[m.opposite_halfedge_handle(h).idx()] = 1;
+      length += m.calc_edge_length(h);
+      chain.push_back(m.from_vertex_handle(h));
+      const VertexHandle w = m.to_vertex_handle(h);
+      if (s.fixed(w)) break;
+      h = next_on_line(h);
+      if (h == start) break;
+    }
+    if (!closed) chain.push_back(m.to_vertex_handle(h.is_valid() ? h : start));
+    const double cap = closed ? length / 3 : length;
+    for (const VertexHandle v : chain) {
+      double& l = m.property(s.size, v);
+      if (cap < l) l = cap, lowered = true;
+    }
+  };
+  for (auto v : m.vertices()) {
+    if (!s.fixed(v)) continue;
+    for (auto oh : m.voh_range(v))
+      if (s.is_feature(m.edge_handle(oh)) && !visited[oh.idx()]) walk(oh, false);
+  }
+  for (auto v : m.vertices()) {
+    if (s.cls(v) != VertexClass::Line) continue;
+    for (auto oh : m.voh_range(v))
+      if (s.is_feature(m.edge_handle(oh)) && !visited[oh.idx()]) walk(oh, true);
+  }
+  return lowered;
+}
+
 // Adaptive sizes from |kmax| (v:kmax, else fitted here), clamped, then graded by relaxing
 // L(b) <= L(a) + (g − 1)|ab| over the edges until nothing changes.
 void adaptive_sizes(State& s, double lmin, double lmax, double err) {
@@ -72,20 +138,6 @@ void adaptive_sizes(State& s, double lmin, double lmax, double err) {
       l = r > err ? 2.0 * std::sqrt(err * (2.0 * r - err)) : lmin;
     }
     m.property(s.size, v) = std::clamp(l, lmin, lmax);
-  }
-  const double g = s.params.gradation - 1.0;
-  for (int pass = 0; pass < 1000; ++pass) {
-    bool changed = false;
-    for (auto e : m.edges()) {
-      const HalfedgeHandle h = m.halfedge_handle(e, 0);
-      const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
-      const double len = (m.point(a) - m.point(b)).norm();
-      double& la = m.property(s.size, a);
-      double& lb = m.property(s.size, b);
-      if (lb > la + g * len) lb = la + g * len, changed = true;
-      else if (la > lb + g * len) la = lb + g * len, changed = true;
-    }
-    if (!changed) break;
   }
 }
 
@@ -119,13 +171,23 @@ void mesh_stats(const State& s, RemeshResult& r) {
   for (auto v : m.vertices()) r.corners += s.fixed(v);
 }
 
-double max_distance(const Mesh& m, const ReferenceSurface& ref) {
+// With `hint` (a face of `ref` near each vertex: the last projection), queries start from it; the
+// answers are the same, only cheaper.
+double max_distance(const Mesh& m, const ReferenceSurface& ref, const OpenMesh::VPropHandleT<std::uint32_t>* hint) {
   const std::size_t nf = m.n_faces(), nv = m.n_vertices();
+  auto query = [&](const Vec3& p, VertexHandle near) {
+    ReferenceSurface::QueryOptions o;
+    if (hint) o.hint_face = m.property(*hint, near);
+    return ref.closest_point(p, o).distance;
+  };
   const double dv = parallel_reduce_range(
       nv, 0.0,
       [&](std::size_t b, std::size_t e) {
         double d = 0;
-        for (std::size_t i = b; i < e; ++i) d = std::max(d, ref.closest_point(m.point(VertexHandle(int(i)))).distance);
+        for (std::size_t i = b; i < e; ++i) {
+          const VertexHandle v(static_cast<int>(i));
+          d = std::max(d, query(m.point(v), v));
+        }
         return d;
       },
       [](double a, double b) { return std::max(a, b); });
@@ -135,8 +197,12 @@ double max_distance(const Mesh& m, const ReferenceSurface& ref) {
         double d = 0;
         for (std::size_t i = b; i < e; ++i) {
           Vec3 c(0, 0, 0);
-          for (auto v : m.fv_range(FaceHandle(int(i)))) c += m.point(v);
-          d = std::max(d, ref.closest_point(c / 3.0).distance);
+          VertexHandle first;
+          for (auto v : m.fv_range(FaceHandle(static_cast<int>(i)))) {
+            if (!first.is_valid()) first = v;
+            c += m.point(v);
+          }
+          d = std::max(d, query(c / 3.0, first));
         }
         return d;
       },
@@ -174,7 +240,8 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   State s(mesh, params);
   s.result = &r;
   const double t_rec = now_s();
-  if (params.recover_features && recover_features(mesh, params, r) > 0) {
+  std::vector<VertexHandle> recovered_corners;
+  if (params.recover_features && recover_features(mesh, params, r, recovered_corners) > 0) {
     // The recovered mesh is the shape to keep: project to it, and re-detect its features.
     projection = std::make_shared<const ReferenceSurface>(mesh);
     hints_are_indices = true;
@@ -206,6 +273,8 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     mesh.add_property(s.vclass, kVertexClass);
     classify_vertices(s, params.corner_angle_deg);
   }
+  // Recovered corner points stay where the planes meet, whatever lines the re-detection found.
+  for (const VertexHandle v : recovered_corners) mesh.property(s.vclass, v) = std::uint8_t(VertexClass::Corner);
   s.region = region_property(mesh);
   for (auto e : mesh.edges()) r.feature_edges_in += s.is_feature(e);
   mesh.add_property(s.size);
@@ -220,9 +289,16 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
                         : params.max_edge_length_rel > 0 ? params.max_edge_length_rel * diag : L;
     const double err = params.approximation_error > 0 ? params.approximation_error : params.approximation_error_rel * diag;
     adaptive_sizes(s, std::min(lmin, lmax), lmax, err);
+    r.target_edge_length = lmax;
   } else {
     for (auto v : mesh.vertices()) mesh.property(s.size, v) = L;
   }
+  if (params.feature_sizing) {
+    const double floor_size = params.min_edge_length > 0 ? params.min_edge_length : params.min_edge_length_rel * diag;
+    if (cap_sizes_by_feature_lines(s))
+      for (auto v : mesh.vertices()) mesh.property(s.size, v) = std::max(mesh.property(s.size, v), std::min(floor_size, L));
+  }
+  if (params.adaptive || params.feature_sizing) grade_sizes(s);
   r.min_size = INFINITY;
   r.max_size = 0;
   for (auto v : mesh.vertices()) {
@@ -258,6 +334,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     r.collapse_time_s += now_s() - t;
     t = now_s();
     r.flips += flip_to_valence(s);
+    r.flips += flip_slivers(s);
     r.flip_time_s += now_s() - t;
     t = now_s();
     r.relax_reverted += relax_and_project(s);
@@ -267,6 +344,9 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   }
 
   mesh_stats(s, r);
+  r.faces_out = mesh.n_faces();
+  r.vertices_out = mesh.n_vertices();
+  r.max_distance = max_distance(mesh, *measure, measure == projection ? &s.hint_face : nullptr);
   mesh.remove_property(s.size);
   mesh.remove_property(s.hint_face);
   mesh.remove_property(s.hint_segment);
@@ -275,9 +355,6 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   if (fh.dmin.is_valid()) mesh.remove_property(fh.dmin);
   if (fh.dmax.is_valid()) mesh.remove_property(fh.dmax);
   mesh.update_face_normals();
-  r.faces_out = mesh.n_faces();
-  r.vertices_out = mesh.n_vertices();
-  r.max_distance = max_distance(mesh, *measure);
   r.time_s = now_s() - t0;
   ctx.log().info("remesh: {} -> {} faces in {} iterations (L {:.4g}), {} splits, {} collapses, {} flips, min angle {:.2f} deg, "
                  "valence-6 {:.1f}%, max distance {:.3g}, {:.3f} s",

@@ -7,10 +7,13 @@
 // features always. Optionally, chamfered (aliased) sharp edges — a marching-cubes box whose edges
 // are cut into bands of in-between normals — are recovered first (Vorsatz et al. 2001, Kobbelt et
 // al. 2001's extended marching cubes feature point): band vertices move to the intersection of the
-// adjacent tangent planes, edges are flipped along the new line, and the line is marked.
-// Guarantees: manifold output with the input's topology (link condition on every collapse), no
-// flipped or degenerate faces (every operation checks the normals of the faces it changes, and a
-// relaxation step that would flip a face is undone for that face's vertices).
+// adjacent tangent planes, edges are flipped along the new line, and the features are re-detected
+// on the recovered mesh, which becomes the projection target (a recovery that leaves a fold is
+// undone). Guarantees: manifold output with the input's topology (link condition on every
+// collapse), no flipped faces (every operation checks the normals of the faces it changes, and a
+// relaxation step that would flip a face is undone for that face's vertices); no operation
+// creates a face under 1° (collapses, flips) or 0.05° (relaxation) unless it replaces a worse one.
+// Not guaranteed: freedom from self-intersections where the input has sheets closer than L.
 #pragma once
 
 #include "pipeline/core/context.h"
@@ -30,7 +33,8 @@ struct RemeshParams {
   // Curvature-adaptive sizes: L = 2·sqrt(2·err·r − err²) per vertex (the chord of a circle of
   // radius r = 1/|kmax| whose sagitta is err), clamped to [min, max] and graded. Default false.
   bool adaptive = false;
-  // Smallest adaptive edge length (input units); 0 = use min_edge_length_rel. Default 0, range >= 0.
+  // Smallest adaptive (or feature-sized) edge length (input units); 0 = use min_edge_length_rel.
+  // Default 0, range >= 0.
   double min_edge_length = 0;
   // Same as a fraction of the bbox diagonal. Default 0.002, range (0, 1].
   double min_edge_length_rel = 0.002;
@@ -45,8 +49,12 @@ struct RemeshParams {
   // Same as a fraction of the bbox diagonal. Default 0.001, range (0, 1].
   double approximation_error_rel = 0.001;
   // Size gradation (as MMG's hgrad): the sizes of neighbouring vertices a, b satisfy
-  // L(b) <= L(a) + (gradation − 1)·|ab|. Adaptive mode only. Default 1.5, range [1, 10].
+  // L(b) <= L(a) + (gradation − 1)·|ab|. Adaptive mode and feature sizing. Default 1.5, range [1, 10].
   double gradation = 1.5;
+  // Cap the sizes on a feature line by its length (between corners / line ends; a third of it for
+  // a closed line), floored at the min edge length, and grade them (gradation) into the
+  // surroundings, so short CAD lines and small holes are not spanned by slivers. Default false.
+  bool feature_sizing = false;
   // Split / collapse / flip / relax rounds. Default 10, range [1, 200].
   int iterations = 10;
   // Feature edges by dihedral angle (deg, 0 = flat) when the mesh has no "e:feature" property
@@ -57,15 +65,18 @@ struct RemeshParams {
   double corner_angle_deg = 60;
   // Recover chamfered sharp edges before remeshing (see the header comment). Default true.
   bool recover_features = true;
-  // Two normal clusters around a vertex form a chamfered sharp edge when they differ by at least
-  // this (deg). Default 40, range (0, 180).
+  // Two flat normal clusters in a face's 2-ring form a chamfered sharp edge when they differ by at
+  // least this (deg). Default 40, range (0, 180).
   double recovery_edge_angle_deg = 40;
-  // Face normals within this of a cluster's seed join the cluster (deg); a cluster is a plane of
-  // the sharp edge only when all its normals are within this of their mean. Default 8, range (0, 45].
+  // Face normals within this of a cluster's seed join the cluster (deg); a cluster counts as a
+  // plane only when flat: all its normals within 2° of their mean, its centroids within 1% of the
+  // mean edge length of the mean plane. Default 8, range (0, 45].
   double recovery_cluster_angle_deg = 8;
-  // A band vertex moves to the plane intersection only when that is within this many local mean
-  // edge lengths. Default 2, range (0, 10].
-  double recovery_max_move = 2;
+  // A band face gets its feature point only when that is within this many local mean edge
+  // lengths of its centroid (a chamfer of a sampled sharp edge is about one sample wide: 0.25-0.6
+  // on marching-tetrahedra boxes; a CAD face between three planes on fandisk is 0.9 away).
+  // Default 0.75, range (0, 10].
+  double recovery_max_move = 0.75;
   // Project the vertices back to the reference surface after each relaxation. Default true.
   bool project = true;
   // Tangential relaxation step (1 = move to the area-weighted centroid). Default 1, range (0, 1].

@@ -1,14 +1,17 @@
 // Topological operations of the remesh stage (Botsch & Kobbelt 2004 §3): split edges longer than
 // 4/3 L at their midpoint, collapse edges shorter than 4/5 L into one endpoint (never creating an
 // edge longer than 4/3 L, link condition, no flipped or degenerate face, feature rules), and flip
-// edges when that brings the four vertices closer to valence 6 (4 on the boundary). Properties are
+// edges when that brings the four vertices closer to valence 6 (4 on the boundary); then flip
+// non-Delaunay edges of slivers (a face under 10°) when that raises the pair's smallest angle. Properties are
 // maintained by hand: e:feature / e:feature_line on the new and merged edges, v:class, sizes and
 // projection hints on new vertices, f:region on new faces.
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/parallel.h"
 #include "pipeline/remesh_detail.h"
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace meshprep::remesh_detail {
 
@@ -88,29 +91,40 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
   if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd) return false;
   if (c0 == VertexClass::Line && (!s.is_feature(e) || c1 == VertexClass::Smooth)) return false;
   if (m.is_boundary(v0) && !m.is_boundary(e)) return false;
+  // Cheap geometric test first: no new edge longer than hi.
+  {
+    const Vec3 p1 = m.point(v1);
+    const double hi2 = hi * hi;
+    for (auto vv : m.vv_range(v0))
+      if (vv != v1 && (m.point(vv) - p1).sqrnorm() > hi2) return false;
+  }
   if (!m.is_collapse_ok(h)) return false;
   // The two triangles that vanish: their opposite vertices must keep valence >= 3 and must not
-  // carry two feature edges of the same triangle (a feature loop would fold into itself).
+  // carry two feature edges of the same triangle (a feature loop would fold into itself) unless
+  // the triangle is a sliver (under 5°) of two feature paths along one line, which merge.
   const HalfedgeHandle o = m.opposite_halfedge_handle(h);
-  VertexHandle vl, vr;
-  if (m.face_handle(h).is_valid()) {
-    const HalfedgeHandle n = m.next_halfedge_handle(h);
-    vl = m.to_vertex_handle(n);
-    if (s.is_feature(m.edge_handle(n)) && s.is_feature(m.edge_handle(m.next_halfedge_handle(n)))) return false;
-    if (m.valence(vl) <= 3) return false;
-  }
-  if (m.face_handle(o).is_valid()) {
-    const HalfedgeHandle n = m.next_halfedge_handle(o);
-    vr = m.to_vertex_handle(n);
-    if (s.is_feature(m.edge_handle(n)) && s.is_feature(m.edge_handle(m.next_halfedge_handle(n)))) return false;
-    if (m.valence(vr) <= 3) return false;
+  const double sliver = geom::deg_to_rad(5.0);
+  for (const HalfedgeHandle side : {h, o}) {
+    if (!m.face_handle(side).is_valid()) continue;
+    const HalfedgeHandle n = m.next_halfedge_handle(side);
+    const VertexHandle opp = m.to_vertex_handle(n);
+    if (s.is_feature(m.edge_handle(n)) && s.is_feature(m.edge_handle(m.next_halfedge_handle(n))) &&
+        geom::triangle_angles(m.point(v0), m.point(v1), m.point(opp)).min() >= sliver)
+      return false;
+    if (m.valence(opp) <= 3) return false;
   }
   if (m.valence(v0) + m.valence(v1) <= 6 && !m.is_boundary(v0)) return false;  // tetrahedron-like
   const Vec3 p1 = m.point(v1);
-  const double hi2 = hi * hi;
-  for (auto vv : m.vv_range(v0))
-    if (vv != v1 && (m.point(vv) - p1).sqrnorm() > hi2) return false;
-  // Faces around v0 that survive: no flip, no degenerate face.
+  // Faces around v0 that survive: no flip, and no new face under 1° unless the fan already had
+  // a smaller angle (a sliver neighbourhood of a CAD tessellation must be allowed to improve).
+  double fan_min = M_PI;
+  for (auto fh : m.voh_range(v0)) {
+    const FaceHandle f = m.face_handle(fh);
+    if (!f.is_valid()) continue;
+    const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
+    fan_min = std::min(fan_min, geom::triangle_angles(m.point(v0), m.point(b), m.point(c)).min());
+  }
+  const double floor_angle = std::min(kMinAngleRad, fan_min);
   for (auto fh : m.voh_range(v0)) {
     const FaceHandle f = m.face_handle(fh);
     if (!f.is_valid()) continue;
@@ -118,7 +132,8 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
     if (b == v1 || c == v1) continue;
     const Vec3 pa = m.point(v0), pb = m.point(b), pc = m.point(c);
     const Vec3 before = geom::triangle_normal(pa, pb, pc), after = geom::triangle_normal(p1, pb, pc);
-    if (degenerate(p1, pb, pc)) return false;
+    const Vec3 nu = geom::triangle_normal_unnormalized(p1, pb, pc);
+    if (!(nu.sqrnorm() > 0) || geom::triangle_angles(p1, pb, pc).min() < floor_angle) return false;
     if (OpenMesh::dot(before, after) < 0.5) return false;  // turns by more than 60°
   }
   return true;
@@ -175,7 +190,14 @@ std::size_t collapse_short_edges(State& s) {
 std::size_t flip_to_valence(State& s) {
   Mesh& m = s.mesh;
   std::size_t done = 0;
-  auto target = [&](VertexHandle v) { return m.is_boundary(v) ? 4 : 6; };
+  // Valences and targets in flat arrays, updated by each flip (no circulation per test).
+  std::vector<int> valence(m.n_vertices()), tgt(m.n_vertices());
+  parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
+    const VertexHandle v(static_cast<int>(i));
+    valence[i] = int(m.valence(v));
+    tgt[i] = m.is_boundary(v) ? 4 : 6;
+  });
+  auto target = [&](VertexHandle v) { return tgt[std::size_t(v.idx())]; };
   const std::size_t ne = m.n_edges();
   for (std::size_t i = 0; i < ne; ++i) {
     const EdgeHandle e(static_cast<int>(i));
@@ -184,7 +206,7 @@ std::size_t flip_to_valence(State& s) {
     const VertexHandle a = m.to_vertex_handle(h), b = m.to_vertex_handle(o);
     const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
     const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
-    const int va = int(m.valence(a)), vb = int(m.valence(b)), vc = int(m.valence(c)), vd = int(m.valence(d));
+    const int va = valence[a.idx()], vb = valence[b.idx()], vc = valence[c.idx()], vd = valence[d.idx()];
     const int before = std::abs(va - target(a)) + std::abs(vb - target(b)) + std::abs(vc - target(c)) +
                        std::abs(vd - target(d));
     const int after = std::abs(va - 1 - target(a)) + std::abs(vb - 1 - target(b)) + std::abs(vc + 1 - target(c)) +
@@ -204,6 +226,45 @@ std::size_t flip_to_valence(State& s) {
     const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
     const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
     if (q_after < 0.5 * q_before) continue;
+    m.flip(e);
+    --valence[a.idx()], --valence[b.idx()], ++valence[c.idx()], ++valence[d.idx()];
+    ++done;
+  }
+  return done;
+}
+
+std::size_t flip_slivers(State& s) {
+  Mesh& m = s.mesh;
+  std::size_t done = 0;
+  const double bad = geom::deg_to_rad(10.0);
+  const std::size_t ne = m.n_edges();
+  for (std::size_t i = 0; i < ne; ++i) {
+    const EdgeHandle e(static_cast<int>(i));
+    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) continue;
+    const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
+    const VertexHandle a = m.to_vertex_handle(h), b = m.to_vertex_handle(o);
+    const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
+    const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
+    const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+    // Delaunay test first (cheap, no trigonometry): the angles opposite the edge sum to more than
+    // 180° exactly when their cotangents sum below zero.
+    const Vec3 ca = pa - pc, cb = pb - pc, da = pa - pd, db = pb - pd;
+    auto cot = [](const Vec3& u, const Vec3& v) {  // ±inf for a zero-area corner (0° or 180°)
+      const double sn = OpenMesh::cross(u, v).norm(), cs = OpenMesh::dot(u, v);
+      return sn > 0 ? cs / sn : (cs < 0 ? -INFINITY : INFINITY);
+    };
+    const double cot_sum = cot(ca, cb) + cot(da, db);
+    if (!(cot_sum < 0)) continue;
+    const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
+    if (q_before >= bad) continue;
+    if (m.valence(a) <= 3 || m.valence(b) <= 3 || !m.is_flip_ok(e)) continue;
+    const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
+    const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
+    const Vec3 avg = n0 + n1;
+    if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) continue;
+    if (geom::angle_between(m0, m1) > geom::angle_between(n0, n1) + geom::deg_to_rad(5)) continue;
+    const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
+    if (!(q_after > q_before)) continue;
     m.flip(e);
     ++done;
   }

@@ -40,6 +40,15 @@ FacePoint feature_point(const Mesh& m, std::size_t fi, const std::vector<Vec3>& 
                         const std::vector<Vec3>& centroid, const RemeshParams& p, std::vector<int>& nb,
                         std::vector<int>& order, std::vector<int>& member) {
   const FaceHandle f(static_cast<int>(fi));
+  // Cheap exit: two planes at least recovery_edge_angle_deg apart need a face around this one
+  // turned by at least half of it (a band face touches both planes).
+  {
+    const double cos_half = std::cos(0.5 * geom::deg_to_rad(p.recovery_edge_angle_deg));
+    bool spread = false;
+    for (auto v : m.fv_range(f))
+      for (auto g : m.vf_range(v)) spread |= OpenMesh::dot(normal[g.idx()], normal[fi]) < cos_half;
+    if (!spread) return FacePoint{};
+  }
   nb.clear();
   double mean_len = 0;
   int nl = 0;
@@ -94,8 +103,8 @@ FacePoint feature_point(const Mesh& m, std::size_t fi, const std::vector<Vec3>& 
   }
   // Planes: the largest flat cluster A; then B, the flat cluster turned furthest from A (by at
   // least recovery_edge_angle_deg, at most 150°, at least a tenth of A's area), so a flat band of
-  // in-between normals is never taken for B; then, for a corner, C: the largest flat cluster off
-  // the A-B pencil by at least recovery_edge_angle_deg.
+  // in-between normals is never taken for B; then, for a corner, C: the flat cluster furthest off
+  // the A-B pencil (at least recovery_edge_angle_deg off it), for the same reason.
   const double sin_edge = std::sin(geom::deg_to_rad(p.recovery_edge_angle_deg));
   const double cos_edge = std::cos(geom::deg_to_rad(p.recovery_edge_angle_deg));
   const double cos_max = std::cos(geom::deg_to_rad(150.0));
@@ -117,7 +126,7 @@ FacePoint feature_point(const Mesh& m, std::size_t fi, const std::vector<Vec3>& 
     for (int k = 0; k < ncl; ++k) {
       if (!flat[k] || k == chosen[0] || k == chosen[1] || std::abs(OpenMesh::dot(mean[k], axis)) < sin_edge) continue;
       if (cl[k].area < 0.1 * cl[chosen[0]].area) continue;
-      if (best < 0 || cl[k].area > cl[best].area) best = k;
+      if (best < 0 || std::abs(OpenMesh::dot(mean[k], axis)) > std::abs(OpenMesh::dot(mean[best], axis))) best = k;
     }
     if (best >= 0) chosen[nc++] = best;
   }
@@ -217,18 +226,21 @@ double max_dihedral(const Mesh& m) {
   return worst;
 }
 
-std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r);
+std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corner_vertices,
+                         Mesh& snapshot, double& fold_limit);
 
 }  // namespace
 
 // Recovery with a safety net: when it leaves a fold (two neighbouring faces turned by more than
 // max(135°, the input's largest turn)), the mesh is restored and nothing counts as recovered.
-std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r) {
-  const Mesh before = m;
-  const double limit = std::max(max_dihedral(m), geom::deg_to_rad(135.0)) + 1e-9;
-  const std::size_t moved = recover_once(m, p, r);
+std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corners) {
+  Mesh before;
+  double limit = 0;
+  corners.clear();
+  const std::size_t moved = recover_once(m, p, r, corners, before, limit);
   if (moved && max_dihedral(m) > limit) {
-    m = before;
+    m = std::move(before);
+    corners.clear();
     r.recovered_feature_vertices = r.recovered_corners = r.recovery_flips = 0;
     r.recovery_rejected = true;
     return 0;
@@ -238,7 +250,10 @@ std::size_t recover_features(Mesh& m, const RemeshParams& p, RemeshResult& r) {
 
 namespace {
 
-std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r) {
+// Snapshot and fold limit are taken only when there is something to recover (after the
+// read-only band detection), so a mesh without chamfers is never copied.
+std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::vector<VertexHandle>& corner_vertices,
+                         Mesh& snapshot, double& fold_limit) {
   const std::size_t nf = m.n_faces();
   std::vector<Vec3> normal(nf), centroid(nf);
   std::vector<double> area(nf);
@@ -255,6 +270,11 @@ std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r) {
     std::vector<int> nb, order, member;
     for (std::size_t i = b; i < e; ++i) fp[i] = feature_point(m, i, normal, area, centroid, p, nb, order, member);
   }, 256);
+  bool any = false;
+  for (const FacePoint& f : fp) any |= f.rank > 0;
+  if (!any) return 0;
+  snapshot = m;
+  fold_limit = std::max(max_dihedral(m), geom::deg_to_rad(135.0)) + 1e-9;
   // Corners: one snapped vertex per rank-3 point (grouped on a grid of 1e-6 · bbox diagonal).
   const double q = std::max(1e-6 * bbox_diagonal(m), 1e-300);
   std::map<std::array<long long, 3>, VertexHandle> corners;
@@ -271,6 +291,7 @@ std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r) {
         if (const double d = (m.point(v) - fp[i].x).sqrnorm(); d < best_d) best_d = d, best = v;
       m.set_point(best, fp[i].x);
       it = corners.emplace(key, best).first;
+      corner_vertices.push_back(best);
       ++r.recovered_corners;
     }
     corner_face[i] = 1;

@@ -4,7 +4,8 @@
 // projected to the reference (closest point, seeded by the face it projected to last time); a
 // line vertex moves towards the midpoint of its two line neighbours and is projected to the
 // input's feature polyline by a walk along the line; corners and line ends stay. A move that would
-// flip a face or make it degenerate is undone for that face's vertices (repeated to a fixpoint).
+// flip a face or give it an angle under 0.05° (unless it had a smaller one) is undone for that
+// face's vertices (repeated to a fixpoint).
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/remesh_detail.h"
@@ -179,6 +180,9 @@ std::size_t relax_and_project(State& s) {
       o.hint_face = m.property(s.hint_face, v);
       o.preferred_normal = &normal;
       const ClosestPoint cp = s.ref->closest_point(q, o);
+      // A closest point on a sheet facing away (the other side of a thin wall) is no projection
+      // of this vertex: it stays where it is.
+      if (cp.found && OpenMesh::dot(cp.normal, normal) < 0.5) return;
       if (cp.found) {
         q = cp.point;
         m.property(s.hint_face, v) = cp.face;
@@ -186,40 +190,51 @@ std::size_t relax_and_project(State& s) {
     }
     pos[i] = q;
   });
-  // Undo moves that flip or degenerate a face, to a fixpoint (all moves undone is the old, valid state).
-  std::vector<std::atomic<std::uint8_t>> keep(nv);
+  // Undo moves that flip or degenerate a face, to a fixpoint: a full parallel pass, then only the
+  // faces around the vertices just moved back (all moves undone is the old, valid state, so this
+  // terminates).
+  const double min_angle = geom::deg_to_rad(0.05);
+  auto face_ok = [&](FaceHandle f) {
+    VertexHandle vs[3];
+    int k = 0;
+    for (auto fv : m.fv_range(f)) vs[k++] = fv;
+    const Vec3 a = pos[vs[0].idx()], b = pos[vs[1].idx()], c = pos[vs[2].idx()];
+    const Vec3& old_n = fnormal[std::size_t(f.idx())];
+    // A face that had no normal (zero area) only has to get no worse in its smallest angle.
+    if (old_n.sqrnorm() != 0 && !(OpenMesh::dot(geom::triangle_normal(a, b, c), old_n) > 0)) return false;
+    const double after = geom::triangle_angles(a, b, c).min();
+    if (after >= min_angle) return true;
+    return after >= geom::triangle_angles(m.point(vs[0]), m.point(vs[1]), m.point(vs[2])).min();
+  };
+  std::vector<std::atomic<std::uint8_t>> revert(nv);
+  parallel_for_each_index(nf, [&](std::size_t i) {
+    const FaceHandle f(static_cast<int>(i));
+    if (face_ok(f)) return;
+    for (auto fv : m.fv_range(f)) revert[fv.idx()].store(1, std::memory_order_relaxed);
+  });
+  // Each vertex is moved back once and queued once (its position then equals the old one).
+  std::vector<int> pending, next;
   std::size_t reverted = 0;
-  const double min_angle = geom::deg_to_rad(1.0);
-  for (int round = 0; round < 50; ++round) {
-    std::atomic<std::size_t> bad{0};
-    parallel_for_each_index(nf, [&](std::size_t i) {
-      const FaceHandle f(static_cast<int>(i));
-      VertexHandle vs[3];
-      int k = 0;
-      for (auto fv : m.fv_range(f)) vs[k++] = fv;
-      const Vec3 a = pos[vs[0].idx()], b = pos[vs[1].idx()], c = pos[vs[2].idx()];
-      const Vec3 n = geom::triangle_normal(a, b, c);
-      bool ok = OpenMesh::dot(n, fnormal[i]) > 0;
-      if (ok) {
-        const double after = geom::triangle_angles(a, b, c).min();
-        if (after < min_angle) {
-          const double before = geom::triangle_angles(m.point(vs[0]), m.point(vs[1]), m.point(vs[2])).min();
-          ok = after >= before;
-        }
+  for (std::size_t i = 0; i < nv; ++i) {
+    const VertexHandle v(static_cast<int>(i));
+    if (!revert[i].load(std::memory_order_relaxed) || pos[i] == m.point(v)) continue;
+    pos[i] = m.point(v);
+    pending.push_back(int(i));
+    ++reverted;
+  }
+  while (!pending.empty()) {
+    next.clear();
+    for (const int vi : pending)
+      for (auto f : m.vf_range(VertexHandle(vi))) {
+        if (face_ok(f)) continue;
+        for (auto fv : m.fv_range(f))
+          if (pos[fv.idx()] != m.point(fv)) {
+            pos[fv.idx()] = m.point(fv);
+            next.push_back(fv.idx());
+            ++reverted;
+          }
       }
-      if (ok) return;
-      for (const VertexHandle vh : vs)
-        if (pos[vh.idx()] != m.point(vh)) {
-          keep[vh.idx()].store(1, std::memory_order_relaxed);
-          bad.fetch_add(1, std::memory_order_relaxed);
-        }
-    });
-    if (bad.load() == 0) break;
-    for (std::size_t i = 0; i < nv; ++i)
-      if (keep[i].load(std::memory_order_relaxed) && pos[i] != m.point(VertexHandle(static_cast<int>(i)))) {
-        pos[i] = m.point(VertexHandle(static_cast<int>(i)));
-        ++reverted;
-      }
+    pending.swap(next);
   }
   parallel_for_each_index(nv, [&](std::size_t i) { m.set_point(VertexHandle(static_cast<int>(i)), pos[i]); });
   return reverted;
