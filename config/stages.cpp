@@ -127,6 +127,8 @@ const ParamTable<RemeshParams>& remesh_table() {
         .number("approximation_error_rel", &P::approximation_error_rel, 0, 1,
                 "the same as a fraction of the bbox diagonal (default 0.001)", true)
         .number("gradation", &P::gradation, 1, 10, "size gradation between neighbours, like MMG's hgrad (default 1.5)")
+        .flag("feature_sizing", &P::feature_sizing,
+              "cap the sizes on a feature line by its length and grade them into the surroundings, so short CAD lines and small holes are not spanned by slivers (default false)")
         .integer("iterations", &P::iterations, 1, 200, "split / collapse / flip / relax rounds (default 10)")
         .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
                 "feature edges by dihedral angle when no features stage ran, degrees (default 30)")
@@ -138,7 +140,7 @@ const ParamTable<RemeshParams>& remesh_table() {
         .number("recovery_cluster_angle_deg", &P::recovery_cluster_angle_deg, 0, 45,
                 "normal spread of one plane of a chamfered edge, degrees (default 8)", true)
         .number("recovery_max_move", &P::recovery_max_move, 0, 10,
-                "largest recovery move, in local mean edge lengths (default 2)", true)
+                "largest recovery move, in local mean edge lengths (default 0.75)", true)
         .flag("project", &P::project, "project the vertices back to the reference surface (default true)")
         .number("relaxation", &P::relaxation, 0, 1, "tangential relaxation step, 1 = to the area-weighted centroid (default 1)", true);
     return p;

@@ -136,6 +136,7 @@ json to_json(const RemeshResult& r) {
           {"recovered_corners", r.recovered_corners},
           {"recovery_flips", r.recovery_flips},
           {"recovered_feature_edges", r.recovered_feature_edges},
+          {"recovery_rejected", r.recovery_rejected},
           {"min_angle_deg", r.min_angle_deg},
           {"min_angle_non_corner_deg", r.min_angle_non_corner_deg},
           {"valence6_share", r.valence6_share},

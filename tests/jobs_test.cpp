@@ -170,3 +170,42 @@ TEST(Wrap, MotorBikeBecomesClosedAndSurfaceCheckAcceptsIt) {
   EXPECT_GT(wrap["dexels"]["disagreeing_vertices"].get<int>(), 0);  // the input is dirty: the vote mattered
   expect_surface_check_accepts(run.mesh);
 }
+
+// CAD exports through clean → features → remesh: regular triangles, features kept, closed.
+TEST(Remesh, FandiskJobIsRegularClosedAndSurfaceCheckAcceptsIt) {
+  REQUIRE_SHARED("fandisk.off");
+  TempDir dir("remesh_fandisk");
+  const JobRun run = run_job(dir, "fandisk",
+                             {{"input", (kShared / "fandisk.off").string()},
+                              {"stages", {{{"type", "clean"}}, {{"type", "features"}}, {{"type", "remesh"}}}},
+                              {"gates", {{"closed", true}, {"manifold", true}, {"max_self_intersections", 0}}}});
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
+  expect_closed_manifold(run.report);
+  const json& r = run.report["stages"][2]["details"];
+  // Measured: min angle 23.4 deg away from corners (input 17.1 overall), valence-6 share 0.83.
+  EXPECT_GT(r["min_angle_non_corner_deg"].get<double>(), 20);
+  EXPECT_GT(r["valence6_share"].get<double>(), 0.78);
+  EXPECT_GT(r["feature_edges_out"].get<int>(), 0);
+  EXPECT_LT(run.report["distance"]["hausdorff_rel"].get<double>(), 0.003);
+  EXPECT_EQ(run.report["topology"]["genus"], 0);
+  expect_surface_check_accepts(run.mesh);
+}
+
+TEST(Remesh, WheelPartJobKeepsTopologyAndSurfaceCheckAcceptsIt) {
+  REQUIRE_SHARED("091_wheel_assembly_part.stl");
+  TempDir dir("remesh_wheel");
+  const json stages = {{{"type", "clean"}}, {{"type", "features"}}};
+  const JobRun before = run_job(dir, "cleaned", {{"input", (kShared / "091_wheel_assembly_part.stl").string()}, {"stages", stages}});
+  ASSERT_EQ(before.exit_code, 0) << before.err;
+  json with_remesh = stages;
+  with_remesh.push_back({{"type", "remesh"}});
+  const JobRun run = run_job(dir, "wheel", {{"input", (kShared / "091_wheel_assembly_part.stl").string()}, {"stages", with_remesh}});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  expect_closed_manifold(run.report);
+  EXPECT_EQ(run.report["topology"]["genus"], before.report["topology"]["genus"]);
+  EXPECT_EQ(run.report["topology"]["components"], before.report["topology"]["components"]);
+  // Measured: valence-6 share 0.42 -> 0.78 (the CAD export is all fans and strips).
+  EXPECT_GT(run.report["valence"]["valence6_share"].get<double>(),
+            before.report["valence"]["valence6_share"].get<double>() + 0.25);
+  expect_surface_check_accepts(run.mesh);
+}
