@@ -13,6 +13,7 @@
 #include "pipeline/curvature.h"
 
 #include "pipeline/core/error.h"
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/parallel.h"
 
 #include <algorithm>
@@ -20,10 +21,6 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
-
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 namespace meshprep {
 
@@ -83,33 +80,6 @@ class VisitedSet {
   std::vector<std::uint32_t> keys_;
   IndexList used_;
 };
-
-struct FreeDeleter {
-  void operator()(void* p) const { std::free(p); }
-};
-template <class T>
-using Buffer = std::unique_ptr<T[], FreeDeleter>;
-
-// Uninitialised array of n trivially constructible T. Large arrays are 2 MiB aligned and marked
-// for transparent huge pages: first-touch page faults were a third of the CSR build's time on
-// virtual machines (4 KiB pages: one fault per 1000 spokes).
-template <class T>
-Buffer<T> make_buffer(std::size_t n) {
-  constexpr std::size_t kHuge = std::size_t{2} << 20;
-  const std::size_t bytes = std::max<std::size_t>(n * sizeof(T), 1);
-  void* p = nullptr;
-  if (bytes >= 2 * kHuge) {
-    const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
-    p = std::aligned_alloc(kHuge, rounded);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    if (p) madvise(p, rounded, MADV_HUGEPAGE);  // a hint; failure only costs the small pages
-#endif
-  } else {
-    p = std::malloc(bytes);
-  }
-  if (!p) throw Error(ExitCode::ResourceLimit, "curvature", "cannot allocate " + std::to_string(bytes) + " bytes");
-  return Buffer<T>(static_cast<T*>(p));
-}
 
 // One-rings in CSR form, spokes of vertex v in [offset[v], offset[v + 1]) in OpenMesh's
 // circulation order from halfedge_handle(v), at most kMaxSpokes per vertex.

@@ -1,7 +1,9 @@
 #include "pipeline/emc_mesh.h"
 
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/parallel.h"
 
+#include <algorithm>
 #include <atomic>
 #include <vector>
 
@@ -11,36 +13,41 @@ bool build_closed_mesh(const TriangleSoup& soup, Mesh& out, std::size_t& nonmani
   const std::size_t nf = soup.triangle_count(), nv = soup.vertex_count(), nh = 3 * nf;
   if (nf == 0 || nh > 0x7fffffffu) return false;
   const std::uint32_t* T = soup.triangles.data();
-  // Outgoing halfedges per vertex (CSR), then each halfedge u -> v finds its opposite v -> u
-  // among v's few outgoing ones.
+  // Outgoing halfedges per vertex (CSR) with their end vertices beside them, then each halfedge
+  // u -> v finds its opposite v -> u among v's few outgoing ones (contiguous reads).
   std::vector<std::uint32_t> first(nv + 1, 0);
   for (std::size_t h = 0; h < nh; ++h) {
     if (T[h] >= nv) return false;
     ++first[T[h] + 1];
   }
   for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
-  std::vector<std::uint32_t> out_he(nh);
+  const auto to = [&](std::size_t h) { return T[h - h % 3 + (h % 3 + 1) % 3]; };
+  Buffer<std::uint32_t> out_he = make_buffer<std::uint32_t>(nh), out_to = make_buffer<std::uint32_t>(nh);
   {
     std::vector<std::uint32_t> cur(first.begin(), first.end() - 1);
-    for (std::size_t h = 0; h < nh; ++h) out_he[cur[T[h]]++] = static_cast<std::uint32_t>(h);
+    for (std::size_t h = 0; h < nh; ++h) {
+      const std::uint32_t q = cur[T[h]]++;
+      out_he[q] = static_cast<std::uint32_t>(h);
+      out_to[q] = to(h);
+    }
   }
-  const auto to = [&](std::size_t h) { return T[h - h % 3 + (h % 3 + 1) % 3]; };
-  std::vector<std::uint32_t> opp(nh);
+  Buffer<std::uint32_t> opp = make_buffer<std::uint32_t>(nh);
   std::atomic<bool> ok{true};
   parallel_for_range(nh, [&](std::size_t b, std::size_t e) {
     for (std::size_t h = b; h < e; ++h) {
       const std::uint32_t u = T[h], v = to(h);
       int found = 0;
       for (std::uint32_t q = first[v]; q < first[v + 1]; ++q)
-        if (to(out_he[q]) == u) opp[h] = out_he[q], ++found;
+        if (out_to[q] == u) opp[h] = out_he[q], ++found;
       // Exactly one opposite and no second halfedge u -> v.
       int same = 0;
-      for (std::uint32_t q = first[u]; q < first[u + 1]; ++q) same += to(out_he[q]) == v;
+      for (std::uint32_t q = first[u]; q < first[u + 1]; ++q) same += out_to[q] == v;
       if (found != 1 || same != 1 || u == v) ok.store(false, std::memory_order_relaxed);
     }
   });
   if (!ok) return false;
-  std::vector<std::uint32_t>().swap(out_he);
+  out_he.reset();
+  out_to.reset();
 
   out = Mesh();  // OpenMesh has no move assignment: build in place
   Mesh& m = out;
@@ -51,14 +58,26 @@ bool build_closed_mesh(const TriangleSoup& soup, Mesh& out, std::size_t& nonmani
   parallel_for_each_index(nv, [&](std::size_t v) {
     m.set_point(VertexHandle(int(v)), Vec3(P[3 * v], P[3 * v + 1], P[3 * v + 2]));
   });
-  std::vector<std::uint32_t> heh(nh);
-  std::uint32_t edges = 0;
-  for (std::size_t h = 0; h < nh; ++h) {
-    if (opp[h] < h) continue;
-    heh[h] = 2 * edges, heh[opp[h]] = 2 * edges + 1;
-    ++edges;
-  }
-  std::vector<std::uint32_t>().swap(opp);
+  // Edge e = the e-th halfedge h (in order) with h < opp[h]: chunk counts, prefix, numbering.
+  Buffer<std::uint32_t> heh = make_buffer<std::uint32_t>(nh);
+  constexpr std::size_t kBlock = std::size_t(1) << 16;
+  const std::size_t nblocks = (nh + kBlock - 1) / kBlock;
+  std::vector<std::uint32_t> block_edges(nblocks + 1, 0);
+  parallel_for_each_index(nblocks, [&](std::size_t k) {
+    std::uint32_t c = 0;
+    for (std::size_t h = k * kBlock, e = std::min(nh, h + kBlock); h < e; ++h) c += opp[h] > h;
+    block_edges[k + 1] = c;
+  }, 1);
+  for (std::size_t k = 0; k < nblocks; ++k) block_edges[k + 1] += block_edges[k];
+  parallel_for_each_index(nblocks, [&](std::size_t k) {
+    std::uint32_t edge = block_edges[k];
+    for (std::size_t h = k * kBlock, e = std::min(nh, h + kBlock); h < e; ++h) {
+      if (opp[h] < h) continue;
+      heh[h] = 2 * edge, heh[opp[h]] = 2 * edge + 1;
+      ++edge;
+    }
+  }, 1);
+  opp.reset();
   parallel_for_each_index(nf, [&](std::size_t t) {
     const FaceHandle f(static_cast<int>(t));
     for (int k = 0; k < 3; ++k) {
@@ -87,7 +106,7 @@ bool build_closed_mesh(const TriangleSoup& soup, Mesh& out, std::size_t& nonmani
 
   if (!soup.face_region.empty()) {
     const auto region = region_property(m);
-    for (std::size_t t = 0; t < nf; ++t) m.property(region, FaceHandle(int(t))) = soup.face_region[t];
+    parallel_for_each_index(nf, [&](std::size_t t) { m.property(region, FaceHandle(int(t))) = soup.face_region[t]; });
   } else {
     region_property(m);
   }

@@ -2,6 +2,7 @@
 // covers, a winding-number inside rule per line, a three-axis vote per grid vertex on bitsets,
 // and the rebuild of every line to one crossing per voted sign-change edge.
 #include "pipeline/core/error.h"
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/wrap.h"
 
@@ -25,7 +26,8 @@ struct Hit {
 // Raw hits of one axis, grouped by line (CSR).
 struct RawAxis {
   std::vector<std::uint32_t> offset;  // line_count + 1
-  std::vector<Hit> hits;
+  Buffer<Hit> hits;                   // offset[line_count] entries
+  std::size_t size = 0;
 };
 
 // Edge function of the directed 2D edge p -> q at x, evaluated in a canonical order of (p, q)
@@ -86,15 +88,25 @@ void triangle_hits(const std::vector<double>& gp, const std::uint32_t* tv, int a
     }
 }
 
+// Unnormalised normal of triangle tv (world coordinates).
+inline Vec3 face_normal(const TriangleSoup& soup, const std::uint32_t* tv) {
+  const Vec3 p0(&soup.positions[3 * std::size_t(tv[0])]), p1(&soup.positions[3 * std::size_t(tv[1])]),
+      p2(&soup.positions[3 * std::size_t(tv[2])]);
+  return (p1 - p0) % (p2 - p0);
+}
+
 // Per-vertex bits, rows (j, k) of `words` 64-bit words along x.
 struct Bits {
   int nx = 0, ny = 0, nz = 0, words = 0;
-  std::vector<std::uint64_t> w;
-  explicit Bits(const std::array<int, 3>& n) : nx(n[0]), ny(n[1]), nz(n[2]), words((n[0] + 63) / 64) {
-    w.assign(std::size_t(words) * ny * nz, 0);
+  std::size_t size = 0;
+  Buffer<std::uint64_t> w;  // huge pages, zeroed in parallel
+  explicit Bits(const std::array<int, 3>& n)
+      : nx(n[0]), ny(n[1]), nz(n[2]), words((n[0] + 63) / 64), size(std::size_t(words) * ny * nz),
+        w(make_buffer<std::uint64_t>(size)) {
+    parallel_for_range(size, [&](std::size_t b, std::size_t e) { std::fill(w.get() + b, w.get() + e, 0); }, 1 << 16);
   }
-  std::uint64_t* row(int j, int k) { return w.data() + (std::size_t(j) + std::size_t(ny) * k) * words; }
-  const std::uint64_t* row(int j, int k) const { return w.data() + (std::size_t(j) + std::size_t(ny) * k) * words; }
+  std::uint64_t* row(int j, int k) { return w.get() + (std::size_t(j) + std::size_t(ny) * k) * words; }
+  const std::uint64_t* row(int j, int k) const { return w.get() + (std::size_t(j) + std::size_t(ny) * k) * words; }
   void flip(int i, int j, int k) { row(j, k)[i >> 6] ^= std::uint64_t(1) << (i & 63); }
   bool get(int i, int j, int k) const { return (row(j, k)[i >> 6] >> (i & 63)) & 1; }
 };
@@ -117,61 +129,90 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
   const auto t0 = std::chrono::steady_clock::now();
   MeshDexelStats st;
   const std::size_t nv = soup.vertex_count(), nt = soup.triangle_count();
-  for (std::uint32_t v : soup.triangles)
-    if (v >= nv) throw Error(ExitCode::InvalidInput, "wrap", "a triangle index is out of range");
+  // Index check, degenerate triangles (no unit normal) flagged; the normals themselves are
+  // recomputed from the positions where a hit needs one (the same doubles, no per-face array).
+  std::vector<std::uint8_t> degenerate(nt);
+  std::atomic<bool> bad_index{false};
+  const std::size_t good = parallel_reduce_range(nt, std::size_t(0), [&](std::size_t f0, std::size_t f1) {
+    std::size_t c = 0;
+    for (std::size_t t = f0; t < f1; ++t) {
+      const std::uint32_t* tv = &soup.triangles[3 * t];
+      if (tv[0] >= nv || tv[1] >= nv || tv[2] >= nv) {
+        bad_index.store(true, std::memory_order_relaxed);
+        degenerate[t] = 1;
+        continue;
+      }
+      const double len = face_normal(soup, tv).norm();
+      degenerate[t] = !(len > 0 && std::isfinite(len));
+      c += !degenerate[t];
+    }
+    return c;
+  }, [](std::size_t x, std::size_t y) { return x + y; });
+  if (bad_index) throw Error(ExitCode::InvalidInput, "wrap", "a triangle index is out of range");
+  st.triangles = good;
   const auto& n = grid.n;
   // Grid coordinates of the vertices, once (the same doubles for every triangle of a vertex).
   std::vector<double> gp(3 * nv);
   parallel_for_each_index(nv, [&](std::size_t v) {
     for (int a = 0; a < 3; ++a) gp[3 * v + a] = (soup.positions[3 * v + a] - grid.origin[a]) / grid.h;
   });
-  std::vector<Vec3> normal(nt);
-  std::vector<std::uint8_t> degenerate(nt, 0);
-  parallel_for_each_index(nt, [&](std::size_t t) {
-    const std::uint32_t* tv = &soup.triangles[3 * t];
-    const Vec3 p0(&soup.positions[3 * std::size_t(tv[0])]), p1(&soup.positions[3 * std::size_t(tv[1])]),
-        p2(&soup.positions[3 * std::size_t(tv[2])]);
-    Vec3 nn = (p1 - p0) % (p2 - p0);
-    const double len = nn.norm();
-    if (len > 0 && std::isfinite(len)) normal[t] = nn / len;
-    else degenerate[t] = 1, normal[t] = Vec3(0, 0, 0);
-  });
-  for (std::uint8_t dg : degenerate) st.triangles += !dg;
 
-  // Raw hits per axis: count, prefix, fill, sort each line.
+  // Raw hits of the three axes: one pass over the triangles counting per line, prefix, one pass
+  // filling, then each line sorted.
   std::array<RawAxis, 3> raw;
+  std::array<std::unique_ptr<std::atomic<std::uint32_t>[]>, 3> cnt;
+  std::array<std::size_t, 3> lines{};
   for (int a = 0; a < 3; ++a) {
-    const std::size_t lines = std::size_t(n[TriDexel::axis_b(a)]) * std::size_t(n[TriDexel::axis_c(a)]);
-    std::unique_ptr<std::atomic<std::uint32_t>[]> cnt(new std::atomic<std::uint32_t>[lines + 1]);
-    for (std::size_t l = 0; l <= lines; ++l) cnt[l].store(0, std::memory_order_relaxed);
-    parallel_for_each_index(nt, [&](std::size_t t) {
-      if (degenerate[t]) return;
+    lines[a] = std::size_t(n[TriDexel::axis_b(a)]) * std::size_t(n[TriDexel::axis_c(a)]);
+    cnt[a].reset(new std::atomic<std::uint32_t>[lines[a] + 1]);
+    std::atomic<std::uint32_t>* c = cnt[a].get();
+    parallel_for_each_index(lines[a] + 1, [&](std::size_t l) { c[l].store(0, std::memory_order_relaxed); }, 1 << 14);
+  }
+  parallel_for_each_index(nt, [&](std::size_t t) {
+    if (degenerate[t]) return;
+    for (int a = 0; a < 3; ++a) {
+      std::atomic<std::uint32_t>* c = cnt[a].get();
       triangle_hits(gp, &soup.triangles[3 * t], a, n, [&](std::size_t line, double, int) {
-        cnt[line + 1].fetch_add(1, std::memory_order_relaxed);
+        c[line + 1].fetch_add(1, std::memory_order_relaxed);
       });
-    }, 256);
+    }
+  }, 256);
+  std::array<Hit*, 3> hits{};
+  for (int a = 0; a < 3; ++a) {
+    std::atomic<std::uint32_t>* c = cnt[a].get();
     auto& off = raw[a].offset;
-    off.resize(lines + 1);
+    off.resize(lines[a] + 1);
     off[0] = 0;
     std::uint64_t total = 0;
-    for (std::size_t l = 0; l < lines; ++l) {
-      total += cnt[l + 1].load(std::memory_order_relaxed);
+    for (std::size_t l = 0; l < lines[a]; ++l) {
+      total += c[l + 1].load(std::memory_order_relaxed);
       if (total > 0xffffffffull) throw Error(ExitCode::ResourceLimit, "wrap", "the mesh crosses the grid lines over 4e9 times");
       off[l + 1] = static_cast<std::uint32_t>(total);
     }
-    for (std::size_t l = 0; l < lines; ++l) cnt[l].store(off[l], std::memory_order_relaxed);
-    raw[a].hits.resize(total);
-    Hit* hits = raw[a].hits.data();
-    parallel_for_each_index(nt, [&](std::size_t t) {
-      if (degenerate[t]) return;
-      triangle_hits(gp, &soup.triangles[3 * t], a, n, [&](std::size_t line, double s, int dir) {
-        hits[cnt[line].fetch_add(1, std::memory_order_relaxed)] = {s, static_cast<std::uint32_t>(t), dir};
-      });
-    }, 256);
-    parallel_for_each_index(lines, [&](std::size_t l) {
-      std::sort(hits + off[l], hits + off[l + 1], [](const Hit& x, const Hit& y) { return x.s != y.s ? x.s < y.s : x.tri < y.tri; });
-    }, 4096);
+    parallel_for_each_index(lines[a], [&](std::size_t l) { c[l].store(off[l], std::memory_order_relaxed); }, 1 << 14);
+    raw[a].hits = make_buffer<Hit>(total);
+    raw[a].size = total;
+    hits[a] = raw[a].hits.get();
     st.raw_hits += total;
+  }
+  parallel_for_each_index(nt, [&](std::size_t t) {
+    if (degenerate[t]) return;
+    for (int a = 0; a < 3; ++a) {
+      std::atomic<std::uint32_t>* c = cnt[a].get();
+      Hit* hh = hits[a];
+      triangle_hits(gp, &soup.triangles[3 * t], a, n, [&](std::size_t line, double s, int dir) {
+        hh[c[line].fetch_add(1, std::memory_order_relaxed)] = {s, static_cast<std::uint32_t>(t), dir};
+      });
+    }
+  }, 256);
+  for (auto& c : cnt) c.reset();
+  for (int a = 0; a < 3; ++a) {
+    const auto& off = raw[a].offset;
+    Hit* hh = hits[a];
+    parallel_for_each_index(lines[a], [&](std::size_t l) {
+      if (off[l + 1] - off[l] > 1)
+        std::sort(hh + off[l], hh + off[l + 1], [](const Hit& x, const Hit& y) { return x.s != y.s ? x.s < y.s : x.tri < y.tri; });
+    }, 4096);
   }
 
   // Inside bits of every axis: toggles after each transition, then a prefix xor along the axis.
@@ -181,7 +222,7 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
   tbb::parallel_for(0, n[2], [&](int k) {
     for (int j = 0; j < n[1]; ++j) {
       const std::size_t l = std::size_t(j) + std::size_t(n[1]) * k;
-      const Hit* h = raw[0].hits.data();
+      const Hit* h = raw[0].hits.get();
       transitions(h + raw[0].offset[l], h + raw[0].offset[l + 1], [&](const Hit& x) {
         const int t = toggle_index(x.s);
         if (t >= 0 && t < n[0]) S[0].flip(t, j, k);
@@ -201,7 +242,7 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
   tbb::parallel_for(0, n[2], [&](int k) {
     for (int i = 0; i < n[0]; ++i) {
       const std::size_t l = std::size_t(k) + std::size_t(n[2]) * i;
-      const Hit* h = raw[1].hits.data();
+      const Hit* h = raw[1].hits.get();
       transitions(h + raw[1].offset[l], h + raw[1].offset[l + 1], [&](const Hit& x) {
         const int t = toggle_index(x.s);
         if (t >= 0 && t < n[1]) S[1].flip(i, t, k);
@@ -217,7 +258,7 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
   tbb::parallel_for(0, n[1], [&](int j) {
     for (int i = 0; i < n[0]; ++i) {
       const std::size_t l = std::size_t(i) + std::size_t(n[0]) * j;
-      const Hit* h = raw[2].hits.data();
+      const Hit* h = raw[2].hits.get();
       transitions(h + raw[2].offset[l], h + raw[2].offset[l + 1], [&](const Hit& x) {
         const int t = toggle_index(x.s);
         if (t >= 0 && t < n[2]) S[2].flip(i, j, t);
@@ -274,7 +315,7 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
       for (int q = 0; q < W; ++q) col2[std::size_t(j) * W + q] |= s[q] ^ m[q];
     }
   });
-  for (auto& s : S) std::vector<std::uint64_t>().swap(s.w);
+  for (auto& s : S) s.w.reset();
 
   // Rebuild every line.
   TriDexel out(grid);
@@ -284,15 +325,16 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
     const RawAxis& R = raw[a];
     out.build_axis(a, [&](int ib, int ic, std::vector<Crossing>& cr) {
       const std::size_t l = std::size_t(ib) + std::size_t(n[b]) * std::size_t(ic);
-      const Hit* h = R.hits.data() + R.offset[l];
-      const Hit* end = R.hits.data() + R.offset[l + 1];
+      const Hit* h = R.hits.get() + R.offset[l];
+      const Hit* end = R.hits.get() + R.offset[l + 1];
       std::array<int, 3> v{};
       v[b] = ib, v[c] = ic;
       bool flagged = a == 0 ? bad0[l] != 0
                             : a == 1 ? ((col1[std::size_t(v[2]) * W + (v[0] >> 6)] >> (v[0] & 63)) & 1) != 0
                                      : ((col2[std::size_t(v[1]) * W + (v[0] >> 6)] >> (v[0] & 63)) & 1) != 0;
       const auto emit = [&](const Hit& x, bool entering) {
-        Vec3 nn = normal[x.tri];
+        const Vec3 fn = face_normal(soup, &soup.triangles[3 * std::size_t(x.tri)]);
+        Vec3 nn = fn / fn.norm();
         if ((entering && nn[a] > 0) || (!entering && nn[a] < 0)) nn = -nn;
         cr.push_back({x.s, nn, soup.region(x.tri)});
       };
@@ -352,13 +394,13 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
       }
       dropped.fetch_add(static_cast<std::size_t>(end - h) - kept, std::memory_order_relaxed);
     });
-    std::vector<Hit>().swap(raw[a].hits);
+    raw[a].hits.reset();
   }
   st.lines_rebuilt = rebuilt.load();
   st.synthesized = synthesized.load();
   st.dropped = dropped.load();
   st.crossings = out.crossing_count();
-  st.memory_peak_bytes = out.memory_bytes() + st.raw_hits * sizeof(Hit) + 4 * M.w.size() * 8 + gp.size() * 8 + nt * 25;
+  st.memory_peak_bytes = out.memory_bytes() + st.raw_hits * sizeof(Hit) + 4 * M.size * 8 + gp.size() * 8 + nt;
   st.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stats_out) *stats_out = st;
   return out;

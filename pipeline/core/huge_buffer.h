@@ -1,0 +1,51 @@
+// Uninitialised flat arrays for hot stages: large ones are 2 MiB aligned and marked for
+// transparent huge pages, because first-touch page faults of 4 KiB pages were a third of a
+// CSR build's time on virtual machines (one fault per 4 KiB; with huge pages one per 2 MiB).
+// The caller fills the array (ideally in the parallel pass that first needs it: no serial
+// zero-fill); `T` must be trivially copyable and needs no destructor.
+#pragma once
+
+#include "pipeline/core/error.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <type_traits>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace meshprep {
+
+struct FreeDeleter {
+  void operator()(void* p) const { std::free(p); }
+};
+template <class T>
+using Buffer = std::unique_ptr<T[], FreeDeleter>;
+
+// n elements of T, uninitialised. Throws Error(ResourceLimit) when the allocation fails.
+template <class T>
+Buffer<T> make_buffer(std::size_t n) {
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  if (n > (std::size_t(1) << 60) / sizeof(T))
+    throw Error(ExitCode::ResourceLimit, "memory", "cannot allocate " + std::to_string(n) + " elements");
+  const std::size_t bytes = std::max<std::size_t>(n * sizeof(T), 1);
+  void* p = nullptr;
+  if (bytes >= 2 * kHuge) {
+    const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+    p = std::aligned_alloc(kHuge, rounded);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (p) madvise(p, rounded, MADV_HUGEPAGE);  // a hint; failure only costs the small pages
+#endif
+  } else {
+    p = std::malloc(bytes);
+  }
+  if (!p) throw Error(ExitCode::ResourceLimit, "memory", "cannot allocate " + std::to_string(bytes) + " bytes");
+  return Buffer<T>(static_cast<T*>(p));
+}
+
+}  // namespace meshprep
