@@ -4,6 +4,7 @@
 // stay inside a short block range.
 #include "pipeline/isosurface.h"
 
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/emc_detail.h"
@@ -12,7 +13,6 @@
 
 #include <tbb/combinable.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <atomic>
@@ -50,20 +50,48 @@ struct CellKeys {
   }
 };
 
-// The sorted band with a dense block table for lookups.
+// The sorted band with a two-level index instead of a search: a dense slot per 8³ block (kNone
+// when the block has no band cell) and, per occupied block, its 512-bit cell mask and the band
+// index of the first cell of each 64-bit word, so find() is two loads and a popcount.
 struct Band {
+  static constexpr std::uint32_t kNone = 0xffffffffu;
   std::vector<std::uint64_t> keys;
-  std::vector<std::uint32_t> block_start;  // block b's cells are keys[block_start[b] .. block_start[b+1])
+  Buffer<std::uint32_t> slot;               // per block
+  std::vector<std::uint64_t> mask;          // 8 words per occupied block
+  std::vector<std::uint32_t> word_first;    // 8 per occupied block
+  std::vector<std::uint32_t> block_of;      // occupied block -> block
+
+  // Index of sorted, unique `keys`.
   void index(std::size_t blocks) {
-    block_start.assign(blocks + 1, 0);
-    for (std::uint64_t k : keys) ++block_start[(k >> 9) + 1];
-    for (std::size_t b = 0; b < blocks; ++b) block_start[b + 1] += block_start[b];
+    if (keys.size() >= kNone) throw Error(ExitCode::ResourceLimit, "isosurface", "the band has over 4e9 cells");
+    slot = make_buffer<std::uint32_t>(blocks);
+    parallel_for_range(blocks, [&](std::size_t b, std::size_t e) { std::fill(slot.get() + b, slot.get() + e, kNone); }, 1 << 16);
+    mask.clear();
+    block_of.clear();
+    for (const std::uint64_t k : keys) {
+      const std::size_t blk = k >> 9;
+      if (slot[blk] == kNone) {
+        slot[blk] = static_cast<std::uint32_t>(block_of.size());
+        block_of.push_back(static_cast<std::uint32_t>(blk));
+        mask.resize(mask.size() + 8, 0);
+      }
+      mask[8 * std::size_t(slot[blk]) + ((k & 511) >> 6)] |= std::uint64_t(1) << (k & 63);
+    }
+    prefix();
+  }
+  // word_first from mask.
+  void prefix() {
+    word_first.resize(mask.size());
+    std::uint32_t run = 0;
+    for (std::size_t w = 0; w < mask.size(); ++w) word_first[w] = run, run += static_cast<std::uint32_t>(__builtin_popcountll(mask[w]));
   }
   std::int64_t find(std::uint64_t key) const {
-    const std::size_t b = key >> 9;
-    const auto first = keys.begin() + block_start[b], last = keys.begin() + block_start[b + 1];
-    const auto it = std::lower_bound(first, last, key);
-    return it != last && *it == key ? it - keys.begin() : -1;
+    const std::uint32_t s = slot[key >> 9];
+    if (s == kNone) return -1;
+    const std::size_t w = 8 * std::size_t(s) + ((key & 511) >> 6);
+    const std::uint64_t bit = std::uint64_t(1) << (key & 63);
+    if (!(mask[w] & bit)) return -1;
+    return std::int64_t(word_first[w]) + __builtin_popcountll(mask[w] & (bit - 1));
   }
 };
 
@@ -77,14 +105,14 @@ void check_params(const IsosurfaceParams& p) {
   if (p.max_faces < 1) bad("max_faces must be >= 1");
 }
 
-// Cells around every crossing's edge.
-std::vector<std::uint64_t> touched_cells(const TriDexel& d, const CellKeys& ck) {
-  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> local;
+// fn(key) for the cells around every crossing's edge (a cell may come several times), lines in
+// parallel.
+template <class Fn>
+void for_touched_cells(const TriDexel& d, const CellKeys& ck, Fn&& fn) {
   const auto& n = d.grid().n;
   for (int a = 0; a < 3; ++a) {
     const int b = TriDexel::axis_b(a), c = TriDexel::axis_c(a);
     parallel_for_range(std::size_t(n[c]), [&](std::size_t c0, std::size_t c1) {
-      auto& out = local.local();
       for (int ic = int(c0); ic < int(c1); ++ic)
         for (int ib = 0; ib < n[b]; ++ib) {
           const auto line = d.line(a, ib, ic);
@@ -98,23 +126,48 @@ std::vector<std::uint64_t> touched_cells(const TriDexel& d, const CellKeys& ck) 
             for (int db = -1; db <= 0; ++db)
               for (int dc = -1; dc <= 0; ++dc) {
                 v[b] = ib + db, v[c] = ic + dc;
-                if (ck.valid(v[0], v[1], v[2])) out.push_back(ck.key(v[0], v[1], v[2]));
+                if (ck.valid(v[0], v[1], v[2])) fn(ck.key(v[0], v[1], v[2]));
               }
           }
         }
     }, 1);
   }
-  std::size_t total = 0;
-  for (auto& v : local) total += v.size();
-  std::vector<std::uint64_t> keys;
-  keys.reserve(total);
-  for (auto& v : local) {
-    keys.insert(keys.end(), v.begin(), v.end());
-    std::vector<std::uint64_t>().swap(v);
-  }
-  tbb::parallel_sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-  return keys;
+}
+
+// The band of the cells around every crossing's edge, sort-free: blocks flagged, numbered, cell
+// bits set, keys read off the masks in block order (which is key order).
+Band touched_band(const TriDexel& d, const CellKeys& ck) {
+  Band band;
+  const std::size_t blocks = ck.block_count();
+  band.slot = make_buffer<std::uint32_t>(blocks);
+  std::uint32_t* slot = band.slot.get();
+  parallel_for_range(blocks, [&](std::size_t b, std::size_t e) { std::fill(slot + b, slot + e, 0u); }, 1 << 16);
+  for_touched_cells(d, ck, [&](std::uint64_t key) { std::atomic_ref<std::uint32_t>(slot[key >> 9]).store(1, std::memory_order_relaxed); });
+  for (std::size_t b = 0; b < blocks; ++b)
+    if (slot[b]) {
+      slot[b] = static_cast<std::uint32_t>(band.block_of.size());
+      band.block_of.push_back(static_cast<std::uint32_t>(b));
+    } else {
+      slot[b] = Band::kNone;
+    }
+  band.mask.assign(8 * band.block_of.size(), 0);
+  std::uint64_t* mask = band.mask.data();
+  for_touched_cells(d, ck, [&](std::uint64_t key) {
+    std::atomic_ref<std::uint64_t>(mask[8 * std::size_t(slot[key >> 9]) + ((key & 511) >> 6)])
+        .fetch_or(std::uint64_t(1) << (key & 63), std::memory_order_relaxed);
+  });
+  std::uint64_t total = 0;
+  for (const std::uint64_t m : band.mask) total += static_cast<std::uint64_t>(__builtin_popcountll(m));
+  if (total >= Band::kNone) throw Error(ExitCode::ResourceLimit, "isosurface", "the band has over 4e9 cells");
+  band.prefix();
+  band.keys.resize(total);
+  parallel_for_each_index(band.block_of.size(), [&](std::size_t sl) {
+    std::uint64_t* out = band.keys.data() + band.word_first[8 * sl];
+    for (int w = 0; w < 8; ++w)
+      for (std::uint64_t m = band.mask[8 * sl + w]; m; m &= m - 1)
+        *out++ = (std::uint64_t(band.block_of[sl]) << 9) | std::uint64_t(64 * w + __builtin_ctzll(m));
+  }, 64);
+  return band;
 }
 
 // Corner masks of the 4 corners of each face.
@@ -134,8 +187,7 @@ std::size_t close_band(const TriDexel& d, const CellKeys& ck, Band& band, std::v
       out[q] = emc::cell_signs(d, c[0], c[1], c[2], consistent);
     }, 256);
   };
-  signs_of(band.keys, signs);
-  band.index(ck.block_count());
+  signs_of(band.keys, signs);  // the band comes indexed
   if (consistent) return 0;
   std::size_t added = 0;
   // Cells whose faces are still to be checked: all at first, then only the ones just added.
@@ -205,8 +257,7 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
 
   // Band.
   const CellKeys ck(grid);
-  Band band;
-  band.keys = touched_cells(d, ck);
+  Band band = touched_band(d, ck);
   std::vector<std::uint8_t> signs;
   res.closure_cells = close_band(d, ck, band, signs, params.consistent_dexels);
   const std::size_t nb = band.keys.size();
@@ -392,7 +443,7 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
     soup.face_region.resize(ttotal);
     for (std::size_t f = 0; f < ttotal; ++f) soup.face_region[f] = std::max(0, tri_tag[f]);
   }
-  res.memory_peak_bytes = d.memory_bytes() + band.keys.capacity() * 8 + band.block_start.capacity() * 4 +
+  res.memory_peak_bytes = d.memory_bytes() + band.keys.capacity() * 8 + ck.block_count() * 4 + band.mask.capacity() * 12 +
                           signs.capacity() + vbase.capacity() * 8 + soup.positions.capacity() * 8 +
                           soup.triangles.capacity() * 4 + tri_tag.capacity() * 4 + vclass.capacity();
   std::vector<std::int32_t>().swap(tri_tag);
