@@ -10,7 +10,7 @@
 
 namespace meshprep::emc {
 
-std::size_t flip_fan_edges(const std::vector<double>& positions, std::vector<std::uint32_t>& triangles,
+std::size_t flip_fan_edges(std::span<const double> positions, std::span<std::uint32_t> triangles,
                            std::vector<FanBase>& bases, std::vector<std::array<std::uint32_t, 2>>& feature_edges) {
   std::sort(bases.begin(), bases.end(), [](const FanBase& x, const FanBase& y) {
     return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.tri < y.tri;

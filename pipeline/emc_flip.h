@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace meshprep::emc {
@@ -18,7 +19,7 @@ struct FanBase {
 
 // Flips every base edge shared by two feature fans (see emc_flip.cpp for the conditions);
 // appends the new feature-point edges to feature_edges. Returns the number of flips.
-std::size_t flip_fan_edges(const std::vector<double>& positions, std::vector<std::uint32_t>& triangles,
+std::size_t flip_fan_edges(std::span<const double> positions, std::span<std::uint32_t> triangles,
                            std::vector<FanBase>& bases, std::vector<std::array<std::uint32_t, 2>>& feature_edges);
 
 }  // namespace meshprep::emc

@@ -9,10 +9,13 @@
 
 namespace meshprep::emc {
 
-bool build_closed_mesh(const TriangleSoup& soup, Mesh& out, std::size_t& nonmanifold_vertices) {
-  const std::size_t nf = soup.triangle_count(), nv = soup.vertex_count(), nh = 3 * nf;
+bool build_closed_mesh(std::span<const double> positions, std::span<const std::uint32_t> triangles,
+                       std::span<const std::int32_t> face_region, const std::vector<std::string>& names, Mesh& out,
+                       std::size_t& nonmanifold_vertices) {
+  const std::size_t nf = triangles.size() / 3, nv = positions.size() / 3, nh = 3 * nf;
+  if (!face_region.empty() && face_region.size() != nf) return false;
   if (nf == 0 || nh > 0x7fffffffu) return false;
-  const std::uint32_t* T = soup.triangles.data();
+  const std::uint32_t* T = triangles.data();
   // Outgoing halfedges per vertex (CSR) with their end vertices beside them, then each halfedge
   // u -> v finds its opposite v -> u among v's few outgoing ones (contiguous reads).
   std::vector<std::uint32_t> first(nv + 1, 0);
@@ -54,7 +57,7 @@ bool build_closed_mesh(const TriangleSoup& soup, Mesh& out, std::size_t& nonmani
   // One resize of every property array, then all links written in parallel (new_vertex /
   // new_edge / new_face resize every property per element).
   m.resize(nv, nh / 2, nf);
-  const double* P = soup.positions.data();
+  const double* P = positions.data();
   parallel_for_each_index(nv, [&](std::size_t v) {
     m.set_point(VertexHandle(int(v)), Vec3(P[3 * v], P[3 * v + 1], P[3 * v + 2]));
   });
@@ -104,13 +107,13 @@ bool build_closed_mesh(const TriangleSoup& soup, Mesh& out, std::size_t& nonmani
     return bad;
   }, [](std::size_t a, std::size_t b) { return a + b; });
 
-  if (!soup.face_region.empty()) {
+  if (!face_region.empty()) {
     const auto region = region_property(m);
-    parallel_for_each_index(nf, [&](std::size_t t) { m.property(region, FaceHandle(int(t))) = soup.face_region[t]; });
+    parallel_for_each_index(nf, [&](std::size_t t) { m.property(region, FaceHandle(int(t))) = face_region[t]; });
   } else {
     region_property(m);
   }
-  region_names(m) = soup.region_names;
+  region_names(m) = names;
   return true;
 }
 

@@ -18,6 +18,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <span>
 #include <string>
 
 namespace meshprep {
@@ -399,11 +400,11 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   ctx.check_cancel();
   ctx.progress("isosurface", 0.5);
 
-  TriangleSoup soup;
-  soup.positions.resize(3 * vtotal);
-  soup.triangles.resize(3 * ttotal);
-  std::vector<std::int32_t> tri_tag(ttotal, -1);
-  std::vector<std::uint8_t> vclass(vtotal, 0);
+  // Output arrays uninitialised on huge pages: every entry is written by the copy below.
+  Buffer<double> positions = make_buffer<double>(3 * vtotal);
+  Buffer<std::uint32_t> triangles = make_buffer<std::uint32_t>(3 * ttotal);
+  Buffer<std::int32_t> tri_tag = make_buffer<std::int32_t>(ttotal);
+  Buffer<std::uint8_t> vclass = make_buffer<std::uint8_t>(vtotal);
   std::vector<emc::FanBase> bases;
   std::vector<std::size_t> bfirst(nchunks + 1, 0);
   for (std::size_t ci = 0; ci < nchunks; ++ci) bfirst[ci + 1] = bfirst[ci] + chunks[ci].bases.size();
@@ -412,11 +413,11 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   tbb::parallel_for(std::size_t(0), nchunks, [&](std::size_t ci) {
     Chunk& ch = chunks[ci];
     const std::size_t v0 = vbase[std::min(nb, ci * kChunk)];
-    std::copy(ch.pos.begin(), ch.pos.end(), soup.positions.begin() + 3 * v0);
-    std::copy(ch.vclass.begin(), ch.vclass.end(), vclass.begin() + v0);
+    std::copy(ch.pos.begin(), ch.pos.end(), positions.get() + 3 * v0);
+    std::copy(ch.vclass.begin(), ch.vclass.end(), vclass.get() + v0);
     const std::size_t t0 = tfirst[ci];
-    for (std::size_t k = 0; k < ch.ref.size(); ++k) soup.triangles[3 * t0 + k] = index_of(ch.ref[k]);
-    std::copy(ch.tag.begin(), ch.tag.end(), tri_tag.begin() + t0);
+    for (std::size_t k = 0; k < ch.ref.size(); ++k) triangles[3 * t0 + k] = index_of(ch.ref[k]);
+    std::copy(ch.tag.begin(), ch.tag.end(), tri_tag.get() + t0);
     for (std::size_t k = 0; k < ch.bases.size(); ++k) {
       const RefBase& rb = ch.bases[k];
       bases[bfirst[ci] + k] = {index_of(rb.a), index_of(rb.b), static_cast<std::uint32_t>(t0 + rb.tri)};
@@ -432,27 +433,30 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   const auto t_flip = Clock::now();
   std::vector<std::array<std::uint32_t, 2>> feature_edges;
   if (params.flip_features) {
-    res.flips = emc::flip_fan_edges(soup.positions, soup.triangles, bases, feature_edges);
+    res.flips = emc::flip_fan_edges({positions.get(), 3 * vtotal}, {triangles.get(), 3 * ttotal}, bases, feature_edges);
   }
   res.time_flip_s = seconds_since(t_flip);
 
   const auto t_mesh = Clock::now();
-  bool tagged = false;
-  for (std::int32_t tg : tri_tag) tagged |= tg > 0;
-  if (tagged) {
-    soup.face_region.resize(ttotal);
-    for (std::size_t f = 0; f < ttotal; ++f) soup.face_region[f] = std::max(0, tri_tag[f]);
-  }
+  // Regions: the tags (untagged -1 -> 0) in place, none when no face is tagged.
+  const bool tagged = parallel_reduce_range(ttotal, false, [&](std::size_t b, std::size_t e) {
+    bool any = false;
+    for (std::size_t f = b; f < e; ++f) any |= tri_tag[f] > 0, tri_tag[f] = std::max(0, tri_tag[f]);
+    return any;
+  }, [](bool x, bool y) { return x || y; });
+  const std::span<const std::int32_t> regions(tri_tag.get(), tagged ? ttotal : 0);
   res.memory_peak_bytes = d.memory_bytes() + band.keys.capacity() * 8 + ck.block_count() * 4 + band.mask.capacity() * 12 +
-                          signs.capacity() + vbase.capacity() * 8 + soup.positions.capacity() * 8 +
-                          soup.triangles.capacity() * 4 + tri_tag.capacity() * 4 + vclass.capacity();
-  std::vector<std::int32_t>().swap(tri_tag);
+                          signs.capacity() + vbase.capacity() * 8 + vtotal * 25 + ttotal * 16;
   std::size_t pinched = 0;
-  if (emc::build_closed_mesh(soup, out, pinched)) {
+  if (emc::build_closed_mesh({positions.get(), 3 * vtotal}, {triangles.get(), 3 * ttotal}, regions, {}, out, pinched)) {
     res.closed = true;
     res.manifold = pinched == 0;
   } else {
     // Not reached by construction; kept so a defect shows in the result instead of a crash.
+    TriangleSoup soup;
+    soup.positions.assign(positions.get(), positions.get() + 3 * vtotal);
+    soup.triangles.assign(triangles.get(), triangles.get() + 3 * ttotal);
+    soup.face_region.assign(regions.begin(), regions.end());
     BuildStats bs;
     out = build_mesh(soup, &bs);
     std::size_t boundary = 0;
