@@ -87,28 +87,28 @@ void TriDexel::build_axis(int a, const FillFn& fill, std::size_t max_crossings) 
       off[line_index(a, ib, ic) + 1] = out.size();  // slab-local end, fixed up below
     }
   });
-  std::size_t total = 0;
-  for (const auto& s : slabs) total += s.size();
+  std::vector<std::size_t> first(slabs.size() + 1, 0);
+  for (std::size_t ic = 0; ic < slabs.size(); ++ic) first[ic + 1] = first[ic] + slabs[ic].size();
+  const std::size_t total = first.back();
   if (total > max_crossings)
     throw Error(ExitCode::ResourceLimit, "grid",
                 "the surface crosses the grid " + std::to_string(total) + " times along axis " + std::to_string(a) +
                     ", over the cap of " + std::to_string(max_crossings));
-  auto& cr = crossings_[a];
-  cr.clear();
-  cr.reserve(total);
-  std::uint64_t base = 0;
-  for (int ic = 0; ic < nc; ++ic) {
-    for (int ib = 0; ib < nb; ++ib) off[line_index(a, ib, ic) + 1] += base;
-    cr.insert(cr.end(), slabs[ic].begin(), slabs[ic].end());
-    base += slabs[ic].size();
+  // Slabs concatenated in order, in parallel (each slab's lines are one contiguous offset range).
+  crossings_[a] = make_buffer<Crossing>(total);
+  count_[a] = total;
+  Crossing* cr = crossings_[a].get();
+  tbb::parallel_for(0, nc, [&](int ic) {
+    std::copy(slabs[ic].begin(), slabs[ic].end(), cr + first[ic]);
+    for (int ib = 0; ib < nb; ++ib) off[line_index(a, ib, ic) + 1] += first[ic];
     std::vector<Crossing>().swap(slabs[ic]);
-  }
+  });
 }
 
 std::size_t TriDexel::memory_bytes() const {
   std::size_t bytes = 0;
   for (int a = 0; a < 3; ++a)
-    bytes += offsets_[a].capacity() * sizeof(std::uint64_t) + crossings_[a].capacity() * sizeof(Crossing);
+    bytes += offsets_[a].capacity() * sizeof(std::uint64_t) + count_[a] * sizeof(Crossing);
   return bytes;
 }
 

@@ -9,6 +9,7 @@
 // number of cells: 1024³ costs 3 · 1025² offsets.
 #pragma once
 
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/mesh.h"
 
 #include <array>
@@ -76,7 +77,7 @@ class TriDexel {
 
   std::span<const Crossing> line(int a, std::size_t index) const {
     const auto& off = offsets_[a];
-    return {crossings_[a].data() + off[index], crossings_[a].data() + off[index + 1]};
+    return {crossings_[a].get() + off[index], crossings_[a].get() + off[index + 1]};
   }
   std::span<const Crossing> line(int a, int ib, int ic) const { return line(a, line_index(a, ib, ic)); }
 
@@ -93,14 +94,15 @@ class TriDexel {
   using FillFn = std::function<void(int ib, int ic, std::vector<Crossing>& out)>;
   void build_axis(int a, const FillFn& fill, std::size_t max_crossings = std::size_t(1) << 31);
 
-  std::size_t crossing_count(int a) const { return crossings_[a].size(); }
+  std::size_t crossing_count(int a) const { return count_[a]; }
   std::size_t crossing_count() const { return crossing_count(0) + crossing_count(1) + crossing_count(2); }
   std::size_t memory_bytes() const;
 
  private:
   Grid grid_;
   std::array<std::vector<std::uint64_t>, 3> offsets_;
-  std::array<std::vector<Crossing>, 3> crossings_;
+  std::array<Buffer<Crossing>, 3> crossings_;  // huge pages, count_[a] each
+  std::array<std::size_t, 3> count_{0, 0, 0};
 };
 
 }  // namespace meshprep
