@@ -3,11 +3,47 @@
 
 #include "pipeline/core/error.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/core/parallel.h"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 
 namespace meshprep {
+namespace {
+
+// The input as to_soup gives it (deleted elements skipped, order kept), copied in parallel when
+// nothing is deleted (a mesh fresh from a reader).
+TriangleSoup input_soup(const Mesh& mesh) {
+  const std::size_t nv = mesh.n_vertices(), nf = mesh.n_faces();
+  const bool deleted = parallel_reduce_range(std::max(nv, nf), false, [&](std::size_t b, std::size_t e) {
+    bool d = false;
+    for (std::size_t i = b; i < e; ++i)
+      d |= (i < nv && mesh.status(VertexHandle(int(i))).deleted()) || (i < nf && mesh.status(FaceHandle(int(i))).deleted());
+    return d;
+  }, [](bool x, bool y) { return x || y; });
+  if (deleted) return to_soup(mesh);
+  TriangleSoup soup;
+  soup.positions.resize(3 * nv);
+  soup.triangles.resize(3 * nf);
+  soup.face_region.resize(nf);
+  parallel_for_each_index(nv, [&](std::size_t v) {
+    const Vec3& q = mesh.point(VertexHandle(int(v)));
+    for (int a = 0; a < 3; ++a) soup.positions[3 * v + a] = q[a];
+  });
+  OpenMesh::FPropHandleT<int> region;
+  const bool has_region = mesh.get_property_handle(region, kFaceRegion);
+  parallel_for_each_index(nf, [&](std::size_t f) {
+    const FaceHandle fh{int(f)};
+    std::size_t k = 3 * f;
+    for (auto v : mesh.fv_range(fh)) soup.triangles[k++] = static_cast<std::uint32_t>(v.idx());
+    soup.face_region[f] = has_region ? mesh.property(region, fh) : 0;
+  });
+  soup.region_names = region_names(mesh);
+  return soup;
+}
+
+}  // namespace
 
 WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -25,7 +61,7 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   gp.padding_cells = params.padding_cells;
   gp.max_resolution = params.max_resolution;
 
-  TriangleSoup soup = to_soup(mesh);
+  TriangleSoup soup = input_soup(mesh);
   res.faces_in = soup.triangle_count();
   if (soup.triangle_count() == 0) throw Error(ExitCode::InvalidInput, "wrap", "the mesh has no faces");
   if (!params.keep_regions) soup.face_region.clear();
