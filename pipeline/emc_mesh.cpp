@@ -17,7 +17,7 @@ bool build_closed_mesh(std::span<const double> positions, std::span<const std::u
   if (nf == 0 || nh > 0x7fffffffu) return false;
   const std::uint32_t* T = triangles.data();
   // Outgoing halfedges per vertex (CSR) with their end vertices beside them, then each halfedge
-  // u -> v finds its opposite v -> u among v's few outgoing ones (contiguous reads).
+  // u -> v finds its opposite v -> u among v's few outgoing ones.
   std::vector<std::uint32_t> first(nv + 1, 0);
   for (std::size_t h = 0; h < nh; ++h) {
     if (T[h] >= nv) return false;
@@ -36,17 +36,19 @@ bool build_closed_mesh(std::span<const double> positions, std::span<const std::u
   }
   Buffer<std::uint32_t> opp = make_buffer<std::uint32_t>(nh);
   std::atomic<bool> ok{true};
-  parallel_for_range(nh, [&](std::size_t b, std::size_t e) {
-    for (std::size_t h = b; h < e; ++h) {
-      const std::uint32_t u = T[h], v = to(h);
-      int found = 0;
-      for (std::uint32_t q = first[v]; q < first[v + 1]; ++q)
-        if (out_to[q] == u) opp[h] = out_he[q], ++found;
-      // Exactly one opposite and no second halfedge u -> v.
-      int same = 0;
-      for (std::uint32_t q = first[u]; q < first[u + 1]; ++q) same += out_to[q] == v;
-      if (found != 1 || same != 1 || u == v) ok.store(false, std::memory_order_relaxed);
-    }
+  // Per vertex u: its outgoing list is contiguous, only the far vertex's list is looked up.
+  parallel_for_range(nv, [&](std::size_t b, std::size_t e) {
+    for (std::size_t u = b; u < e; ++u)
+      for (std::uint32_t q = first[u]; q < first[u + 1]; ++q) {
+        const std::uint32_t v = out_to[q];
+        int found = 0;
+        for (std::uint32_t r = first[v]; r < first[v + 1]; ++r)
+          if (out_to[r] == u) opp[out_he[q]] = out_he[r], ++found;
+        // Exactly one opposite and no second halfedge u -> v.
+        int same = 0;
+        for (std::uint32_t r = first[u]; r < first[u + 1]; ++r) same += out_to[r] == v;
+        if (found != 1 || same != 1 || u == v) ok.store(false, std::memory_order_relaxed);
+      }
   });
   if (!ok) return false;
   out_he.reset();
@@ -56,6 +58,18 @@ bool build_closed_mesh(std::span<const double> positions, std::span<const std::u
   Mesh& m = out;
   // One resize of every property array, then all links written in parallel (new_vertex /
   // new_edge / new_face resize every property per element).
+  // OpenMesh's arrays reserved, marked for huge pages while still untouched, then resized: the
+  // resize faults in 2 MiB pages instead of 4 KiB ones (the faults were most of its time).
+  m.reserve(nv, nh / 2, nf);
+  m.resize(1, 1, 1);
+  hint_huge_pages(&m.vertex(VertexHandle(0)), nv * sizeof(Mesh::Vertex));
+  hint_huge_pages(&m.edge(EdgeHandle(0)), nh / 2 * sizeof(Mesh::Edge));
+  hint_huge_pages(&m.face(FaceHandle(0)), nf * sizeof(Mesh::Face));
+  hint_huge_pages(&m.point(VertexHandle(0)), nv * sizeof(Mesh::Point));
+  hint_huge_pages(&m.normal(FaceHandle(0)), nf * sizeof(Mesh::Normal));
+  hint_huge_pages(&m.status(HalfedgeHandle(0)), nh * sizeof(OpenMesh::Attributes::StatusInfo));
+  hint_huge_pages(&m.status(EdgeHandle(0)), nh / 2 * sizeof(OpenMesh::Attributes::StatusInfo));
+  hint_huge_pages(&m.status(FaceHandle(0)), nf * sizeof(OpenMesh::Attributes::StatusInfo));
   m.resize(nv, nh / 2, nf);
   const double* P = positions.data();
   parallel_for_each_index(nv, [&](std::size_t v) {

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -25,6 +26,17 @@ struct FreeDeleter {
 };
 template <class T>
 using Buffer = std::unique_ptr<T[], FreeDeleter>;
+
+// Marks the whole 2 MiB pages inside [p, p + bytes) for transparent huge pages: for memory that
+// another container allocated (reserved) but has not touched yet. A hint; no effect below 4 MiB.
+inline void hint_huge_pages([[maybe_unused]] const void* p, [[maybe_unused]] std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t e = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (bytes >= 2 * kHuge && e > b) madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+#endif
+}
 
 // n elements of T, uninitialised. Throws Error(ResourceLimit) when the allocation fails.
 template <class T>
