@@ -97,6 +97,22 @@ bool vertex_inside(const TriDexel& d, int i, int j, int k, bool one_axis) {
 
 std::uint8_t cell_signs(const TriDexel& d, int i, int j, int k, bool one_axis) {
   std::uint8_t m = 0;
+  if (one_axis) {
+    // The x lines alone: each of the four lines gives two corners from one search.
+    const auto& n = d.grid().n;
+    const bool x0 = i > 0 && i < n[0] - 1, x1 = i + 1 > 0 && i + 1 < n[0] - 1;
+    for (int q = 0; q < 4; ++q) {
+      const int jj = j + (q & 1), kk = k + (q >> 1);
+      if (jj <= 0 || kk <= 0 || jj >= n[1] - 1 || kk >= n[2] - 1) continue;
+      const auto line = d.line(0, jj, kk);
+      const auto lo = std::lower_bound(line.begin(), line.end(), double(i), [](const Crossing& x, double v) { return x.s < v; });
+      const auto hi = std::lower_bound(lo, line.end(), double(i + 1), [](const Crossing& x, double v) { return x.s < v; });
+      const int c = 2 * q;  // corner (0, q & 1, q >> 1); c + 1 is its +x neighbour
+      if (x0 && ((lo - line.begin()) & 1)) m |= std::uint8_t(1u << c);
+      if (x1 && ((hi - line.begin()) & 1)) m |= std::uint8_t(2u << c);
+    }
+    return m;
+  }
   for (int c = 0; c < 8; ++c)
     if (vertex_inside(d, i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1), one_axis)) m |= std::uint8_t(1u << c);
   return m;

@@ -58,7 +58,7 @@ inline EdgeValue edge_fn(double px, double py, double qx, double qy, double x, d
 
 // Visits every (line, s, dir) hit of triangle t along axis a.
 template <class Fn>
-void triangle_hits(const std::vector<double>& gp, const std::uint32_t* tv, int a, const std::array<int, 3>& n, Fn&& fn) {
+void triangle_hits(const double* gp, const std::uint32_t* tv, int a, const std::array<int, 3>& n, Fn&& fn) {
   const int b = (a + 1) % 3, c = (a + 2) % 3;
   const bool b_major = a != 1;
   const double* p0 = &gp[3 * std::size_t(tv[0])];
@@ -152,7 +152,8 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
   st.triangles = good;
   const auto& n = grid.n;
   // Grid coordinates of the vertices, once (the same doubles for every triangle of a vertex).
-  std::vector<double> gp(3 * nv);
+  const Buffer<double> gp_buf = make_buffer<double>(3 * nv);
+  double* gp = gp_buf.get();
   parallel_for_each_index(nv, [&](std::size_t v) {
     for (int a = 0; a < 3; ++a) gp[3 * v + a] = (soup.positions[3 * v + a] - grid.origin[a]) / grid.h;
   });
@@ -168,14 +169,20 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
     std::atomic<std::uint32_t>* c = cnt[a].get();
     parallel_for_each_index(lines[a] + 1, [&](std::size_t l) { c[l].store(0, std::memory_order_relaxed); }, 1 << 14);
   }
+  // Bit a of axes[t]: triangle t has hits along axis a (most small triangles have none on some
+  // axes, and the fill pass skips those).
+  std::vector<std::uint8_t> axes(nt, 0);
   parallel_for_each_index(nt, [&](std::size_t t) {
     if (degenerate[t]) return;
+    std::uint8_t mask = 0;
     for (int a = 0; a < 3; ++a) {
       std::atomic<std::uint32_t>* c = cnt[a].get();
       triangle_hits(gp, &soup.triangles[3 * t], a, n, [&](std::size_t line, double, int) {
         c[line + 1].fetch_add(1, std::memory_order_relaxed);
+        mask |= std::uint8_t(1u << a);
       });
     }
+    axes[t] = mask;
   }, 256);
   std::array<Hit*, 3> hits{};
   for (int a = 0; a < 3; ++a) {
@@ -196,8 +203,8 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
     st.raw_hits += total;
   }
   parallel_for_each_index(nt, [&](std::size_t t) {
-    if (degenerate[t]) return;
     for (int a = 0; a < 3; ++a) {
+      if (!(axes[t] >> a & 1)) continue;
       std::atomic<std::uint32_t>* c = cnt[a].get();
       Hit* hh = hits[a];
       triangle_hits(gp, &soup.triangles[3 * t], a, n, [&](std::size_t line, double s, int dir) {
@@ -400,7 +407,7 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
   st.synthesized = synthesized.load();
   st.dropped = dropped.load();
   st.crossings = out.crossing_count();
-  st.memory_peak_bytes = out.memory_bytes() + st.raw_hits * sizeof(Hit) + 4 * M.size * 8 + gp.size() * 8 + nt;
+  st.memory_peak_bytes = out.memory_bytes() + st.raw_hits * sizeof(Hit) + 4 * M.size * 8 + nv * 24 + nt;
   st.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stats_out) *stats_out = st;
   return out;

@@ -2,6 +2,7 @@
 #include "pipeline/wrap.h"
 
 #include "pipeline/core/error.h"
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/parallel.h"
 
@@ -23,7 +24,14 @@ TriangleSoup input_soup(const Mesh& mesh) {
     return d;
   }, [](bool x, bool y) { return x || y; });
   if (deleted) return to_soup(mesh);
+  // Reserved, marked for huge pages while untouched, then sized (first-touch faults in 2 MiB).
   TriangleSoup soup;
+  soup.positions.reserve(3 * nv);
+  soup.triangles.reserve(3 * nf);
+  soup.face_region.reserve(nf);
+  hint_huge_pages(soup.positions.data(), 3 * nv * sizeof(double));
+  hint_huge_pages(soup.triangles.data(), 3 * nf * sizeof(std::uint32_t));
+  hint_huge_pages(soup.face_region.data(), nf * sizeof(std::int32_t));
   soup.positions.resize(3 * nv);
   soup.triangles.resize(3 * nf);
   soup.face_region.resize(nf);
