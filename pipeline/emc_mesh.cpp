@@ -12,6 +12,9 @@ namespace meshprep::emc {
 bool build_closed_mesh(std::span<const double> positions, std::span<const std::uint32_t> triangles,
                        std::span<const std::int32_t> face_region, const std::vector<std::string>& names, Mesh& out,
                        std::size_t& nonmanifold_vertices) {
+  // The old mesh goes first (wrap's input: its memory would add to the pairing arrays' peak).
+  // OpenMesh has no move assignment: the new one is built in place.
+  out = Mesh();
   const std::size_t nf = triangles.size() / 3, nv = positions.size() / 3, nh = 3 * nf;
   if (!face_region.empty() && face_region.size() != nf) return false;
   if (nf == 0 || nh > 0x7fffffffu) return false;
@@ -54,7 +57,6 @@ bool build_closed_mesh(std::span<const double> positions, std::span<const std::u
   out_he.reset();
   out_to.reset();
 
-  out = Mesh();  // OpenMesh has no move assignment: build in place
   Mesh& m = out;
   // One resize of every property array, then all links written in parallel (new_vertex /
   // new_edge / new_face resize every property per element).

@@ -15,7 +15,7 @@ namespace meshprep::emc {
 // Builds `out` from a soup given as flat arrays (`positions`: 3 doubles per vertex, `triangles`:
 // 3 indices per face, `face_region`: one per face or empty = all region 0; vertex i = soup vertex
 // i, face t = soup triangle t) when every undirected edge has exactly two triangles walking it
-// in opposite directions; returns false (out untouched) otherwise. `nonmanifold_vertices`
+// in opposite directions; returns false (out left empty) otherwise. `nonmanifold_vertices`
 // counts vertices whose faces form more than one fan.
 bool build_closed_mesh(std::span<const double> positions, std::span<const std::uint32_t> triangles,
                        std::span<const std::int32_t> face_region, const std::vector<std::string>& region_names, Mesh& out,

@@ -426,6 +426,12 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
     std::vector<std::uint64_t>().swap(ch.ref);
   });
   std::vector<Chunk>().swap(chunks);
+  res.memory_peak_bytes = d.memory_bytes() + band.keys.capacity() * 8 + ck.block_count() * 4 + band.mask.capacity() * 12 +
+                          signs.capacity() + vbase.capacity() * 8 + vtotal * 25 + ttotal * 16;
+  // The band is done: its memory would add to the mesh build's peak.
+  band = Band();
+  std::vector<std::uint8_t>().swap(signs);
+  std::vector<std::uint64_t>().swap(vbase);
   res.time_cells_s = seconds_since(t_cells);
   ctx.check_cancel();
   ctx.progress("isosurface", 0.7);
@@ -445,8 +451,6 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
     return any;
   }, [](bool x, bool y) { return x || y; });
   const std::span<const std::int32_t> regions(tri_tag.get(), tagged ? ttotal : 0);
-  res.memory_peak_bytes = d.memory_bytes() + band.keys.capacity() * 8 + ck.block_count() * 4 + band.mask.capacity() * 12 +
-                          signs.capacity() + vbase.capacity() * 8 + vtotal * 25 + ttotal * 16;
   std::size_t pinched = 0;
   if (emc::build_closed_mesh({positions.get(), 3 * vtotal}, {triangles.get(), 3 * ttotal}, regions, {}, out, pinched)) {
     res.closed = true;
