@@ -21,8 +21,20 @@
 
 namespace meshprep {
 
+// Small buffers come from malloc; large ones are mapped on their own, so their huge-page flag
+// never reaches memory that the heap hands out again (a 4 KiB touch there would fault 2 MiB), and
+// freeing them returns the memory at once.
 struct FreeDeleter {
-  void operator()(void* p) const { std::free(p); }
+  std::size_t mapped = 0;  // bytes mapped (0: malloc)
+  void operator()(void* p) const {
+#if defined(__linux__)
+    if (mapped) {
+      munmap(p, mapped);
+      return;
+    }
+#endif
+    std::free(p);
+  }
 };
 template <class T>
 using Buffer = std::unique_ptr<T[], FreeDeleter>;
@@ -46,16 +58,23 @@ Buffer<T> make_buffer(std::size_t n) {
   if (n > (std::size_t(1) << 60) / sizeof(T))
     throw Error(ExitCode::ResourceLimit, "memory", "cannot allocate " + std::to_string(n) + " elements");
   const std::size_t bytes = std::max<std::size_t>(n * sizeof(T), 1);
-  void* p = nullptr;
+#if defined(__linux__)
   if (bytes >= 2 * kHuge) {
+    // Map 2 MiB more than needed, unmap the unaligned head and the tail.
     const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
-    p = std::aligned_alloc(kHuge, rounded);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    if (p) madvise(p, rounded, MADV_HUGEPAGE);  // a hint; failure only costs the small pages
+    void* m = mmap(nullptr, rounded + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (m == MAP_FAILED) throw Error(ExitCode::ResourceLimit, "memory", "cannot map " + std::to_string(bytes) + " bytes");
+    const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(m);
+    const std::uintptr_t aligned = (base + kHuge - 1) & ~(std::uintptr_t(kHuge) - 1);
+    if (aligned > base) munmap(m, aligned - base);
+    if (base + kHuge > aligned) munmap(reinterpret_cast<void*>(aligned + rounded), base + kHuge - aligned);
+#if defined(MADV_HUGEPAGE)
+    madvise(reinterpret_cast<void*>(aligned), rounded, MADV_HUGEPAGE);  // a hint; failure only costs the small pages
 #endif
-  } else {
-    p = std::malloc(bytes);
+    return Buffer<T>(reinterpret_cast<T*>(aligned), FreeDeleter{rounded});
   }
+#endif
+  void* p = std::malloc(bytes);
   if (!p) throw Error(ExitCode::ResourceLimit, "memory", "cannot allocate " + std::to_string(bytes) + " bytes");
   return Buffer<T>(static_cast<T*>(p));
 }
