@@ -148,23 +148,27 @@ const ParamTable<RemeshParams>& remesh_table() {
   return t;
 }
 
+// The rows every grid extraction shares (ExtractionParams), for the isosurface and wrap tables.
+template <class P>
+void extraction_rows(ParamTable<P>& p, double min_resolution, const std::string& resolution_doc) {
+  p.integer("resolution", &P::resolution, min_resolution, 2048,
+            "cells along the longest side of the padded bounding box; " + resolution_doc + "; more than 2048 is refused")
+      .number("voxel_size", &P::voxel_size, 0, kInf, "cell size in input units, instead of resolution (default 0)")
+      .integer("padding_cells", &P::padding_cells, 1, 16, "empty cells around the bounding box (default 2)")
+      .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
+              "a cell whose surface normals span a cone wider than this gets a feature point (Extended Marching "
+              "Cubes); 180 = plain Marching Cubes, degrees (default 30)", true)
+      .number("corner_angle_deg", &P::corner_angle_deg, 0, 90, "a feature point is a corner beyond this, degrees (default 30)", true)
+      .number("singular_value_threshold", &P::singular_value_threshold, 0, 0.99,
+              "relative singular values dropped in the feature-point solve (default 0.1)")
+      .flag("flip_features", &P::flip_features, "flip edges so neighbouring feature points connect (default true)")
+      .count("max_faces", &P::max_faces, 1, 1e10, "cap on the output faces (default 50000000)");
+}
+
 const ParamTable<IsosurfaceStageParams>& isosurface_table() {
   static const ParamTable<IsosurfaceStageParams> t = [] {
-    using P = IsosurfaceStageParams;
-    ParamTable<P> p;
-    p.integer("resolution", &P::resolution, 0, 2048,
-              "cells along the longest side of the padded bounding box; 0 = 64 for CSG, the volume's own spacing "
-              "for a volume; more than 2048 is refused (default 0)")
-        .number("voxel_size", &P::voxel_size, 0, kInf, "cell size in input units, instead of resolution (default 0)")
-        .integer("padding_cells", &P::padding_cells, 1, 16, "empty cells around the bounding box (default 2)")
-        .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
-                "a cell whose surface normals span a cone wider than this gets a feature point (Extended Marching "
-                "Cubes); 180 = plain Marching Cubes, degrees (default 30)", true)
-        .number("corner_angle_deg", &P::corner_angle_deg, 0, 90, "a feature point is a corner beyond this, degrees (default 30)", true)
-        .number("singular_value_threshold", &P::singular_value_threshold, 0, 0.99,
-                "relative singular values dropped in the feature-point solve (default 0.1)")
-        .flag("flip_features", &P::flip_features, "flip edges so neighbouring feature points connect (default true)")
-        .count("max_faces", &P::max_faces, 1, 1e10, "cap on the output faces (default 50000000)");
+    ParamTable<IsosurfaceStageParams> p;
+    extraction_rows(p, 0, "0 = 64 for CSG, the volume's own spacing for a volume (default 0)");
     return p;
   }();
   return t;
@@ -172,21 +176,10 @@ const ParamTable<IsosurfaceStageParams>& isosurface_table() {
 
 const ParamTable<WrapParams>& wrap_table() {
   static const ParamTable<WrapParams> t = [] {
-    using P = WrapParams;
-    ParamTable<P> p;
-    p.integer("resolution", &P::resolution, 4, 2048,
-              "cells along the longest side of the padded bounding box; more than 2048 is refused (default 128)")
-        .number("voxel_size", &P::voxel_size, 0, kInf, "cell size in input units, instead of resolution (default 0)")
-        .integer("padding_cells", &P::padding_cells, 1, 16, "empty cells around the bounding box (default 2)")
-        .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
-                "a cell whose surface normals span a cone wider than this gets a feature point; 180 = plain "
-                "Marching Cubes, degrees (default 30)", true)
-        .number("corner_angle_deg", &P::corner_angle_deg, 0, 90, "a feature point is a corner beyond this, degrees (default 30)", true)
-        .number("singular_value_threshold", &P::singular_value_threshold, 0, 0.99,
-                "relative singular values dropped in the feature-point solve (default 0.1)")
-        .flag("flip_features", &P::flip_features, "flip edges so neighbouring feature points connect (default true)")
-        .count("max_faces", &P::max_faces, 1, 1e10, "cap on the output faces (default 50000000)")
-        .flag("keep_regions", &P::keep_regions, "output faces keep the region of the input face they came from (default true)");
+    ParamTable<WrapParams> p;
+    extraction_rows(p, 4, "default 128");
+    p.flag("keep_regions", &WrapParams::keep_regions,
+           "output faces keep the region of the input face they came from (default true)");
     return p;
   }();
   return t;

@@ -8,6 +8,7 @@
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/soup.h"
 #include "pipeline/dexel.h"
+#include "pipeline/extraction.h"
 #include "pipeline/isosurface.h"
 
 #include <cstddef>
@@ -39,20 +40,8 @@ struct MeshDexelStats {
 // Throws Error(InvalidInput) on indices out of range, Error(ResourceLimit) past the dexel cap.
 TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats* stats = nullptr);
 
-struct WrapParams {
-  // Grid: cells along the longest side of the padded bbox (default 128, range [4, max_resolution]);
-  // voxel_size > 0 replaces it (input units, default 0); padding (default 2, range [1, 16]); cap on
-  // cells per axis (default 2048, range [4, 8192]). See GridParams.
-  int resolution = 128;
-  double voxel_size = 0;
-  int padding_cells = 2;
-  int max_resolution = 2048;
-  // Extended Marching Cubes parameters (see IsosurfaceParams for defaults and ranges).
-  double feature_angle_deg = 30;
-  double corner_angle_deg = 30;
-  double singular_value_threshold = 0.1;
-  bool flip_features = true;
-  std::size_t max_faces = 50'000'000;
+// Grid and extraction parameters: see ExtractionParams (resolution 128 by default).
+struct WrapParams : ExtractionParams {
   // Keep the input's face regions (each output face takes the region of the input face hit
   // at one of its edge points; names kept). false: one region. Default true.
   bool keep_regions = true;

@@ -148,7 +148,7 @@ IsosurfaceStageResult run_isosurface(const IsosurfaceStageParams& params, const 
   ctx.log().info("isosurface: {} on a {}x{}x{} grid (cell {:g}): {} crossings in {:.3f} s", solid.csg ? "CSG" : "volume",
                  r.grid.n[0] - 1, r.grid.n[1] - 1, r.grid.n[2] - 1, r.grid.h, r.crossings, r.dexel_time_s);
   ctx.check_cancel();
-  r.surface = extract_isosurface(dexels, params.extraction(), mesh, ctx);
+  r.surface = extract_isosurface(dexels, params.isosurface(), mesh, ctx);
   r.time_s = seconds_since(t0);
   return r;
 }

@@ -14,7 +14,8 @@ add_executable(fuzz_job fuzz_job.cpp)
 target_link_libraries(fuzz_job PRIVATE meshprep_config meshprep_warnings)
 target_link_options(fuzz_job PRIVATE -fsanitize=fuzzer)
 
-# The volume readers (NRRD, legacy VTK) and volume_dexels on what they read.
-add_executable(fuzz_nrrd fuzz_nrrd.cpp)
-target_link_libraries(fuzz_nrrd PRIVATE meshprep_io meshprep_pipeline meshprep_warnings)
+# The volume readers (NRRD, legacy VTK) and volume_dexels on what they read; the two pipeline
+# files it needs are compiled in, so the sanitized build does not compile every stage.
+add_executable(fuzz_nrrd fuzz_nrrd.cpp ${PROJECT_SOURCE_DIR}/pipeline/volume.cpp ${PROJECT_SOURCE_DIR}/pipeline/dexel.cpp)
+target_link_libraries(fuzz_nrrd PRIVATE meshprep_io meshprep_warnings)
 target_link_options(fuzz_nrrd PRIVATE -fsanitize=fuzzer)
