@@ -252,6 +252,8 @@ std::string render_report_html(const json& report) {
   body += section("Normal jump", normal_jump_html(r));
   body += section("Normal deviation against the reference", deviation_html(r));
   if (const json* d = find(r, "distance")) body += section("Distance to the reference", scalar_table(*d));
+  if (const json* e = find(r, "exact_deviation"))
+    body += section("Normals and distance against the exact CSG surface", scalar_table(*e));
   body += section("Triangle quality", triangle_html(r));
   body += section("Valence", valence_html(r));
   body += section("Stages", stages_html(r));

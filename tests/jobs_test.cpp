@@ -72,6 +72,7 @@ TEST(Example, MillingJobKeepsItsRidgesAndSurfaceCheckAcceptsIt) {
   const json& exact = report["exact_deviation"];
   EXPECT_LT(exact["area_fraction_over_5deg"].get<double>(), 0.002) << exact.dump(2);
   EXPECT_LT(exact["max_distance_rel"].get<double>(), 0.005) << exact.dump(2);
+  EXPECT_NE(read_text(out / "out/milling.report.html").find("against the exact CSG surface"), std::string::npos);
   expect_surface_check_accepts(out / "out/milling.stl");
 }
 
