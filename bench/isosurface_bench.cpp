@@ -172,6 +172,7 @@ void bench(const std::string& name, const TriangleSoup& soup, int resolution, co
 
 int main(int argc, char** argv) {
   const std::string out_dir = argc > 1 ? argv[1] : "";
+  if (!out_dir.empty()) std::filesystem::create_directories(out_dir);  // the children write there
   std::printf("input                    res    voxel | tool   time s (phase1+phase2)  peak     output          closed       normal deviation vs input\n");
   std::printf("(phases: wrap = mesh_dexels + extract; vdb = meshToLevelSet + volumeToMesh)\n");
   if (!(argc > 2 && std::string(argv[2]) == "--no-torus")) bench("torus_1M", test::torus(3, 1, 1000, 500), 512, out_dir);
