@@ -16,8 +16,8 @@ using meshprep::test::JobRun;
 using meshprep::test::run_job_file;
 using meshprep::test::read_text;
 using meshprep::test::run_command;
-using meshprep::test::surface_check;
-using meshprep::test::SurfaceCheck;
+using meshprep::test::foam_surface_check;
+using meshprep::test::FoamVerdict;
 using meshprep::test::TempDir;
 using meshprep::test::write_text;
 using nlohmann::json;
@@ -65,7 +65,7 @@ TEST(Example, BundledBracketJobGivesAClosedMeshSurfaceCheckAccepts) {
   for (const char* solid : {"solid top", "solid bottom", "solid sides", "solid bore"})
     EXPECT_NE(stl.find(solid), std::string::npos) << solid;
   if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const SurfaceCheck sc = surface_check(out / "out/bracket_clean.stl");
+  const FoamVerdict sc = foam_surface_check(out / "out/bracket_clean.stl");
   EXPECT_TRUE(sc.closed) << sc.log;
   EXPECT_TRUE(sc.no_illegal) << sc.log;
 }
@@ -80,7 +80,7 @@ TEST_P(CadExport, CleanGivesAClosedLegalSurface) {
   EXPECT_EQ(run.report["topology"]["nonmanifold_edges"], 0);
   EXPECT_EQ(run.report["topology"]["boundary_edges"], 0);
   if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const SurfaceCheck sc = surface_check(run.mesh);
+  const FoamVerdict sc = foam_surface_check(run.mesh);
   EXPECT_TRUE(sc.closed) << sc.log;
   EXPECT_TRUE(sc.no_illegal) << sc.log;
 }

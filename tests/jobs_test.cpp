@@ -17,8 +17,8 @@ using meshprep::test::JobRun;
 using meshprep::test::run_job_file;
 using meshprep::test::read_text;
 using meshprep::test::run_command;
-using meshprep::test::surface_check;
-using meshprep::test::SurfaceCheck;
+using meshprep::test::foam_surface_check;
+using meshprep::test::FoamVerdict;
 using meshprep::test::TempDir;
 using meshprep::test::write_text;
 using nlohmann::json;
@@ -38,7 +38,7 @@ JobRun run_job(const TempDir& dir, const std::string& name, json job) {
 
 void expect_surface_check_accepts(const fs::path& mesh) {
   if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const SurfaceCheck sc = surface_check(mesh);
+  const FoamVerdict sc = foam_surface_check(mesh);
   EXPECT_TRUE(sc.closed) << sc.log;
   EXPECT_TRUE(sc.no_illegal) << sc.log;
 }

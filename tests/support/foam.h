@@ -9,12 +9,12 @@ namespace meshprep::test {
 
 bool have_surface_check();
 
-struct SurfaceCheck {
+struct FoamVerdict {
   bool closed = false;      // "Surface is closed. All edges connected to two faces."
   bool no_illegal = false;  // "Surface has no illegal triangles."
   std::string log;
 };
 
-SurfaceCheck surface_check(const std::filesystem::path& mesh);
+FoamVerdict foam_surface_check(const std::filesystem::path& mesh);
 
 }  // namespace meshprep::test
