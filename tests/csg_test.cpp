@@ -677,16 +677,7 @@ TEST(CsgMeasure, FlatToolSlotExact) {
   TriangleSoup all = test::concat(test::concat(test::box(Vec3(0, 0, 0), Vec3(4, 2, 0.6), 4),
                                                test::box(Vec3(0, 0, 0.6), Vec3(4, 0.5, 1), 4)),
                                   test::box(Vec3(0, 1.5, 0.6), Vec3(4, 2, 1), 4));
-  TriangleSoup s;
-  s.positions = all.positions;
-  for (std::size_t f = 0; f < all.triangle_count(); ++f) {
-    Vec3 c(0, 0, 0);
-    for (int k = 0; k < 3; ++k) {
-      const auto q = all.vertex(all.triangles[3 * f + k]);
-      c += Vec3(q[0], q[1], q[2]) / 3;
-    }
-    if (on_boundary(c)) s.triangles.insert(s.triangles.end(), all.triangles.begin() + 3 * f, all.triangles.begin() + 3 * f + 3);
-  }
+  const TriangleSoup s = test::keep_faces(all, on_boundary);
   const Mesh m = test::to_mesh(s);
   const CsgDeviation d = measure_against_csg(m, t);
   EXPECT_NEAR(d.area, 30.4, 1e-9);  // bottom 8, ends 2 x 1.6, sides 2 x 4, top 2 x 2, floor 4, walls 2 x 1.6

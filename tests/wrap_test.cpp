@@ -33,21 +33,6 @@ double box_distance(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return inside ? in_d : out.norm();
 }
 
-// Triangles of `s` for which keep(centroid) holds.
-TriangleSoup filter(const TriangleSoup& s, const std::function<bool(const Vec3&)>& keep) {
-  TriangleSoup out;
-  out.positions = s.positions;
-  for (std::size_t t = 0; t < s.triangle_count(); ++t) {
-    Vec3 c(0, 0, 0);
-    for (int k = 0; k < 3; ++k) {
-      const auto v = s.vertex(s.triangles[3 * t + k]);
-      c += Vec3(v[0], v[1], v[2]) / 3;
-    }
-    if (keep(c)) out.triangles.insert(out.triangles.end(), {s.triangles[3 * t], s.triangles[3 * t + 1], s.triangles[3 * t + 2]});
-  }
-  return out;
-}
-
 void add_triangle(TriangleSoup& s, const Vec3& a, const Vec3& b, const Vec3& c) {
   const auto base = static_cast<std::uint32_t>(s.vertex_count());
   for (const Vec3& p : {a, b, c}) s.positions.insert(s.positions.end(), {p[0], p[1], p[2]});
@@ -81,7 +66,7 @@ TEST(Wrap, CleanBoxIsReproducedWithExactFeatures) {
 
 TEST(Wrap, BoxWithMissingFaceAndAStrayTriangle) {
   const Vec3 lo(0, 0, 0), hi(1, 0.8, 0.6);
-  TriangleSoup s = filter(test::box(lo, hi, 4), [&](const Vec3& c) { return c[2] < hi[2] - 1e-9; });  // no top face
+  TriangleSoup s = test::keep_faces(test::box(lo, hi, 4), [&](const Vec3& c) { return c[2] < hi[2] - 1e-9; });  // no top face
   // A thin fin piercing the +x side face, oblique to all three axes.
   add_triangle(s, Vec3(0.9, 0.3, 0.25), Vec3(1.04, 0.33, 0.31), Vec3(0.95, 0.36, 0.37));
   Mesh m = test::to_mesh(s);
@@ -146,7 +131,7 @@ TEST(Wrap, OverlappingBoxesUnite) {
 
 TEST(Wrap, SphereWithHolesIsClosed) {
   const double rad = 1;
-  TriangleSoup s = filter(test::sphere(Vec3(0, 0, 0), rad, 4), [&](const Vec3& c) {
+  TriangleSoup s = test::keep_faces(test::sphere(Vec3(0, 0, 0), rad, 4), [&](const Vec3& c) {
     return c[2] < 0.99 * rad && !(c[0] > 0.98 * rad && std::abs(c[1]) < 0.1);  // a cap and a side hole
   });
   Mesh m = test::to_mesh(s);

@@ -135,6 +135,20 @@ TriangleSoup grid(double w, double h, int nx, int ny) {
   return s;
 }
 
+TriangleSoup keep_faces(const TriangleSoup& s, const std::function<bool(const Vec3&)>& keep) {
+  TriangleSoup out;
+  out.positions = s.positions;
+  for (std::size_t t = 0; t < s.triangle_count(); ++t) {
+    Vec3 c(0, 0, 0);
+    for (int k = 0; k < 3; ++k) {
+      const auto v = s.vertex(s.triangles[3 * t + k]);
+      c += Vec3(v[0], v[1], v[2]) / 3;
+    }
+    if (keep(c)) out.triangles.insert(out.triangles.end(), {s.triangles[3 * t], s.triangles[3 * t + 1], s.triangles[3 * t + 2]});
+  }
+  return out;
+}
+
 TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b) {
   TriangleSoup s = a;
   const auto offset = static_cast<std::uint32_t>(a.vertex_count());

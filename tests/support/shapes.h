@@ -5,6 +5,8 @@
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/soup.h"
 
+#include <functional>
+
 namespace meshprep::test {
 
 // Axis-aligned box [lo, hi], each face split into n x n quads (2 triangles each).
@@ -18,6 +20,9 @@ TriangleSoup sphere(Vec3 center = {0, 0, 0}, double radius = 1, int subdivisions
 TriangleSoup torus(double major = 3, double minor = 1, int nu = 64, int nv = 32);
 // A regular planar grid in z=0 over [0,w]x[0,h] with nx x ny quads: an open surface.
 TriangleSoup grid(double w = 1, double h = 1, int nx = 4, int ny = 4);
+
+// The faces of `s` whose centroid passes keep(centroid), with all of s's vertices (regions dropped).
+TriangleSoup keep_faces(const TriangleSoup& s, const std::function<bool(const Vec3&)>& keep);
 
 // Both soups in one (b's indices shifted; regions kept, b's region ids after a's).
 TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b);
