@@ -188,19 +188,9 @@ class CsgParser {
   };
 
   Vec3 vec3_at(const json& v, const std::string& ptr, Vec3 fallback) {
-    if (!v.is_array() || v.size() != 3) {
-      diag_.error(ptr, "must be an array of 3 numbers, not " +
-                           (v.is_array() ? "an array of " + std::to_string(v.size()) : type_name(v)));
-      return fallback;
-    }
-    Vec3 out = fallback;
-    for (int a = 0; a < 3; ++a) {
-      const std::string pa = ptr + "/" + std::to_string(a);
-      if (!v[a].is_number()) diag_.error(pa, "must be a number, not " + type_name(v[a]));
-      else if (!std::isfinite(v[a].get<double>())) diag_.error(pa, "must be a finite number, not " + format_number(v[a].get<double>()));
-      else out[a] = v[a].get<double>();
-    }
-    return out;
+    std::array<double, 3> a{fallback[0], fallback[1], fallback[2]};
+    read_number3(v, ptr, diag_, a);
+    return Vec3(a[0], a[1], a[2]);
   }
 
   csg::Milling milling(const json& body, const std::string& here) {

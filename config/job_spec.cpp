@@ -170,30 +170,19 @@ class JobParser {
 
   // Relative mesh paths inside the CSG are relative to the job file's folder.
   void resolve_csg_paths(CsgTree& tree) {
-    csg::for_each_node(tree.root, [&](csg::Node& node) {
-      auto* m = std::get_if<csg::MeshSolid>(&node.v);
-      if (!m || m->path.empty()) return;
-      const fs::path p(m->path);
-      if (!p.is_absolute()) m->path = (job_dir_ / p).lexically_normal().string();
+    csg::for_each_mesh(tree.root, [&](csg::MeshSolid& m) {
+      const fs::path p(m.path);
+      if (!m.path.empty() && !p.is_absolute()) m.path = (job_dir_ / p).lexically_normal().string();
     });
   }
 
   bool number_triple(const json& v, const std::string& at, std::array<double, 3>& out, bool positive) {
-    if (!v.is_array() || v.size() != 3) {
-      diag_.error(at, "must be an array of 3 numbers, not " + type_name(v));
-      return false;
-    }
-    for (int i = 0; i < 3; ++i) {
-      if (!v[i].is_number() || !std::isfinite(v[i].get<double>())) {
-        diag_.error(at + "/" + std::to_string(i), "must be a finite number, not " + type_name(v[i]));
-        return false;
-      }
-      if (positive && !(v[i].get<double>() > 0)) {
+    if (!read_number3(v, at, diag_, out)) return false;
+    for (int i = 0; positive && i < 3; ++i)
+      if (!(out[i] > 0)) {
         diag_.error(at + "/" + std::to_string(i), "must be > 0");
         return false;
       }
-      out[i] = v[i].get<double>();
-    }
     return true;
   }
 
@@ -305,12 +294,7 @@ class JobParser {
         fs::path p;
         if (output_path(it.value(), a, p)) spec_.output.features = p;
       } else if (k == "format") {
-        std::string f;
-        if (!string_value(it.value(), a, f)) continue;
-        bool known = false;
-        for (const auto& x : formats) known = known || x == f;
-        if (known) spec_.output.format = f;
-        else diag_.unknown_value(a, f, formats);
+        choice(it.value(), a, formats, spec_.output.format);
       } else diag_.unknown_key(a, k, keys);
     }
     for (const char* required : {"mesh", "report"})

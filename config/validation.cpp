@@ -94,4 +94,21 @@ std::string format_number(double v) {
   return std::string(buf, r.ptr);
 }
 
+bool read_number3(const nlohmann::json& v, const std::string& pointer, Diagnostics& diag, std::array<double, 3>& out) {
+  if (!v.is_array() || v.size() != 3) {
+    diag.error(pointer, "must be an array of 3 numbers, not " +
+                            (v.is_array() ? "an array of " + std::to_string(v.size()) : type_name(v)));
+    return false;
+  }
+  bool ok = true;
+  for (int a = 0; a < 3; ++a) {
+    const std::string at = pointer + "/" + std::to_string(a);
+    if (!v[a].is_number()) diag.error(at, "must be a number, not " + type_name(v[a])), ok = false;
+    else if (!std::isfinite(v[a].get<double>()))
+      diag.error(at, "must be a finite number, not " + format_number(v[a].get<double>())), ok = false;
+    else out[a] = v[a].get<double>();
+  }
+  return ok;
+}
+
 }  // namespace meshprep::config

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ class Diagnostics {
  private:
   std::vector<Diagnostic> items_;
 };
+
+// An array of exactly 3 finite numbers at `pointer`: the good elements are stored in `out`, every
+// bad one is reported (and left as it was). Returns true when all three were good.
+bool read_number3(const nlohmann::json& v, const std::string& pointer, Diagnostics& diag, std::array<double, 3>& out);
 
 std::string escape_pointer(const std::string& key);  // RFC 6901: ~ -> ~0, / -> ~1
 std::string type_name(const nlohmann::json& v);       // "a string", "an array", ...

@@ -117,6 +117,15 @@ void for_each_node(N& node, Fn&& fn) {
       node.v);
 }
 
+// Calls fn(mesh) for every mesh primitive of the subtree, in pre-order (MeshSolid or const
+// MeshSolid, as N is): what the job parser resolves, the runner loads and the job hash covers.
+template <class N, class Fn>
+void for_each_mesh(N& node, Fn&& fn) {
+  for_each_node(node, [&](auto& n) {
+    if (auto* m = std::get_if<MeshSolid>(&n.v)) fn(*m);
+  });
+}
+
 }  // namespace csg
 
 struct CsgTree {

@@ -30,11 +30,9 @@ struct ExtractionParams {
   bool flip_features = true;
   std::size_t max_faces = 50'000'000;
 
-  // The grid sizing; resolution 0 (automatic) means 64 here (a volume input overrides it with
-  // its own sample spacing).
   GridParams grid() const {
     GridParams g;
-    g.resolution = resolution > 0 ? resolution : 64;
+    g.resolution = resolution;
     g.voxel_size = voxel_size;
     g.padding_cells = padding_cells;
     g.max_resolution = max_resolution;

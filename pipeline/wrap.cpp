@@ -5,6 +5,7 @@
 #include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/parallel.h"
+#include "pipeline/core/timer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -56,18 +57,8 @@ TriangleSoup input_soup(const Mesh& mesh) {
 WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   const auto t0 = std::chrono::steady_clock::now();
   WrapResult res;
-  IsosurfaceParams ip;
-  ip.feature_angle_deg = params.feature_angle_deg;
-  ip.corner_angle_deg = params.corner_angle_deg;
-  ip.singular_value_threshold = params.singular_value_threshold;
-  ip.flip_features = params.flip_features;
-  ip.max_faces = params.max_faces;
+  IsosurfaceParams ip = params.isosurface();
   ip.consistent_dexels = true;  // mesh_dexels rebuilds every line to the voted signs
-  GridParams gp;
-  gp.resolution = params.resolution;
-  gp.voxel_size = params.voxel_size;
-  gp.padding_cells = params.padding_cells;
-  gp.max_resolution = params.max_resolution;
 
   TriangleSoup soup = input_soup(mesh);
   res.faces_in = soup.triangle_count();
@@ -76,7 +67,7 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
   for (std::size_t v = 0; v < soup.vertex_count(); ++v)
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], soup.positions[3 * v + a]), hi[a] = std::max(hi[a], soup.positions[3 * v + a]);
-  Grid grid = make_grid(lo, hi, gp);
+  Grid grid = make_grid(lo, hi, params.grid());
   // make_grid puts the bbox faces of the longest axis on grid planes; flat faces there (a print
   // bed, a CAD block) would put crossings on grid vertices (clamped edge points, slivers). Shift
   // by fractions of a cell no dyadic or decimal coordinate hits (within the padding).
@@ -99,7 +90,7 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   if (params.keep_regions) region_names(mesh) = names;
   res.faces_out = mesh.n_faces();
   res.vertices_out = mesh.n_vertices();
-  res.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.time_s = seconds_since(t0);
   ctx.log().info("wrap: {} faces -> {} faces on a {}x{}x{} grid (h = {:.4g}), {} lines rebuilt, {} synthesized crossings, {:.3f} s",
                  res.faces_in, res.faces_out, grid.n[0], grid.n[1], grid.n[2], grid.h, res.dexels.lines_rebuilt,
                  res.dexels.synthesized, res.time_s);

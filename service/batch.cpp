@@ -156,12 +156,7 @@ Prepared BatchRun::prepare(const PlannedJob& job) {
     spec = config::parse_job(text, dir / "job.json", popts);
     row.input = spec.volume ? spec.volume->path.string() : spec.csg ? "csg" : spec.input.string();
     const std::string input_sha = input_sha256(spec);
-    std::string ref_sha;
-    if (spec.reference) {
-      Sha256 h;
-      h.update_file(*spec.reference);
-      ref_sha = h.hex();
-    }
+    const std::string ref_sha = spec.reference ? sha256_file(*spec.reference) : "";
     row.key = resume_key(spec.canonical_json, input_sha, ref_sha);
   } catch (const Error& e) {
     return fail(e.code(), e.where() + ": " + e.reason());

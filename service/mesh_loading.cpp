@@ -16,8 +16,7 @@ LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
     throw Error(ExitCode::InvalidInput, path.string(), "no such file (or not a regular file)");
   io::ReadInfo read;
   const TriangleSoup soup = io::read_mesh(path, {}, &read);
-  Sha256 sha;
-  sha.update_file(path);
+  const std::string sha = sha256_file(path);
   BuildStats build;
   LoadedMesh out{build_mesh(soup, &build), {}};
   const double dt = seconds_since(t0);
@@ -26,7 +25,7 @@ LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
               {"binary", read.binary},
               {"gzip", read.gzip},
               {"bytes", std::filesystem::file_size(path, ec)},
-              {"sha256", sha.hex()},
+              {"sha256", sha},
               {"triangles", read.triangles},
               {"vertices", read.vertices},
               {"polygons_triangulated", read.polygons_triangulated},

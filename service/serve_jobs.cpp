@@ -75,9 +75,7 @@ config::JobSpec resolve_served_job(std::string_view spec_text, const std::string
   if (spec.volume) {
     check_at("/input/volume/path", spec.volume->path.filename().string(), spec.volume->path);
   } else if (spec.csg) {
-    csg::for_each_node(spec.csg->root, [&](const csg::Node& node) {
-      if (const auto* m = std::get_if<csg::MeshSolid>(&node.v)) check_at("/input/csg", m->path, m->path);
-    });
+    csg::for_each_mesh(spec.csg->root, [&](const csg::MeshSolid& m) { check_at("/input/csg", m.path, m.path); });
   } else {
     check("input", spec.input);
   }

@@ -91,4 +91,10 @@ std::string sha256_hex(std::string_view data) {
   return s.hex();
 }
 
+std::string sha256_file(const std::filesystem::path& path) {
+  Sha256 s;
+  s.update_file(path);
+  return s.hex();
+}
+
 }  // namespace meshprep::service

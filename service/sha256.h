@@ -25,5 +25,7 @@ class Sha256 {
 };
 
 std::string sha256_hex(std::string_view data);
+// Hex digest of a file's bytes; throws Error(InvalidInput) if unreadable.
+std::string sha256_file(const std::filesystem::path& path);
 
 }  // namespace meshprep::service

@@ -33,52 +33,48 @@ json volume_info(const Volume& v) {
           {"bbox_max", {hi[0], hi[1], hi[2]}}};
 }
 
+// The input part of the job hash for a CSG: one digest over its mesh files' digests, in order;
+// "" when it names no file.
+std::string combined_digest(const std::vector<std::string>& digests) {
+  if (digests.empty()) return "";
+  Sha256 sha;
+  for (const auto& d : digests) sha.update(d);
+  return sha.hex();
+}
+
 }  // namespace
 
 bool has_solid_input(const config::JobSpec& spec) { return spec.csg || spec.volume; }
 
 std::string input_sha256(const config::JobSpec& spec) {
-  Sha256 sha;
   if (spec.csg) {
-    bool any = false;
-    csg::for_each_node(spec.csg->root, [&](const csg::Node& node) {
-      if (const auto* m = std::get_if<csg::MeshSolid>(&node.v)) {
-        Sha256 file;
-        file.update_file(m->path);
-        sha.update(file.hex());
-        any = true;
-      }
-    });
-    return any ? sha.hex() : "";
+    std::vector<std::string> digests;
+    csg::for_each_mesh(spec.csg->root, [&](const csg::MeshSolid& m) { digests.push_back(sha256_file(m.path)); });
+    return combined_digest(digests);
   }
-  sha.update_file(spec.volume ? spec.volume->path : spec.input);
-  return sha.hex();
+  return sha256_file(spec.volume ? spec.volume->path : spec.input);
 }
 
 SolidInput load_solid(const config::JobSpec& spec, Context& ctx) {
   const auto t0 = std::chrono::steady_clock::now();
   SolidInput out;
-  Sha256 files;
   if (spec.csg) {
     auto tree = std::make_shared<CsgTree>(*spec.csg);
-    json meshes = json::array();
     std::size_t primitives = 0;
-    csg::for_each_node(tree->root, [&](csg::Node& node) {
-      if (std::holds_alternative<csg::Union>(node.v) || std::holds_alternative<csg::Intersection>(node.v) ||
-          std::holds_alternative<csg::Difference>(node.v) || std::holds_alternative<csg::Transform>(node.v))
-        return;
-      ++primitives;
-      auto* m = std::get_if<csg::MeshSolid>(&node.v);
-      if (!m) return;
-      const fs::path path(m->path);
+    csg::for_each_node(tree->root, [&](const csg::Node& node) {
+      const bool operation = std::holds_alternative<csg::Union>(node.v) || std::holds_alternative<csg::Intersection>(node.v) ||
+                             std::holds_alternative<csg::Difference>(node.v) || std::holds_alternative<csg::Transform>(node.v);
+      if (!operation) ++primitives;
+    });
+    json meshes = json::array();
+    std::vector<std::string> digests;
+    csg::for_each_mesh(tree->root, [&](csg::MeshSolid& m) {
+      const fs::path path(m.path);
       require_file(path);
       io::ReadInfo read;
-      auto soup = std::make_shared<TriangleSoup>(io::read_mesh(path, {}, &read));
-      Sha256 sha;
-      sha.update_file(path);
-      files.update(sha.hex());
-      meshes.push_back({{"path", m->path}, {"triangles", read.triangles}, {"sha256", sha.hex()}});
-      m->soup = std::move(soup);
+      m.soup = std::make_shared<TriangleSoup>(io::read_mesh(path, {}, &read));
+      digests.push_back(sha256_file(path));
+      meshes.push_back({{"path", m.path}, {"triangles", read.triangles}, {"sha256", digests.back()}});
     });
     const auto [lo, hi] = csg_bounds(*tree);
     out.csg = std::move(tree);
@@ -87,7 +83,7 @@ SolidInput load_solid(const config::JobSpec& spec, Context& ctx) {
                 {"meshes", meshes},
                 {"bbox_min", {lo[0], lo[1], lo[2]}},
                 {"bbox_max", {hi[0], hi[1], hi[2]}}};
-    if (!meshes.empty()) out.sha256 = files.hex();
+    out.sha256 = combined_digest(digests);
   } else if (spec.volume) {
     const config::VolumeInputSpec& vs = *spec.volume;
     require_file(vs.path);
@@ -102,9 +98,7 @@ SolidInput load_solid(const config::JobSpec& spec, Context& ctx) {
     } else {
       volume = io::read_volume(vs.path);
     }
-    Sha256 sha;
-    sha.update_file(vs.path);
-    out.sha256 = sha.hex();
+    out.sha256 = sha256_file(vs.path);
     out.iso = vs.iso;
     out.inside_above = vs.inside_above;
     out.info = volume_info(volume);
@@ -128,15 +122,17 @@ IsosurfaceStageResult run_isosurface(const IsosurfaceStageParams& params, const 
   const auto t0 = std::chrono::steady_clock::now();
   IsosurfaceStageResult r;
   TriDexel dexels;
+  // resolution 0 = automatic: 64 cells for CSG, the volume's own sample spacing for a volume.
+  GridParams gp = params.grid();
+  const bool automatic = params.resolution == 0 && params.voxel_size == 0;
   if (solid.csg) {
+    if (automatic) gp.resolution = 64;
     const auto [lo, hi] = csg_bounds(*solid.csg);
-    r.grid = make_grid(lo, hi, params.grid());
+    r.grid = make_grid(lo, hi, gp);
     dexels = csg_dexels(*solid.csg, r.grid);
   } else if (solid.volume) {
+    if (automatic) gp.voxel_size = volume_grid_params(*solid.volume).voxel_size;
     const auto [lo, hi] = volume_bounds(*solid.volume);
-    GridParams gp = params.grid();
-    if (params.resolution == 0 && params.voxel_size == 0)  // automatic: the volume's own sampling
-      gp.voxel_size = volume_grid_params(*solid.volume).voxel_size;
     r.grid = make_grid(lo, hi, gp);
     dexels = volume_dexels(*solid.volume, solid.iso, r.grid, solid.inside_above);
   } else {

@@ -45,10 +45,9 @@ json upload_document(const fs::path& job_file, const config::JobSpec& spec, std:
     files.push_back({spec.volume->path, name});
     doc["input"]["volume"]["path"] = name;
   } else if (spec.csg) {
-    csg::for_each_node(spec.csg->root, [&](const csg::Node& node) {
-      if (std::holds_alternative<csg::MeshSolid>(node.v))
-        throw Error(ExitCode::InvalidJob, "/input/csg",
-                    "submit cannot upload the mesh files of a CSG input yet; run it with `meshprep run` or `batch`");
+    csg::for_each_mesh(spec.csg->root, [](const csg::MeshSolid&) {
+      throw Error(ExitCode::InvalidJob, "/input/csg",
+                  "submit cannot upload the mesh files of a CSG input yet; run it with `meshprep run` or `batch`");
     });
   } else {
     rename_path("input", spec.input, spec.input.filename().string());

@@ -248,9 +248,7 @@ TEST(JobSpec, CsgInputWithIsosurfaceStageParses) {
   EXPECT_EQ(iso.feature_angle_deg, 25);
   // A mesh primitive's path is resolved against the job's folder.
   std::string mesh_path;
-  meshprep::csg::for_each_node(spec.csg->root, [&](const meshprep::csg::Node& n) {
-    if (const auto* m = std::get_if<meshprep::csg::MeshSolid>(&n.v)) mesh_path = m->path;
-  });
+  meshprep::csg::for_each_mesh(spec.csg->root, [&](const meshprep::csg::MeshSolid& m) { mesh_path = m.path; });
   EXPECT_EQ(mesh_path, "/jobs/car/tool.stl");
 }
 
