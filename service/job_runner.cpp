@@ -83,26 +83,6 @@ json region_summary(const Mesh& mesh) {
   return out;
 }
 
-json exact_deviation_to_json(const CsgDeviation& d) {
-  return {{"surface", "exact CSG"},
-          {"faces", d.faces},
-          {"samples", d.samples},
-          {"area", d.area},
-          {"area_fraction_over_1deg", d.share_over_1deg},
-          {"area_fraction_over_5deg", d.share_over_5deg},
-          {"area_fraction_over_10deg", d.share_over_10deg},
-          {"p50_deg", d.normal_p50_deg},
-          {"p95_deg", d.normal_p95_deg},
-          {"max_deg", d.normal_max_deg},
-          {"max_distance", d.max_distance},
-          {"rms_distance", d.rms_distance},
-          {"max_distance_rel", d.max_distance_rel},
-          {"rms_distance_rel", d.rms_distance_rel},
-          {"bbox_diagonal", d.bbox_diagonal},
-          {"crease_samples", d.crease_samples},
-          {"exact", d.exact}};
-}
-
 }  // namespace
 
 std::string job_hash(const std::string& canonical_json, const std::string& input_sha256,
@@ -201,16 +181,18 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     report["job"] = {{"name", spec.name}, {"file", spec.job_file.string()},
                      {"hash", job_hash(spec.canonical_json, input_sha256, reference_sha256)}};
 
+    // The default reference: the mesh as it is now (the cleaned input, or the extracted surface).
+    const auto reference_from_mesh = [&] {
+      reference = std::make_shared<ReferenceSurface>(mesh);
+      report["reference"] = {{"source", solid ? "extracted surface" : "cleaned input"}, {"faces", mesh.n_faces()}};
+    };
     json stages = json::array();
     bool leading_clean = true;
     for (const auto& stage : spec.stages) {
       // The reference is the cleaned input (for a solid: the extracted surface), fixed once the
       // leading `isosurface` and `clean` stages are done.
       const bool leading = stage.type == "clean" || stage.type == "isosurface";
-      if (!reference && !leading && leading_clean) {
-        reference = std::make_shared<ReferenceSurface>(mesh);
-        report["reference"] = {{"source", solid ? "extracted surface" : "cleaned input"}, {"faces", mesh.n_faces()}};
-      }
+      if (!reference && !leading && leading_clean) reference_from_mesh();
       leading_clean = leading_clean && leading;
       ctx.set_reference(reference);
       ctx.check_cancel();
@@ -222,10 +204,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       stages.push_back(stage_entry(stage.type, dt, faces_in, mesh.n_faces(), std::move(details)));
     }
     report["stages"] = stages;
-    if (!reference) {
-      reference = std::make_shared<ReferenceSurface>(mesh);
-      report["reference"] = {{"source", solid ? "extracted surface" : "cleaned input"}, {"faces", mesh.n_faces()}};
-    }
+    if (!reference) reference_from_mesh();
     ctx.set_reference(reference);
 
     report["regions"] = region_summary(mesh);
@@ -233,8 +212,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx);
     report.update(quality_to_json(quality));
     if (solid && solid->csg) {  // against the exact analytic surface
-      const CsgDeviation d = measure_against_csg(mesh, *solid->csg);
-      report["exact_deviation"] = exact_deviation_to_json(d);
+      report["exact_deviation"] = exact_deviation_to_json(measure_against_csg(mesh, *solid->csg));
     }
     ctx.log().info("quality report in {:.3f} s", seconds_since(t_q));
 

@@ -144,4 +144,24 @@ json quality_to_json(const QualityReport& r) {
   return j;
 }
 
+json exact_deviation_to_json(const CsgDeviation& d) {
+  return {{"surface", "exact CSG"},
+          {"faces", d.faces},
+          {"samples", d.samples},
+          {"area", d.area},
+          {"area_fraction_over_1deg", d.share_over_1deg},
+          {"area_fraction_over_5deg", d.share_over_5deg},
+          {"area_fraction_over_10deg", d.share_over_10deg},
+          {"p50_deg", d.normal_p50_deg},
+          {"p95_deg", d.normal_p95_deg},
+          {"max_deg", d.normal_max_deg},
+          {"max_distance", d.max_distance},
+          {"rms_distance", d.rms_distance},
+          {"max_distance_rel", d.max_distance_rel},
+          {"rms_distance_rel", d.rms_distance_rel},
+          {"bbox_diagonal", d.bbox_diagonal},
+          {"crease_samples", d.crease_samples},
+          {"exact", d.exact}};
+}
+
 }  // namespace meshprep::service

@@ -4,6 +4,7 @@
 // written as null.
 #pragma once
 
+#include "pipeline/csg.h"
 #include "pipeline/quality.h"
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,9 @@ inline constexpr const char* kReportSchemaVersion = "meshprep.report/1";
 // {topology, normal_jump, normal_deviation (null without reference), distance (null without
 // reference), triangle_quality, valence, time_s}.
 nlohmann::json quality_to_json(const QualityReport& report);
+
+// The output against the exact CSG surface (the report's `exact_deviation`, CSG inputs only).
+nlohmann::json exact_deviation_to_json(const CsgDeviation& deviation);
 
 // A finite number, or null for NaN / infinity (JSON has neither).
 nlohmann::json finite_or_null(double x);
