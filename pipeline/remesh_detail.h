@@ -49,6 +49,18 @@ struct State {
   }
 };
 
+// The quad around an interior edge: h = halfedge 0, o its opposite, a = to(h), b = to(o), c and d
+// the vertices opposite the edge in h's and o's faces. A flip replaces edge ab by cd.
+struct EdgeQuad {
+  HalfedgeHandle h, o;
+  VertexHandle a, b, c, d;
+};
+inline EdgeQuad edge_quad(const Mesh& m, EdgeHandle e) {
+  const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
+  return {h, o, m.to_vertex_handle(h), m.to_vertex_handle(o), m.to_vertex_handle(m.next_halfedge_handle(h)),
+          m.to_vertex_handle(m.next_halfedge_handle(o))};
+}
+
 // Vertex classes from e:feature: 0 feature edges smooth, 2 a line vertex unless the line turns by
 // more than corner_angle_deg there, otherwise (1 or >= 3) a corner / line end.
 void classify_vertices(State& s, double corner_angle_deg);

@@ -202,10 +202,7 @@ std::size_t flip_to_valence(State& s) {
   for (std::size_t i = 0; i < ne; ++i) {
     const EdgeHandle e(static_cast<int>(i));
     if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) continue;
-    const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
-    const VertexHandle a = m.to_vertex_handle(h), b = m.to_vertex_handle(o);
-    const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
-    const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
+    const auto [h, o, a, b, c, d] = edge_quad(m, e);
     const int va = valence[a.idx()], vb = valence[b.idx()], vc = valence[c.idx()], vd = valence[d.idx()];
     const int before = std::abs(va - target(a)) + std::abs(vb - target(b)) + std::abs(vc - target(c)) +
                        std::abs(vd - target(d));
@@ -241,10 +238,7 @@ std::size_t flip_slivers(State& s) {
   for (std::size_t i = 0; i < ne; ++i) {
     const EdgeHandle e(static_cast<int>(i));
     if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) continue;
-    const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
-    const VertexHandle a = m.to_vertex_handle(h), b = m.to_vertex_handle(o);
-    const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
-    const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
+    const auto [h, o, a, b, c, d] = edge_quad(m, e);
     const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
     // Delaunay test first (cheap, no trigonometry): the angles opposite the edge sum to more than
     // 180° exactly when their cotangents sum below zero.

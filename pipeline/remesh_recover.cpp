@@ -203,10 +203,8 @@ double outer_jumps(const Mesh& m, EdgeHandle e) {
 }
 
 bool quad_ok_after_flip(const Mesh& m, EdgeHandle e) {
-  const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
-  const Vec3 a = m.point(m.to_vertex_handle(h)), b = m.point(m.to_vertex_handle(o));
-  const Vec3 c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
-  const Vec3 d = m.point(m.to_vertex_handle(m.next_halfedge_handle(o)));
+  const EdgeQuad q = edge_quad(m, e);
+  const Vec3 a = m.point(q.a), b = m.point(q.b), c = m.point(q.c), d = m.point(q.d);
   const double min_angle = geom::deg_to_rad(2.0);
   return geom::triangle_angles(c, d, a).min() > min_angle && geom::triangle_angles(d, c, b).min() > min_angle &&
          OpenMesh::dot(geom::triangle_normal(c, d, a), geom::triangle_normal(d, c, b)) > -0.5;
@@ -325,9 +323,7 @@ std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::v
     std::size_t flips = 0;
     for (auto e : m.edges()) {
       if (m.is_boundary(e) || !m.is_flip_ok(e)) continue;
-      const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
-      const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
-      const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(o));
+      const auto [h, o, a, b, c, d] = edge_quad(m, e);
       if (!is_new[c.idx()] && !is_new[d.idx()]) continue;
       if (m.property(region, m.face_handle(h)) != m.property(region, m.face_handle(o))) continue;
       if (!quad_ok_after_flip(m, e)) continue;
