@@ -129,6 +129,8 @@ const ParamTable<RemeshParams>& remesh_table() {
         .number("gradation", &P::gradation, 1, 10, "size gradation between neighbours, like MMG's hgrad (default 1.5)")
         .flag("feature_sizing", &P::feature_sizing,
               "cap the sizes on a feature line by its length and grade them into the surroundings, so short CAD lines and small holes are not spanned by slivers (default false)")
+        .number("feature_gap_ratio", &P::feature_gap_ratio, 0, 0.5,
+                "narrow strips between near-parallel feature lines: closer than this × the size, the weaker line is released and the strip folds onto the other; wider than that but under the size, sizes of 1.5 × the gap; 0 = off (default 0.25)")
         .integer("iterations", &P::iterations, 1, 200, "split / collapse / flip / relax rounds (default 10)")
         .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
                 "feature edges by dihedral angle when no features stage ran, degrees (default 30)")
@@ -142,7 +144,9 @@ const ParamTable<RemeshParams>& remesh_table() {
         .number("recovery_max_move", &P::recovery_max_move, 0, 10,
                 "largest recovery move, in local mean edge lengths (default 0.75)", true)
         .flag("project", &P::project, "project the vertices back to the reference surface (default true)")
-        .number("relaxation", &P::relaxation, 0, 1, "tangential relaxation step, 1 = to the area-weighted centroid (default 1)", true);
+        .number("relaxation", &P::relaxation, 0, 1, "tangential relaxation step, 1 = to the area-weighted centroid (default 1)", true)
+        .number("polish_angle_deg", &P::polish_angle_deg, 0, 60,
+                "after the rounds, flip edges and move smooth vertices of faces under this angle that touch no corner, when that raises the smallest angle; 0 = off (default 30)");
     return p;
   }();
   return t;

@@ -46,6 +46,8 @@ void validate(const RemeshParams& p) {
     fail("recovery_cluster_angle_deg must be in (0, 45]");
   if (!(p.recovery_max_move > 0 && p.recovery_max_move <= 10)) fail("recovery_max_move must be in (0, 10]");
   if (!(p.relaxation > 0 && p.relaxation <= 1)) fail("relaxation must be in (0, 1]");
+  if (!(p.polish_angle_deg >= 0 && p.polish_angle_deg <= 60)) fail("polish_angle_deg must be in [0, 60]");
+  if (!(p.feature_gap_ratio >= 0 && p.feature_gap_ratio <= 0.5)) fail("feature_gap_ratio must be in [0, 0.5]");
 }
 
 // Sizes of L(b) <= L(a) + (g − 1)|ab| over the edges, relaxed until nothing changes.
@@ -293,10 +295,10 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   } else {
     for (auto v : mesh.vertices()) mesh.property(s.size, v) = L;
   }
+  const double floor_size = std::min(L, params.min_edge_length > 0 ? params.min_edge_length : params.min_edge_length_rel * diag);
   if (params.feature_sizing) {
-    const double floor_size = params.min_edge_length > 0 ? params.min_edge_length : params.min_edge_length_rel * diag;
     if (cap_sizes_by_feature_lines(s))
-      for (auto v : mesh.vertices()) mesh.property(s.size, v) = std::max(mesh.property(s.size, v), std::min(floor_size, L));
+      for (auto v : mesh.vertices()) mesh.property(s.size, v) = std::max(mesh.property(s.size, v), floor_size);
   }
   if (params.adaptive || params.feature_sizing) grade_sizes(s);
   r.min_size = INFINITY;
@@ -327,6 +329,13 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     ctx.check_cancel();
     double t = now_s();
     r.splits += split_long_edges(s);
+    // After the splits, as they cut the strips' long CAD edges to size.
+    const StripResult strips = resolve_narrow_strips(s, params.feature_gap_ratio, params.corner_angle_deg, floor_size);
+    r.released_feature_edges += strips.released_edges;
+    r.strip_sized_vertices += strips.capped_vertices;
+    if (strips.released_edges > 0)
+      for (const VertexHandle v : recovered_corners) mesh.property(s.vclass, v) = std::uint8_t(VertexClass::Corner);
+    if (strips.capped_vertices > 0) grade_sizes(s);
     r.split_time_s += now_s() - t;
     t = now_s();
     r.collapses += collapse_short_edges(s);
@@ -343,6 +352,11 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     ctx.progress("remesh", double(it + 1) / params.iterations);
   }
 
+  {
+    const double t = now_s();
+    if (params.polish_angle_deg > 0) r.polish_operations = polish_angles(s, params.polish_angle_deg, 5);
+    r.polish_time_s = now_s() - t;
+  }
   mesh_stats(s, r);
   r.faces_out = mesh.n_faces();
   r.vertices_out = mesh.n_vertices();

@@ -55,6 +55,12 @@ struct RemeshParams {
   // a closed line), floored at the min edge length, and grade them (gradation) into the
   // surroundings, so short CAD lines and small holes are not spanned by slivers. Default false.
   bool feature_sizing = false;
+  // Narrow strips: two near-parallel dihedral feature lines closer than the local size (a chamfer
+  // or a fillet run-out) give slivers of about atan(2·gap/size) across. Closer than this × the
+  // size, the weaker line (smaller dihedral angle) is released and the strip folds onto the
+  // other, moving the surface by at most the gap; wider strips get sizes of 1.5 × the gap
+  // (graded, not under the min edge length). 0 leaves strips alone. Default 0.25, range [0, 0.5].
+  double feature_gap_ratio = 0.25;
   // Split / collapse / flip / relax rounds. Default 10, range [1, 200].
   int iterations = 10;
   // Feature edges by dihedral angle (deg, 0 = flat) when the mesh has no "e:feature" property
@@ -77,6 +83,11 @@ struct RemeshParams {
   // on marching-tetrahedra boxes; a CAD face between three planes on fandisk is 0.9 away).
   // Default 0.75, range (0, 10].
   double recovery_max_move = 0.75;
+  // After the rounds, faces with an angle under this (deg) that touch no corner or line end are
+  // polished: edge flips and moves of their smooth vertices to the angle-optimal point of the
+  // fan (projected), each only when it raises the smallest angle. 0 = no polish. Default 30,
+  // range [0, 60].
+  double polish_angle_deg = 30;
   // Project the vertices back to the reference surface after each relaxation. Default true.
   bool project = true;
   // Tangential relaxation step (1 = move to the area-weighted centroid). Default 1, range (0, 1].
@@ -99,6 +110,9 @@ struct RemeshResult {
   std::size_t recovery_flips = 0;              // edges flipped to align with the recovered lines
   std::size_t recovered_feature_edges = 0;     // feature edges after recovery (re-detected)
   bool recovery_rejected = false;              // recovery left a fold and was undone
+  std::size_t released_feature_edges = 0;   // feature edges of narrow strips released (feature_gap_ratio)
+  std::size_t strip_sized_vertices = 0;     // size caps at 1.5 × a strip's gap (strips narrower than the size)
+  std::size_t polish_operations = 0;        // flips and vertex moves of the final angle polish
   double min_angle_deg = 0;                 // smallest interior angle of the output
   double min_angle_non_corner_deg = 0;      // smallest angle of faces without a corner / line end
   double valence6_share = 0;                // interior vertices of valence 6 / interior vertices
@@ -106,7 +120,7 @@ struct RemeshResult {
   // the input before recovery), input units.
   double max_distance = 0;
   double setup_time_s = 0, recover_time_s = 0, split_time_s = 0, collapse_time_s = 0, flip_time_s = 0,
-         relax_time_s = 0, time_s = 0;
+         relax_time_s = 0, polish_time_s = 0, time_s = 0;
 };
 
 // Remeshes `mesh` in place; keeps f:region and writes e:feature (and e:feature_line, ids carried

@@ -64,6 +64,18 @@ inline EdgeQuad edge_quad(const Mesh& m, EdgeHandle e) {
 // Vertex classes from e:feature: 0 feature edges smooth, 2 a line vertex unless the line turns by
 // more than corner_angle_deg there, otherwise (1 or >= 3) a corner / line end.
 void classify_vertices(State& s, double corner_angle_deg);
+// The class of one vertex by the rule of classify_vertices.
+VertexClass classify_vertex(const State& s, VertexHandle v, double cos_corner);
+// Narrow strips between near-parallel dihedral feature lines (remesh_gaps.cpp): where the gap is
+// under ratio × the local size the weaker line is released (its endpoints reclassified); where it
+// is under the size, the sizes there are capped at 1.5 × the gap (not under floor_size).
+struct StripResult {
+  std::size_t released_edges = 0, capped_vertices = 0;
+};
+StripResult resolve_narrow_strips(State& s, double ratio, double corner_angle_deg, double floor_size);
+// Final polish (remesh_polish.cpp): flips and smooth-vertex moves on the faces under target_deg
+// that touch no corner or line end, up to `rounds` rounds; returns the operations done.
+std::size_t polish_angles(State& s, double target_deg, int rounds);
 // Segments from the current mesh's feature edges; sets hint_segment of line vertices.
 void build_segments(State& s);
 

@@ -137,6 +137,9 @@ json to_json(const RemeshResult& r) {
           {"recovery_flips", r.recovery_flips},
           {"recovered_feature_edges", r.recovered_feature_edges},
           {"recovery_rejected", r.recovery_rejected},
+          {"released_feature_edges", r.released_feature_edges},
+          {"strip_sized_vertices", r.strip_sized_vertices},
+          {"polish_operations", r.polish_operations},
           {"min_angle_deg", r.min_angle_deg},
           {"min_angle_non_corner_deg", r.min_angle_non_corner_deg},
           {"valence6_share", r.valence6_share},
@@ -147,6 +150,7 @@ json to_json(const RemeshResult& r) {
           {"collapse_time_s", r.collapse_time_s},
           {"flip_time_s", r.flip_time_s},
           {"relax_time_s", r.relax_time_s},
+          {"polish_time_s", r.polish_time_s},
           {"time_s", r.time_s}};
 }
 

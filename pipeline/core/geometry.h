@@ -34,6 +34,18 @@ inline double angle_between(const Vec3& u, const Vec3& v) {
 inline double rad_to_deg(double r) { return r * (180.0 / M_PI); }
 inline double deg_to_rad(double d) { return d * (M_PI / 180.0); }
 
+// Closest point to p on segment ab; exactly a or b at the clamps (keeps corners and
+// axis-aligned lines bit-exact), a for a zero-length segment.
+inline Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.sqrnorm();
+  if (!(len2 > 0)) return a;
+  const double t = std::clamp(OpenMesh::dot(p - a, ab) / len2, 0.0, 1.0);
+  if (t == 0.0) return a;
+  if (t == 1.0) return b;
+  return a + t * ab;
+}
+
 // Closest point to p on triangle abc (Ericson §5.1.5). Works for degenerate triangles too
 // (it then returns a point on the segment / the point).
 inline Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {

@@ -1,0 +1,146 @@
+// Final angle polish of the remesh stage: the Botsch-Kobbelt rounds leave a few triangles under
+// the quality target next to feature lines (a smooth vertex pulled close to a line by the
+// area-weighted relaxation, a skewed pair across a narrow strip). Each polish round visits only
+// the faces whose smallest angle is under the target and that touch no corner or line end
+// (corners may force small angles): an edge of such a face is flipped when that raises the
+// smaller of the pair's minimum angles (never a feature or boundary edge, no fold, valence kept
+// >= 3), and a smooth vertex of it moves to the angle-optimal point of its fan (the mean of the
+// apexes of equilateral triangles over its link edges, in its tangent plane), projected to the
+// reference, when that raises its fan's minimum angle without turning a face by 30° or more.
+#include "pipeline/core/geometry.h"
+#include "pipeline/remesh_detail.h"
+
+#include <cmath>
+#include <vector>
+
+namespace meshprep::remesh_detail {
+
+namespace {
+
+double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) { return geom::triangle_angles(a, b, c).min(); }
+
+bool touches_fixed(const State& s, FaceHandle f) {
+  for (auto v : s.mesh.fv_range(f))
+    if (s.fixed(v)) return true;
+  return false;
+}
+
+// Flip e when it raises the pair's smallest angle (and breaks nothing).
+bool flip_if_better(State& s, EdgeHandle e) {
+  Mesh& m = s.mesh;
+  if (s.is_feature(e) || m.is_boundary(e)) return false;
+  const auto [h, o, a, b, c, d] = edge_quad(m, e);
+  if (m.valence(a) <= 3 || m.valence(b) <= 3) return false;
+  const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+  const double before = std::min(min_angle(pb, pa, pc), min_angle(pa, pb, pd));
+  const double after = std::min(min_angle(pc, pd, pa), min_angle(pd, pc, pb));
+  if (!(after > before + 1e-9)) return false;
+  const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
+  const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
+  const Vec3 avg = n0 + n1;
+  if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) return false;
+  if (geom::angle_between(m0, m1) > geom::angle_between(n0, n1) + geom::deg_to_rad(5)) return false;
+  if (!m.is_flip_ok(e)) return false;
+  m.flip(e);
+  return true;
+}
+
+// Smallest angle of v's fan with v at p, or -1 when a face would turn by 30° or more.
+double fan_quality(const Mesh& m, VertexHandle v, const Vec3& p) {
+  const double cos_turn = std::cos(geom::deg_to_rad(30));
+  double q = M_PI;
+  for (auto oh : m.voh_range(v)) {
+    if (!m.face_handle(oh).is_valid()) continue;
+    const Vec3 b = m.point(m.to_vertex_handle(oh)), c = m.point(m.to_vertex_handle(m.next_halfedge_handle(oh)));
+    const Vec3 before = geom::triangle_normal(m.point(v), b, c), after = geom::triangle_normal(p, b, c);
+    if (!(OpenMesh::dot(before, after) > cos_turn)) return -1;
+    q = std::min(q, min_angle(p, b, c));
+  }
+  return q;
+}
+
+bool move_if_better(State& s, VertexHandle v) {
+  Mesh& m = s.mesh;
+  if (s.cls(v) != VertexClass::Smooth || m.is_boundary(v)) return false;
+  const Vec3 p = m.point(v);
+  Vec3 normal(0, 0, 0), target(0, 0, 0);
+  int k = 0;
+  for (auto oh : m.voh_range(v)) {
+    const Vec3 b = m.point(m.to_vertex_handle(oh)), c = m.point(m.to_vertex_handle(m.next_halfedge_handle(oh)));
+    normal += geom::triangle_normal_unnormalized(p, b, c);
+  }
+  const double nl = normal.norm();
+  if (!(nl > 0)) return false;
+  normal /= nl;
+  for (auto oh : m.voh_range(v)) {
+    // Apex of the equilateral triangle over link edge (b, c), on v's side, in the tangent plane.
+    const Vec3 b = m.point(m.to_vertex_handle(oh)), c = m.point(m.to_vertex_handle(m.next_halfedge_handle(oh)));
+    const Vec3 bc = c - b;
+    Vec3 side = OpenMesh::cross(normal, bc);  // points into the fan for a counter-clockwise link
+    const double sl = side.norm();
+    if (!(sl > 0)) return false;
+    target += 0.5 * (b + c) + (std::sqrt(3.0) / 2.0 * bc.norm() / sl) * side;
+    ++k;
+  }
+  if (k < 3) return false;
+  target /= double(k);
+  Vec3 q = target - OpenMesh::dot(target - p, normal) * normal;
+  std::uint32_t hint = m.property(s.hint_face, v);
+  if (s.params.project && s.ref) {
+    ReferenceSurface::QueryOptions o;
+    o.hint_face = hint;
+    o.preferred_normal = &normal;
+    const ClosestPoint cp = s.ref->closest_point(q, o);
+    if (!cp.found || OpenMesh::dot(cp.normal, normal) < 0.5) return false;
+    q = cp.point;
+    hint = cp.face;
+  }
+  const double before = fan_quality(m, v, p), after = fan_quality(m, v, q);
+  if (!(after > before + 1e-9)) return false;
+  m.set_point(v, q);
+  m.property(s.hint_face, v) = hint;
+  return true;
+}
+
+}  // namespace
+
+std::size_t polish_angles(State& s, double target_deg, int rounds) {
+  Mesh& m = s.mesh;
+  const double target = geom::deg_to_rad(target_deg);
+  std::size_t done = 0;
+  std::vector<FaceHandle> bad;
+  for (int round = 0; round < rounds; ++round) {
+    bad.clear();
+    for (auto f : m.faces()) {
+      auto h = m.halfedge_handle(f);
+      const Vec3 a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h)),
+                 c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+      if (min_angle(a, b, c) < target && !touches_fixed(s, f)) bad.push_back(f);
+    }
+    if (bad.empty()) break;
+    std::size_t changed = 0;
+    for (const FaceHandle f : bad) {
+      if (m.status(f).deleted()) continue;
+      EdgeHandle edges[3];
+      int k = 0;
+      for (auto e : m.fe_range(f)) edges[k++] = e;
+      bool flipped = false;
+      for (const EdgeHandle e : edges)
+        if (flip_if_better(s, e)) {
+          flipped = true;
+          ++changed;
+          break;  // f is gone: its vertices are visited through the faces still listed
+        }
+      if (flipped) continue;
+      VertexHandle vs[3];
+      k = 0;
+      for (auto v : m.fv_range(f)) vs[k++] = v;
+      for (const VertexHandle v : vs) changed += move_if_better(s, v);
+    }
+    done += changed;
+    if (changed == 0) break;
+  }
+  return done;
+}
+
+}  // namespace meshprep::remesh_detail
