@@ -130,7 +130,7 @@ const ParamTable<RemeshParams>& remesh_table() {
         .flag("feature_sizing", &P::feature_sizing,
               "cap the sizes on a feature line by its length and grade them into the surroundings, so short CAD lines and small holes are not spanned by slivers (default false)")
         .number("feature_gap_ratio", &P::feature_gap_ratio, 0, 0.5,
-                "narrow strips between near-parallel feature lines: closer than this × the size, the weaker line is released and the strip folds onto the other; wider than that but under the size, sizes of 1.5 × the gap; 0 = off (default 0.25)")
+                "narrow strips between near-parallel feature lines: closer than this × the size, the weaker line is released and the strip folds onto the other; wider than that but under the size, sizes of 1.5 × the gap; corners and line ends closer than this × the size are merged; 0 = off (default 0.25)")
         .integer("iterations", &P::iterations, 1, 200, "split / collapse / flip / relax rounds (default 10)")
         .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
                 "feature edges by dihedral angle when no features stage ran, degrees (default 30)")

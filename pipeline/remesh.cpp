@@ -339,6 +339,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     r.split_time_s += now_s() - t;
     t = now_s();
     r.collapses += collapse_short_edges(s);
+    r.merged_fixed_vertices += merge_close_fixed_vertices(s, params.feature_gap_ratio, params.corner_angle_deg);
     mesh.garbage_collection();
     r.collapse_time_s += now_s() - t;
     t = now_s();

@@ -59,7 +59,9 @@ struct RemeshParams {
   // or a fillet run-out) give slivers of about atan(2·gap/size) across. Closer than this × the
   // size, the weaker line (smaller dihedral angle) is released and the strip folds onto the
   // other, moving the surface by at most the gap; wider strips get sizes of 1.5 × the gap
-  // (graded, not under the min edge length). 0 leaves strips alone. Default 0.25, range [0, 0.5].
+  // (graded, not under the min edge length). Two fixed vertices (corners, line ends) closer
+  // than this × the size are merged (a line end into a corner). 0 leaves strips and fixed
+  // vertices alone. Default 0.25, range [0, 0.5].
   double feature_gap_ratio = 0.25;
   // Split / collapse / flip / relax rounds. Default 10, range [1, 200].
   int iterations = 10;
@@ -111,6 +113,7 @@ struct RemeshResult {
   std::size_t recovered_feature_edges = 0;     // feature edges after recovery (re-detected)
   bool recovery_rejected = false;              // recovery left a fold and was undone
   std::size_t released_feature_edges = 0;   // feature edges of narrow strips released (feature_gap_ratio)
+  std::size_t merged_fixed_vertices = 0;    // corners / line ends closer than feature_gap_ratio × size merged
   std::size_t strip_sized_vertices = 0;     // size caps at 1.5 × a strip's gap (strips narrower than the size)
   std::size_t polish_operations = 0;        // flips and vertex moves of the final angle polish
   double min_angle_deg = 0;                 // smallest interior angle of the output

@@ -73,6 +73,9 @@ struct StripResult {
   std::size_t released_edges = 0, capped_vertices = 0;
 };
 StripResult resolve_narrow_strips(State& s, double ratio, double corner_angle_deg, double floor_size);
+// Merges fixed vertices (corners, line ends) closer than ratio × the size (remesh_gaps.cpp);
+// returns the merges done. Leaves deleted elements for the caller's garbage collection.
+std::size_t merge_close_fixed_vertices(State& s, double ratio, double corner_angle_deg);
 // Final polish (remesh_polish.cpp): flips and smooth-vertex moves on the faces under target_deg
 // that touch no corner or line end, up to `rounds` rounds; returns the operations done.
 std::size_t polish_angles(State& s, double target_deg, int rounds);

@@ -8,6 +8,10 @@
 // collapses fold the strip onto the stronger line, which then carries the whole crease. Only
 // near-parallel pairs count (within 30°), so two lines meeting at a corner are never released;
 // boundaries and region borders are never released. The surface moves by at most the gap.
+// Likewise two fixed vertices (corners, line ends) closer than feature_gap_ratio × the size —
+// the ends of a fillet's tessellated run-out, a line stopping next to a corner — pin a sliver
+// between them that no collapse or move can remove: the weaker one (a line end before a corner,
+// then fewer feature edges) is merged into the other when that folds and flips nothing.
 #include "pipeline/core/geometry.h"
 #include "pipeline/remesh_detail.h"
 
@@ -50,6 +54,19 @@ std::vector<int> label_lines(const State& s) {
     ++next;
   }
   return label;
+}
+
+// The vertex's class after its feature edges changed: by classify_vertex, except that a vertex
+// that was fixed stays fixed (it has no polyline segment to slide on).
+void reclassify(State& s, VertexHandle v, double cos_corner) {
+  const VertexClass c = classify_vertex(s, v, cos_corner);
+  if (!(c == VertexClass::Line && s.cls(v) != VertexClass::Line)) s.mesh.property(s.vclass, v) = std::uint8_t(c);
+}
+
+int feature_valence(const State& s, VertexHandle v) {
+  int n = 0;
+  for (auto e : s.mesh.ve_range(v)) n += s.is_feature(e);
+  return n;
 }
 
 double dihedral(const Mesh& m, EdgeHandle e) {
@@ -192,13 +209,91 @@ StripResult resolve_narrow_strips(State& s, double ratio, double corner_angle_de
   const double cos_corner = std::cos(geom::deg_to_rad(corner_angle_deg));
   for (const EdgeHandle e : release) {
     const HalfedgeHandle h = m.halfedge_handle(e, 0);
-    for (const VertexHandle v : {m.from_vertex_handle(h), m.to_vertex_handle(h)}) {
-      // A corner left with two lines stays a corner: it has no polyline segment to slide on.
-      const VertexClass c = classify_vertex(s, v, cos_corner);
-      if (!(c == VertexClass::Line && s.cls(v) != VertexClass::Line)) m.property(s.vclass, v) = std::uint8_t(c);
-    }
+    for (const VertexHandle v : {m.from_vertex_handle(h), m.to_vertex_handle(h)}) reclassify(s, v, cos_corner);
   }
   return out;
+}
+
+namespace {
+
+// Whether v0 may be merged into v1 (v1 keeps its position): the link condition, no vanishing
+// triangle's far vertex left with valence < 3, and no surviving face of v0's fan turned by 60°
+// or more, degenerate, or under 1° unless the fan had a smaller angle already.
+bool merge_ok(Mesh& m, HalfedgeHandle h) {  // non-const: OpenMesh's is_collapse_ok marks vertices
+  const VertexHandle v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
+  if (m.is_boundary(v0) && !m.is_boundary(m.edge_handle(h))) return false;
+  if (!m.is_collapse_ok(h)) return false;
+  for (const HalfedgeHandle side : {h, m.opposite_halfedge_handle(h)})
+    if (m.face_handle(side).is_valid() && m.valence(m.to_vertex_handle(m.next_halfedge_handle(side))) <= 3) return false;
+  double fan_min = M_PI;
+  for (auto oh : m.voh_range(v0)) {
+    if (!m.face_handle(oh).is_valid()) continue;
+    const Vec3 b = m.point(m.to_vertex_handle(oh)), c = m.point(m.to_vertex_handle(m.next_halfedge_handle(oh)));
+    fan_min = std::min(fan_min, geom::triangle_angles(m.point(v0), b, c).min());
+  }
+  const double floor_angle = std::min(geom::deg_to_rad(1.0), fan_min);
+  const Vec3 p1 = m.point(v1);
+  for (auto oh : m.voh_range(v0)) {
+    if (!m.face_handle(oh).is_valid()) continue;
+    const VertexHandle b = m.to_vertex_handle(oh), c = m.to_vertex_handle(m.next_halfedge_handle(oh));
+    if (b == v1 || c == v1) continue;
+    const Vec3 before = geom::triangle_normal(m.point(v0), m.point(b), m.point(c));
+    const Vec3 after = geom::triangle_normal(p1, m.point(b), m.point(c));
+    if (!(after.sqrnorm() > 0) || OpenMesh::dot(before, after) < 0.5) return false;
+    if (geom::triangle_angles(p1, m.point(b), m.point(c)).min() < floor_angle) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::size_t merge_close_fixed_vertices(State& s, double ratio, double corner_angle_deg) {
+  Mesh& m = s.mesh;
+  if (!(ratio > 0)) return 0;
+  const double cos_corner = std::cos(geom::deg_to_rad(corner_angle_deg));
+  std::size_t done = 0;
+  const std::size_t ne = m.n_edges();
+  for (std::size_t i = 0; i < ne; ++i) {
+    const EdgeHandle e(static_cast<int>(i));
+    if (m.status(e).deleted()) continue;
+    const HalfedgeHandle h0 = m.halfedge_handle(e, 0);
+    const VertexHandle a = m.from_vertex_handle(h0), b = m.to_vertex_handle(h0);
+    if (!s.fixed(a) || !s.fixed(b)) continue;
+    const double len = (m.point(a) - m.point(b)).norm();
+    if (!(len < ratio * std::min(m.property(s.size, a), m.property(s.size, b)))) continue;
+    // Remove the weaker: a line end before a corner, then the one with fewer feature edges.
+    auto strength = [&](VertexHandle v) { return 1000 * int(s.cls(v) == VertexClass::Corner) + feature_valence(s, v); };
+    const HalfedgeHandle first = strength(a) <= strength(b) ? h0 : m.opposite_halfedge_handle(h0);
+    HalfedgeHandle h;
+    if (merge_ok(m, first)) h = first;
+    else if (merge_ok(m, m.opposite_halfedge_handle(first))) h = m.opposite_halfedge_handle(first);
+    else continue;
+    // The vanishing triangles' other two edges merge into one: a feature if either was.
+    const VertexHandle keep = m.to_vertex_handle(h);
+    VertexHandle opp[2];
+    bool feat[2] = {false, false};
+    int line[2] = {-1, -1};
+    const HalfedgeHandle sides[2] = {h, m.opposite_halfedge_handle(h)};
+    for (int k = 0; k < 2; ++k) {
+      if (!m.face_handle(sides[k]).is_valid()) continue;
+      const HalfedgeHandle n = m.next_halfedge_handle(sides[k]), p = m.next_halfedge_handle(n);
+      opp[k] = m.to_vertex_handle(n);
+      const EdgeHandle en = m.edge_handle(n), ep = m.edge_handle(p);
+      feat[k] = s.is_feature(en) || s.is_feature(ep);
+      if (s.line.is_valid()) line[k] = s.is_feature(en) ? m.property(s.line, en) : m.property(s.line, ep);
+    }
+    m.collapse(h);
+    for (int k = 0; k < 2; ++k) {
+      if (!opp[k].is_valid()) continue;
+      const HalfedgeHandle vh = m.find_halfedge(keep, opp[k]);
+      if (!vh.is_valid()) continue;
+      m.property(s.feature, m.edge_handle(vh)) = feat[k];
+      if (s.line.is_valid()) m.property(s.line, m.edge_handle(vh)) = feat[k] ? line[k] : -1;
+    }
+    reclassify(s, keep, cos_corner);
+    ++done;
+  }
+  return done;
 }
 
 }  // namespace meshprep::remesh_detail

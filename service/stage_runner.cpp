@@ -139,6 +139,7 @@ json to_json(const RemeshResult& r) {
           {"recovery_rejected", r.recovery_rejected},
           {"released_feature_edges", r.released_feature_edges},
           {"strip_sized_vertices", r.strip_sized_vertices},
+          {"merged_fixed_vertices", r.merged_fixed_vertices},
           {"polish_operations", r.polish_operations},
           {"min_angle_deg", r.min_angle_deg},
           {"min_angle_non_corner_deg", r.min_angle_non_corner_deg},

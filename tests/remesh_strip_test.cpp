@@ -3,7 +3,8 @@
 // two 1 × w slivers). Remeshed at L = 0.1, a chamfer much narrower than L cannot keep both of its
 // lines without slivers across it: it is folded onto one line (the surface moves by less than
 // the chamfer's width); a chamfer of about half of L keeps both lines and gets smaller triangles
-// across it. Either way no face away from the corners stays under 25°.
+// across it. Either way no face away from the corners stays under 25°; the folded chamfer's end
+// corners, closer than a quarter of L, merge.
 #include "pipeline/remesh.h"
 
 #include "pipeline/core/geometry.h"
@@ -79,9 +80,9 @@ StripRun remesh_box(double c, double gap_ratio, double polish_deg = 30) {
     run.worst_face_offset = std::max(run.worst_face_offset, (ref.closest_point(centroid).point - centroid).norm());
   }
   std::printf("chamfer %.3f, gap ratio %.2f, polish %.0f: %zu -> %zu faces, released %zu, strip-sized %zu, polish %zu, "
-              "min angle %.2f (non-corner %.2f), chamfer line edges %zu, worst offset %.2e, val6 %.3f\n",
+              "merged %zu, min angle %.2f (non-corner %.2f), chamfer line edges %zu, worst offset %.2e, val6 %.3f\n",
               c, gap_ratio, polish_deg, run.r.faces_in, run.r.faces_out, run.r.released_feature_edges,
-              run.r.strip_sized_vertices, run.r.polish_operations, run.r.min_angle_deg, run.r.min_angle_non_corner_deg,
+              run.r.strip_sized_vertices, run.r.polish_operations, run.r.merged_fixed_vertices, run.r.min_angle_deg, run.r.min_angle_non_corner_deg,
               run.chamfer_line_edges, run.worst_face_offset, run.r.valence6_share);
   return run;
 }
@@ -105,6 +106,10 @@ TEST(RemeshStrips, NarrowChamferFoldsOntoOneLineWithoutSlivers) {
   const StripRun folded = remesh_box(c, 0.25);
   EXPECT_GT(folded.r.released_feature_edges, 0u);
   EXPECT_GT(folded.r.min_angle_non_corner_deg, 25.0);
+  // The chamfer's end corners (0.014 apart on each end face) merge: no sliver pinned between them.
+  EXPECT_GE(folded.r.merged_fixed_vertices, 2u);
+  EXPECT_GT(folded.r.min_angle_deg, 25.0);
+  EXPECT_EQ(kept.r.merged_fixed_vertices, 0u);
   // One chamfer line is left (about 1 / L = 10 edges), not two.
   EXPECT_GE(folded.chamfer_line_edges, 7u);
   EXPECT_LE(folded.chamfer_line_edges, 14u);
