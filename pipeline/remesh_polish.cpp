@@ -6,7 +6,10 @@
 // smaller of the pair's minimum angles (never a feature or boundary edge, no fold, valence kept
 // >= 3), and a smooth vertex of it moves to the angle-optimal point of its fan (the mean of the
 // apexes of equilateral triangles over its link edges, in its tangent plane), projected to the
-// reference, when that raises its fan's minimum angle without turning a face by 30° or more.
+// reference, when that leaves fewer of its fan's faces under the target without lowering the
+// fan's smallest angle (or as many with a larger smallest angle), turning no face by 30° or
+// more; a line vertex slides along its line under the same rule (a short 1-D search, projected
+// to the input's polyline).
 #include "pipeline/core/geometry.h"
 #include "pipeline/remesh_detail.h"
 
@@ -45,25 +48,41 @@ bool flip_if_better(State& s, EdgeHandle e) {
   return true;
 }
 
-// Smallest angle of v's fan with v at p, or -1 when a face would turn by 30° or more.
-double fan_quality(const Mesh& m, VertexHandle v, const Vec3& p) {
+// v's fan with v at p: its smallest angle and how many of its faces are under the target;
+// invalid when a face would turn by 30° or more.
+struct Fan {
+  double min = -1;
+  int under = 0;
+  bool valid() const { return min >= 0; }
+  // Fewer faces under the target without a smaller minimum, or as many with a larger minimum.
+  bool better_than(const Fan& o) const {
+    if (!valid()) return false;
+    if (under < o.under) return min >= o.min - 1e-12;
+    return under == o.under && min > o.min + 1e-9;
+  }
+};
+
+Fan fan_quality(const Mesh& m, VertexHandle v, const Vec3& p, double target) {
   const double cos_turn = std::cos(geom::deg_to_rad(30));
-  double q = M_PI;
+  Fan fan;
+  fan.min = M_PI;
   for (auto oh : m.voh_range(v)) {
     if (!m.face_handle(oh).is_valid()) continue;
     const Vec3 b = m.point(m.to_vertex_handle(oh)), c = m.point(m.to_vertex_handle(m.next_halfedge_handle(oh)));
     const Vec3 before = geom::triangle_normal(m.point(v), b, c), after = geom::triangle_normal(p, b, c);
-    if (!(OpenMesh::dot(before, after) > cos_turn)) return -1;
-    q = std::min(q, min_angle(p, b, c));
+    if (!(OpenMesh::dot(before, after) > cos_turn)) return Fan{};
+    const double a = min_angle(p, b, c);
+    fan.min = std::min(fan.min, a);
+    fan.under += a < target;
   }
-  return q;
+  return fan;
 }
 
-bool move_if_better(State& s, VertexHandle v) {
+bool move_if_better(State& s, VertexHandle v, double target) {
   Mesh& m = s.mesh;
   if (s.cls(v) != VertexClass::Smooth || m.is_boundary(v)) return false;
   const Vec3 p = m.point(v);
-  Vec3 normal(0, 0, 0), target(0, 0, 0);
+  Vec3 normal(0, 0, 0), apex(0, 0, 0);
   int k = 0;
   for (auto oh : m.voh_range(v)) {
     const Vec3 b = m.point(m.to_vertex_handle(oh)), c = m.point(m.to_vertex_handle(m.next_halfedge_handle(oh)));
@@ -79,12 +98,12 @@ bool move_if_better(State& s, VertexHandle v) {
     Vec3 side = OpenMesh::cross(normal, bc);  // points into the fan for a counter-clockwise link
     const double sl = side.norm();
     if (!(sl > 0)) return false;
-    target += 0.5 * (b + c) + (std::sqrt(3.0) / 2.0 * bc.norm() / sl) * side;
+    apex += 0.5 * (b + c) + (std::sqrt(3.0) / 2.0 * bc.norm() / sl) * side;
     ++k;
   }
   if (k < 3) return false;
-  target /= double(k);
-  Vec3 q = target - OpenMesh::dot(target - p, normal) * normal;
+  apex /= double(k);
+  Vec3 q = apex - OpenMesh::dot(apex - p, normal) * normal;
   std::uint32_t hint = m.property(s.hint_face, v);
   if (s.params.project && s.ref) {
     ReferenceSurface::QueryOptions o;
@@ -95,10 +114,40 @@ bool move_if_better(State& s, VertexHandle v) {
     q = cp.point;
     hint = cp.face;
   }
-  const double before = fan_quality(m, v, p), after = fan_quality(m, v, q);
-  if (!(after > before + 1e-9)) return false;
+  if (!fan_quality(m, v, q, target).better_than(fan_quality(m, v, p, target))) return false;
   m.set_point(v, q);
   m.property(s.hint_face, v) = hint;
+  return true;
+}
+
+// A line vertex slides along its line: a 1-D search over shifts of ±1/8, ±1/4 and ±3/8 of its
+// shorter line edge, each projected to the input's polyline; the best fan wins.
+bool slide_if_better(State& s, VertexHandle v, double target) {
+  Mesh& m = s.mesh;
+  const int seg0 = m.property(s.hint_segment, v);
+  if (s.cls(v) != VertexClass::Line || seg0 < 0 || !s.params.project) return false;
+  Vec3 ends[2];
+  int k = 0;
+  for (auto oh : m.voh_range(v))
+    if (s.is_feature(m.edge_handle(oh)) && k < 2) ends[k++] = m.point(m.to_vertex_handle(oh));
+  if (k != 2) return false;
+  const Vec3 p = m.point(v);
+  const double reach = std::min((ends[0] - p).norm(), (ends[1] - p).norm());
+  Vec3 dir = ends[1] - ends[0];
+  if (!(reach > 0) || !(dir.norm() > 0)) return false;
+  dir.normalize();
+  Fan best = fan_quality(m, v, p, target);
+  Vec3 best_q = p;
+  int best_seg = seg0;
+  for (const double f : {-0.375, -0.25, -0.125, 0.125, 0.25, 0.375}) {
+    int seg = seg0;
+    const Vec3 q = s.segments.project(p + f * reach * dir, seg);
+    const Fan fan = fan_quality(m, v, q, target);
+    if (fan.better_than(best)) best = fan, best_q = q, best_seg = seg;
+  }
+  if (best_q == p) return false;
+  m.set_point(v, best_q);
+  m.property(s.hint_segment, v) = best_seg;
   return true;
 }
 
@@ -135,7 +184,7 @@ std::size_t polish_angles(State& s, double target_deg, int rounds) {
       VertexHandle vs[3];
       k = 0;
       for (auto v : m.fv_range(f)) vs[k++] = v;
-      for (const VertexHandle v : vs) changed += move_if_better(s, v);
+      for (const VertexHandle v : vs) changed += move_if_better(s, v, target) || slide_if_better(s, v, target);
     }
     done += changed;
     if (changed == 0) break;

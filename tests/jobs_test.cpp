@@ -183,8 +183,8 @@ TEST(Remesh, FandiskJobIsRegularClosedAndSurfaceCheckAcceptsIt) {
   ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
   expect_closed_manifold(run.report);
   const json& r = run.report["stages"][2]["details"];
-  // Measured: min angle 23.4 deg away from corners (input 17.1 overall), valence-6 share 0.83.
-  EXPECT_GT(r["min_angle_non_corner_deg"].get<double>(), 20);
+  // Measured: min angle 29.7 deg away from corners (input 17.1 overall), valence-6 share 0.82.
+  EXPECT_GT(r["min_angle_non_corner_deg"].get<double>(), 25);
   EXPECT_GT(r["valence6_share"].get<double>(), 0.78);
   EXPECT_GT(r["feature_edges_out"].get<int>(), 0);
   EXPECT_LT(run.report["distance"]["hausdorff_rel"].get<double>(), 0.003);
@@ -205,8 +205,16 @@ TEST(Remesh, WheelPartJobKeepsTopologyAndSurfaceCheckAcceptsIt) {
   expect_closed_manifold(run.report);
   EXPECT_EQ(run.report["topology"]["genus"], before.report["topology"]["genus"]);
   EXPECT_EQ(run.report["topology"]["components"], before.report["topology"]["components"]);
-  // Measured: valence-6 share 0.42 -> 0.78 (the CAD export is all fans and strips).
+  // Measured: valence-6 share 0.42 -> 0.77 (the CAD export is all fans and strips).
   EXPECT_GT(run.report["valence"]["valence6_share"].get<double>(),
             before.report["valence"]["valence6_share"].get<double>() + 0.25);
+  // Measured: min angle 29.2 deg away from corners, 10.0 overall (was 0.38 and 0.37 before the
+  // narrow chamfers and fillet run-outs were folded and close corners merged).
+  const json& r = run.report["stages"][2]["details"];
+  EXPECT_GT(r["min_angle_non_corner_deg"].get<double>(), 25);
+  EXPECT_GT(r["min_angle_deg"].get<double>(), 5);
+  EXPECT_GT(r["released_feature_edges"].get<int>(), 0);
+  EXPECT_GT(r["merged_fixed_vertices"].get<int>(), 0);
+  EXPECT_LT(run.report["distance"]["hausdorff_rel"].get<double>(), 0.003);
   expect_surface_check_accepts(run.mesh);
 }
