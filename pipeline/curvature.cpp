@@ -16,6 +16,8 @@
 #include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/parallel.h"
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -50,35 +52,6 @@ class IndexList {
  private:
   std::vector<std::uint32_t> buf_;
   std::size_t n_ = 0;
-};
-
-// Open-addressing set of vertex indices, cleared by undoing its own inserts.
-class VisitedSet {
- public:
-  VisitedSet() : keys_(kSize, kEmpty) {}
-  bool insert(std::uint32_t key) {
-    std::uint32_t i = (key * 2654435761u) >> (32 - kBits);
-    while (true) {
-      if (keys_[i] == key) return false;
-      if (keys_[i] == kEmpty) {
-        keys_[i] = key;
-        used_.push(i);
-        return true;
-      }
-      i = (i + 1) & (kSize - 1);
-    }
-  }
-  void clear() {
-    for (std::uint32_t i : used_) keys_[i] = kEmpty;
-    used_.clear();
-  }
-
- private:
-  static constexpr int kBits = 12;
-  static constexpr std::uint32_t kSize = 1u << kBits;  // > 2 · (kMaxSpokes + kMaxSamples): never full
-  static constexpr std::uint32_t kEmpty = 0xffffffffu;
-  std::vector<std::uint32_t> keys_;
-  IndexList used_;
 };
 
 // One-rings in CSR form, spokes of vertex v in [offset[v], offset[v + 1]) in OpenMesh's
@@ -143,9 +116,24 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
 // loop packs pairs of moments per lane.
 using Pair = double __attribute__((vector_size(16)));
 
+// Per-thread scratch for one compute_curvature call. `stamp[u] == token` marks u as already in
+// the current neighbourhood: one load and compare per candidate, no set to clear (a new token per
+// neighbourhood); O(V) per thread, allocated and zeroed once per call on first use.
 struct Workspace {
   IndexList samples, frontier, next;
-  VisitedSet visited;
+  Buffer<std::uint32_t> stamp;
+  std::size_t stamp_size = 0;
+  std::uint32_t token = 0;
+
+  // A fresh token for a new neighbourhood over `nv` vertices.
+  std::uint32_t next_token(std::size_t nv) {
+    if (!stamp || stamp_size != nv || token == 0xffffffffu) {
+      if (!stamp || stamp_size != nv) stamp = make_buffer<std::uint32_t>(nv), stamp_size = nv;
+      std::fill_n(stamp.get(), nv, 0u);
+      token = 0;
+    }
+    return ++token;
+  }
 };
 
 struct Inputs {
@@ -154,6 +142,7 @@ struct Inputs {
   const std::vector<Vec3>& normals;
   const std::vector<double>& areas;
   int ring_count;
+  std::size_t vertex_count;
 };
 
 struct Principal {
@@ -165,26 +154,36 @@ struct Principal {
 // read) by an unpivoted LDLᵀ; a non-positive pivot drops its direction (x component 0).
 template <int N>
 void solve_spd(const double (&m)[5][5], const double (&r)[5], double (&x)[5]) {
+  // Fully unrolled (constant trip counts): the loops' bookkeeping cost as much as the arithmetic.
   double l[N][N] = {}, d[N] = {}, dinv[N] = {}, z[N] = {};
+#pragma GCC unroll 5
   for (int j = 0; j < N; ++j) {
     double dj = m[j][j];
+#pragma GCC unroll 5
     for (int k = 0; k < j; ++k) dj -= l[j][k] * l[j][k] * d[k];
     d[j] = dj;
     dinv[j] = dj > 0 && std::isfinite(dj) ? 1 / dj : 0;
+#pragma GCC unroll 5
     for (int i = j + 1; i < N; ++i) {
       double v = m[j][i];
+#pragma GCC unroll 5
       for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k] * d[k];
       l[i][j] = v * dinv[j];
     }
   }
+#pragma GCC unroll 5
   for (int i = 0; i < N; ++i) {
     double v = r[i];
+#pragma GCC unroll 5
     for (int k = 0; k < i; ++k) v -= l[i][k] * z[k];
     z[i] = v;
   }
+#pragma GCC unroll 5
   for (int i = 0; i < N; ++i) z[i] *= dinv[i];
+#pragma GCC unroll 5
   for (int i = N - 1; i >= 0; --i) {
     double v = z[i];
+#pragma GCC unroll 5
     for (int k = i + 1; k < N; ++k) v -= l[k][i] * x[k];
     x[i] = v;
   }
@@ -194,57 +193,68 @@ void solve_spd(const double (&m)[5][5], const double (&r)[5], double (&x)[5]) {
 // terms absorb a tilt of the estimated normal, which would otherwise bias a, b, c) over
 // `samples` around p with normal n, coordinates scaled by the RMS sample distance for
 // conditioning. The curvature is read from the Hessian [[2a, b], [b, 2c]].
-Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n,
-                         const IndexList& samples) {
+// Samples go two per SIMD register (lane = sample), so each of the 18 moment sums costs one
+// multiply and one add per two samples; an odd count is padded with p itself (all moments are of
+// degree >= 1, so the pad adds nothing).
+Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n, const std::uint32_t* ids,
+                         std::size_t count) {
   const int axis = std::abs(n[0]) < std::abs(n[1]) ? (std::abs(n[0]) < std::abs(n[2]) ? 0 : 2)
                                                     : (std::abs(n[1]) < std::abs(n[2]) ? 1 : 2);
   Vec3 e(0, 0, 0);
   e[axis] = 1;
   const Vec3 t1 = OpenMesh::cross(n, e).normalized();
   const Vec3 t2 = OpenMesh::cross(n, t1);
-  const std::size_t count = samples.size();
-  const std::uint32_t* ids = samples.begin();
-  // One pass in coordinates pre-scaled by the largest of the first three sample distances (any
-  // scale of the right order avoids overflow and underflow of the fourth moments); the moments
-  // are rescaled to RMS-distance units afterwards, which gives the RMS-scaled system exactly.
+  // Coordinates pre-scaled by the largest of the first three sample distances (any scale of the
+  // right order avoids overflow and underflow of the fourth moments), folded into the frame; the
+  // moments are rescaled to RMS-distance units afterwards, which gives the RMS-scaled system.
   double far = 0;
-  for (std::size_t i = 0; i < std::min<std::size_t>(count, 3); ++i) far = std::max(far, (points[ids[i]] - p).norm());
+  for (std::size_t i = 0; i < std::min<std::size_t>(count, 3); ++i) far = std::max(far, (points[ids[i]] - p).sqrnorm());
+  far = std::sqrt(far);
   const double inv0 = far > 0 && std::isfinite(far) ? 1 / far : 1;
-  // Tangent-frame coordinates v = (x, y) and height h per sample; the normal-equation entries are
-  // the 12 moments xᵃyᵇ (2 <= a + b <= 4) and 5 right-hand sides, accumulated in pairs:
-  // s2a = (x², xy), s2b = (xy, y²), s3a = (x³, x²y), s3b = (xy², y³), s4a = (x⁴, x³y),
-  // s4b = (xy³, y⁴), s4m = (x²y², xy³), ra = h (x², xy), rb = h (xy, y²), rv = h (x, y).
-  const Pair T0 = {t1[0], t2[0]}, T1 = {t1[1], t2[1]}, T2 = {t1[2], t2[2]};
-  Pair s2a = {0, 0}, s2b = s2a, s3a = s2a, s3b = s2a, s4a = s2a, s4b = s2a, s4m = s2a, ra = s2a, rb = s2a,
-       rv = s2a;
-  double hh = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    const Vec3& q = points[ids[i]];
-    const double d0 = q[0] - p[0], d1 = q[1] - p[1], d2 = q[2] - p[2];
-    const Pair v = (d0 * T0 + d1 * T1 + d2 * T2) * inv0;
-    const double h = -(d0 * n[0] + d1 * n[1] + d2 * n[2]) * inv0;
-    const double x = v[0], y = v[1];
-    const Pair c2a = x * v, c2b = y * v, c3a = x * c2a, c3b = y * c2b;
-    hh += h * h;
-    s2a += c2a;
-    s2b += c2b;
-    s3a += c3a;
-    s3b += c3b;
-    s4a += x * c3a;
-    s4b += y * c3b;
-    s4m += x * c3b;
-    ra += h * c2a;
-    rb += h * c2b;
-    rv += h * v;
+  const double ax = t1[0] * inv0, ay = t1[1] * inv0, az = t1[2] * inv0;
+  const double bx = t2[0] * inv0, by = t2[1] * inv0, bz = t2[2] * inv0;
+  const double cx = -n[0] * inv0, cy = -n[1] * inv0, cz = -n[2] * inv0;
+  const double px = p[0], py = p[1], pz = p[2];
+  const Pair zero = {0, 0};
+  Pair s20 = zero, s11 = zero, s02 = zero, s30 = zero, s21 = zero, s12 = zero, s03 = zero, s40 = zero,
+       s31 = zero, s22 = zero, s13 = zero, s04 = zero, r20 = zero, r11 = zero, r02 = zero, r10 = zero,
+       r01 = zero, shh = zero;
+  for (std::size_t i = 0; i < count; i += 2) {
+    const Vec3& q0 = points[ids[i]];
+    const Vec3& q1 = i + 1 < count ? points[ids[i + 1]] : p;
+    const Pair d0 = Pair{q0[0], q1[0]} - px, d1 = Pair{q0[1], q1[1]} - py, d2 = Pair{q0[2], q1[2]} - pz;
+    const Pair x = d0 * ax + d1 * ay + d2 * az;
+    const Pair y = d0 * bx + d1 * by + d2 * bz;
+    const Pair h = d0 * cx + d1 * cy + d2 * cz;
+    const Pair xx = x * x, xy = x * y, yy = y * y;
+    s20 += xx;
+    s11 += xy;
+    s02 += yy;
+    s30 += xx * x;
+    s21 += xx * y;
+    s12 += x * yy;
+    s03 += yy * y;
+    s40 += xx * xx;
+    s31 += xx * xy;
+    s22 += xx * yy;
+    s13 += xy * yy;
+    s04 += yy * yy;
+    r20 += h * xx;
+    r11 += h * xy;
+    r02 += h * yy;
+    r10 += h * x;
+    r01 += h * y;
+    shh += h * h;
   }
-  const double ss = s2a[0] + s2b[1] + hh;  // Σ |d|² in pre-scaled units
+  auto sum = [](Pair v) { return v[0] + v[1]; };
+  const double ss = sum(s20) + sum(s02) + sum(shh);  // Σ |d|² in pre-scaled units
   if (count == 0 || !(ss > 0) || !std::isfinite(ss)) return {};
   const double f = 1 / std::sqrt(ss / static_cast<double>(count)), f2 = f * f, f3 = f2 * f, f4 = f2 * f2;
   const double inv = inv0 * f;  // 1 / RMS sample distance
-  const double m40 = s4a[0] * f4, m31 = s4a[1] * f4, m22 = s4m[0] * f4, m13 = s4b[0] * f4, m04 = s4b[1] * f4;
-  const double m30 = s3a[0] * f3, m21 = s3a[1] * f3, m12 = s3b[0] * f3, m03 = s3b[1] * f3;
-  const double m20 = s2a[0] * f2, m11 = s2a[1] * f2, m02 = s2b[1] * f2;
-  const double r0 = ra[0] * f3, r1 = ra[1] * f3, r2 = rb[1] * f3, r3 = rv[0] * f2, r4 = rv[1] * f2;
+  const double m40 = sum(s40) * f4, m31 = sum(s31) * f4, m22 = sum(s22) * f4, m13 = sum(s13) * f4, m04 = sum(s04) * f4;
+  const double m30 = sum(s30) * f3, m21 = sum(s21) * f3, m12 = sum(s12) * f3, m03 = sum(s03) * f3;
+  const double m20 = sum(s20) * f2, m11 = sum(s11) * f2, m02 = sum(s02) * f2;
+  const double r0 = sum(r20) * f3, r1 = sum(r11) * f3, r2 = sum(r02) * f3, r3 = sum(r10) * f2, r4 = sum(r01) * f2;
   double m[5][5] = {{m40, m31, m22, m30, m21},
                     {0, m22, m13, m21, m12},
                     {0, 0, m04, m12, m03},
@@ -280,9 +290,10 @@ Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n,
 // `ws.frontier` holds the smooth first-ring samples on entry.
 void expand_rings(const Inputs& in, std::uint32_t v, Workspace& ws) {
   const Rings& rg = in.rings;
-  ws.visited.clear();
-  ws.visited.insert(v);
-  for (std::uint32_t s : ws.samples) ws.visited.insert(s);
+  const std::uint32_t token = ws.next_token(in.vertex_count);
+  std::uint32_t* stamp = ws.stamp.get();
+  stamp[v] = token;
+  for (std::uint32_t s : ws.samples) stamp[s] = token;
   for (int ring = 1; ring < in.ring_count && !ws.frontier.empty(); ++ring) {
     ws.next.clear();
     for (std::uint32_t w : ws.frontier) {
@@ -290,7 +301,8 @@ void expand_rings(const Inputs& in, std::uint32_t v, Workspace& ws) {
       for (std::uint32_t k = rg.offset[w], end = rg.offset[w + 1]; k < end; ++k) {
         if (ws.samples.size() >= kMaxSamples) return;
         const std::uint32_t u = sp[k] & kIndexMask;
-        if (!ws.visited.insert(u)) continue;
+        if (stamp[u] == token) continue;
+        stamp[u] = token;
         ws.samples.push(u);
         if (!(sp[k] & kFeatureBit)) ws.next.push(u);
       }
@@ -306,7 +318,9 @@ bool fit_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_
   const Rings& rg = in.rings;
   const std::uint32_t base = rg.offset[v];
   const std::size_t S = rg.offset[v + 1] - base;
-  Vec3 n(0, 0, 0);
+  double nx = 0, ny = 0, nz = 0;
+  const double* normals = in.normals.data()->data();
+  const double* areas = in.areas.data();
   ws.samples.clear();
   ws.frontier.clear();
   auto add = [&](std::size_t k) {
@@ -317,15 +331,17 @@ bool fit_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_
   for (std::size_t j = 0, k = first; j < faces; ++j, k = k + 1 == S ? 0 : k + 1) {
     const std::int32_t f = rg.face[base + k];
     if (f < 0) return false;
-    n += in.areas[static_cast<std::size_t>(f)] * in.normals[static_cast<std::size_t>(f)];
+    const double w = areas[f];
+    const double* fn = normals + 3 * static_cast<std::size_t>(f);
+    nx += w * fn[0], ny += w * fn[1], nz += w * fn[2];
     add(k);
   }
   if (faces < S) add((first + faces) % S);
-  const double len = n.norm();
+  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
   if (!(len > 0)) return false;
-  n /= len;
+  const Vec3 n(nx / len, ny / len, nz / len);
   if (in.ring_count > 1) expand_rings(in, v, ws);
-  out = fit_paraboloid(in.points, in.points[v], n, ws.samples);
+  out = fit_paraboloid(in.points, in.points[v], n, ws.samples.begin(), ws.samples.size());
   return true;
 }
 
@@ -387,20 +403,29 @@ CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face
                                  const std::vector<std::uint8_t>& edge_feature, int rings) {
   const std::size_t nv = mesh.n_vertices();
   CurvatureField field;
-  field.kmin.assign(nv, 0.0);
-  field.kmax.assign(nv, 0.0);
-  field.dmin.assign(nv, Vec3(0, 0, 0));
-  field.dmax.assign(nv, Vec3(0, 0, 0));
-  field.defined.assign(nv, 0);
+  // 65 bytes per vertex of fresh memory: on 4 KiB pages its first-touch faults cost more than
+  // the whole fit on virtual machines, so the capacity is reserved and marked for huge pages
+  // before the zero-fill touches it.
+  auto prepare = [nv](auto& vec, auto value) {
+    vec.reserve(nv);
+    hint_huge_pages(vec.data(), nv * sizeof(value));
+    vec.assign(nv, value);
+  };
+  prepare(field.kmin, 0.0);
+  prepare(field.kmax, 0.0);
+  prepare(field.dmin, Vec3(0, 0, 0));
+  prepare(field.dmax, Vec3(0, 0, 0));
+  prepare(field.defined, std::uint8_t{0});
   if (nv == 0) return field;
   if (face_normals.size() < mesh.n_faces() || face_areas.size() < mesh.n_faces())
     throw Error(ExitCode::Processing, "curvature", "face normal/area arrays smaller than the face count");
   const Rings rg = build_rings(mesh, edge_feature);
-  const Inputs in{rg, &mesh.point(VertexHandle(0)), face_normals, face_areas, std::clamp(rings, 1, 4)};
+  const Inputs in{rg, &mesh.point(VertexHandle(0)), face_normals, face_areas, std::clamp(rings, 1, 4), nv};
+  // Scratch per worker thread, reused across chunks (constructing it per chunk cost as much as a
+  // hundred vertex fits).
+  tbb::enumerable_thread_specific<Workspace> scratch;
   parallel_for_range(nv, [&](std::size_t b, std::size_t e) {
-    // Scratch per worker thread, reused across chunks and calls (about 70 KB: constructing it
-    // per chunk cost as much as a hundred vertex fits).
-    thread_local Workspace ws;
+    Workspace& ws = scratch.local();
     for (std::size_t i = b; i < e; ++i) {
       Principal p;
       if (!fit_vertex(in, static_cast<std::uint32_t>(i), ws, p)) continue;
