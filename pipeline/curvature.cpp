@@ -18,9 +18,12 @@
 
 #include <tbb/enumerable_thread_specific.h>
 
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -35,24 +38,7 @@ constexpr std::uint32_t kFeatureBit = 1u << 30;  // spoke's far vertex has a sto
 constexpr std::uint32_t kIndexMask = kFeatureBit - 1;
 
 constexpr std::size_t kMaxList = kMaxSamples + kMaxSpokes + 8;  // bound of every scratch list
-
-// Fixed-capacity index list (capacity kMaxList, never exceeded by the walks below): a push is
-// one store, no capacity check on the hot path.
-class IndexList {
- public:
-  IndexList() : buf_(kMaxList) {}
-  void push(std::uint32_t u) { buf_[n_++] = u; }
-  void clear() { n_ = 0; }
-  std::size_t size() const { return n_; }
-  bool empty() const { return n_ == 0; }
-  const std::uint32_t* begin() const { return buf_.data(); }
-  const std::uint32_t* end() const { return buf_.data() + n_; }
-  void swap(IndexList& o) noexcept { buf_.swap(o.buf_), std::swap(n_, o.n_); }
-
- private:
-  std::vector<std::uint32_t> buf_;
-  std::size_t n_ = 0;
-};
+static_assert(kFeatureBit == 1u << 30, "the ring walk reads the feature bit as bit 30");
 
 // One-rings in CSR form, spokes of vertex v in [offset[v], offset[v + 1]) in OpenMesh's
 // circulation order from halfedge_handle(v), at most kMaxSpokes per vertex.
@@ -112,29 +98,204 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
   return r;
 }
 
-// Two doubles in one SIMD register (SSE2 / NEON; GCC and Clang vector extension): the moment
-// loop packs pairs of moments per lane.
-using Pair = double __attribute__((vector_size(16)));
+// The fit runs kLanes neighbourhoods side by side, one per SIMD lane (GCC/Clang vector
+// extension): the per-fit part (frame, scaling, the 5×5 solve and the eigenvectors: a chain of
+// divisions and square roots) and the moment sums then cost one instruction per kLanes fits.
+// Built twice on x86-64 (AVX2 and baseline, picked once at load time): lanes never mix and no
+// FMA is used, so both give the same bits, and a fit's result does not depend on its partners.
+// Vectors are passed by reference only (by value they would change the ABI between the clones).
+constexpr int kLanes = 4;
+using Lanes = double __attribute__((vector_size(8 * kLanes)));
+using LaneMask = long long __attribute__((vector_size(8 * kLanes)));
 
-// Per-thread scratch for one compute_curvature call. `stamp[u] == token` marks u as already in
-// the current neighbourhood: one load and compare per candidate, no set to clear (a new token per
-// neighbourhood); O(V) per thread, allocated and zeroed once per call on first use.
-struct Workspace {
-  IndexList samples, frontier, next;
-  Buffer<std::uint32_t> stamp;
-  std::size_t stamp_size = 0;
-  std::uint32_t token = 0;
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define MESHPREP_LANE_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define MESHPREP_LANE_CLONES
+#endif
 
-  // A fresh token for a new neighbourhood over `nv` vertices.
-  std::uint32_t next_token(std::size_t nv) {
-    if (!stamp || stamp_size != nv || token == 0xffffffffu) {
-      if (!stamp || stamp_size != nv) stamp = make_buffer<std::uint32_t>(nv), stamp_size = nv;
-      std::fill_n(stamp.get(), nv, 0u);
-      token = 0;
-    }
-    return ++token;
-  }
+inline void lane_sqrt(Lanes& r, const Lanes& v) {
+  for (int k = 0; k < kLanes; ++k) r[k] = std::sqrt(v[k]);
+}
+
+// One neighbourhood to fit: the unit normal, the sample count and the largest squared distance
+// of the first three samples (the coordinates are in the lane's column of FitScratch).
+struct FitJob {
+  Vec3 n{0, 0, 1};
+  std::size_t count = 0;
+  double far2 = 0;
 };
+
+struct Principal {
+  double kmax = 0, kmin = 0;
+  Vec3 dmax{0, 0, 0}, dmin{0, 0, 0};
+};
+
+// Sample offsets q - p, lane = fit (kMaxList: every sample list); the fit turns them into tangent
+// coordinates and heights in place. Rows past a lane's count are zero.
+struct FitScratch {
+  alignas(64) double d[kMaxList][3][kLanes];
+};
+
+inline void load_lanes(Lanes& v, const double (&row)[kLanes]) { std::memcpy(&v, row, sizeof v); }
+inline void store_lanes(double (&row)[kLanes], const Lanes& v) { std::memcpy(row, &v, sizeof v); }
+
+// Solves m x = r per lane for a symmetric positive definite 5×5 m (upper triangle read) by an
+// unpivoted LDLᵀ; a non-positive or non-finite pivot drops its direction (x component 0).
+// Fully unrolled (constant trip counts): the loops' bookkeeping cost as much as the arithmetic.
+[[gnu::always_inline]] inline void solve_spd(const Lanes (&m)[5][5], const Lanes (&r)[5], Lanes (&x)[5]) {
+  const Lanes zero = {};
+  Lanes l[5][5] = {}, d[5] = {}, dinv[5] = {}, z[5] = {};
+#pragma GCC unroll 5
+  for (int j = 0; j < 5; ++j) {
+    Lanes dj = m[j][j];
+#pragma GCC unroll 5
+    for (int k = 0; k < j; ++k) dj -= l[j][k] * l[j][k] * d[k];
+    d[j] = dj;
+    const Lanes inv = 1 / dj;
+    dinv[j] = (dj > 0) & (dj <= std::numeric_limits<double>::max()) ? inv : zero;
+#pragma GCC unroll 5
+    for (int i = j + 1; i < 5; ++i) {
+      Lanes v = m[j][i];
+#pragma GCC unroll 5
+      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k] * d[k];
+      l[i][j] = v * dinv[j];
+    }
+  }
+#pragma GCC unroll 5
+  for (int i = 0; i < 5; ++i) {
+    Lanes v = r[i];
+#pragma GCC unroll 5
+    for (int k = 0; k < i; ++k) v -= l[i][k] * z[k];
+    z[i] = v;
+  }
+#pragma GCC unroll 5
+  for (int i = 0; i < 5; ++i) z[i] *= dinv[i];
+#pragma GCC unroll 5
+  for (int i = 4; i >= 0; --i) {
+    Lanes v = z[i];
+#pragma GCC unroll 5
+    for (int k = i + 1; k < 5; ++k) v -= l[k][i] * x[k];
+    x[i] = v;
+  }
+}
+
+// Tangent frame (t1, t2) of unit normal n: t1 ⟂ the coordinate axis closest to n's direction.
+void tangent_frame(const Vec3& n, Vec3& t1, Vec3& t2) {
+  const int axis = std::abs(n[0]) < std::abs(n[1]) ? (std::abs(n[0]) < std::abs(n[2]) ? 0 : 2)
+                                                    : (std::abs(n[1]) < std::abs(n[2]) ? 1 : 2);
+  Vec3 e(0, 0, 0);
+  e[axis] = 1;
+  t1 = OpenMesh::cross(n, e).normalized();
+  t2 = OpenMesh::cross(n, t1);
+}
+
+// Least-squares fit of h = a x² + b xy + c y² (+ d x + e y with five or more samples: the linear
+// terms absorb a tilt of the estimated normal, which would otherwise bias a, b, c) over each
+// job's samples in its tangent frame, coordinates scaled by the RMS sample distance for
+// conditioning. The curvature is read from the Hessian [[2a, b], [b, 2c]].
+MESHPREP_LANE_CLONES
+void fit_paraboloids(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&out)[kLanes]) {
+  const Lanes zero = {}, one = zero + 1;
+  const double huge = std::numeric_limits<double>::max();
+  Vec3 t1[kLanes], t2[kLanes];
+  Lanes far2, ax, ay, az, bx, by, bz, cx, cy, cz, n_samples;
+  std::size_t count = 0;
+  for (int k = 0; k < kLanes; ++k) {
+    const FitJob& j = job[k];
+    tangent_frame(j.n, t1[k], t2[k]);
+    far2[k] = j.far2;
+    ax[k] = t1[k][0], ay[k] = t1[k][1], az[k] = t1[k][2];
+    bx[k] = t2[k][0], by[k] = t2[k][1], bz[k] = t2[k][2];
+    cx[k] = -j.n[0], cy[k] = -j.n[1], cz[k] = -j.n[2];
+    n_samples[k] = static_cast<double>(j.count);
+    count = std::max(count, j.count);
+  }
+  // Coordinates pre-scaled by the largest of the first three sample distances (any scale of the
+  // right order avoids overflow and underflow of the fourth moments), folded into the frame; the
+  // moments are rescaled to RMS-distance units afterwards, which gives the RMS-scaled system.
+  Lanes far;
+  lane_sqrt(far, far2);
+  const Lanes inv_far = one / far;
+  const Lanes inv0 = (far > 0) & (far <= huge) ? inv_far : one;
+  ax *= inv0, ay *= inv0, az *= inv0, bx *= inv0, by *= inv0, bz *= inv0, cx *= inv0, cy *= inv0, cz *= inv0;
+  // Tangent coordinates and heights, in place of the offsets (zero rows stay zero: every moment
+  // below has degree >= 1, so they add nothing).
+  for (std::size_t i = 0; i < count; ++i) {
+    Lanes d0, d1, d2;
+    load_lanes(d0, fs.d[i][0]), load_lanes(d1, fs.d[i][1]), load_lanes(d2, fs.d[i][2]);
+    store_lanes(fs.d[i][0], d0 * ax + d1 * ay + d2 * az);
+    store_lanes(fs.d[i][1], d0 * bx + d1 * by + d2 * bz);
+    store_lanes(fs.d[i][2], d0 * cx + d1 * cy + d2 * cz);
+  }
+  // The 12 moments xᵃyᵇ (2 <= a + b <= 4), 5 right-hand sides and Σh², in two passes of at most
+  // ten running sums each (all eighteen at once do not fit the register file).
+  Lanes s20 = zero, s11 = zero, s02 = zero, s30 = zero, s21 = zero, s12 = zero, s03 = zero, r10 = zero,
+        r01 = zero, shh = zero;
+  for (std::size_t i = 0; i < count; ++i) {
+    Lanes x, y, h;
+    load_lanes(x, fs.d[i][0]), load_lanes(y, fs.d[i][1]), load_lanes(h, fs.d[i][2]);
+    const Lanes xx = x * x, xy = x * y, yy = y * y;
+    s20 += xx, s11 += xy, s02 += yy;
+    s30 += xx * x, s21 += xx * y, s12 += x * yy, s03 += yy * y;
+    r10 += h * x, r01 += h * y, shh += h * h;
+  }
+  Lanes s40 = zero, s31 = zero, s22 = zero, s13 = zero, s04 = zero, r20 = zero, r11 = zero, r02 = zero;
+  for (std::size_t i = 0; i < count; ++i) {
+    Lanes x, y, h;
+    load_lanes(x, fs.d[i][0]), load_lanes(y, fs.d[i][1]), load_lanes(h, fs.d[i][2]);
+    const Lanes xx = x * x, xy = x * y, yy = y * y;
+    s40 += xx * xx, s31 += xx * xy, s22 += xx * yy, s13 += xy * yy, s04 += yy * yy;
+    r20 += h * xx, r11 += h * xy, r02 += h * yy;
+  }
+  const Lanes ss = s20 + s02 + shh;  // Σ |d|² in pre-scaled units
+  const LaneMask valid = (n_samples > 0) & (ss > 0) & (ss <= huge);
+  const Lanes mean_ss = ss / n_samples;
+  Lanes rms;
+  lane_sqrt(rms, valid ? mean_ss : one);
+  const Lanes f = one / rms, f2 = f * f, f3 = f2 * f, f4 = f2 * f2;
+  const Lanes inv = inv0 * f;  // 1 / RMS sample distance
+  // Four or fewer samples: 3 unknowns (rows and columns of d, e replaced by the identity with a
+  // zero right-hand side, which leaves the leading 3×3 solve exactly as on its own).
+  const LaneMask five = n_samples >= 5;
+  const Lanes m30 = s30 * f3, m21 = s21 * f3, m12 = s12 * f3, m03 = s03 * f3;
+  const Lanes m20 = s20 * f2, m11 = s11 * f2, m02 = s02 * f2, q10 = r10 * f2, q01 = r01 * f2;
+  Lanes m[5][5] = {{s40 * f4, s31 * f4, s22 * f4, five ? m30 : zero, five ? m21 : zero},
+                   {zero, s22 * f4, s13 * f4, five ? m21 : zero, five ? m12 : zero},
+                   {zero, zero, s04 * f4, five ? m12 : zero, five ? m03 : zero},
+                   {zero, zero, zero, five ? m20 : one, five ? m11 : zero},
+                   {zero, zero, zero, zero, five ? m02 : one}};
+  const Lanes r[5] = {r20 * f3, r11 * f3, r02 * f3, five ? q10 : zero, five ? q01 : zero};
+  // Ridge per unknown: a rank-deficient neighbourhood (one sector triangle, collinear samples)
+  // gets the small-norm solution instead of garbage; 1e-9 does not bias full-rank fits.
+  for (int k = 0; k < 5; ++k) m[k][k] = m[k][k] * (1 + 1e-9) + 1e-12;
+  Lanes x[5] = {};
+  solve_spd(m, r, x);
+  const Lanes a = x[0] * inv, b = x[1] * inv, c = x[2] * inv;  // back to input units (h/ρ² scales by inv)
+  Lanes disc;
+  lane_sqrt(disc, (a - c) * (a - c) + b * b);
+  const Lanes mean = a + c, k1 = mean + disc, k2 = mean - disc;  // eigenvalues of [[2a, b], [b, 2c]]
+  // Eigenvector of k1 without trigonometry: (b, k1 - 2a) or (k1 - 2c, b), whichever is longer.
+  const Lanes gx = b, gy = k1 - 2 * a, fx = k1 - 2 * c, fy = b;
+  const LaneMask second = fx * fx + fy * fy > gx * gx + gy * gy;
+  const Lanes ex = second ? fx : gx, ey = second ? fy : gy;
+  Lanes elen;
+  lane_sqrt(elen, ex * ex + ey * ey);
+  const LaneMask has_dir = elen > 0;  // else umbilic: any tangent direction
+  const Lanes exn = ex / elen, eyn = ey / elen;
+  const Lanes ux = has_dir ? exn : one, uy = has_dir ? eyn : zero;
+  for (int k = 0; k < kLanes; ++k) {
+    Principal& o = out[k];
+    if (!valid[k] || !std::isfinite(k1[k]) || !std::isfinite(k2[k])) {
+      o = {};
+      continue;
+    }
+    const Vec3 e1 = ux[k] * t1[k] + uy[k] * t2[k];
+    const Vec3 e2 = OpenMesh::cross(job[k].n, e1);
+    if (std::abs(k1[k]) >= std::abs(k2[k])) o = {k1[k], k2[k], e1, e2};
+    else o = {k2[k], k1[k], e2, e1};
+  }
+}
 
 struct Inputs {
   const Rings& rings;
@@ -145,192 +306,138 @@ struct Inputs {
   std::size_t vertex_count;
 };
 
-struct Principal {
-  double kmax = 0, kmin = 0;
-  Vec3 dmax{0, 0, 0}, dmin{0, 0, 0};
+// Per-thread scratch for one compute_curvature call: two neighbourhood slots (the two lanes of
+// the next fit), the vertex each belongs to, and the ring walk's frontiers. `stamp[u] == token`
+// marks u as already in the current neighbourhood: one load and compare per candidate, nothing
+// to clear (a new token per neighbourhood); O(V) per thread, allocated and zeroed once per call
+// on first use. Plain arrays of capacity kMaxList, never exceeded by the walks below.
+struct Workspace {
+  std::uint32_t samples[kMaxList];
+  std::uint32_t frontier[2][kMaxList];
+  FitJob job[kLanes];
+  std::uint32_t vertex[kLanes] = {};
+  FitScratch fit;
+  int pending = 0;
+  Buffer<std::uint32_t> stamp;
+  std::uint32_t token = 0;
+
+  std::uint32_t next_token(std::size_t nv) {
+    if (!stamp || token == 0xffffffffu) {
+      if (!stamp) stamp = make_buffer<std::uint32_t>(nv);
+      std::fill_n(stamp.get(), nv, 0u);
+      token = 0;
+    }
+    return ++token;
+  }
 };
 
-// Solves m x = r for the leading N unknowns of a symmetric positive definite m (upper triangle
-// read) by an unpivoted LDLᵀ; a non-positive pivot drops its direction (x component 0).
-template <int N>
-void solve_spd(const double (&m)[5][5], const double (&r)[5], double (&x)[5]) {
-  // Fully unrolled (constant trip counts): the loops' bookkeeping cost as much as the arithmetic.
-  double l[N][N] = {}, d[N] = {}, dinv[N] = {}, z[N] = {};
-#pragma GCC unroll 5
-  for (int j = 0; j < N; ++j) {
-    double dj = m[j][j];
-#pragma GCC unroll 5
-    for (int k = 0; k < j; ++k) dj -= l[j][k] * l[j][k] * d[k];
-    d[j] = dj;
-    dinv[j] = dj > 0 && std::isfinite(dj) ? 1 / dj : 0;
-#pragma GCC unroll 5
-    for (int i = j + 1; i < N; ++i) {
-      double v = m[j][i];
-#pragma GCC unroll 5
-      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k] * d[k];
-      l[i][j] = v * dinv[j];
-    }
-  }
-#pragma GCC unroll 5
-  for (int i = 0; i < N; ++i) {
-    double v = r[i];
-#pragma GCC unroll 5
-    for (int k = 0; k < i; ++k) v -= l[i][k] * z[k];
-    z[i] = v;
-  }
-#pragma GCC unroll 5
-  for (int i = 0; i < N; ++i) z[i] *= dinv[i];
-#pragma GCC unroll 5
-  for (int i = N - 1; i >= 0; --i) {
-    double v = z[i];
-#pragma GCC unroll 5
-    for (int k = i + 1; k < N; ++k) v -= l[k][i] * x[k];
-    x[i] = v;
-  }
-}
-
-// Least-squares fit of h = a x² + b xy + c y² (+ d x + e y with five or more samples: the linear
-// terms absorb a tilt of the estimated normal, which would otherwise bias a, b, c) over
-// `samples` around p with normal n, coordinates scaled by the RMS sample distance for
-// conditioning. The curvature is read from the Hessian [[2a, b], [b, 2c]].
-// Samples go two per SIMD register (lane = sample), so each of the 18 moment sums costs one
-// multiply and one add per two samples; an odd count is padded with p itself (all moments are of
-// degree >= 1, so the pad adds nothing).
-Principal fit_paraboloid(const Vec3* points, const Vec3& p, const Vec3& n, const std::uint32_t* ids,
-                         std::size_t count) {
-  const int axis = std::abs(n[0]) < std::abs(n[1]) ? (std::abs(n[0]) < std::abs(n[2]) ? 0 : 2)
-                                                    : (std::abs(n[1]) < std::abs(n[2]) ? 1 : 2);
-  Vec3 e(0, 0, 0);
-  e[axis] = 1;
-  const Vec3 t1 = OpenMesh::cross(n, e).normalized();
-  const Vec3 t2 = OpenMesh::cross(n, t1);
-  // Coordinates pre-scaled by the largest of the first three sample distances (any scale of the
-  // right order avoids overflow and underflow of the fourth moments), folded into the frame; the
-  // moments are rescaled to RMS-distance units afterwards, which gives the RMS-scaled system.
-  double far = 0;
-  for (std::size_t i = 0; i < std::min<std::size_t>(count, 3); ++i) far = std::max(far, (points[ids[i]] - p).sqrnorm());
-  far = std::sqrt(far);
-  const double inv0 = far > 0 && std::isfinite(far) ? 1 / far : 1;
-  const double ax = t1[0] * inv0, ay = t1[1] * inv0, az = t1[2] * inv0;
-  const double bx = t2[0] * inv0, by = t2[1] * inv0, bz = t2[2] * inv0;
-  const double cx = -n[0] * inv0, cy = -n[1] * inv0, cz = -n[2] * inv0;
-  const double px = p[0], py = p[1], pz = p[2];
-  const Pair zero = {0, 0};
-  Pair s20 = zero, s11 = zero, s02 = zero, s30 = zero, s21 = zero, s12 = zero, s03 = zero, s40 = zero,
-       s31 = zero, s22 = zero, s13 = zero, s04 = zero, r20 = zero, r11 = zero, r02 = zero, r10 = zero,
-       r01 = zero, shh = zero;
-  for (std::size_t i = 0; i < count; i += 2) {
-    const Vec3& q0 = points[ids[i]];
-    const Vec3& q1 = i + 1 < count ? points[ids[i + 1]] : p;
-    const Pair d0 = Pair{q0[0], q1[0]} - px, d1 = Pair{q0[1], q1[1]} - py, d2 = Pair{q0[2], q1[2]} - pz;
-    const Pair x = d0 * ax + d1 * ay + d2 * az;
-    const Pair y = d0 * bx + d1 * by + d2 * bz;
-    const Pair h = d0 * cx + d1 * cy + d2 * cz;
-    const Pair xx = x * x, xy = x * y, yy = y * y;
-    s20 += xx;
-    s11 += xy;
-    s02 += yy;
-    s30 += xx * x;
-    s21 += xx * y;
-    s12 += x * yy;
-    s03 += yy * y;
-    s40 += xx * xx;
-    s31 += xx * xy;
-    s22 += xx * yy;
-    s13 += xy * yy;
-    s04 += yy * yy;
-    r20 += h * xx;
-    r11 += h * xy;
-    r02 += h * yy;
-    r10 += h * x;
-    r01 += h * y;
-    shh += h * h;
-  }
-  auto sum = [](Pair v) { return v[0] + v[1]; };
-  const double ss = sum(s20) + sum(s02) + sum(shh);  // Σ |d|² in pre-scaled units
-  if (count == 0 || !(ss > 0) || !std::isfinite(ss)) return {};
-  const double f = 1 / std::sqrt(ss / static_cast<double>(count)), f2 = f * f, f3 = f2 * f, f4 = f2 * f2;
-  const double inv = inv0 * f;  // 1 / RMS sample distance
-  const double m40 = sum(s40) * f4, m31 = sum(s31) * f4, m22 = sum(s22) * f4, m13 = sum(s13) * f4, m04 = sum(s04) * f4;
-  const double m30 = sum(s30) * f3, m21 = sum(s21) * f3, m12 = sum(s12) * f3, m03 = sum(s03) * f3;
-  const double m20 = sum(s20) * f2, m11 = sum(s11) * f2, m02 = sum(s02) * f2;
-  const double r0 = sum(r20) * f3, r1 = sum(r11) * f3, r2 = sum(r02) * f3, r3 = sum(r10) * f2, r4 = sum(r01) * f2;
-  double m[5][5] = {{m40, m31, m22, m30, m21},
-                    {0, m22, m13, m21, m12},
-                    {0, 0, m04, m12, m03},
-                    {0, 0, 0, m20, m11},
-                    {0, 0, 0, 0, m02}};
-  const double r[5] = {r0, r1, r2, r3, r4};
-  // Ridge per unknown: a rank-deficient neighbourhood (one sector triangle, collinear samples)
-  // gets the small-norm solution instead of garbage; 1e-9 does not bias full-rank fits.
-  for (int k = 0; k < 5; ++k) m[k][k] = m[k][k] * (1 + 1e-9) + 1e-12;
-  double x[5] = {};
-  if (count >= 5) solve_spd<5>(m, r, x);
-  else solve_spd<3>(m, r, x);
-  const double a = x[0] * inv, b = x[1] * inv, c = x[2] * inv;  // back to input units (h/ρ² scales by inv)
-  const double mean = a + c, disc = std::sqrt((a - c) * (a - c) + b * b);
-  const double k1 = mean + disc, k2 = mean - disc;  // eigenvalues of [[2a, b], [b, 2c]]
-  // Eigenvector of k1 without trigonometry: (b, k1 - 2a) or (k1 - 2c, b), whichever is longer.
-  double ex = b, ey = k1 - 2 * a;
-  const double fx = k1 - 2 * c, fy = b;
-  if (fx * fx + fy * fy > ex * ex + ey * ey) ex = fx, ey = fy;
-  const double elen = std::sqrt(ex * ex + ey * ey);
-  if (elen > 0) ex /= elen, ey /= elen;
-  else ex = 1, ey = 0;  // umbilic: any tangent direction
-  const Vec3 e1 = ex * t1 + ey * t2;
-  const Vec3 e2 = OpenMesh::cross(n, e1);
-  Principal out;
-  if (std::abs(k1) >= std::abs(k2)) out = {k1, k2, e1, e2};
-  else out = {k2, k1, e2, e1};
-  if (!std::isfinite(out.kmax) || !std::isfinite(out.kmin)) out = {};
-  return out;
-}
-
-// Adds the neighbours of smooth samples, ring by ring, up to `ring_count` rings around v.
-// `ws.frontier` holds the smooth first-ring samples on entry.
-void expand_rings(const Inputs& in, std::uint32_t v, Workspace& ws) {
-  const Rings& rg = in.rings;
+// Appends to `samples` (holding `count`, the first ring) the neighbours of smooth samples, ring
+// by ring, up to `ring_count` rings around v; `front` holds the `front_count` smooth first-ring
+// samples on entry. Returns the new count. Branch-free inner loop (the "already seen?" test is
+// data-dependent: as a branch it mispredicts often): every candidate is stored, the counts move
+// only for new ones.
+std::size_t expand_rings(const Inputs& in, std::uint32_t v, std::uint32_t* samples, std::size_t count,
+                         std::size_t front_count, Workspace& ws) {
   const std::uint32_t token = ws.next_token(in.vertex_count);
-  std::uint32_t* stamp = ws.stamp.get();
+  std::uint32_t* const stamp = ws.stamp.get();
+  const std::uint32_t* const offset = in.rings.offset.get();
+  const std::uint32_t* const spoke = in.rings.spoke.get();
   stamp[v] = token;
-  for (std::uint32_t s : ws.samples) stamp[s] = token;
-  for (int ring = 1; ring < in.ring_count && !ws.frontier.empty(); ++ring) {
-    ws.next.clear();
-    for (std::uint32_t w : ws.frontier) {
-      const std::uint32_t* sp = rg.spoke.get();
-      for (std::uint32_t k = rg.offset[w], end = rg.offset[w + 1]; k < end; ++k) {
-        if (ws.samples.size() >= kMaxSamples) return;
-        const std::uint32_t u = sp[k] & kIndexMask;
-        if (stamp[u] == token) continue;
+  for (std::size_t i = 0; i < count; ++i) stamp[samples[i]] = token;
+  std::uint32_t* front = ws.frontier[0];
+  std::uint32_t* next = ws.frontier[1];
+  for (int ring = 1; ring < in.ring_count && front_count > 0; ++ring) {
+    // The last ring needs no next frontier; a fan that fits below kMaxSamples needs no per-spoke
+    // cap test.
+    const bool last = ring + 1 == in.ring_count;
+    std::size_t next_count = 0;
+    for (std::size_t j = 0; j < front_count; ++j) {
+      const std::uint32_t w = front[j], begin = offset[w], end = offset[w + 1];
+      if (count + (end - begin) > kMaxSamples) {
+        for (std::uint32_t k = begin; k < end && count < kMaxSamples; ++k) {
+          const std::uint32_t s = spoke[k], u = s & kIndexMask;
+          const std::size_t fresh = stamp[u] != token;
+          stamp[u] = token;
+          samples[count] = u;
+          count += fresh;
+          next[next_count] = u;
+          next_count += fresh & ~(s >> 30) & 1u;  // new and not a feature vertex (kFeatureBit)
+        }
+        return count;
+      }
+      if (last) {
+        for (std::uint32_t k = begin; k < end; ++k) {
+          const std::uint32_t u = spoke[k] & kIndexMask;
+          const std::size_t fresh = stamp[u] != token;
+          stamp[u] = token;
+          samples[count] = u;
+          count += fresh;
+        }
+        continue;
+      }
+      for (std::uint32_t k = begin; k < end; ++k) {
+        const std::uint32_t s = spoke[k], u = s & kIndexMask;
+        const std::size_t fresh = stamp[u] != token;
         stamp[u] = token;
-        ws.samples.push(u);
-        if (!(sp[k] & kFeatureBit)) ws.next.push(u);
+        samples[count] = u;
+        count += fresh;
+        next[next_count] = u;
+        next_count += fresh & ~(s >> 30) & 1u;  // new and not a feature vertex (kFeatureBit)
       }
     }
-    ws.frontier.swap(ws.next);
+    std::swap(front, next);
+    front_count = next_count;
   }
+  return count;
 }
 
-// Sector of `faces` faces starting at spoke `first` of v's S spokes (faces == S: the whole ring).
-// Returns false when the sector has a boundary gap or no usable normal.
-bool fit_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_t faces, Workspace& ws,
-                Principal& out) {
-  const Rings& rg = in.rings;
-  const std::uint32_t base = rg.offset[v];
-  const std::size_t S = rg.offset[v + 1] - base;
-  double nx = 0, ny = 0, nz = 0;
-  const double* normals = in.normals.data()->data();
-  const double* areas = in.areas.data();
-  ws.samples.clear();
-  ws.frontier.clear();
+// Keeps the fit of v's sector when it is v's first or bends more than the one kept.
+void deliver(CurvatureField& field, std::uint32_t v, const Principal& p) {
+  if (field.defined[v] && !(std::abs(p.kmax) > std::abs(field.kmax[v]))) return;
+  field.kmax[v] = p.kmax;
+  field.kmin[v] = p.kmin;
+  field.dmax[v] = p.dmax;
+  field.dmin[v] = p.dmin;
+  field.defined[v] = 1;
+}
+
+// Fits the pending neighbourhoods (free lanes get no samples: undefined, not delivered).
+void flush(Workspace& ws, CurvatureField& field) {
+  if (ws.pending == 0) return;
+  std::size_t count = 0;
+  for (int k = 0; k < ws.pending; ++k) count = std::max(count, ws.job[k].count);
+  for (int k = ws.pending; k < kLanes; ++k) ws.job[k] = {};
+  for (int k = 0; k < kLanes; ++k)
+    for (std::size_t i = ws.job[k].count; i < count; ++i) ws.fit.d[i][0][k] = ws.fit.d[i][1][k] = ws.fit.d[i][2][k] = 0;
+  Principal out[kLanes];
+  fit_paraboloids(ws.job, ws.fit, out);
+  for (int k = 0; k < ws.pending; ++k) deliver(field, ws.vertex[k], out[k]);
+  ws.pending = 0;
+}
+
+// Queues the sector of `faces` faces starting at spoke `first` of v's S spokes (faces == S: the
+// whole ring). Skips a sector with a boundary gap or no usable normal.
+void queue_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_t faces, Workspace& ws,
+                  CurvatureField& field) {
+  const std::uint32_t base = in.rings.offset[v];
+  const std::size_t S = in.rings.offset[v + 1] - base;
+  const std::uint32_t* const spoke = in.rings.spoke.get() + base;
+  const std::int32_t* const face = in.rings.face.get() + base;
+  const double* const normals = in.normals.data()->data();
+  const double* const areas = in.areas.data();
+  std::uint32_t* const samples = ws.samples;
+  std::uint32_t* const front = ws.frontier[0];
+  std::size_t count = 0, front_count = 0;
   auto add = [&](std::size_t k) {
-    const std::uint32_t s = rg.spoke[base + k];
-    ws.samples.push(s & kIndexMask);
-    if (!(s & kFeatureBit)) ws.frontier.push(s & kIndexMask);
+    const std::uint32_t s = spoke[k], u = s & kIndexMask;
+    samples[count++] = u;
+    front[front_count] = u;
+    front_count += !(s & kFeatureBit);
   };
+  double nx = 0, ny = 0, nz = 0;
   for (std::size_t j = 0, k = first; j < faces; ++j, k = k + 1 == S ? 0 : k + 1) {
-    const std::int32_t f = rg.face[base + k];
-    if (f < 0) return false;
+    const std::int32_t f = face[k];
+    if (f < 0) return;
     const double w = areas[f];
     const double* fn = normals + 3 * static_cast<std::size_t>(f);
     nx += w * fn[0], ny += w * fn[1], nz += w * fn[2];
@@ -338,42 +445,45 @@ bool fit_sector(const Inputs& in, std::uint32_t v, std::size_t first, std::size_
   }
   if (faces < S) add((first + faces) % S);
   const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-  if (!(len > 0)) return false;
-  const Vec3 n(nx / len, ny / len, nz / len);
-  if (in.ring_count > 1) expand_rings(in, v, ws);
-  out = fit_paraboloid(in.points, in.points[v], n, ws.samples.begin(), ws.samples.size());
-  return true;
+  if (!(len > 0)) return;
+  if (in.ring_count > 1) count = expand_rings(in, v, samples, count, front_count, ws);
+  // The offsets into this lane's column.
+  const int lane = ws.pending;
+  const Vec3& p = in.points[v];
+  const double px = p[0], py = p[1], pz = p[2];
+  double* col = &ws.fit.d[0][0][lane];
+  for (std::size_t i = 0; i < count; ++i, col += 3 * kLanes) {
+    const double* q = in.points[samples[i]].data();
+    col[0] = q[0] - px, col[kLanes] = q[1] - py, col[2 * kLanes] = q[2] - pz;
+  }
+  double far2 = 0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(count, 3); ++i) {
+    const double* d = &ws.fit.d[i][0][lane];
+    far2 = std::max(far2, d[0] * d[0] + d[kLanes] * d[kLanes] + d[2 * kLanes] * d[2 * kLanes]);
+  }
+  ws.job[lane] = {Vec3(nx / len, ny / len, nz / len), count, far2};
+  ws.vertex[lane] = v;
+  if (++ws.pending == kLanes) flush(ws, field);
 }
 
-bool fit_vertex(const Inputs& in, std::uint32_t v, Workspace& ws, Principal& best) {
+// Queues v's whole ring, or its sectors between consecutive feature spokes.
+void queue_vertex(const Inputs& in, std::uint32_t v, Workspace& ws, CurvatureField& field) {
   const Rings& rg = in.rings;
   const std::uint32_t base = rg.offset[v];
   const std::size_t S = rg.offset[v + 1] - base;
-  if (S == 0) return false;  // deleted or isolated
-  bool any = false;
-  auto consider = [&](std::size_t first, std::size_t faces) {
-    Principal p;
-    if (!fit_sector(in, v, first, faces, ws, p)) return;
-    if (!any || std::abs(p.kmax) > std::abs(best.kmax)) best = p;
-    any = true;
-  };
+  if (S == 0) return;  // deleted or isolated
   auto stop = [&](std::size_t k) { return (rg.spoke[base + k] & kStopBit) != 0; };
   std::size_t first_feature = S;
   for (std::size_t k = 0; k < S; ++k)
     if (stop(k)) { first_feature = k; break; }
-  if (first_feature == S) {
-    consider(0, S);
-    return any;
-  }
-  // Sectors between consecutive feature spokes, starting at the first one.
+  if (first_feature == S) return queue_sector(in, v, 0, S, ws, field);
   std::size_t start = first_feature;
   for (std::size_t step = 1; step <= S; ++step) {
     const std::size_t k = (first_feature + step) % S;
     if (!stop(k) && step < S) continue;
-    consider(start, (k + S - start) % S == 0 ? S : (k + S - start) % S);
+    queue_sector(in, v, start, (k + S - start) % S == 0 ? S : (k + S - start) % S, ws, field);
     start = k;
   }
-  return any;
 }
 
 }  // namespace
@@ -426,15 +536,8 @@ CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face
   tbb::enumerable_thread_specific<Workspace> scratch;
   parallel_for_range(nv, [&](std::size_t b, std::size_t e) {
     Workspace& ws = scratch.local();
-    for (std::size_t i = b; i < e; ++i) {
-      Principal p;
-      if (!fit_vertex(in, static_cast<std::uint32_t>(i), ws, p)) continue;
-      field.kmax[i] = p.kmax;
-      field.kmin[i] = p.kmin;
-      field.dmax[i] = p.dmax;
-      field.dmin[i] = p.dmin;
-      field.defined[i] = 1;
-    }
+    for (std::size_t i = b; i < e; ++i) queue_vertex(in, static_cast<std::uint32_t>(i), ws, field);
+    flush(ws, field);  // the chunk's vertices are written by this thread only
   }, 512);
   return field;
 }
