@@ -180,16 +180,6 @@ inline void store_lanes(double (&row)[kLanes], const Lanes& v) { std::memcpy(row
   }
 }
 
-// Tangent frame (t1, t2) of unit normal n: t1 ⟂ the coordinate axis closest to n's direction.
-void tangent_frame(const Vec3& n, Vec3& t1, Vec3& t2) {
-  const int axis = std::abs(n[0]) < std::abs(n[1]) ? (std::abs(n[0]) < std::abs(n[2]) ? 0 : 2)
-                                                    : (std::abs(n[1]) < std::abs(n[2]) ? 1 : 2);
-  Vec3 e(0, 0, 0);
-  e[axis] = 1;
-  t1 = OpenMesh::cross(n, e).normalized();
-  t2 = OpenMesh::cross(n, t1);
-}
-
 // Least-squares fit of h = a x² + b xy + c y² (+ d x + e y with five or more samples: the linear
 // terms absorb a tilt of the estimated normal, which would otherwise bias a, b, c) over each
 // job's samples in its tangent frame, coordinates scaled by the RMS sample distance for
@@ -198,19 +188,27 @@ MESHPREP_LANE_CLONES
 void fit_paraboloids(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&out)[kLanes]) {
   const Lanes zero = {}, one = zero + 1;
   const double huge = std::numeric_limits<double>::max();
-  Vec3 t1[kLanes], t2[kLanes];
-  Lanes far2, ax, ay, az, bx, by, bz, cx, cy, cz, n_samples;
+  // Tangent frame (t1, t2, n) per lane: t1 = n × (the coordinate axis least aligned with n),
+  // normalised; t2 = n × t1.
+  Lanes far2, nx, ny, nz, ux, uy, uz, n_samples;
   std::size_t count = 0;
   for (int k = 0; k < kLanes; ++k) {
     const FitJob& j = job[k];
-    tangent_frame(j.n, t1[k], t2[k]);
+    const double a0 = std::abs(j.n[0]), a1 = std::abs(j.n[1]), a2 = std::abs(j.n[2]);
+    const int axis = a0 < a1 ? (a0 < a2 ? 0 : 2) : (a1 < a2 ? 1 : 2);
+    nx[k] = j.n[0], ny[k] = j.n[1], nz[k] = j.n[2];
+    ux[k] = axis == 0 ? 0 : axis == 1 ? -j.n[2] : j.n[1];
+    uy[k] = axis == 0 ? j.n[2] : axis == 1 ? 0 : -j.n[0];
+    uz[k] = axis == 0 ? -j.n[1] : axis == 1 ? j.n[0] : 0;
     far2[k] = j.far2;
-    ax[k] = t1[k][0], ay[k] = t1[k][1], az[k] = t1[k][2];
-    bx[k] = t2[k][0], by[k] = t2[k][1], bz[k] = t2[k][2];
-    cx[k] = -j.n[0], cy[k] = -j.n[1], cz[k] = -j.n[2];
     n_samples[k] = static_cast<double>(j.count);
     count = std::max(count, j.count);
   }
+  Lanes ulen;
+  lane_sqrt(ulen, ux * ux + uy * uy + uz * uz);
+  const Lanes t1x = ux / ulen, t1y = uy / ulen, t1z = uz / ulen;
+  const Lanes t2x = ny * t1z - nz * t1y, t2y = nz * t1x - nx * t1z, t2z = nx * t1y - ny * t1x;
+  Lanes ax = t1x, ay = t1y, az = t1z, bx = t2x, by = t2y, bz = t2z, cx = -nx, cy = -ny, cz = -nz;
   // Coordinates pre-scaled by the largest of the first three sample distances (any scale of the
   // right order avoids overflow and underflow of the fourth moments), folded into the frame; the
   // moments are rescaled to RMS-distance units afterwards, which gives the RMS-scaled system.
@@ -283,15 +281,17 @@ void fit_paraboloids(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&ou
   lane_sqrt(elen, ex * ex + ey * ey);
   const LaneMask has_dir = elen > 0;  // else umbilic: any tangent direction
   const Lanes exn = ex / elen, eyn = ey / elen;
-  const Lanes ux = has_dir ? exn : one, uy = has_dir ? eyn : zero;
+  const Lanes cu = has_dir ? exn : one, cv = has_dir ? eyn : zero;
+  // Directions in 3D: e1 = cu t1 + cv t2, e2 = n × e1.
+  const Lanes e1x = cu * t1x + cv * t2x, e1y = cu * t1y + cv * t2y, e1z = cu * t1z + cv * t2z;
+  const Lanes e2x = ny * e1z - nz * e1y, e2y = nz * e1x - nx * e1z, e2z = nx * e1y - ny * e1x;
   for (int k = 0; k < kLanes; ++k) {
     Principal& o = out[k];
     if (!valid[k] || !std::isfinite(k1[k]) || !std::isfinite(k2[k])) {
       o = {};
       continue;
     }
-    const Vec3 e1 = ux[k] * t1[k] + uy[k] * t2[k];
-    const Vec3 e2 = OpenMesh::cross(job[k].n, e1);
+    const Vec3 e1(e1x[k], e1y[k], e1z[k]), e2(e2x[k], e2y[k], e2z[k]);
     if (std::abs(k1[k]) >= std::abs(k2[k])) o = {k1[k], k2[k], e1, e2};
     else o = {k2[k], k1[k], e2, e1};
   }
@@ -513,22 +513,23 @@ CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face
                                  const std::vector<std::uint8_t>& edge_feature, int rings) {
   const std::size_t nv = mesh.n_vertices();
   CurvatureField field;
-  // 65 bytes per vertex of fresh memory: on 4 KiB pages its first-touch faults cost more than
-  // the whole fit on virtual machines, so the capacity is reserved and marked for huge pages
-  // before the zero-fill touches it.
-  auto prepare = [nv](auto& vec, auto value) {
-    vec.reserve(nv);
-    hint_huge_pages(vec.data(), nv * sizeof(value));
-    vec.assign(nv, value);
-  };
-  prepare(field.kmin, 0.0);
-  prepare(field.kmax, 0.0);
-  prepare(field.dmin, Vec3(0, 0, 0));
-  prepare(field.dmax, Vec3(0, 0, 0));
-  prepare(field.defined, std::uint8_t{0});
   if (nv == 0) return field;
   if (face_normals.size() < mesh.n_faces() || face_areas.size() < mesh.n_faces())
     throw Error(ExitCode::Processing, "curvature", "face normal/area arrays smaller than the face count");
+  // 65 bytes per vertex of fresh memory: on 4 KiB pages its first-touch faults cost more than
+  // the whole fit on virtual machines, so the capacity is reserved and marked for huge pages
+  // before anything touches it. The directions (48 of the 65 bytes) are not zero-filled here:
+  // Vec3's default constructor leaves them untouched, and the parallel pass writes every entry
+  // (zero first, then the kept fit), so their first touch is spread over the threads.
+  auto reserve = [nv](auto& vec) {
+    vec.reserve(nv);
+    hint_huge_pages(vec.data(), nv * sizeof(vec[0]));
+  };
+  reserve(field.kmin), field.kmin.assign(nv, 0.0);
+  reserve(field.kmax), field.kmax.assign(nv, 0.0);
+  reserve(field.defined), field.defined.assign(nv, 0);
+  reserve(field.dmin), field.dmin.resize(nv);
+  reserve(field.dmax), field.dmax.resize(nv);
   const Rings rg = build_rings(mesh, edge_feature);
   const Inputs in{rg, &mesh.point(VertexHandle(0)), face_normals, face_areas, std::clamp(rings, 1, 4), nv};
   // Scratch per worker thread, reused across chunks (constructing it per chunk cost as much as a
@@ -536,7 +537,10 @@ CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face
   tbb::enumerable_thread_specific<Workspace> scratch;
   parallel_for_range(nv, [&](std::size_t b, std::size_t e) {
     Workspace& ws = scratch.local();
-    for (std::size_t i = b; i < e; ++i) queue_vertex(in, static_cast<std::uint32_t>(i), ws, field);
+    for (std::size_t i = b; i < e; ++i) {
+      field.dmin[i] = field.dmax[i] = Vec3(0, 0, 0);  // before any fit of i is delivered
+      queue_vertex(in, static_cast<std::uint32_t>(i), ws, field);
+    }
     flush(ws, field);  // the chunk's vertices are written by this thread only
   }, 512);
   return field;
