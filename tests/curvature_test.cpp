@@ -5,10 +5,13 @@
 #include "pipeline/features.h"
 #include "tests/support/shapes.h"
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <numeric>
+#include <set>
 
 namespace meshprep {
 namespace {
@@ -141,6 +144,140 @@ TEST(Curvature, IsolatedVertexIsUndefined) {
   const FeaturesResult res = run(mesh, 2);
   EXPECT_EQ(res.curvature.undefined_vertices, 1u);
   EXPECT_EQ(res.curvature.vertices, mesh.n_vertices() - 1);
+}
+
+// The 2-ring fit against the same least-squares problem set up the plain way (circulator 2-ring
+// in a std::set, dense 5-column design matrix, Eigen QR) at every vertex of a torus (no umbilics,
+// both signs of Gaussian curvature, > 4096 vertices so the parallel path runs): the batched,
+// moment-based solve changes nothing but rounding. Also the torus's analytic curvatures:
+// κ = 1/r around the tube, cos v / (R + r cos v) along it.
+TEST(Curvature, MatchesDenseLeastSquaresOnTorus) {
+  const double R = 3, r = 1;
+  Mesh mesh = test::to_mesh(test::torus(R, r, 128, 48));
+  ASSERT_GT(mesh.n_vertices(), 4096u);
+  std::vector<Vec3> normals;
+  std::vector<double> areas;
+  compute_face_geometry(mesh, normals, areas);
+  const std::vector<std::uint8_t> none(mesh.n_edges(), 0);
+  const CurvatureField field = compute_curvature(mesh, normals, areas, none, 2);
+  double worst_ref = 0, worst_dir = 0, worst_kmax = 0, worst_kmin = 0;
+  for (auto v : mesh.vertices()) {
+    const auto i = static_cast<std::size_t>(v.idx());
+    std::set<int> ring;
+    for (auto w : mesh.vv_range(v)) {
+      ring.insert(w.idx());
+      for (auto x : mesh.vv_range(w)) ring.insert(x.idx());
+    }
+    ring.erase(v.idx());
+    Vec3 n(0, 0, 0);
+    for (auto f : mesh.vf_range(v)) n += areas[static_cast<std::size_t>(f.idx())] * normals[static_cast<std::size_t>(f.idx())];
+    n.normalize();
+    const Vec3 e = std::abs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    const Vec3 t1 = OpenMesh::cross(n, e).normalized(), t2 = OpenMesh::cross(n, t1);
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(ring.size()), 5);
+    Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
+    Eigen::Index row = 0;
+    for (int w : ring) {
+      const Vec3 d = mesh.point(VertexHandle(w)) - mesh.point(v);
+      const double x = OpenMesh::dot(d, t1), y = OpenMesh::dot(d, t2);
+      a.row(row) << x * x, x * y, y * y, x, y;
+      h[row++] = -OpenMesh::dot(d, n);
+    }
+    const Eigen::VectorXd c = a.colPivHouseholderQr().solve(h);
+    Eigen::Matrix2d shape;
+    shape << 2 * c[0], c[1], c[1], 2 * c[2];
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(shape);
+    const int big = std::abs(eig.eigenvalues()[1]) >= std::abs(eig.eigenvalues()[0]) ? 1 : 0;
+    const double kmax = eig.eigenvalues()[big], kmin = eig.eigenvalues()[1 - big];
+    const Vec3 dmax = eig.eigenvectors()(0, big) * t1 + eig.eigenvectors()(1, big) * t2;
+    ASSERT_TRUE(field.defined[i]);
+    worst_ref = std::max({worst_ref, std::abs(field.kmax[i] - kmax), std::abs(field.kmin[i] - kmin)});
+    worst_dir = std::max(worst_dir, 1 - std::abs(OpenMesh::dot(field.dmax[i], dmax)));
+    const Vec3 p = mesh.point(v);
+    const double cos_v = (std::hypot(p[0], p[1]) - R) / r;
+    worst_kmax = std::max(worst_kmax, std::abs(field.kmax[i] - 1 / r));
+    worst_kmin = std::max(worst_kmin, std::abs(field.kmin[i] - cos_v / (R + r * cos_v)));
+  }
+  EXPECT_LT(worst_ref, 3e-8);  // the fit's 1e-9 ridge; measured 5.3e-9
+  EXPECT_LT(worst_dir, 1e-9);
+  // Analytic, on this 128 × 48 tessellation (edges 0.13 r around the tube, up to 0.2 r along
+  // it): measured 0.0167 and 0.0042.
+  EXPECT_LT(worst_kmax, 0.02 / r);
+  EXPECT_LT(worst_kmin, 0.005 / r);
+}
+
+// Fits run several neighbourhoods side by side in SIMD lanes: a vertex's result must not depend
+// on which neighbourhoods share its batch. Renumbering the vertices (reversed order) changes
+// every batch; the curvatures agree to rounding (the sample order changes with the numbering).
+TEST(Curvature, ResultDoesNotDependOnBatchPartners) {
+  const TriangleSoup soup = test::cylinder(1.5, 0, 3, 64, 16);
+  TriangleSoup reversed = soup;
+  const std::size_t nv = soup.positions.size() / 3;
+  for (std::size_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) reversed.positions[3 * (nv - 1 - i) + k] = soup.positions[3 * i + k];
+  for (auto& t : reversed.triangles) t = static_cast<std::uint32_t>(nv - 1 - t);
+  auto field_of = [](const TriangleSoup& s, Mesh& mesh) {
+    mesh = test::to_mesh(s);
+    std::vector<Vec3> normals;
+    std::vector<double> areas;
+    compute_face_geometry(mesh, normals, areas);
+    std::vector<std::uint8_t> feature(mesh.n_edges(), 0);
+    for (auto e : mesh.edges()) feature[static_cast<std::size_t>(e.idx())] = mesh.is_boundary(e) || std::abs(mesh.calc_dihedral_angle(e)) > 0.5;
+    return compute_curvature(mesh, normals, areas, feature, 2);
+  };
+  Mesh ma, mb;
+  const CurvatureField a = field_of(soup, ma), b = field_of(reversed, mb);
+  ASSERT_EQ(ma.n_vertices(), nv);
+  ASSERT_EQ(mb.n_vertices(), nv);
+  double worst = 0;
+  for (std::size_t i = 0; i < nv; ++i) {
+    const std::size_t j = nv - 1 - i;
+    ASSERT_EQ(ma.point(VertexHandle(static_cast<int>(i))), mb.point(VertexHandle(static_cast<int>(j))));
+    EXPECT_EQ(a.defined[i], b.defined[j]);
+    worst = std::max({worst, std::abs(a.kmax[i] - b.kmax[j]), std::abs(a.kmin[i] - b.kmin[j])});
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+// Radial noise of ±0.2% of r on the icosphere (edge ≈ 0.08 r, so the noise is a third of the
+// height the curvature gives a 1-ring neighbour): the 2-ring fit averages it down, the 1-ring fit
+// (five or six samples for five unknowns) hardly. Mean and 95th percentile of |κ - 1/r| · r.
+TEST(Curvature, NoisySphereTwoRingsBeatOneRing) {
+  const double r = 2;
+  TriangleSoup s = test::sphere({0, 0, 0}, r, 4);
+  std::uint64_t state = 12345;
+  for (std::size_t i = 0; i < s.positions.size(); i += 3) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    const double u = static_cast<double>(state >> 11) * 0x1.0p-53 * 2 - 1;  // [-1, 1)
+    const double scale = 1 + 0.002 * u;
+    for (int k = 0; k < 3; ++k) s.positions[i + static_cast<std::size_t>(k)] *= scale;
+  }
+  Mesh mesh = test::to_mesh(s);
+  std::vector<Vec3> normals;
+  std::vector<double> areas;
+  compute_face_geometry(mesh, normals, areas);
+  const std::vector<std::uint8_t> none(mesh.n_edges(), 0);
+  auto errors = [&](int rings) {
+    const CurvatureField f = compute_curvature(mesh, normals, areas, none, rings);
+    std::vector<double> e;
+    for (std::size_t i = 0; i < f.kmax.size(); ++i) {
+      e.push_back(std::abs(f.kmax[i] - 1 / r) * r);
+      e.push_back(std::abs(f.kmin[i] - 1 / r) * r);
+    }
+    std::sort(e.begin(), e.end());
+    return std::pair{std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size()), e[e.size() * 95 / 100]};
+  };
+  const auto [mean1, p95_1] = errors(1);
+  const auto [mean2, p95_2] = errors(2);
+  RecordProperty("mean_rel_error_1ring", std::to_string(mean1));
+  RecordProperty("mean_rel_error_2rings", std::to_string(mean2));
+  RecordProperty("p95_rel_error_1ring", std::to_string(p95_1));
+  RecordProperty("p95_rel_error_2rings", std::to_string(p95_2));
+  EXPECT_LT(mean2, 0.5 * mean1);
+  EXPECT_LT(p95_2, 0.5 * p95_1);
+  // Measured: mean 0.46 (1 ring) vs 0.12 (2 rings), 95th percentile 1.09 vs 0.28.
+  EXPECT_LT(mean2, 0.15);
+  EXPECT_LT(p95_2, 0.35);
 }
 
 }  // namespace
