@@ -59,9 +59,11 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
   r.offset = make_buffer<std::uint32_t>(nv + 1);
   r.offset[0] = 0;
   const Buffer<std::uint8_t> feature_vertex = make_buffer<std::uint8_t>(nv);
-  auto stop = [&](HalfedgeHandle h) {
-    return edge_feature[static_cast<std::size_t>(h.idx()) >> 1] || mesh.is_boundary(mesh.edge_handle(h));
-  };
+  // Circulation by h -> opposite(prev(h)): the edge of spoke k is a boundary edge when spoke k's
+  // face or spoke k-1's face is missing (the opposite of spoke k is prev of spoke k-1, in spoke
+  // k-1's face), so one face lookup per spoke decides it; spoke 0 looks at its opposite itself
+  // (also right for a fan cut at kMaxSpokes).
+  const std::uint8_t* const feature_edge = edge_feature.data();
   parallel_for_each_index(nv, [&](std::size_t i) {
     const VertexHandle v(static_cast<int>(i));
     if (mesh.status(v).deleted() || mesh.is_isolated(v)) {
@@ -69,12 +71,15 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
       feature_vertex[i] = 0;
       return;
     }
+    const HalfedgeHandle h0 = mesh.halfedge_handle(v);
+    HalfedgeHandle h = h0;
     std::uint32_t n = 0;
-    std::uint8_t feature = 0;
-    for (auto h : mesh.voh_range(v)) {
-      n += n < kMaxSpokes;
-      feature |= static_cast<std::uint8_t>(stop(h));
-    }
+    bool feature = !mesh.face_handle(mesh.opposite_halfedge_handle(h0)).is_valid();
+    do {
+      feature |= feature_edge[static_cast<std::size_t>(h.idx()) >> 1] != 0 || !mesh.face_handle(h).is_valid();
+      ++n;
+      h = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(h));
+    } while (h != h0 && n < kMaxSpokes);
     r.offset[i + 1] = n;
     feature_vertex[i] = feature;
   });
@@ -87,10 +92,14 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
     if (s == e) return;
     const HalfedgeHandle h0 = mesh.halfedge_handle(VertexHandle(static_cast<int>(i)));
     HalfedgeHandle h = h0;
+    int prev_face = mesh.face_handle(mesh.opposite_halfedge_handle(h0)).idx();
     do {
       const auto u = static_cast<std::uint32_t>(mesh.to_vertex_handle(h).idx());
-      r.spoke[s] = u | (stop(h) ? kStopBit : 0u) | (feature_vertex[u] ? kFeatureBit : 0u);
-      r.face[s] = mesh.face_handle(h).idx();
+      const int f = mesh.face_handle(h).idx();
+      const bool stop = feature_edge[static_cast<std::size_t>(h.idx()) >> 1] != 0 || f < 0 || prev_face < 0;
+      r.spoke[s] = u | (stop ? kStopBit : 0u) | (feature_vertex[u] ? kFeatureBit : 0u);
+      r.face[s] = f;
+      prev_face = f;
       ++s;
       h = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(h));
     } while (h != h0 && s < e);
