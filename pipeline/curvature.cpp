@@ -47,6 +47,7 @@ struct Rings {
   Buffer<std::uint32_t> offset;  // n_vertices + 1
   Buffer<std::uint32_t> spoke;   // far vertex | kStopBit | kFeatureBit
   Buffer<std::int32_t> face;     // face left of the outgoing halfedge, -1 on a boundary gap
+  Buffer<std::uint8_t> feature_vertex;  // 1: some spoke of the vertex has kStopBit
 };
 
 Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_feature) {
@@ -58,7 +59,8 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
   Rings r;
   r.offset = make_buffer<std::uint32_t>(nv + 1);
   r.offset[0] = 0;
-  const Buffer<std::uint8_t> feature_vertex = make_buffer<std::uint8_t>(nv);
+  r.feature_vertex = make_buffer<std::uint8_t>(nv);
+  std::uint8_t* const feature_vertex = r.feature_vertex.get();
   // Circulation by h -> opposite(prev(h)): the edge of spoke k is a boundary edge when spoke k's
   // face or spoke k-1's face is missing (the opposite of spoke k is prev of spoke k-1, in spoke
   // k-1's face), so one face lookup per spoke decides it; spoke 0 looks at its opposite itself
@@ -481,11 +483,12 @@ void queue_vertex(const Inputs& in, std::uint32_t v, Workspace& ws, CurvatureFie
   const std::uint32_t base = rg.offset[v];
   const std::size_t S = rg.offset[v + 1] - base;
   if (S == 0) return;  // deleted or isolated
+  if (!rg.feature_vertex[v]) return queue_sector(in, v, 0, S, ws, field);
   auto stop = [&](std::size_t k) { return (rg.spoke[base + k] & kStopBit) != 0; };
-  std::size_t first_feature = S;
-  for (std::size_t k = 0; k < S; ++k)
-    if (stop(k)) { first_feature = k; break; }
+  std::size_t first_feature = 0;
+  while (first_feature < S && !stop(first_feature)) ++first_feature;
   if (first_feature == S) return queue_sector(in, v, 0, S, ws, field);
+  // Sectors between consecutive feature spokes, starting at the first one.
   std::size_t start = first_feature;
   for (std::size_t step = 1; step <= S; ++step) {
     const std::size_t k = (first_feature + step) % S;
