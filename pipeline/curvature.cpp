@@ -7,9 +7,11 @@
 // line vertex at the rim of a blend carries the blend's curvature, not the crease's).
 // Hot loop: the one-rings are flattened once into CSR arrays (spoke = far vertex with a
 // stop-edge and a feature-vertex bit, plus the spoke's face), so the k-ring walk reads
-// contiguous arrays instead of halfedge circulators; the normal equations are built from the
-// 12 distinct moments and solved by an unpivoted fixed-size LDLᵀ (the ridge keeps them SPD);
-// per-thread scratch reused across chunks, CSR arrays on huge pages, no allocation per vertex.
+// contiguous arrays instead of halfedge circulators, and dedups by a per-thread stamp array
+// (no set to clear). Neighbourhoods are queued four at a time and fitted side by side, one per
+// SIMD lane: the normal equations from the 12 distinct moments, solved by an unpivoted fixed-size
+// LDLᵀ (the ridge keeps them SPD), all in lanes. Per-thread scratch, CSR arrays and outputs on
+// huge pages, no allocation per vertex. Summary and properties: curvature_stats.cpp.
 #include "pipeline/curvature.h"
 
 #include "pipeline/core/error.h"
@@ -17,7 +19,6 @@
 #include "pipeline/core/parallel.h"
 
 #include <tbb/enumerable_thread_specific.h>
-
 
 #include <algorithm>
 #include <cmath>
@@ -112,8 +113,9 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
 // The fit runs kLanes neighbourhoods side by side, one per SIMD lane (GCC/Clang vector
 // extension): the per-fit part (frame, scaling, the 5×5 solve and the eigenvectors: a chain of
 // divisions and square roots) and the moment sums then cost one instruction per kLanes fits.
-// Built twice on x86-64 (AVX2 and baseline, picked once at load time): lanes never mix and no
-// FMA is used, so both give the same bits, and a fit's result does not depend on its partners.
+// Built twice on x86-64 (AVX2 and baseline, picked once at load time): lanes never mix and
+// neither build can contract into FMA (AVX2 does not include it), so both give the same bits,
+// and a fit's result does not depend on its partners.
 // Vectors are passed by reference only (by value they would change the ABI between the clones).
 constexpr int kLanes = 4;
 using Lanes = double __attribute__((vector_size(8 * kLanes)));
@@ -365,7 +367,8 @@ std::size_t expand_rings(const Inputs& in, std::uint32_t v, std::uint32_t* sampl
     for (std::size_t j = 0; j < front_count; ++j) {
       const std::uint32_t w = front[j], begin = offset[w], end = offset[w + 1];
       if (count + (end - begin) > kMaxSamples) {
-        for (std::uint32_t k = begin; k < end && count < kMaxSamples; ++k) {
+        for (std::uint32_t k = begin; k < end; ++k) {
+          if (count >= kMaxSamples) return count;
           const std::uint32_t s = spoke[k], u = s & kIndexMask;
           const std::size_t fresh = stamp[u] != token;
           stamp[u] = token;
@@ -374,7 +377,7 @@ std::size_t expand_rings(const Inputs& in, std::uint32_t v, std::uint32_t* sampl
           next[next_count] = u;
           next_count += fresh & ~(s >> 30) & 1u;  // new and not a feature vertex (kFeatureBit)
         }
-        return count;
+        continue;
       }
       if (last) {
         for (std::uint32_t k = begin; k < end; ++k) {
@@ -500,26 +503,6 @@ void queue_vertex(const Inputs& in, std::uint32_t v, Workspace& ws, CurvatureFie
 
 }  // namespace
 
-void compute_face_geometry(const Mesh& mesh, std::vector<Vec3>& normals, std::vector<double>& areas) {
-  const std::size_t nf = mesh.n_faces();
-  normals.assign(nf, Vec3(0, 0, 0));
-  areas.assign(nf, 0.0);
-  parallel_for_each_index(nf, [&](std::size_t i) {
-    const FaceHandle f(static_cast<int>(i));
-    if (mesh.status(f).deleted()) return;
-    const HalfedgeHandle h = mesh.halfedge_handle(f);
-    const Vec3& a = mesh.point(mesh.from_vertex_handle(h));
-    const Vec3& b = mesh.point(mesh.to_vertex_handle(h));
-    const Vec3& c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
-    const Vec3 cr = OpenMesh::cross(b - a, c - a);
-    const double len = cr.norm();
-    if (len > 0 && std::isfinite(len)) {
-      normals[i] = cr / len;
-      areas[i] = 0.5 * len;
-    }
-  });
-}
-
 CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face_normals,
                                  const std::vector<double>& face_areas,
                                  const std::vector<std::uint8_t>& edge_feature, int rings) {
@@ -556,72 +539,6 @@ CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face
     flush(ws, field);  // the chunk's vertices are written by this thread only
   }, 512);
   return field;
-}
-
-namespace {
-double percentile(std::vector<double>& v, double q) {
-  if (v.empty()) return 0;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-void add_to_histogram(ValueHistogram& h, double x) {
-  const double t = h.bin_width > 0 ? (x - h.lo) / h.bin_width : 0;
-  const auto last = static_cast<double>(h.counts.size() - 1);
-  ++h.counts[static_cast<std::size_t>(std::clamp(std::floor(t), 0.0, last))];
-}
-}  // namespace
-
-CurvatureStats curvature_stats(const CurvatureField& field, int bins) {
-  CurvatureStats s;
-  const std::size_t nbins = static_cast<std::size_t>(std::max(bins, 1));
-  std::vector<double> abs_kmax, ratio;
-  bool first = true;
-  for (std::size_t i = 0; i < field.defined.size(); ++i) {
-    if (!field.defined[i]) continue;
-    const double kx = field.kmax[i], kn = field.kmin[i];
-    if (first) {
-      s.kmax_min = s.kmax_max = kx;
-      s.kmin_min = s.kmin_max = kn;
-      first = false;
-    }
-    s.kmax_min = std::min(s.kmax_min, kx); s.kmax_max = std::max(s.kmax_max, kx);
-    s.kmin_min = std::min(s.kmin_min, kn); s.kmin_max = std::max(s.kmin_max, kn);
-    abs_kmax.push_back(std::abs(kx));
-    if (kx != 0) ratio.push_back(kn / kx);
-  }
-  s.vertices = abs_kmax.size();
-  for (std::size_t i = 0; i < field.defined.size(); ++i) s.undefined_vertices += !field.defined[i];
-  std::vector<double> ratio_copy = ratio, abs_copy = abs_kmax;
-  s.abs_kmax_p50 = percentile(abs_copy, 0.50);
-  s.abs_kmax_p95 = percentile(abs_copy, 0.95);
-  s.abs_kmax_p99 = percentile(abs_copy, 0.99);
-  s.ratio_p50 = percentile(ratio_copy, 0.50);
-  const double K = s.abs_kmax_p99 > 0 ? s.abs_kmax_p99 : 1.0;
-  s.kmax = {-K, 2 * K / static_cast<double>(nbins), std::vector<std::uint64_t>(nbins, 0)};
-  s.ratio = {-1.0, 2.0 / static_cast<double>(nbins), std::vector<std::uint64_t>(nbins, 0)};
-  for (std::size_t i = 0; i < field.defined.size(); ++i)
-    if (field.defined[i]) add_to_histogram(s.kmax, field.kmax[i]);
-  for (double r : ratio) add_to_histogram(s.ratio, r);
-  return s;
-}
-
-void store_curvature(Mesh& mesh, const CurvatureField& field) {
-  OpenMesh::VPropHandleT<double> kmin, kmax;
-  OpenMesh::VPropHandleT<Vec3> dmin, dmax;
-  if (!mesh.get_property_handle(kmin, kVertexKmin)) mesh.add_property(kmin, kVertexKmin);
-  if (!mesh.get_property_handle(kmax, kVertexKmax)) mesh.add_property(kmax, kVertexKmax);
-  if (!mesh.get_property_handle(dmin, kVertexDmin)) mesh.add_property(dmin, kVertexDmin);
-  if (!mesh.get_property_handle(dmax, kVertexDmax)) mesh.add_property(dmax, kVertexDmax);
-  auto& kn = mesh.property(kmin).data_vector();
-  auto& kx = mesh.property(kmax).data_vector();
-  auto& dn = mesh.property(dmin).data_vector();
-  auto& dx = mesh.property(dmax).data_vector();
-  const std::size_t n = std::min(kn.size(), field.kmin.size());
-  std::copy_n(field.kmin.begin(), n, kn.begin());
-  std::copy_n(field.kmax.begin(), n, kx.begin());
-  std::copy_n(field.dmin.begin(), n, dn.begin());
-  std::copy_n(field.dmax.begin(), n, dx.begin());
 }
 
 }  // namespace meshprep
