@@ -1,9 +1,10 @@
 // Feature detection and curvature on a ~1M-face mesh, meshprep next to the peers in the same run:
 //  - dihedral pass: meshprep's flat parallel edge classification (face normals precomputed once)
 //    vs OpenMesh's own per-edge loop (`mesh.calc_dihedral_angle(e)` over all edges);
-//  - curvature: meshprep's compute_curvature (flat, parallel) vs a plain per-vertex
-//    implementation of the same fit written the usual OpenMesh way (circulators, a std::set
-//    neighbourhood and an Eigen dynamic least-squares solve per vertex, serial).
+//  - curvature: meshprep's compute_curvature (flat, parallel; also on one thread, the per-core
+//    rate, which other load on the machine distorts less) vs a plain per-vertex implementation
+//    of the same fit written the usual OpenMesh way (circulators, a std::set neighbourhood and an
+//    Eigen dynamic least-squares solve per vertex, serial).
 // Best of N runs each. Usage: features_bench [faces_millions=1] [runs=5]
 #include <algorithm>
 #include <chrono>
@@ -17,6 +18,7 @@
 #include <time.h>
 
 #include <Eigen/Dense>
+#include <tbb/global_control.h>
 #include <tbb/info.h>
 
 #include "tests/support/shapes.h"
@@ -149,6 +151,12 @@ int main(int argc, char** argv) {
   CurvatureField field;
   const double t_c1 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 1); });
   const double cpu_c1 = g_best_cpu;
+  double t_c2_serial = 0, cpu_c2_serial = 0;
+  {
+    const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+    t_c2_serial = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); });
+    cpu_c2_serial = g_best_cpu;
+  }
   const double t_c2 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); });
   const double cpu_c2 = g_best_cpu;
   std::vector<double> plain_kmax;
@@ -162,6 +170,8 @@ int main(int argc, char** argv) {
   row("meshprep compute_curvature, 1 ring", t_c1, nvert, "vertices", g_threads);
   g_best_cpu = cpu_c2;
   row("meshprep compute_curvature, 2 rings (default)", t_c2, nvert, "vertices", g_threads);
+  g_best_cpu = cpu_c2_serial;
+  row("meshprep compute_curvature, 2 rings, 1 thread", t_c2_serial, nvert, "vertices", 1);
   g_best_cpu = cpu_plain;
   row("plain per-vertex OpenMesh + Eigen, 2 rings (serial)", t_plain, nvert, "vertices", 1);
   std::printf("  ratio (wall): %.1fx (2 rings)\n", t_plain / t_c2);

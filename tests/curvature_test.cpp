@@ -239,9 +239,10 @@ TEST(Curvature, ResultDoesNotDependOnBatchPartners) {
   EXPECT_LT(worst, 1e-12);
 }
 
-// Radial noise of ±0.2% of r on the icosphere (edge ≈ 0.08 r, so the noise is a third of the
-// height the curvature gives a 1-ring neighbour): the 2-ring fit averages it down, the 1-ring fit
-// (five or six samples for five unknowns) hardly. Mean and 95th percentile of |κ - 1/r| · r.
+// Radial noise of ±0.2% of r on the icosphere (edge ≈ 0.08 r: the noise reaches 60% of the
+// height 0.0032 r the curvature gives a 1-ring neighbour): the 2-ring fit averages it down, the
+// 1-ring fit (five or six samples for five unknowns) hardly. Mean and 95th percentile of
+// |κ - 1/r| · r.
 TEST(Curvature, NoisySphereTwoRingsBeatOneRing) {
   const double r = 2;
   TriangleSoup s = test::sphere({0, 0, 0}, r, 4);
