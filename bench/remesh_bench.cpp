@@ -5,7 +5,8 @@
 // Inputs: a torus made in code (~1M faces by default), fandisk and 091_wheel_assembly_part
 // (shared meshes), and an aliased box (marching tetrahedra, chamfered edges; there also the area
 // share whose normal is more than 5° off the exact box normals).
-// Usage: remesh_bench [torus_nu=1000 (torus of nu x nu/2 quads)] [iterations=5] [skip_cgal_torus=0]
+// Usage: remesh_bench [torus_nu=1000 (torus of nu x nu/2 quads)] [iterations=5] [skip_cgal=0 (1: not on the torus, 2: nowhere)]
+//                     [only=(all): run only the inputs whose name contains this, e.g. wheel]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/detect_features.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
@@ -144,6 +145,7 @@ void bench(const std::string& name, const TriangleSoup& in, double L, int iterat
   const ReferenceSurface ref(in.positions, in.triangles);
   const Row mp = run_meshprep(in, L, iterations, ref, box);
   print(mp);
+  if (!cgal) std::printf("  per 1M output faces: meshprep %.3f s/it\n", mp.per_iteration_s * 1e6 / double(mp.faces));
   if (cgal) {
     const Row cg = run_cgal(in, L, iterations, ref, box);
     print(cg);
@@ -172,20 +174,28 @@ double diagonal(const TriangleSoup& s) { return bbox_diagonal(build_mesh(s)); }
 int main(int argc, char** argv) {
   const int torus_nu = argc > 1 ? std::max(8, std::atoi(argv[1])) : 1000;
   const int iterations = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
-  const bool cgal_torus = !(argc > 3 && std::atoi(argv[3]) != 0);
-  const TriangleSoup torus = test::torus(3, 1, torus_nu, torus_nu / 2);
-  bench("torus (generated)", torus, mean_edge(torus), iterations, cgal_torus);
-  const TriangleSoup box = test::aliased_box(0, 1, 48, 0.37);
-  bench("aliased box (marching tetrahedra, 48^3 cells)", box, 0.02, iterations, true, true);
+  const int skip_cgal = argc > 3 ? std::atoi(argv[3]) : 0;
+  const bool cgal_torus = skip_cgal == 0, cgal_others = skip_cgal < 2;
+  const std::string only = argc > 4 ? argv[4] : "";
+  auto wanted = [&](const std::string& name) { return only.empty() || name.find(only) != std::string::npos; };
+  if (wanted("torus")) {
+    const TriangleSoup torus = test::torus(3, 1, torus_nu, torus_nu / 2);
+    bench("torus (generated)", torus, mean_edge(torus), iterations, cgal_torus);
+  }
+  if (wanted("box")) {
+    const TriangleSoup box = test::aliased_box(0, 1, 48, 0.37);
+    bench("aliased box (marching tetrahedra, 48^3 cells)", box, 0.02, iterations, cgal_others, true);
+  }
   const std::filesystem::path dir(MESHPREP_SHARED_MESHES_DIR);
   for (const char* name : {"fandisk.off", "091_wheel_assembly_part.stl"}) {
+    if (!wanted(name)) continue;
     const std::filesystem::path path = dir / name;
     if (!std::filesystem::exists(path)) {
       std::printf("%s: absent, skipped\n", path.c_str());
       continue;
     }
     const TriangleSoup s = io::read_mesh(path);
-    bench(name, s, 0.01 * diagonal(s), iterations, true);
+    bench(name, s, 0.01 * diagonal(s), iterations, cgal_others);
   }
   return 0;
 }

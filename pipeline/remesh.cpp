@@ -171,14 +171,16 @@ void mesh_stats(const State& s, RemeshResult& r) {
   for (auto v : m.vertices()) r.corners += s.fixed(v);
 }
 
-// With `hint` (a face of `ref` near each vertex: the last projection), queries start from it; the
-// answers are the same, only cheaper.
-double max_distance(const Mesh& m, const ReferenceSurface& ref, const OpenMesh::VPropHandleT<std::uint32_t>* hint) {
+// With `walk` (over `ref`, whose faces the hint_face property indexes: the last projections),
+// each vertex's query is a local walk from its hint and each face centroid's from its first
+// vertex's answer (the same closest points as Embree's unless the reference comes back within
+// a twentieth of a face's altitude, see ReferenceWalk); without, plain Embree queries.
+double max_distance(const Mesh& m, const ReferenceSurface& ref, const ReferenceWalk* walk,
+                    const OpenMesh::VPropHandleT<std::uint32_t>& hint) {
   const std::size_t nf = m.n_faces(), nv = m.n_vertices();
-  auto query = [&](const Vec3& p, VertexHandle near) {
-    ReferenceSurface::QueryOptions o;
-    if (hint) o.hint_face = m.property(*hint, near);
-    return ref.closest_point(p, o).distance;
+  std::vector<std::uint32_t> vface(walk ? nv : 0, ~0u);
+  auto query = [&](const Vec3& p, std::uint32_t start) {
+    return walk ? walk->closest_point(p, start, nullptr) : ref.closest_point(p);
   };
   const double dv = parallel_reduce_range(
       nv, 0.0,
@@ -186,7 +188,9 @@ double max_distance(const Mesh& m, const ReferenceSurface& ref, const OpenMesh::
         double d = 0;
         for (std::size_t i = b; i < e; ++i) {
           const VertexHandle v(static_cast<int>(i));
-          d = std::max(d, query(m.point(v), v));
+          const ClosestPoint cp = query(m.point(v), walk ? m.property(hint, v) : ~0u);
+          if (walk) vface[i] = cp.face;
+          d = std::max(d, cp.distance);
         }
         return d;
       },
@@ -202,7 +206,7 @@ double max_distance(const Mesh& m, const ReferenceSurface& ref, const OpenMesh::
             if (!first.is_valid()) first = v;
             c += m.point(v);
           }
-          d = std::max(d, query(c / 3.0, first));
+          d = std::max(d, query(c / 3.0, walk ? vface[std::size_t(first.idx())] : ~0u).distance);
         }
         return d;
       },
@@ -281,6 +285,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   mesh.add_property(s.hint_face);
   mesh.add_property(s.hint_segment);
   s.ref = projection.get();
+  s.walk.build(*s.ref);
 
   // Sizes.
   if (params.adaptive) {
@@ -323,14 +328,22 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   build_segments(s);
   r.setup_time_s = now_s() - t0 - r.recover_time_s;
 
+  std::size_t deleted_vertices = 0;
   for (int it = 0; it < params.iterations; ++it) {
     ctx.check_cancel();
     double t = now_s();
     r.splits += split_long_edges(s);
     r.split_time_s += now_s() - t;
     t = now_s();
-    r.collapses += collapse_short_edges(s);
-    mesh.garbage_collection();
+    const std::size_t collapsed = collapse_short_edges(s);
+    r.collapses += collapsed;
+    // Every phase skips deleted elements; compacting costs a pass over all elements and their
+    // properties, worth it only when many went (the first rounds), and once at the end.
+    deleted_vertices += collapsed;
+    if (deleted_vertices > mesh.n_vertices() / 50) {
+      mesh.garbage_collection();
+      deleted_vertices = 0;
+    }
     r.collapse_time_s += now_s() - t;
     t = now_s();
     r.flips += flip_to_valence(s);
@@ -343,10 +356,11 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     ctx.progress("remesh", double(it + 1) / params.iterations);
   }
 
+  if (deleted_vertices > 0) mesh.garbage_collection();
   mesh_stats(s, r);
   r.faces_out = mesh.n_faces();
   r.vertices_out = mesh.n_vertices();
-  r.max_distance = max_distance(mesh, *measure, measure == projection ? &s.hint_face : nullptr);
+  r.max_distance = max_distance(mesh, *measure, measure == projection ? &s.walk : nullptr, s.hint_face);
   mesh.remove_property(s.size);
   mesh.remove_property(s.hint_face);
   mesh.remove_property(s.hint_segment);

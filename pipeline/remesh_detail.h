@@ -25,6 +25,41 @@ struct FeatureSegments {
   int find(const Vec3& p, const Vec3& dir) const;
 };
 
+// Closest points on the reference by a local walk from the face a vertex projected to last time
+// (remesh_project.cpp): over the faces around the current face's corners (a vertex -> faces
+// table of the reference), downhill in distance, ties by the preferred normal.
+struct ReferenceWalk {
+  static constexpr int kMaxSteps = 64;
+  // walk_only: the walk's answer is taken without Embree when it converged and its distance is
+  // within this share of its face's smallest altitude (then it is Embree's answer unless the
+  // reference comes back within that distance). Walk + Embree always (walk_only false) is exact
+  // but cost more than Embree from the stale hint alone on the 1M torus (relax 8.5 vs 6.4 s CPU).
+  static constexpr double kCertificate = 0.05;
+  const ReferenceSurface* ref = nullptr;
+  std::vector<std::uint32_t> first, faces;  // faces around reference vertex v: faces[first[v] .. first[v + 1])
+  std::vector<double> min_altitude;         // per reference face
+  bool walk_only = true;
+  struct Walk {
+    ClosestPoint cp;
+    bool converged = false;  // a local minimum within kMaxSteps
+  };
+  void build(const ReferenceSurface& r);
+  // The walk alone from face `start` (< face count).
+  Walk walk(const Vec3& p, std::uint32_t start, const Vec3* preferred) const;
+  // The closest point: the walk from `hint` (~0u = none: Embree alone), then Embree seeded by the
+  // walk's face (exact: the same answer as ReferenceSurface::closest_point), or the walk alone
+  // when walk_only and its certificate holds.
+  ClosestPoint closest_point(const Vec3& p, std::uint32_t hint, const Vec3* preferred) const;
+};
+
+// Per-round arrays of relax_and_project, kept across rounds.
+struct RelaxBuffers {
+  std::vector<int> fv;  // 3 vertex indices per face (-1 first: deleted)
+  std::vector<Vec3> fnormal, fcentroid, pos;
+  std::vector<double> farea;
+  std::vector<std::uint8_t> revert;
+};
+
 struct State {
   Mesh& mesh;
   const RemeshParams& params;
@@ -37,6 +72,8 @@ struct State {
   OpenMesh::VPropHandleT<int> hint_segment;
   const ReferenceSurface* ref = nullptr;
   std::shared_ptr<const ReferenceSurface> own_ref;
+  ReferenceWalk walk;  // over *ref
+  RelaxBuffers relax;
   FeatureSegments segments;
   RemeshResult* result = nullptr;
 

@@ -30,16 +30,29 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
 std::size_t split_long_edges(State& s) {
   Mesh& m = s.mesh;
   std::size_t total = 0;
-  for (int pass = 0; pass < 32; ++pass) {
+  // A split changes no other existing edge, so the long edges of a pass are known up front: all
+  // edges (tested in parallel) in the first pass, then only the halves of the edges split in the
+  // previous pass and the edges it created. Same order, same result as testing every edge.
+  auto is_long = [&](EdgeHandle e) {
+    if (m.status(e).deleted()) return false;
+    const HalfedgeHandle h = m.halfedge_handle(e, 0);
+    const double len = (m.point(m.from_vertex_handle(h)) - m.point(m.to_vertex_handle(h))).norm();
+    return len > 4.0 / 3.0 * s.edge_target(h);
+  };
+  std::vector<std::uint8_t> flag(m.n_edges());
+  parallel_for_each_index(m.n_edges(), [&](std::size_t i) { flag[i] = is_long(EdgeHandle(static_cast<int>(i))); });
+  std::vector<int> todo, split_now;
+  for (std::size_t i = 0; i < flag.size(); ++i)
+    if (flag[i]) todo.push_back(int(i));
+  for (int pass = 0; pass < 32 && !todo.empty(); ++pass) {
     std::size_t done = 0;
     const std::size_t ne = m.n_edges();
-    for (std::size_t i = 0; i < ne; ++i) {
-      const EdgeHandle e(static_cast<int>(i));
-      if (m.status(e).deleted()) continue;
+    split_now.clear();
+    for (const int ei : todo) {
+      const EdgeHandle e(ei);
+      if (!is_long(e)) continue;
       const HalfedgeHandle h = m.halfedge_handle(e, 0);
       const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
-      const double len = (m.point(a) - m.point(b)).norm();
-      if (!(len > 4.0 / 3.0 * s.edge_target(h))) continue;
       const bool feat = s.is_feature(e);
       const int line = s.line.is_valid() ? m.property(s.line, e) : -1;
       // Regions of the two faces and their opposite vertices, to label the four new faces.
@@ -72,10 +85,12 @@ std::size_t split_long_edges(State& s) {
           m.property(s.region, f) = has_c0 ? r0 : r1;
         }
       }
+      split_now.push_back(ei);
       ++done;
     }
     total += done;
-    if (!done) break;
+    todo.swap(split_now);
+    for (std::size_t i = ne; i < m.n_edges(); ++i) todo.push_back(int(i));
   }
   return total;
 }
@@ -139,13 +154,76 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
   return true;
 }
 
+// The cheap part of collapse_ok for every halfedge, in parallel and read-only: the edge is
+// shorter than 4/5 L, the endpoint classes and the boundary allow the direction, and no new edge
+// gets longer than 4/3 L. One circulation per vertex (its ring kept on the stack).
+std::vector<std::uint8_t> collapse_prefilter(const State& s) {
+  const Mesh& m = s.mesh;
+  std::vector<std::uint8_t> may(m.n_halfedges(), 0);
+  parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
+    const VertexHandle v0(static_cast<int>(i));
+    if (m.status(v0).deleted() || m.is_isolated(v0)) return;
+    const VertexClass c0 = s.cls(v0);
+    if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd) return;
+    constexpr int kRing = 48;
+    VertexHandle ring[kRing];
+    int n = 0;
+    for (auto oh : m.voh_range(v0)) {
+      if (n == kRing) { n = -1; break; }
+      ring[n++] = m.to_vertex_handle(oh);
+    }
+    const bool boundary = m.is_boundary(v0);
+    for (auto oh : m.voh_range(v0)) {
+      const EdgeHandle e = m.edge_handle(oh);
+      const HalfedgeHandle h = m.halfedge_handle(e, 0);
+      const double target = s.edge_target(h);
+      const double len = (m.point(m.from_vertex_handle(h)) - m.point(m.to_vertex_handle(h))).norm();
+      if (!(len < 0.8 * target)) continue;
+      const VertexHandle v1 = m.to_vertex_handle(oh);
+      if (c0 == VertexClass::Line && (!s.is_feature(e) || s.cls(v1) == VertexClass::Smooth)) continue;
+      if (boundary && !m.is_boundary(e)) continue;
+      bool ok = true;
+      if (n > 0) {
+        const double hi = 4.0 / 3.0 * target, hi2 = hi * hi;
+        const Vec3 p1 = m.point(v1);
+        for (int k = 0; k < n && ok; ++k) ok = ring[k] == v1 || !((m.point(ring[k]) - p1).sqrnorm() > hi2);
+      }
+      may[std::size_t(oh.idx())] = ok;
+    }
+  });
+  return may;
+}
+
+// Marks the edges whose collapse verdict a collapse into v1 (vl, vr: the vertices opposite the
+// collapsed edge) may have changed: the edges at v1 and its neighbours (their rings, lengths and
+// flags changed) and the edges of the faces at vl and vr (whose valence dropped).
+void mark_after_collapse(const Mesh& m, VertexHandle v1, const VertexHandle (&opp)[2], std::vector<std::uint8_t>& dirty) {
+  auto edges_at = [&](VertexHandle v) {
+    for (auto oh : m.voh_range(v)) dirty[std::size_t(m.edge_handle(oh).idx())] = 1;
+  };
+  edges_at(v1);
+  for (auto w : m.vv_range(v1)) edges_at(w);
+  for (const VertexHandle x : opp) {
+    if (!x.is_valid() || m.status(x).deleted()) continue;
+    for (auto oh : m.voh_range(x))
+      if (const HalfedgeHandle n = m.next_halfedge_handle(oh); m.face_handle(oh).is_valid())
+        dirty[std::size_t(m.edge_handle(n).idx())] = 1;
+  }
+}
+
 }  // namespace
 
+// Serial in edge order, as Botsch & Kobbelt; the edges that cannot pass (collapse_prefilter) are
+// skipped unless a collapse before them changed their neighbourhood (mark_after_collapse), so the
+// result is the same as testing every edge in full.
 std::size_t collapse_short_edges(State& s) {
   Mesh& m = s.mesh;
   std::size_t done = 0;
   const std::size_t ne = m.n_edges();
+  const std::vector<std::uint8_t> may = collapse_prefilter(s);
+  std::vector<std::uint8_t> dirty(ne, 0);
   for (std::size_t i = 0; i < ne; ++i) {
+    if (!may[2 * i] && !may[2 * i + 1] && !dirty[i]) continue;
     const EdgeHandle e(static_cast<int>(i));
     if (m.status(e).deleted()) continue;
     HalfedgeHandle h = m.halfedge_handle(e, 0);
@@ -182,62 +260,89 @@ std::size_t collapse_short_edges(State& s) {
       m.property(s.feature, m.edge_handle(vh)) = feat[k];
       if (s.line.is_valid()) m.property(s.line, m.edge_handle(vh)) = feat[k] ? line[k] : -1;
     }
+    mark_after_collapse(m, v1, opp, dirty);
     ++done;
   }
   return done;
 }
 
+namespace {
+
+// A flip pass in edge order: wanted(e) (read-only) is evaluated for every edge in parallel first;
+// the serial pass then tests again, and flips, only the edges it wanted and the edges whose
+// verdict an earlier flip may have changed (the edges of the faces around the flipped quad's four
+// vertices: their quads, valences and rings are the only inputs that changed), so the result is
+// the same as testing every edge serially. flipped(quad) updates the caller's own state.
+template <class Wanted, class Flipped>
+std::size_t flip_pass(Mesh& m, Wanted&& wanted, Flipped&& flipped) {
+  const std::size_t ne = m.n_edges();
+  std::vector<std::uint8_t> want(ne), dirty(ne, 0);
+  parallel_for_each_index(ne, [&](std::size_t i) { want[i] = wanted(EdgeHandle(static_cast<int>(i))); });
+  std::size_t done = 0;
+  for (std::size_t i = 0; i < ne; ++i) {
+    if (!want[i] && !dirty[i]) continue;
+    const EdgeHandle e(static_cast<int>(i));
+    if (!wanted(e)) continue;
+    const EdgeQuad q = edge_quad(m, e);
+    m.flip(e);
+    flipped(q);
+    for (const VertexHandle x : {q.a, q.b, q.c, q.d})
+      for (auto oh : m.voh_range(x)) {
+        dirty[std::size_t(m.edge_handle(oh).idx())] = 1;
+        if (m.face_handle(oh).is_valid()) dirty[std::size_t(m.edge_handle(m.next_halfedge_handle(oh)).idx())] = 1;
+      }
+    ++done;
+  }
+  return done;
+}
+
+}  // namespace
+
 std::size_t flip_to_valence(State& s) {
   Mesh& m = s.mesh;
-  std::size_t done = 0;
   // Valences and targets in flat arrays, updated by each flip (no circulation per test).
   std::vector<int> valence(m.n_vertices()), tgt(m.n_vertices());
   parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
     const VertexHandle v(static_cast<int>(i));
+    if (m.status(v).deleted()) return;
     valence[i] = int(m.valence(v));
     tgt[i] = m.is_boundary(v) ? 4 : 6;
   });
   auto target = [&](VertexHandle v) { return tgt[std::size_t(v.idx())]; };
-  const std::size_t ne = m.n_edges();
-  for (std::size_t i = 0; i < ne; ++i) {
-    const EdgeHandle e(static_cast<int>(i));
-    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) continue;
+  auto wanted = [&](EdgeHandle e) {
+    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) return false;
     const auto [h, o, a, b, c, d] = edge_quad(m, e);
     const int va = valence[a.idx()], vb = valence[b.idx()], vc = valence[c.idx()], vd = valence[d.idx()];
     const int before = std::abs(va - target(a)) + std::abs(vb - target(b)) + std::abs(vc - target(c)) +
                        std::abs(vd - target(d));
     const int after = std::abs(va - 1 - target(a)) + std::abs(vb - 1 - target(b)) + std::abs(vc + 1 - target(c)) +
                       std::abs(vd + 1 - target(d));
-    if (after >= before || va <= 3 || vb <= 3) continue;
-    if (!m.is_flip_ok(e)) continue;
+    if (after >= before || va <= 3 || vb <= 3) return false;
+    if (!m.is_flip_ok(e)) return false;
     // Geometry: faces (b, a, c) and (a, b, d) become (c, d, a)... checked by normals and angles.
     const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
     const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
     const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
-    if (degenerate(pc, pd, pa) || degenerate(pd, pc, pb)) continue;
+    if (degenerate(pc, pd, pa) || degenerate(pd, pc, pb)) return false;
     const Vec3 avg = n0 + n1;
-    if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) continue;
+    if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) return false;
     const double bend_before = geom::angle_between(n0, n1), bend_after = geom::angle_between(m0, m1);
-    if (bend_after > bend_before + geom::deg_to_rad(10)) continue;
+    if (bend_after > bend_before + geom::deg_to_rad(10)) return false;
     // Do not trade a fair pair for a much worse one (keeps the minimum angle up).
     const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
     const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
-    if (q_after < 0.5 * q_before) continue;
-    m.flip(e);
-    --valence[a.idx()], --valence[b.idx()], ++valence[c.idx()], ++valence[d.idx()];
-    ++done;
-  }
-  return done;
+    return q_after >= 0.5 * q_before;
+  };
+  return flip_pass(m, wanted, [&](const EdgeQuad& q) {
+    --valence[q.a.idx()], --valence[q.b.idx()], ++valence[q.c.idx()], ++valence[q.d.idx()];
+  });
 }
 
 std::size_t flip_slivers(State& s) {
   Mesh& m = s.mesh;
-  std::size_t done = 0;
   const double bad = geom::deg_to_rad(10.0);
-  const std::size_t ne = m.n_edges();
-  for (std::size_t i = 0; i < ne; ++i) {
-    const EdgeHandle e(static_cast<int>(i));
-    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) continue;
+  auto wanted = [&](EdgeHandle e) {
+    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) return false;
     const auto [h, o, a, b, c, d] = edge_quad(m, e);
     const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
     // Delaunay test first (cheap, no trigonometry): the angles opposite the edge sum to more than
@@ -248,21 +353,19 @@ std::size_t flip_slivers(State& s) {
       return sn > 0 ? cs / sn : (cs < 0 ? -INFINITY : INFINITY);
     };
     const double cot_sum = cot(ca, cb) + cot(da, db);
-    if (!(cot_sum < 0)) continue;
+    if (!(cot_sum < 0)) return false;
     const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
-    if (q_before >= bad) continue;
-    if (m.valence(a) <= 3 || m.valence(b) <= 3 || !m.is_flip_ok(e)) continue;
+    if (q_before >= bad) return false;
+    if (m.valence(a) <= 3 || m.valence(b) <= 3 || !m.is_flip_ok(e)) return false;
     const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
     const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
     const Vec3 avg = n0 + n1;
-    if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) continue;
-    if (geom::angle_between(m0, m1) > geom::angle_between(n0, n1) + geom::deg_to_rad(5)) continue;
+    if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) return false;
+    if (geom::angle_between(m0, m1) > geom::angle_between(n0, n1) + geom::deg_to_rad(5)) return false;
     const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
-    if (!(q_after > q_before)) continue;
-    m.flip(e);
-    ++done;
-  }
-  return done;
+    return q_after > q_before;
+  };
+  return flip_pass(m, wanted, [](const EdgeQuad&) {});
 }
 
 }  // namespace meshprep::remesh_detail

@@ -1,7 +1,8 @@
 // Vertex classes, the input's feature polylines, and the tangential relaxation + projection of
 // the remesh stage. Relaxation is Jacobi (new positions from old ones, in parallel): a smooth
 // vertex moves towards the area-weighted centroid of its faces within its tangent plane and is
-// projected to the reference (closest point, seeded by the face it projected to last time); a
+// projected to the reference (closest point by a local walk from the face it projected to last
+// time, remesh_project.cpp); a
 // line vertex moves towards the midpoint of its two line neighbours and is projected to the
 // input's feature polyline by a walk along the line; corners and line ends stay. A move that would
 // flip a face or give it an angle under 0.05° (unless it had a smaller one) is undone for that
@@ -124,36 +125,64 @@ void build_segments(State& s) {
   }
 }
 
+namespace {
+
+// Whether every angle of triangle (a, b, c) is at least `min_angle` (in (0°, 90°)), decided
+// without trigonometry when clearly so: the angle at a corner with edge vectors u, v is at least
+// min_angle when u·v <= |u×v|·cot(min_angle). Otherwise (near or below) the exact atan2 minimum.
+bool all_angles_at_least(const Vec3& a, const Vec3& b, const Vec3& c, double cross_norm, double cot_min, double min_angle) {
+  const double bound = cross_norm * cot_min * (1 - 1e-9);
+  if (OpenMesh::dot(b - a, c - a) <= bound && OpenMesh::dot(a - b, c - b) <= bound && OpenMesh::dot(a - c, b - c) <= bound)
+    return true;
+  return geom::triangle_angles(a, b, c).min() >= min_angle;
+}
+
+}  // namespace
+
 std::size_t relax_and_project(State& s) {
   Mesh& m = s.mesh;
   const std::size_t nv = m.n_vertices(), nf = m.n_faces();
-  std::vector<Vec3> fnormal(nf), fcentroid(nf);
-  std::vector<double> farea(nf);
+  // Buffers kept in the state across rounds (no fresh pages per round).
+  RelaxBuffers& buf = s.relax;
+  buf.fv.resize(3 * nf);
+  buf.fnormal.resize(nf);
+  buf.fcentroid.resize(nf);
+  buf.farea.resize(nf);
+  buf.pos.resize(nv);
+  buf.revert.assign(nv, 0);
+  std::vector<int>& fv = buf.fv;
+  std::vector<Vec3>&fnormal = buf.fnormal, &fcentroid = buf.fcentroid, &pos = buf.pos;
+  std::vector<double>& farea = buf.farea;
+  const Vec3* pts = m.points();
   parallel_for_each_index(nf, [&](std::size_t i) {
     const FaceHandle f(static_cast<int>(i));
-    auto h = m.halfedge_handle(f);
-    const Vec3 a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h)),
-               c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
-    const Vec3 n = geom::triangle_normal_unnormalized(a, b, c);
+    if (m.status(f).deleted()) {
+      fv[3 * i] = -1;
+      return;
+    }
+    const HalfedgeHandle h = m.halfedge_handle(f), hn = m.next_halfedge_handle(h);
+    const int ia = m.from_vertex_handle(h).idx(), ib = m.to_vertex_handle(h).idx(), ic = m.to_vertex_handle(hn).idx();
+    fv[3 * i] = ia, fv[3 * i + 1] = ib, fv[3 * i + 2] = ic;
+    const Vec3 &pa = pts[ia], &pb = pts[ib], &pc = pts[ic];
+    const Vec3 n = geom::triangle_normal_unnormalized(pa, pb, pc);
     const double len = n.norm();
     farea[i] = 0.5 * len;
     fnormal[i] = len > 0 ? n / len : Vec3(0, 0, 0);
-    fcentroid[i] = (a + b + c) / 3.0;
+    fcentroid[i] = (pa + pb + pc) / 3.0;
   });
   const double lambda = s.params.relaxation;
   const bool project = s.params.project && s.ref;
-  std::vector<Vec3> pos(nv);
   parallel_for_each_index(nv, [&](std::size_t i) {
     const VertexHandle v(static_cast<int>(i));
-    const Vec3 p = m.point(v);
+    const Vec3 p = pts[i];
     pos[i] = p;
     const VertexClass c = s.cls(v);
-    if (c == VertexClass::Corner || c == VertexClass::LineEnd || m.is_isolated(v)) return;
+    if (c == VertexClass::Corner || c == VertexClass::LineEnd || m.status(v).deleted() || m.is_isolated(v)) return;
     if (c == VertexClass::Line) {
       Vec3 sum(0, 0, 0);
       int k = 0;
       for (auto oh : m.voh_range(v))
-        if (s.is_feature(m.edge_handle(oh))) sum += m.point(m.to_vertex_handle(oh)), ++k;
+        if (s.is_feature(m.edge_handle(oh))) sum += pts[m.to_vertex_handle(oh).idx()], ++k;
       if (k != 2) return;
       Vec3 q = p + lambda * (0.5 * sum - p);
       int seg = m.property(s.hint_segment, v);
@@ -164,7 +193,9 @@ std::size_t relax_and_project(State& s) {
     }
     Vec3 centroid(0, 0, 0), normal(0, 0, 0);
     double area = 0;
-    for (auto f : m.vf_range(v)) {
+    for (auto oh : m.voh_range(v)) {
+      const FaceHandle f = m.face_handle(oh);
+      if (!f.is_valid()) continue;
       const std::size_t fi = std::size_t(f.idx());
       centroid += farea[fi] * fcentroid[fi];
       normal += farea[fi] * fnormal[fi];
@@ -176,10 +207,7 @@ std::size_t relax_and_project(State& s) {
     const Vec3 d = centroid / area - p;
     Vec3 q = p + lambda * (d - OpenMesh::dot(d, normal) * normal);
     if (project) {
-      ReferenceSurface::QueryOptions o;
-      o.hint_face = m.property(s.hint_face, v);
-      o.preferred_normal = &normal;
-      const ClosestPoint cp = s.ref->closest_point(q, o);
+      const ClosestPoint cp = s.walk.closest_point(q, m.property(s.hint_face, v), &normal);
       // A closest point on a sheet facing away (the other side of a thin wall) is no projection
       // of this vertex: it stays where it is.
       if (cp.found && OpenMesh::dot(cp.normal, normal) < 0.5) return;
@@ -193,32 +221,28 @@ std::size_t relax_and_project(State& s) {
   // Undo moves that flip or degenerate a face, to a fixpoint: a full parallel pass, then only the
   // faces around the vertices just moved back (all moves undone is the old, valid state, so this
   // terminates).
-  const double min_angle = geom::deg_to_rad(0.05);
-  auto face_ok = [&](FaceHandle f) {
-    VertexHandle vs[3];
-    int k = 0;
-    for (auto fv : m.fv_range(f)) vs[k++] = fv;
-    const Vec3 a = pos[vs[0].idx()], b = pos[vs[1].idx()], c = pos[vs[2].idx()];
-    const Vec3& old_n = fnormal[std::size_t(f.idx())];
+  const double min_angle = geom::deg_to_rad(0.05), cot_min = 1.0 / std::tan(min_angle);
+  auto face_ok = [&](std::size_t f) {
+    const int* vs = &fv[3 * f];
+    const Vec3 &a = pos[vs[0]], &b = pos[vs[1]], &c = pos[vs[2]];
+    const Vec3& old_n = fnormal[f];
+    const Vec3 n = geom::triangle_normal_unnormalized(a, b, c);
     // A face that had no normal (zero area) only has to get no worse in its smallest angle.
-    if (old_n.sqrnorm() != 0 && !(OpenMesh::dot(geom::triangle_normal(a, b, c), old_n) > 0)) return false;
-    const double after = geom::triangle_angles(a, b, c).min();
-    if (after >= min_angle) return true;
-    return after >= geom::triangle_angles(m.point(vs[0]), m.point(vs[1]), m.point(vs[2])).min();
+    if (old_n.sqrnorm() != 0 && !(OpenMesh::dot(n, old_n) > 0)) return false;
+    if (all_angles_at_least(a, b, c, n.norm(), cot_min, min_angle)) return true;
+    return geom::triangle_angles(a, b, c).min() >= geom::triangle_angles(pts[vs[0]], pts[vs[1]], pts[vs[2]]).min();
   };
-  std::vector<std::atomic<std::uint8_t>> revert(nv);
+  std::vector<std::uint8_t>& revert = buf.revert;
   parallel_for_each_index(nf, [&](std::size_t i) {
-    const FaceHandle f(static_cast<int>(i));
-    if (face_ok(f)) return;
-    for (auto fv : m.fv_range(f)) revert[fv.idx()].store(1, std::memory_order_relaxed);
+    if (fv[3 * i] < 0 || face_ok(i)) return;
+    for (int k = 0; k < 3; ++k) std::atomic_ref<std::uint8_t>(revert[std::size_t(fv[3 * i + k])]).store(1, std::memory_order_relaxed);
   });
   // Each vertex is moved back once and queued once (its position then equals the old one).
   std::vector<int> pending, next;
   std::size_t reverted = 0;
   for (std::size_t i = 0; i < nv; ++i) {
-    const VertexHandle v(static_cast<int>(i));
-    if (!revert[i].load(std::memory_order_relaxed) || pos[i] == m.point(v)) continue;
-    pos[i] = m.point(v);
+    if (!revert[i] || pos[i] == pts[i]) continue;
+    pos[i] = pts[i];
     pending.push_back(int(i));
     ++reverted;
   }
@@ -226,13 +250,16 @@ std::size_t relax_and_project(State& s) {
     next.clear();
     for (const int vi : pending)
       for (auto f : m.vf_range(VertexHandle(vi))) {
-        if (face_ok(f)) continue;
-        for (auto fv : m.fv_range(f))
-          if (pos[fv.idx()] != m.point(fv)) {
-            pos[fv.idx()] = m.point(fv);
-            next.push_back(fv.idx());
+        const std::size_t fi = std::size_t(f.idx());
+        if (face_ok(fi)) continue;
+        for (int k = 0; k < 3; ++k) {
+          const int w = fv[3 * fi + k];
+          if (pos[w] != pts[w]) {
+            pos[w] = pts[w];
+            next.push_back(w);
             ++reverted;
           }
+        }
       }
     pending.swap(next);
   }

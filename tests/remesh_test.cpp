@@ -13,6 +13,7 @@
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/features.h"
 #include "pipeline/quality.h"
+#include "pipeline/remesh_detail.h"
 #include "tests/support/remesh_shapes.h"
 #include "tests/support/shapes.h"
 
@@ -21,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <filesystem>
 #include <string>
 
@@ -320,6 +322,55 @@ TEST(Remesh, RejectsBadParams) {
   p.gradation = 0.5;
   EXPECT_THROW(remesh(m, p, ctx), Error);
   EXPECT_EQ(m.n_faces(), 12u);
+}
+
+// The local-walk projection (remesh_detail::ReferenceWalk) against Embree's closest point: points
+// near a sphere, a box and a torus (half within 1% of an edge, half up to 2% of the diagonal away,
+// both sides), each walk
+// started from the face Embree gives for a point moved tangentially by about two edge lengths (the
+// stale hint of a vertex that relaxation moved). The answers must be the same closest point
+// within 1e-12 of the diagonal, and most of them must come from the walk alone.
+void expect_walk_matches_embree(const TriangleSoup& soup, double edge, const char* name) {
+  const ReferenceSurface ref(soup.positions, soup.triangles);
+  remesh_detail::ReferenceWalk walk;
+  walk.build(ref);
+  walk.walk_only = true;
+  const double diag = ref.bbox_diagonal();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::size_t walked = 0, n = 0;
+  for (std::uint32_t f = 0; f < ref.face_count(); f += 3) {
+    const Vec3 c = (ref.vertex(soup.triangles[3 * f]) + ref.vertex(soup.triangles[3 * f + 1]) +
+                    ref.vertex(soup.triangles[3 * f + 2])) / 3.0;
+    const Vec3 nrm = ref.face_normal(f);
+    // Every other point close (as a relaxed vertex: 1% of an edge off), the others far.
+    const double off = (f / 3) % 2 ? 0.02 * diag : 0.01 * edge;
+    Vec3 t(u(rng), u(rng), u(rng));
+    t -= OpenMesh::dot(t, nrm) * nrm;
+    const Vec3 p = c + off * u(rng) * nrm + 0.3 * edge * t;
+    const Vec3 stale = c + 2.0 * edge * Vec3(u(rng), u(rng), u(rng));
+    const std::uint32_t hint = ref.closest_point(stale).face;
+    for (const Vec3* preferred : {static_cast<const Vec3*>(nullptr), &nrm}) {
+      ReferenceSurface::QueryOptions o;
+      o.preferred_normal = preferred;
+      const ClosestPoint e = ref.closest_point(p, o);
+      const ClosestPoint w = walk.closest_point(p, hint, preferred);
+      ASSERT_TRUE(w.found);
+      EXPECT_NEAR(w.distance, e.distance, 1e-12 * diag) << name << " face " << f;
+      EXPECT_LT((w.point - e.point).norm(), 1e-12 * diag) << name << " face " << f << " walk " << w.point << " embree " << e.point;
+      const remesh_detail::ReferenceWalk::Walk alone = walk.walk(p, hint, preferred);
+      walked += alone.converged && alone.cp.distance <= remesh_detail::ReferenceWalk::kCertificate * walk.min_altitude[alone.cp.face];
+      ++n;
+    }
+  }
+  std::printf("%s: %zu of %zu queries answered by the walk alone\n", name, walked, n);
+  EXPECT_GT(double(walked), 0.4 * double(n)) << name;
+}
+
+TEST(Remesh, LocalWalkProjectionGivesEmbreesClosestPoint) {
+  expect_walk_matches_embree(test::sphere({0, 0, 0}, 1, 4), 0.08, "sphere");
+  expect_walk_matches_embree(test::box({0, 0, 0}, {1, 1, 1}, 8), 0.125, "box");
+  expect_walk_matches_embree(test::torus(3, 1, 96, 48), 0.15, "torus");
 }
 
 // ---- shared meshes: a job clean -> features -> remesh ----
