@@ -2,6 +2,7 @@
 // reference and the input's feature polylines for projection) and the phases.
 #pragma once
 
+#include "pipeline/core/geometry.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/remesh.h"
 
@@ -96,6 +97,18 @@ inline EdgeQuad edge_quad(const Mesh& m, EdgeHandle e) {
   const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
   return {h, o, m.to_vertex_handle(h), m.to_vertex_handle(o), m.to_vertex_handle(m.next_halfedge_handle(h)),
           m.to_vertex_handle(m.next_halfedge_handle(o))};
+}
+
+// Whether every angle of triangle (a, b, c) is at least `min_angle` (in (0°, 90°)), decided
+// without trigonometry when clearly so: the angle at a corner with edge vectors u, v is at least
+// min_angle when u·v <= |u×v|·cot(min_angle) (cross_norm = |(b − a)×(c − a)|). Otherwise (near
+// or below) the exact atan2 minimum decides.
+inline bool all_angles_at_least(const Vec3& a, const Vec3& b, const Vec3& c, double cross_norm, double cot_min,
+                                double min_angle) {
+  const double bound = cross_norm * cot_min * (1 - 1e-9);
+  if (OpenMesh::dot(b - a, c - a) <= bound && OpenMesh::dot(a - b, c - b) <= bound && OpenMesh::dot(a - c, b - c) <= bound)
+    return true;
+  return geom::triangle_angles(a, b, c).min() >= min_angle;
 }
 
 // Vertex classes from e:feature: 0 feature edges smooth, 2 a line vertex unless the line turns by

@@ -131,15 +131,21 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
   if (m.valence(v0) + m.valence(v1) <= 6 && !m.is_boundary(v0)) return false;  // tetrahedron-like
   const Vec3 p1 = m.point(v1);
   // Faces around v0 that survive: no flip, and no new face under 1° unless the fan already had
-  // a smaller angle (a sliver neighbourhood of a CAD tessellation must be allowed to improve).
-  double fan_min = M_PI;
-  for (auto fh : m.voh_range(v0)) {
-    const FaceHandle f = m.face_handle(fh);
-    if (!f.is_valid()) continue;
-    const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
-    fan_min = std::min(fan_min, geom::triangle_angles(m.point(v0), m.point(b), m.point(c)).min());
-  }
-  const double floor_angle = std::min(kMinAngleRad, fan_min);
+  // a smaller angle (a sliver neighbourhood of a CAD tessellation must be allowed to improve; the
+  // fan's smallest angle is computed only when a new face is under 1°).
+  double fan_min = -1;
+  auto fan_min_angle = [&] {
+    if (fan_min < 0) {
+      fan_min = M_PI;
+      for (auto fh : m.voh_range(v0)) {
+        if (!m.face_handle(fh).is_valid()) continue;
+        const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
+        fan_min = std::min(fan_min, geom::triangle_angles(m.point(v0), m.point(b), m.point(c)).min());
+      }
+    }
+    return fan_min;
+  };
+  static const double cot_min = 1.0 / std::tan(kMinAngleRad);
   for (auto fh : m.voh_range(v0)) {
     const FaceHandle f = m.face_handle(fh);
     if (!f.is_valid()) continue;
@@ -148,7 +154,10 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
     const Vec3 pa = m.point(v0), pb = m.point(b), pc = m.point(c);
     const Vec3 before = geom::triangle_normal(pa, pb, pc), after = geom::triangle_normal(p1, pb, pc);
     const Vec3 nu = geom::triangle_normal_unnormalized(p1, pb, pc);
-    if (!(nu.sqrnorm() > 0) || geom::triangle_angles(p1, pb, pc).min() < floor_angle) return false;
+    if (!(nu.sqrnorm() > 0)) return false;
+    if (!all_angles_at_least(p1, pb, pc, nu.norm(), cot_min, kMinAngleRad) &&
+        geom::triangle_angles(p1, pb, pc).min() < fan_min_angle())
+      return false;
     if (OpenMesh::dot(before, after) < 0.5) return false;  // turns by more than 60°
   }
   return true;

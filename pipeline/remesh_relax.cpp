@@ -125,20 +125,6 @@ void build_segments(State& s) {
   }
 }
 
-namespace {
-
-// Whether every angle of triangle (a, b, c) is at least `min_angle` (in (0°, 90°)), decided
-// without trigonometry when clearly so: the angle at a corner with edge vectors u, v is at least
-// min_angle when u·v <= |u×v|·cot(min_angle). Otherwise (near or below) the exact atan2 minimum.
-bool all_angles_at_least(const Vec3& a, const Vec3& b, const Vec3& c, double cross_norm, double cot_min, double min_angle) {
-  const double bound = cross_norm * cot_min * (1 - 1e-9);
-  if (OpenMesh::dot(b - a, c - a) <= bound && OpenMesh::dot(a - b, c - b) <= bound && OpenMesh::dot(a - c, b - c) <= bound)
-    return true;
-  return geom::triangle_angles(a, b, c).min() >= min_angle;
-}
-
-}  // namespace
-
 std::size_t relax_and_project(State& s) {
   Mesh& m = s.mesh;
   const std::size_t nv = m.n_vertices(), nf = m.n_faces();
