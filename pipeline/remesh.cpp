@@ -329,6 +329,17 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   r.setup_time_s = now_s() - t0 - r.recover_time_s;
 
   std::size_t deleted_vertices = 0;
+  // A needle tessellation (CAD strips of long slivers side by side, closer than L) would be
+  // split into many times the target's vertices, most collapsed again: its short edges go first,
+  // where a new edge may be long when the edge it replaces already was (wheel part: 34k edges
+  // split to 1M before, 4.6 -> 1.6 s, same quality).
+  if (split_excess(s) > 2.0) {
+    const double t = now_s();
+    const std::size_t collapsed = collapse_short_edges(s, 0.8, true);
+    r.collapses += collapsed;
+    deleted_vertices += collapsed;
+    r.collapse_time_s += now_s() - t;
+  }
   for (int it = 0; it < params.iterations; ++it) {
     ctx.check_cancel();
     double t = now_s();

@@ -119,7 +119,13 @@ void build_segments(State& s);
 
 // One pass each; return the number of operations done.
 std::size_t split_long_edges(State& s);
-std::size_t collapse_short_edges(State& s);
+// The vertices the first split would add (Σ over edges of length / L − 1) per vertex of the
+// target mesh (area / equilateral face of edge L, halved): ≫ 1 for a needle tessellation whose
+// long edges lie side by side closer than L.
+double split_excess(const State& s);
+// Collapses edges shorter than short_ratio·L. long_ok: a new edge may be longer than 4/3 L when
+// the edge it replaces already was (the clean-up of needle tessellations before the first split).
+std::size_t collapse_short_edges(State& s, double short_ratio = 0.8, bool long_ok = false);
 std::size_t flip_to_valence(State& s);
 std::size_t flip_slivers(State& s);
 // Tangential relaxation + projection (Jacobi, parallel); returns moves undone by the flip check.

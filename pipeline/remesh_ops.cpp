@@ -1,6 +1,7 @@
 // Topological operations of the remesh stage (Botsch & Kobbelt 2004 §3): split edges longer than
 // 4/3 L at their midpoint, collapse edges shorter than 4/5 L into one endpoint (never creating an
-// edge longer than 4/3 L, link condition, no flipped or degenerate face, feature rules), and flip
+// edge longer than 4/3 L, except in the needle pre-pass where the edge it replaces already was;
+// link condition, no flipped or degenerate face, feature rules), and flip
 // edges when that brings the four vertices closer to valence 6 (4 on the boundary); then flip
 // non-Delaunay edges of slivers (a face under 10°) when that raises the pair's smallest angle. Properties are
 // maintained by hand: e:feature / e:feature_line on the new and merged edges, v:class, sizes and
@@ -95,10 +96,46 @@ std::size_t split_long_edges(State& s) {
   return total;
 }
 
+double split_excess(const State& s) {
+  const Mesh& m = s.mesh;
+  const double from_edges = parallel_reduce_range(
+      m.n_edges(), 0.0,
+      [&](std::size_t b, std::size_t e) {
+        double sum = 0;
+        for (std::size_t i = b; i < e; ++i) {
+          const EdgeHandle eh(static_cast<int>(i));
+          if (m.status(eh).deleted()) continue;
+          const HalfedgeHandle h = m.halfedge_handle(eh, 0);
+          const double len = (m.point(m.from_vertex_handle(h)) - m.point(m.to_vertex_handle(h))).norm();
+          sum += std::max(0.0, len / s.edge_target(h) - 1.0);
+        }
+        return sum;
+      },
+      [](double x, double y) { return x + y; });
+  const double wanted = parallel_reduce_range(
+      m.n_faces(), 0.0,
+      [&](std::size_t b, std::size_t e) {
+        double sum = 0;
+        for (std::size_t i = b; i < e; ++i) {
+          const FaceHandle f(static_cast<int>(i));
+          if (m.status(f).deleted()) continue;
+          Vec3 q[3];
+          double l = 0;
+          int k = 0;
+          for (auto v : m.fv_range(f)) q[k] = m.point(v), l += m.property(s.size, v) / 3.0, ++k;
+          // Vertices of a mesh of equilateral faces of edge l over this face: half its faces.
+          sum += 0.5 * geom::triangle_area(q[0], q[1], q[2]) / (std::sqrt(3.0) / 4.0 * l * l);
+        }
+        return sum;
+      },
+      [](double x, double y) { return x + y; });
+  return from_edges / std::max(wanted, 1.0);
+}
+
 namespace {
 
 // Whether collapsing h (from v0 into v1, v1 keeping its position) is allowed.
-bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
+bool collapse_ok(State& s, HalfedgeHandle h, double hi, bool long_ok) {
   Mesh& m = s.mesh;
   const VertexHandle v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
   const EdgeHandle e = m.edge_handle(h);
@@ -106,12 +143,13 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
   if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd) return false;
   if (c0 == VertexClass::Line && (!s.is_feature(e) || c1 == VertexClass::Smooth)) return false;
   if (m.is_boundary(v0) && !m.is_boundary(e)) return false;
-  // Cheap geometric test first: no new edge longer than hi.
+  // Cheap geometric test first: no new edge longer than hi (long_ok: unless the edge it replaces
+  // already was).
   {
-    const Vec3 p1 = m.point(v1);
+    const Vec3 p0 = m.point(v0), p1 = m.point(v1);
     const double hi2 = hi * hi;
     for (auto vv : m.vv_range(v0))
-      if (vv != v1 && (m.point(vv) - p1).sqrnorm() > hi2) return false;
+      if (vv != v1 && (m.point(vv) - p1).sqrnorm() > hi2 && !(long_ok && (m.point(vv) - p0).sqrnorm() > hi2)) return false;
   }
   if (!m.is_collapse_ok(h)) return false;
   // The two triangles that vanish: their opposite vertices must keep valence >= 3 and must not
@@ -166,7 +204,7 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi) {
 // The cheap part of collapse_ok for every halfedge, in parallel and read-only: the edge is
 // shorter than 4/5 L, the endpoint classes and the boundary allow the direction, and no new edge
 // gets longer than 4/3 L. One circulation per vertex (its ring kept on the stack).
-std::vector<std::uint8_t> collapse_prefilter(const State& s) {
+std::vector<std::uint8_t> collapse_prefilter(const State& s, double short_ratio, bool long_ok) {
   const Mesh& m = s.mesh;
   std::vector<std::uint8_t> may(m.n_halfedges(), 0);
   parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
@@ -187,15 +225,17 @@ std::vector<std::uint8_t> collapse_prefilter(const State& s) {
       const HalfedgeHandle h = m.halfedge_handle(e, 0);
       const double target = s.edge_target(h);
       const double len = (m.point(m.from_vertex_handle(h)) - m.point(m.to_vertex_handle(h))).norm();
-      if (!(len < 0.8 * target)) continue;
+      if (!(len < short_ratio * target)) continue;
       const VertexHandle v1 = m.to_vertex_handle(oh);
       if (c0 == VertexClass::Line && (!s.is_feature(e) || s.cls(v1) == VertexClass::Smooth)) continue;
       if (boundary && !m.is_boundary(e)) continue;
       bool ok = true;
       if (n > 0) {
         const double hi = 4.0 / 3.0 * target, hi2 = hi * hi;
-        const Vec3 p1 = m.point(v1);
-        for (int k = 0; k < n && ok; ++k) ok = ring[k] == v1 || !((m.point(ring[k]) - p1).sqrnorm() > hi2);
+        const Vec3 p0 = m.point(v0), p1 = m.point(v1);
+        for (int k = 0; k < n && ok; ++k)
+          ok = ring[k] == v1 || !((m.point(ring[k]) - p1).sqrnorm() > hi2) ||
+               (long_ok && (m.point(ring[k]) - p0).sqrnorm() > hi2);
       }
       may[std::size_t(oh.idx())] = ok;
     }
@@ -225,11 +265,11 @@ void mark_after_collapse(const Mesh& m, VertexHandle v1, const VertexHandle (&op
 // Serial in edge order, as Botsch & Kobbelt; the edges that cannot pass (collapse_prefilter) are
 // skipped unless a collapse before them changed their neighbourhood (mark_after_collapse), so the
 // result is the same as testing every edge in full.
-std::size_t collapse_short_edges(State& s) {
+std::size_t collapse_short_edges(State& s, double short_ratio, bool long_ok) {
   Mesh& m = s.mesh;
   std::size_t done = 0;
   const std::size_t ne = m.n_edges();
-  const std::vector<std::uint8_t> may = collapse_prefilter(s);
+  const std::vector<std::uint8_t> may = collapse_prefilter(s, short_ratio, long_ok);
   std::vector<std::uint8_t> dirty(ne, 0);
   for (std::size_t i = 0; i < ne; ++i) {
     if (!may[2 * i] && !may[2 * i + 1] && !dirty[i]) continue;
@@ -238,14 +278,14 @@ std::size_t collapse_short_edges(State& s) {
     HalfedgeHandle h = m.halfedge_handle(e, 0);
     const double target = s.edge_target(h);
     const double len = (m.point(m.from_vertex_handle(h)) - m.point(m.to_vertex_handle(h))).norm();
-    if (!(len < 0.8 * target)) continue;
+    if (!(len < short_ratio * target)) continue;
     const double hi = 4.0 / 3.0 * target;
     // Remove the less constrained endpoint (a smooth vertex before a line vertex).
     const HalfedgeHandle h0 = h, h1 = m.opposite_halfedge_handle(h);
     const int rank0 = int(s.cls(m.from_vertex_handle(h0))), rank1 = int(s.cls(m.from_vertex_handle(h1)));
     const HalfedgeHandle first = rank1 < rank0 ? h1 : h0, second = rank1 < rank0 ? h0 : h1;
-    if (collapse_ok(s, first, hi)) h = first;
-    else if (collapse_ok(s, second, hi)) h = second;
+    if (collapse_ok(s, first, hi, long_ok)) h = first;
+    else if (collapse_ok(s, second, hi, long_ok)) h = second;
     else continue;
     // Feature flags of the edges that merge: (v0, vl) into (v1, vl), (v0, vr) into (v1, vr).
     const VertexHandle v1 = m.to_vertex_handle(h);

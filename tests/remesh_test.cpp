@@ -230,6 +230,28 @@ TEST(Remesh, SmoothTorusBecomesRegular) {
   EXPECT_EQ(qo.topology.genus, 1);
 }
 
+// A square tessellated as 200 strips of needles (1 x 0.005, angles 0.3°) with L = 0.05: its long
+// edges lie side by side 0.1 L apart, so splitting them first would add ~20 times the target's
+// vertices (split_excess); the needles' short edges are collapsed first instead. The result is a
+// regular flat grid with its boundary (min angle 30.8°; 20.8° when split first), and the splits stay
+// within a small multiple of the output.
+TEST(Remesh, NeedleStripsAreCollapsedBeforeTheyAreSplit) {
+  Context ctx;
+  const Mesh input = test::to_mesh(test::grid(1, 1, 200, 1));
+  Mesh m = input;
+  RemeshParams p;
+  p.target_edge_length = 0.05;
+  const RemeshResult r = remesh(m, p, ctx);
+  const QualityReport qi = quality(input, input), qo = quality(m, input);
+  std::printf("needle strips: %zu -> %zu faces, %zu splits, %zu collapses, min angle %.2f, valence-6 %.3f\n", r.faces_in,
+              r.faces_out, r.splits, r.collapses, r.min_angle_deg, r.valence6_share);
+  expect_same_topology(qo, qi);
+  EXPECT_EQ(qo.topology.boundary_loops, 1u);
+  for (auto v : m.vertices()) EXPECT_EQ(m.point(v)[2], 0.0);
+  EXPECT_GT(r.min_angle_deg, 25.0);
+  EXPECT_LT(r.splits, 5 * r.vertices_out);  // 18797 splits for 577 vertices when split first
+}
+
 // Mean length of the edges whose midpoint is within `radius` + 1e-3 of `center`.
 double mean_edge_on_sphere(const Mesh& m, const Vec3& center, double radius) {
   double sum = 0;
