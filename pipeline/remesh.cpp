@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <utility>
 
 namespace meshprep {
 
@@ -143,21 +144,29 @@ void adaptive_sizes(State& s, double lmin, double lmax, double err) {
 
 void mesh_stats(const State& s, RemeshResult& r) {
   const Mesh& m = s.mesh;
-  double amin = M_PI, amin_nc = M_PI;
-  for (auto f : m.faces()) {
-    Vec3 q[3];
-    bool corner = false;
-    int k = 0;
-    for (auto v : m.fv_range(f)) {
-      corner |= s.fixed(v);
-      q[k++] = m.point(v);
-    }
-    const double a = geom::triangle_angles(q[0], q[1], q[2]).min();
-    amin = std::min(amin, a);
-    if (!corner) amin_nc = std::min(amin_nc, a);
-  }
-  r.min_angle_deg = geom::rad_to_deg(amin);
-  r.min_angle_non_corner_deg = geom::rad_to_deg(amin_nc);
+  // Smallest angle overall and of faces without a fixed vertex (after the final compaction).
+  using MinPair = std::pair<double, double>;
+  const MinPair amin = parallel_reduce_range(
+      m.n_faces(), MinPair(M_PI, M_PI),
+      [&](std::size_t b, std::size_t e) {
+        MinPair acc(M_PI, M_PI);
+        for (std::size_t i = b; i < e; ++i) {
+          Vec3 q[3];
+          bool corner = false;
+          int k = 0;
+          for (auto v : m.fv_range(FaceHandle(static_cast<int>(i)))) {
+            corner |= s.fixed(v);
+            q[k++] = m.point(v);
+          }
+          const double a = geom::triangle_angles(q[0], q[1], q[2]).min();
+          acc.first = std::min(acc.first, a);
+          if (!corner) acc.second = std::min(acc.second, a);
+        }
+        return acc;
+      },
+      [](const MinPair& x, const MinPair& y) { return MinPair(std::min(x.first, y.first), std::min(x.second, y.second)); });
+  r.min_angle_deg = geom::rad_to_deg(amin.first);
+  r.min_angle_non_corner_deg = geom::rad_to_deg(amin.second);
   std::size_t interior = 0, six = 0;
   for (auto v : m.vertices()) {
     if (m.is_boundary(v) || m.is_isolated(v)) continue;
