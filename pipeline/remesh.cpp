@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <utility>
 
 namespace meshprep {
 
@@ -145,21 +146,29 @@ void adaptive_sizes(State& s, double lmin, double lmax, double err) {
 
 void mesh_stats(const State& s, RemeshResult& r) {
   const Mesh& m = s.mesh;
-  double amin = M_PI, amin_nc = M_PI;
-  for (auto f : m.faces()) {
-    Vec3 q[3];
-    bool corner = false;
-    int k = 0;
-    for (auto v : m.fv_range(f)) {
-      corner |= s.fixed(v);
-      q[k++] = m.point(v);
-    }
-    const double a = geom::triangle_angles(q[0], q[1], q[2]).min();
-    amin = std::min(amin, a);
-    if (!corner) amin_nc = std::min(amin_nc, a);
-  }
-  r.min_angle_deg = geom::rad_to_deg(amin);
-  r.min_angle_non_corner_deg = geom::rad_to_deg(amin_nc);
+  // Smallest angle overall and of faces without a fixed vertex (after the final compaction).
+  using MinPair = std::pair<double, double>;
+  const MinPair amin = parallel_reduce_range(
+      m.n_faces(), MinPair(M_PI, M_PI),
+      [&](std::size_t b, std::size_t e) {
+        MinPair acc(M_PI, M_PI);
+        for (std::size_t i = b; i < e; ++i) {
+          Vec3 q[3];
+          bool corner = false;
+          int k = 0;
+          for (auto v : m.fv_range(FaceHandle(static_cast<int>(i)))) {
+            corner |= s.fixed(v);
+            q[k++] = m.point(v);
+          }
+          const double a = geom::triangle_angles(q[0], q[1], q[2]).min();
+          acc.first = std::min(acc.first, a);
+          if (!corner) acc.second = std::min(acc.second, a);
+        }
+        return acc;
+      },
+      [](const MinPair& x, const MinPair& y) { return MinPair(std::min(x.first, y.first), std::min(x.second, y.second)); });
+  r.min_angle_deg = geom::rad_to_deg(amin.first);
+  r.min_angle_non_corner_deg = geom::rad_to_deg(amin.second);
   std::size_t interior = 0, six = 0;
   for (auto v : m.vertices()) {
     if (m.is_boundary(v) || m.is_isolated(v)) continue;
@@ -173,14 +182,16 @@ void mesh_stats(const State& s, RemeshResult& r) {
   for (auto v : m.vertices()) r.corners += s.fixed(v);
 }
 
-// With `hint` (a face of `ref` near each vertex: the last projection), queries start from it; the
-// answers are the same, only cheaper.
-double max_distance(const Mesh& m, const ReferenceSurface& ref, const OpenMesh::VPropHandleT<std::uint32_t>* hint) {
+// With `walk` (over `ref`, whose faces the hint_face property indexes: the last projections),
+// each vertex's query is a local walk from its hint and each face centroid's from its first
+// vertex's answer (the same closest points as Embree's unless the reference comes back within
+// a twentieth of a face's altitude, see ReferenceWalk); without, plain Embree queries.
+double max_distance(const Mesh& m, const ReferenceSurface& ref, const ReferenceWalk* walk,
+                    const OpenMesh::VPropHandleT<std::uint32_t>& hint) {
   const std::size_t nf = m.n_faces(), nv = m.n_vertices();
-  auto query = [&](const Vec3& p, VertexHandle near) {
-    ReferenceSurface::QueryOptions o;
-    if (hint) o.hint_face = m.property(*hint, near);
-    return ref.closest_point(p, o).distance;
+  std::vector<std::uint32_t> vface(walk ? nv : 0, ~0u);
+  auto query = [&](const Vec3& p, std::uint32_t start) {
+    return walk ? walk->closest_point(p, start, nullptr) : ref.closest_point(p);
   };
   const double dv = parallel_reduce_range(
       nv, 0.0,
@@ -188,7 +199,9 @@ double max_distance(const Mesh& m, const ReferenceSurface& ref, const OpenMesh::
         double d = 0;
         for (std::size_t i = b; i < e; ++i) {
           const VertexHandle v(static_cast<int>(i));
-          d = std::max(d, query(m.point(v), v));
+          const ClosestPoint cp = query(m.point(v), walk ? m.property(hint, v) : ~0u);
+          if (walk) vface[i] = cp.face;
+          d = std::max(d, cp.distance);
         }
         return d;
       },
@@ -204,7 +217,7 @@ double max_distance(const Mesh& m, const ReferenceSurface& ref, const OpenMesh::
             if (!first.is_valid()) first = v;
             c += m.point(v);
           }
-          d = std::max(d, query(c / 3.0, first));
+          d = std::max(d, query(c / 3.0, walk ? vface[std::size_t(first.idx())] : ~0u).distance);
         }
         return d;
       },
@@ -283,6 +296,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   mesh.add_property(s.hint_face);
   mesh.add_property(s.hint_segment);
   s.ref = projection.get();
+  s.walk.build(*s.ref);
 
   // Sizes.
   if (params.adaptive) {
@@ -325,6 +339,18 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   build_segments(s);
   r.setup_time_s = now_s() - t0 - r.recover_time_s;
 
+  std::size_t deleted_vertices = 0;
+  // A needle tessellation (CAD strips of long slivers side by side, closer than L) would be
+  // split into many times the target's vertices, most collapsed again: its short edges go first,
+  // where a new edge may be long when the edge it replaces already was (wheel part: 34k edges
+  // split to 1M before, 4.6 -> 1.6 s, same quality).
+  if (split_excess(s) > 2.0) {
+    const double t = now_s();
+    const std::size_t collapsed = collapse_short_edges(s, 0.8, true);
+    r.collapses += collapsed;
+    deleted_vertices += collapsed;
+    r.collapse_time_s += now_s() - t;
+  }
   for (int it = 0; it < params.iterations; ++it) {
     ctx.check_cancel();
     double t = now_s();
@@ -338,9 +364,17 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     if (strips.capped_vertices > 0) grade_sizes(s);
     r.split_time_s += now_s() - t;
     t = now_s();
-    r.collapses += collapse_short_edges(s);
-    r.merged_fixed_vertices += merge_close_fixed_vertices(s, params.feature_gap_ratio, params.corner_angle_deg);
-    mesh.garbage_collection();
+    const std::size_t collapsed = collapse_short_edges(s);
+    r.collapses += collapsed;
+    const std::size_t merged = merge_close_fixed_vertices(s, params.feature_gap_ratio, params.corner_angle_deg);
+    r.merged_fixed_vertices += merged;
+    // Every phase skips deleted elements; compacting costs a pass over all elements and their
+    // properties, worth it only when many went (the first rounds), and once at the end.
+    deleted_vertices += collapsed + merged;
+    if (deleted_vertices > mesh.n_vertices() / 50) {
+      mesh.garbage_collection();
+      deleted_vertices = 0;
+    }
     r.collapse_time_s += now_s() - t;
     t = now_s();
     r.flips += flip_to_valence(s);
@@ -353,6 +387,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     ctx.progress("remesh", double(it + 1) / params.iterations);
   }
 
+  if (deleted_vertices > 0) mesh.garbage_collection();
   {
     const double t = now_s();
     if (params.polish_angle_deg > 0) r.polish_operations = polish_angles(s, params.polish_angle_deg, 5);
@@ -361,7 +396,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   mesh_stats(s, r);
   r.faces_out = mesh.n_faces();
   r.vertices_out = mesh.n_vertices();
-  r.max_distance = max_distance(mesh, *measure, measure == projection ? &s.hint_face : nullptr);
+  r.max_distance = max_distance(mesh, *measure, measure == projection ? &s.walk : nullptr, s.hint_face);
   mesh.remove_property(s.size);
   mesh.remove_property(s.hint_face);
   mesh.remove_property(s.hint_segment);

@@ -2,6 +2,7 @@
 // reference and the input's feature polylines for projection) and the phases.
 #pragma once
 
+#include "pipeline/core/geometry.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/remesh.h"
 
@@ -25,6 +26,41 @@ struct FeatureSegments {
   int find(const Vec3& p, const Vec3& dir) const;
 };
 
+// Closest points on the reference by a local walk from the face a vertex projected to last time
+// (remesh_project.cpp): over the faces around the current face's corners (a vertex -> faces
+// table of the reference), downhill in distance, ties by the preferred normal.
+struct ReferenceWalk {
+  static constexpr int kMaxSteps = 64;
+  // walk_only: the walk's answer is taken without Embree when it converged and its distance is
+  // within this share of its face's smallest altitude (then it is Embree's answer unless the
+  // reference comes back within that distance). Walk + Embree always (walk_only false) is exact
+  // but cost more than Embree from the stale hint alone on the 1M torus (relax 8.5 vs 6.4 s CPU).
+  static constexpr double kCertificate = 0.05;
+  const ReferenceSurface* ref = nullptr;
+  std::vector<std::uint32_t> first, faces;  // faces around reference vertex v: faces[first[v] .. first[v + 1])
+  std::vector<double> min_altitude;         // per reference face
+  bool walk_only = true;
+  struct Walk {
+    ClosestPoint cp;
+    bool converged = false;  // a local minimum within kMaxSteps
+  };
+  void build(const ReferenceSurface& r);
+  // The walk alone from face `start` (< face count).
+  Walk walk(const Vec3& p, std::uint32_t start, const Vec3* preferred) const;
+  // The closest point: the walk from `hint` (~0u = none: Embree alone), then Embree seeded by the
+  // walk's face (exact: the same answer as ReferenceSurface::closest_point), or the walk alone
+  // when walk_only and its certificate holds.
+  ClosestPoint closest_point(const Vec3& p, std::uint32_t hint, const Vec3* preferred) const;
+};
+
+// Per-round arrays of relax_and_project, kept across rounds.
+struct RelaxBuffers {
+  std::vector<int> fv;  // 3 vertex indices per face (-1 first: deleted)
+  std::vector<Vec3> fnormal, fcentroid, pos;
+  std::vector<double> farea;
+  std::vector<std::uint8_t> revert;
+};
+
 struct State {
   Mesh& mesh;
   const RemeshParams& params;
@@ -37,6 +73,8 @@ struct State {
   OpenMesh::VPropHandleT<int> hint_segment;
   const ReferenceSurface* ref = nullptr;
   std::shared_ptr<const ReferenceSurface> own_ref;
+  ReferenceWalk walk;  // over *ref
+  RelaxBuffers relax;
   FeatureSegments segments;
   RemeshResult* result = nullptr;
 
@@ -59,6 +97,18 @@ inline EdgeQuad edge_quad(const Mesh& m, EdgeHandle e) {
   const HalfedgeHandle h = m.halfedge_handle(e, 0), o = m.opposite_halfedge_handle(h);
   return {h, o, m.to_vertex_handle(h), m.to_vertex_handle(o), m.to_vertex_handle(m.next_halfedge_handle(h)),
           m.to_vertex_handle(m.next_halfedge_handle(o))};
+}
+
+// Whether every angle of triangle (a, b, c) is at least `min_angle` (in (0°, 90°)), decided
+// without trigonometry when clearly so: the angle at a corner with edge vectors u, v is at least
+// min_angle when u·v <= |u×v|·cot(min_angle) (cross_norm = |(b − a)×(c − a)|). Otherwise (near
+// or below) the exact atan2 minimum decides.
+inline bool all_angles_at_least(const Vec3& a, const Vec3& b, const Vec3& c, double cross_norm, double cot_min,
+                                double min_angle) {
+  const double bound = cross_norm * cot_min * (1 - 1e-9);
+  if (OpenMesh::dot(b - a, c - a) <= bound && OpenMesh::dot(a - b, c - b) <= bound && OpenMesh::dot(a - c, b - c) <= bound)
+    return true;
+  return geom::triangle_angles(a, b, c).min() >= min_angle;
 }
 
 // Vertex classes from e:feature: 0 feature edges smooth, 2 a line vertex unless the line turns by
@@ -84,7 +134,13 @@ void build_segments(State& s);
 
 // One pass each; return the number of operations done.
 std::size_t split_long_edges(State& s);
-std::size_t collapse_short_edges(State& s);
+// The vertices the first split would add (Σ over edges of length / L − 1) per vertex of the
+// target mesh (area / equilateral face of edge L, halved): ≫ 1 for a needle tessellation whose
+// long edges lie side by side closer than L.
+double split_excess(const State& s);
+// Collapses edges shorter than short_ratio·L. long_ok: a new edge may be longer than 4/3 L when
+// the edge it replaces already was (the clean-up of needle tessellations before the first split).
+std::size_t collapse_short_edges(State& s, double short_ratio = 0.8, bool long_ok = false);
 std::size_t flip_to_valence(State& s);
 std::size_t flip_slivers(State& s);
 // Tangential relaxation + projection (Jacobi, parallel); returns moves undone by the flip check.

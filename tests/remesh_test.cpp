@@ -13,6 +13,7 @@
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/features.h"
 #include "pipeline/quality.h"
+#include "pipeline/remesh_detail.h"
 #include "tests/support/remesh_shapes.h"
 #include "tests/support/shapes.h"
 
@@ -21,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <filesystem>
 #include <string>
 
@@ -228,6 +230,28 @@ TEST(Remesh, SmoothTorusBecomesRegular) {
   EXPECT_EQ(qo.topology.genus, 1);
 }
 
+// A square tessellated as 200 strips of needles (1 x 0.005, angles 0.3°) with L = 0.05: its long
+// edges lie side by side 0.1 L apart, so splitting them first would add ~20 times the target's
+// vertices (split_excess); the needles' short edges are collapsed first instead. The result is a
+// regular flat grid with its boundary (min angle 30.8°; 20.8° when split first), and the splits stay
+// within a small multiple of the output.
+TEST(Remesh, NeedleStripsAreCollapsedBeforeTheyAreSplit) {
+  Context ctx;
+  const Mesh input = test::to_mesh(test::grid(1, 1, 200, 1));
+  Mesh m = input;
+  RemeshParams p;
+  p.target_edge_length = 0.05;
+  const RemeshResult r = remesh(m, p, ctx);
+  const QualityReport qi = quality(input, input), qo = quality(m, input);
+  std::printf("needle strips: %zu -> %zu faces, %zu splits, %zu collapses, min angle %.2f, valence-6 %.3f\n", r.faces_in,
+              r.faces_out, r.splits, r.collapses, r.min_angle_deg, r.valence6_share);
+  expect_same_topology(qo, qi);
+  EXPECT_EQ(qo.topology.boundary_loops, 1u);
+  for (auto v : m.vertices()) EXPECT_EQ(m.point(v)[2], 0.0);
+  EXPECT_GT(r.min_angle_deg, 25.0);
+  EXPECT_LT(r.splits, 5 * r.vertices_out);  // 18797 splits for 577 vertices when split first
+}
+
 // Mean length of the edges whose midpoint is within `radius` + 1e-3 of `center`.
 double mean_edge_on_sphere(const Mesh& m, const Vec3& center, double radius) {
   double sum = 0;
@@ -320,6 +344,55 @@ TEST(Remesh, RejectsBadParams) {
   p.gradation = 0.5;
   EXPECT_THROW(remesh(m, p, ctx), Error);
   EXPECT_EQ(m.n_faces(), 12u);
+}
+
+// The local-walk projection (remesh_detail::ReferenceWalk) against Embree's closest point: points
+// near a sphere, a box and a torus (half within 1% of an edge, half up to 2% of the diagonal away,
+// both sides), each walk
+// started from the face Embree gives for a point moved tangentially by about two edge lengths (the
+// stale hint of a vertex that relaxation moved). The answers must be the same closest point
+// within 1e-12 of the diagonal, and most of them must come from the walk alone.
+void expect_walk_matches_embree(const TriangleSoup& soup, double edge, const char* name) {
+  const ReferenceSurface ref(soup.positions, soup.triangles);
+  remesh_detail::ReferenceWalk walk;
+  walk.build(ref);
+  walk.walk_only = true;
+  const double diag = ref.bbox_diagonal();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::size_t walked = 0, n = 0;
+  for (std::uint32_t f = 0; f < ref.face_count(); f += 3) {
+    const Vec3 c = (ref.vertex(soup.triangles[3 * f]) + ref.vertex(soup.triangles[3 * f + 1]) +
+                    ref.vertex(soup.triangles[3 * f + 2])) / 3.0;
+    const Vec3 nrm = ref.face_normal(f);
+    // Every other point close (as a relaxed vertex: 1% of an edge off), the others far.
+    const double off = (f / 3) % 2 ? 0.02 * diag : 0.01 * edge;
+    Vec3 t(u(rng), u(rng), u(rng));
+    t -= OpenMesh::dot(t, nrm) * nrm;
+    const Vec3 p = c + off * u(rng) * nrm + 0.3 * edge * t;
+    const Vec3 stale = c + 2.0 * edge * Vec3(u(rng), u(rng), u(rng));
+    const std::uint32_t hint = ref.closest_point(stale).face;
+    for (const Vec3* preferred : {static_cast<const Vec3*>(nullptr), &nrm}) {
+      ReferenceSurface::QueryOptions o;
+      o.preferred_normal = preferred;
+      const ClosestPoint e = ref.closest_point(p, o);
+      const ClosestPoint w = walk.closest_point(p, hint, preferred);
+      ASSERT_TRUE(w.found);
+      EXPECT_NEAR(w.distance, e.distance, 1e-12 * diag) << name << " face " << f;
+      EXPECT_LT((w.point - e.point).norm(), 1e-12 * diag) << name << " face " << f << " walk " << w.point << " embree " << e.point;
+      const remesh_detail::ReferenceWalk::Walk alone = walk.walk(p, hint, preferred);
+      walked += alone.converged && alone.cp.distance <= remesh_detail::ReferenceWalk::kCertificate * walk.min_altitude[alone.cp.face];
+      ++n;
+    }
+  }
+  std::printf("%s: %zu of %zu queries answered by the walk alone\n", name, walked, n);
+  EXPECT_GT(double(walked), 0.4 * double(n)) << name;
+}
+
+TEST(Remesh, LocalWalkProjectionGivesEmbreesClosestPoint) {
+  expect_walk_matches_embree(test::sphere({0, 0, 0}, 1, 4), 0.08, "sphere");
+  expect_walk_matches_embree(test::box({0, 0, 0}, {1, 1, 1}, 8), 0.125, "box");
+  expect_walk_matches_embree(test::torus(3, 1, 96, 48), 0.15, "torus");
 }
 
 // ---- shared meshes: a job clean -> features -> remesh ----
