@@ -114,6 +114,10 @@ inline bool all_angles_at_least(const Vec3& a, const Vec3& b, const Vec3& c, dou
 // Vertex classes from e:feature: 0 feature edges smooth, 2 a line vertex unless the line turns by
 // more than corner_angle_deg there, otherwise (1 or >= 3) a corner / line end.
 void classify_vertices(State& s, double corner_angle_deg);
+// Collapses h (from into to) and merges the feature flags (and line ids) of the vanishing
+// triangles' other two edges: the merged edge is a feature if either was. opp: the two
+// triangles' far vertices (invalid on a boundary side).
+void collapse_keeping_features(State& s, HalfedgeHandle h, VertexHandle opp[2]);
 // The class of one vertex by the rule of classify_vertices.
 VertexClass classify_vertex(const State& s, VertexHandle v, double cos_corner);
 // Narrow strips between near-parallel dihedral feature lines (remesh_gaps.cpp): where the gap is

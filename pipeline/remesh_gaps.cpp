@@ -268,28 +268,9 @@ std::size_t merge_close_fixed_vertices(State& s, double ratio, double corner_ang
     if (merge_ok(m, first)) h = first;
     else if (merge_ok(m, m.opposite_halfedge_handle(first))) h = m.opposite_halfedge_handle(first);
     else continue;
-    // The vanishing triangles' other two edges merge into one: a feature if either was.
     const VertexHandle keep = m.to_vertex_handle(h);
     VertexHandle opp[2];
-    bool feat[2] = {false, false};
-    int line[2] = {-1, -1};
-    const HalfedgeHandle sides[2] = {h, m.opposite_halfedge_handle(h)};
-    for (int k = 0; k < 2; ++k) {
-      if (!m.face_handle(sides[k]).is_valid()) continue;
-      const HalfedgeHandle n = m.next_halfedge_handle(sides[k]), p = m.next_halfedge_handle(n);
-      opp[k] = m.to_vertex_handle(n);
-      const EdgeHandle en = m.edge_handle(n), ep = m.edge_handle(p);
-      feat[k] = s.is_feature(en) || s.is_feature(ep);
-      if (s.line.is_valid()) line[k] = s.is_feature(en) ? m.property(s.line, en) : m.property(s.line, ep);
-    }
-    m.collapse(h);
-    for (int k = 0; k < 2; ++k) {
-      if (!opp[k].is_valid()) continue;
-      const HalfedgeHandle vh = m.find_halfedge(keep, opp[k]);
-      if (!vh.is_valid()) continue;
-      m.property(s.feature, m.edge_handle(vh)) = feat[k];
-      if (s.line.is_valid()) m.property(s.line, m.edge_handle(vh)) = feat[k] ? line[k] : -1;
-    }
+    collapse_keeping_features(s, h, opp);
     reclassify(s, keep, cos_corner);
     ++done;
   }

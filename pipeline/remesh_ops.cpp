@@ -265,6 +265,32 @@ void mark_after_collapse(const Mesh& m, VertexHandle v1, const VertexHandle (&op
 // Serial in edge order, as Botsch & Kobbelt; the edges that cannot pass (collapse_prefilter) are
 // skipped unless a collapse before them changed their neighbourhood (mark_after_collapse), so the
 // result is the same as testing every edge in full.
+void collapse_keeping_features(State& s, HalfedgeHandle h, VertexHandle opp[2]) {
+  Mesh& m = s.mesh;
+  // Feature flags of the edges that merge: (v0, vl) into (v1, vl), (v0, vr) into (v1, vr).
+  const VertexHandle v1 = m.to_vertex_handle(h);
+  bool feat[2] = {false, false};
+  int line[2] = {-1, -1};
+  const HalfedgeHandle sides[2] = {h, m.opposite_halfedge_handle(h)};
+  for (int k = 0; k < 2; ++k) {
+    opp[k] = VertexHandle();
+    if (!m.face_handle(sides[k]).is_valid()) continue;
+    const HalfedgeHandle n = m.next_halfedge_handle(sides[k]), p = m.next_halfedge_handle(n);
+    opp[k] = m.to_vertex_handle(n);
+    const EdgeHandle en = m.edge_handle(n), ep = m.edge_handle(p);
+    feat[k] = s.is_feature(en) || s.is_feature(ep);
+    if (s.line.is_valid()) line[k] = s.is_feature(en) ? m.property(s.line, en) : m.property(s.line, ep);
+  }
+  m.collapse(h);
+  for (int k = 0; k < 2; ++k) {
+    if (!opp[k].is_valid()) continue;
+    const HalfedgeHandle vh = m.find_halfedge(v1, opp[k]);
+    if (!vh.is_valid()) continue;
+    m.property(s.feature, m.edge_handle(vh)) = feat[k];
+    if (s.line.is_valid()) m.property(s.line, m.edge_handle(vh)) = feat[k] ? line[k] : -1;
+  }
+}
+
 std::size_t collapse_short_edges(State& s, double short_ratio, bool long_ok) {
   Mesh& m = s.mesh;
   std::size_t done = 0;
@@ -287,28 +313,9 @@ std::size_t collapse_short_edges(State& s, double short_ratio, bool long_ok) {
     if (collapse_ok(s, first, hi, long_ok)) h = first;
     else if (collapse_ok(s, second, hi, long_ok)) h = second;
     else continue;
-    // Feature flags of the edges that merge: (v0, vl) into (v1, vl), (v0, vr) into (v1, vr).
     const VertexHandle v1 = m.to_vertex_handle(h);
     VertexHandle opp[2];
-    bool feat[2] = {false, false};
-    int line[2] = {-1, -1};
-    const HalfedgeHandle sides[2] = {h, m.opposite_halfedge_handle(h)};
-    for (int k = 0; k < 2; ++k) {
-      if (!m.face_handle(sides[k]).is_valid()) continue;
-      const HalfedgeHandle n = m.next_halfedge_handle(sides[k]), p = m.next_halfedge_handle(n);
-      opp[k] = m.to_vertex_handle(n);
-      const EdgeHandle en = m.edge_handle(n), ep = m.edge_handle(p);
-      feat[k] = s.is_feature(en) || s.is_feature(ep);
-      if (s.line.is_valid()) line[k] = s.is_feature(en) ? m.property(s.line, en) : m.property(s.line, ep);
-    }
-    m.collapse(h);
-    for (int k = 0; k < 2; ++k) {
-      if (!opp[k].is_valid()) continue;
-      const HalfedgeHandle vh = m.find_halfedge(v1, opp[k]);
-      if (!vh.is_valid()) continue;
-      m.property(s.feature, m.edge_handle(vh)) = feat[k];
-      if (s.line.is_valid()) m.property(s.line, m.edge_handle(vh)) = feat[k] ? line[k] : -1;
-    }
+    collapse_keeping_features(s, h, opp);
     mark_after_collapse(m, v1, opp, dirty);
     ++done;
   }

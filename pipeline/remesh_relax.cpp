@@ -19,22 +19,12 @@ namespace meshprep::remesh_detail {
 
 namespace {
 
-Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = b - a;
-  const double len2 = ab.sqrnorm();
-  if (!(len2 > 0)) return a;
-  const double t = std::clamp(OpenMesh::dot(p - a, ab) / len2, 0.0, 1.0);
-  // Exact endpoints at the clamps: keeps corners and axis-aligned lines bit-exact.
-  if (t == 0.0) return a;
-  if (t == 1.0) return b;
-  return a + t * ab;
-}
 
 }  // namespace
 
 Vec3 FeatureSegments::project(const Vec3& p, int& seg) const {
   if (seg < 0 || std::size_t(seg) >= ends.size()) return p;
-  Vec3 best = closest_on_segment(p, ends[seg][0], ends[seg][1]);
+  Vec3 best = geom::closest_point_on_segment(p, ends[seg][0], ends[seg][1]);
   double best_d = (best - p).sqrnorm();
   for (std::size_t step = 0; step < ends.size(); ++step) {
     int improved = -1;
@@ -42,7 +32,7 @@ Vec3 FeatureSegments::project(const Vec3& p, int& seg) const {
     for (int k = 0; k < 2; ++k) {
       const int n = next[seg][k];
       if (n < 0) continue;
-      const Vec3 q = closest_on_segment(p, ends[n][0], ends[n][1]);
+      const Vec3 q = geom::closest_point_on_segment(p, ends[n][0], ends[n][1]);
       const double d = (q - p).sqrnorm();
       if (d < best_d) {
         best_d = d;
@@ -62,7 +52,7 @@ int FeatureSegments::find(const Vec3& p, const Vec3& dir) const {
   int best = -1, best_any = -1;
   double best_d = INFINITY, best_any_d = INFINITY;
   for (std::size_t i = 0; i < ends.size(); ++i) {
-    const Vec3 q = closest_on_segment(p, ends[i][0], ends[i][1]);
+    const Vec3 q = geom::closest_point_on_segment(p, ends[i][0], ends[i][1]);
     const double d = (q - p).sqrnorm();
     if (d < best_any_d) best_any_d = d, best_any = int(i);
     const Vec3 sd = ends[i][1] - ends[i][0];
@@ -73,22 +63,8 @@ int FeatureSegments::find(const Vec3& p, const Vec3& dir) const {
 }
 
 void classify_vertices(State& s, double corner_angle_deg) {
-  Mesh& m = s.mesh;
   const double cos_corner = std::cos(geom::deg_to_rad(corner_angle_deg));
-  for (auto v : m.vertices()) {
-    int count = 0;
-    Vec3 dirs[2];
-    for (auto h : m.voh_range(v)) {
-      if (!s.is_feature(m.edge_handle(h))) continue;
-      if (count < 2) dirs[count] = (m.point(m.to_vertex_handle(h)) - m.point(v)).normalized();
-      ++count;
-    }
-    VertexClass c = VertexClass::Smooth;
-    if (count == 1) c = VertexClass::LineEnd;
-    else if (count >= 3) c = VertexClass::Corner;
-    else if (count == 2) c = -OpenMesh::dot(dirs[0], dirs[1]) < cos_corner ? VertexClass::Corner : VertexClass::Line;
-    m.property(s.vclass, v) = std::uint8_t(c);
-  }
+  for (auto v : s.mesh.vertices()) s.mesh.property(s.vclass, v) = std::uint8_t(classify_vertex(s, v, cos_corner));
 }
 
 void build_segments(State& s) {
