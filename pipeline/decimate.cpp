@@ -52,11 +52,15 @@ void validate(const DecimateParams& p) {
 // Copies the mesh into the flat state; returns mesh vertex idx → state index.
 std::vector<std::uint32_t> extract(const Mesh& mesh, State& s) {
   std::vector<std::uint32_t> vertex_of(mesh.n_vertices(), kNone);
+  reserve_huge(s.pos, mesh.n_vertices());
+  reserve_huge(s.tri, 3 * mesh.n_faces());
+  reserve_huge(s.region, mesh.n_faces());
+  OpenMesh::FPropHandleT<int> region_prop;
+  const bool has_region = mesh.get_property_handle(region_prop, kFaceRegion);
   for (auto v : mesh.vertices()) {
     vertex_of[v.idx()] = static_cast<std::uint32_t>(s.pos.size());
     s.pos.push_back(mesh.point(v));
   }
-  s.tri.reserve(3 * mesh.n_faces());
   for (auto f : mesh.faces()) {
     std::size_t k = 0;
     for (auto v : mesh.fv_range(f)) {
@@ -64,7 +68,7 @@ std::vector<std::uint32_t> extract(const Mesh& mesh, State& s) {
       s.tri.push_back(vertex_of[v.idx()]);
     }
     if (k != 3) throw Error(ExitCode::InvalidInput, "decimate", "face " + std::to_string(f.idx()) + " is not a triangle");
-    s.region.push_back(face_region(mesh, f));
+    s.region.push_back(has_region ? mesh.property(region_prop, f) : 0);
   }
   for (const Vec3& p : s.pos)
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
@@ -78,6 +82,8 @@ std::vector<std::uint32_t> extract(const Mesh& mesh, State& s) {
 // Vertex → alive faces, CSR by counting sort.
 void build_adjacency(State& s) {
   const std::size_t n = s.pos.size(), m = s.tri.size() / 3;
+  reserve_huge(s.adj_offset, n + 1);
+  reserve_huge(s.adj_faces, 3 * m);
   s.adj_offset.assign(n + 1, 0);
   for (std::size_t f = 0; f < m; ++f)
     if (s.face_alive[f])
@@ -107,6 +113,7 @@ bool has_halfedge(const State& s, std::uint32_t b, std::uint32_t a) {
 // halfedge), with its planned collapse.
 void plan_pass(const State& s, std::vector<std::uint64_t>& edges, std::vector<Candidate>& out) {
   const std::size_t m = s.tri.size() / 3;
+  reserve_huge(edges, 3 * m);
   edges.assign(3 * m, ~0ull);
   parallel_for_each_index(m, [&](std::size_t f) {
     if (!s.face_alive[f]) return;
@@ -116,6 +123,7 @@ void plan_pass(const State& s, std::vector<std::uint64_t>& edges, std::vector<Ca
     }
   });
   edges.erase(std::remove(edges.begin(), edges.end(), ~0ull), edges.end());
+  reserve_huge(out, edges.size());
   out.resize(edges.size());
   parallel_for_each_index(edges.size(), [&](std::size_t i) {
     out[i] = plan_collapse(s, std::uint32_t(edges[i] >> 32), std::uint32_t(edges[i] & 0xffffffffu));
@@ -126,6 +134,7 @@ void plan_pass(const State& s, std::vector<std::uint64_t>& edges, std::vector<Ca
 void rank(const std::vector<Candidate>& c, std::vector<std::uint32_t>& order, std::vector<std::uint32_t>& keys) {
   constexpr std::size_t kBuckets = 1u << 16;
   std::vector<std::uint32_t> histogram(kBuckets + 1, 0);
+  reserve_huge(keys, c.size());
   keys.resize(c.size());
   for (std::size_t i = 0; i < c.size(); ++i) {
     const float e = static_cast<float>(std::min(c[i].error, 3e38));
@@ -135,11 +144,24 @@ void rank(const std::vector<Candidate>& c, std::vector<std::uint32_t>& order, st
     ++histogram[keys[i] + 1];
   }
   for (std::size_t b = 0; b < kBuckets; ++b) histogram[b + 1] += histogram[b];
+  reserve_huge(order, c.size());
   order.resize(c.size());
   for (std::size_t i = 0; i < c.size(); ++i) order[histogram[keys[i]]++] = static_cast<std::uint32_t>(i);
 }
 
 }  // namespace
+
+namespace decimate_detail {
+
+bool prepare_state(State& s, const Mesh& mesh) {
+  const std::vector<std::uint32_t> vertex_of = extract(mesh, s);
+  build_adjacency(s);
+  const bool from_property = init_features(s, mesh, vertex_of);
+  init_quadrics(s);
+  return from_property;
+}
+
+}  // namespace decimate_detail
 
 DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -147,17 +169,14 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   DecimateResult r;
   State s;
   s.params = &params;
-  const std::vector<std::uint32_t> vertex_of = extract(mesh, s);
+  r.features_from_property = prepare_state(s, mesh);
   r.faces_in = s.live_faces;
   r.vertices_in = s.pos.size();
   r.target_faces = params.target_faces ? params.target_faces
                                        : static_cast<std::size_t>(std::llround(params.target_ratio * double(r.faces_in)));
-  build_adjacency(s);
-  r.features_from_property = init_features(s, mesh, vertex_of);
   r.feature_edges_in = s.features.size();
   for (std::uint8_t c : s.vclass)
     r.corners += c == std::uint8_t(VertexClass::Corner) || c == std::uint8_t(VertexClass::LineEnd);
-  init_quadrics(s);
 
   std::unique_ptr<ReferenceSurface> own_reference;
   s.max_error = params.max_error > 0 ? params.max_error : params.max_error_rel * bbox_diagonal(mesh);
@@ -174,15 +193,24 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   }
   if (s.max_error > 0) init_error_bound(s);
 
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  const double setup_s = since(t0);
+  double plan_s = 0, commit_s = 0;
   std::vector<std::uint64_t> edges;
   std::vector<Candidate> cand;
   std::vector<std::uint32_t> order, keys;
   while (s.live_faces > r.target_faces && r.passes < std::size_t(params.max_passes)) {
     ctx.check_cancel();
+    const auto tp = std::chrono::steady_clock::now();
     if (r.passes > 0) build_adjacency(s);
     plan_pass(s, edges, cand);
     rank(cand, order, keys);
+    plan_s += since(tp);
+    const auto tc = std::chrono::steady_clock::now();
     const std::size_t done = run_pass(s, cand, order, r.target_faces, r);
+    commit_s += since(tc);
     ++r.passes;
     r.collapses += done;
     ctx.progress("decimate", double(r.faces_in - s.live_faces) / double(std::max<std::size_t>(1, r.faces_in - r.target_faces)));
@@ -190,7 +218,9 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   }
   ctx.check_cancel();
 
+  const auto to = std::chrono::steady_clock::now();
   Mesh out = rebuild_decimated(s, mesh, params.write_feature_properties, ctx);
+  const double output_s = since(to);
   r.faces_out = out.n_faces();
   r.vertices_out = out.n_vertices();
   r.reached_target = r.faces_out <= r.target_faces;
@@ -198,9 +228,10 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   if (s.reference) r.achieved_max_error = std::max(measure_forward_error(out, *s.reference), s.max_point_distance);
   mesh = std::move(out);
   r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses, {:.3f} s; refused flip {} link {} "
+  ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses, {:.3f} s (setup {:.3f}, "
+                 "plan {:.3f}, commit {:.3f}, output {:.3f}); refused flip {} link {} "
                  "degenerate {} normal {} error {} quality {} feature {} self-intersection {}",
-                 r.faces_in, r.faces_out, r.target_faces, r.passes, r.collapses, r.time_s, r.refused_by_flip,
+                 r.faces_in, r.faces_out, r.target_faces, r.passes, r.collapses, r.time_s, setup_s, plan_s, commit_s, output_s, r.refused_by_flip,
                  r.refused_by_link, r.refused_by_degenerate, r.refused_by_normal, r.refused_by_error,
                  r.refused_by_quality, r.refused_by_feature, r.refused_by_self_intersection);
   return r;

@@ -195,10 +195,9 @@ bool faces_cross(TestFace& f, TestFace& g, double eps) {
   return OpenMesh::dot(f.normal(), g.normal()) < -0.9995;
 }
 
-// The 2-ring faces of the collapse (faces around the vertices of both 1-rings, minus every face
-// around `from` or `to`) whose box meets the box of the changed fan, into sc.ring2_geom. The few
-// ids are deduplicated by sorting (no stamp array over all faces: its loads miss the cache).
-void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves) {
+// The 2-ring faces of the collapse: faces around the vertices of both 1-rings, minus every face
+// around `from` or `to`, into sc.ring2_ids (with repeats).
+void collect_ring2(const State& s, Scratch& sc, const Candidate& c) {
   sc.ring2_ids.clear();
   for (const auto* ring : {&sc.ring_a, &sc.ring_b})
     for (std::uint32_t w : *ring)
@@ -206,9 +205,14 @@ void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves
         s.for_each_face(w, [&](std::uint32_t g) {
           if (!has_vertex(s, g, c.from) && !has_vertex(s, g, c.to)) sc.ring2_ids.push_back(g);
         });
+}
+
+// The faces of sc.ring2_ids whose box meets the box of the changed fan, once each, into
+// sc.ring2_geom. The few ids are deduplicated by sorting (no stamp array over all faces: its
+// loads miss the cache).
+void keep_near_fan(const State& s, Scratch& sc, const Candidate& c, bool to_moves) {
   std::sort(sc.ring2_ids.begin(), sc.ring2_ids.end());
   sc.ring2_ids.erase(std::unique(sc.ring2_ids.begin(), sc.ring2_ids.end()), sc.ring2_ids.end());
-  // Only 2-ring faces meeting the box of the changed fan can cross it.
   Aabb fan_box{c.p, c.p};
   auto grow = [&](const std::vector<std::uint32_t>& ring) {
     for (std::uint32_t w : ring)
@@ -223,10 +227,8 @@ void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves
   }
 }
 
-bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
-  const bool to_moves = c.p != s.pos[c.to];
-  gather_ring2(s, sc, c, to_moves);
-  if (sc.ring2_geom.empty()) return true;
+// Does no changed fan face cross a face of sc.ring2_geom?
+bool fan_misses(const State& s, Scratch& sc, const Candidate& c, bool to_moves) {
   for (std::uint32_t f : sc.fan) {
     if (!to_moves && !has_vertex(s, f, c.from)) continue;
     std::uint32_t qv[3];
@@ -237,6 +239,16 @@ bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
       if (tf.box.overlaps(g.box) && faces_cross(tf, g, eps)) return false;
   }
   return true;
+}
+
+// The projection certificate (decimate_embedding.cpp) clears most of the 2-ring; the exact pair
+// tests run on the rest (on all of it when the certificate does not apply).
+bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
+  const bool to_moves = c.p != s.pos[c.to];
+  if (!s.certify_embedding || !fan_embedding_certified(s, sc, c)) collect_ring2(s, sc, c);
+  if (sc.ring2_ids.empty()) return true;
+  keep_near_fan(s, sc, c, to_moves);
+  return sc.ring2_geom.empty() || fan_misses(s, sc, c, to_moves);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "pipeline/core/context.h"
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/triangle_bvh.h"
 #include "pipeline/decimate.h"
@@ -19,6 +20,17 @@ class ReferenceSurface;
 namespace meshprep::decimate_detail {
 
 inline constexpr std::uint32_t kNone = 0xffffffffu;
+
+// Room for n elements in untouched memory marked for transparent huge pages (huge_buffer.h):
+// first touch faults once per 2 MiB instead of per 4 KiB, and the collapse loop's scattered reads
+// miss the TLB less. Drops the contents when it has to reallocate (call it before filling).
+template <class T>
+void reserve_huge(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() >= n) return;
+  std::vector<T>().swap(v);
+  v.reserve(n);
+  hint_huge_pages(v.data(), n * sizeof(T));
+}
 
 // Symmetric 4x4 quadric: Q(p) = pᵀAp + 2bᵀp + c.
 struct Quadric {
@@ -89,6 +101,7 @@ struct Scratch {
   std::vector<std::uint32_t> fan;             // surviving faces around both endpoints
   std::vector<std::uint32_t> ring_a, ring_b;  // vertices around from / to
   std::vector<std::uint32_t> ring2_ids;       // 2-ring faces of the self-intersection test
+  std::vector<std::uint32_t> ring2_cleared;   // those the projection certificate cleared
   std::vector<TestFace> ring2_geom;           // those near the fan, with their geometry
   // Distance bound: fan faces after the collapse, the points to reassign and their new faces, and
   // the largest point-to-fan distance of the collapse.
@@ -99,6 +112,9 @@ struct Scratch {
 
 struct State {
   const DecimateParams* params = nullptr;
+  // Try the projection certificate before the exact self-intersection test (same verdicts; false
+  // only for tests comparing the two).
+  bool certify_embedding = true;
   std::vector<Vec3> pos;
   std::vector<std::uint32_t> tri;  // 3 per face; a dead face's are kNone
   std::vector<std::uint8_t> face_alive;
@@ -139,6 +155,12 @@ struct State {
   }
 };
 
+// decimate.cpp
+// The flat state of `mesh` (s.params set): positions, faces, adjacency, features and quadrics;
+// returns true when the mesh's "e:feature" decided the features. Throws Error(InvalidInput) on a
+// non-triangle face or a non-finite coordinate.
+bool prepare_state(State& s, const Mesh& mesh);
+
 // decimate_features.cpp
 // Fills features, vclass and boundary from the mesh's properties or by local detection; returns
 // true when "e:feature" decided. `vertex_of` maps mesh vertex idx → state index.
@@ -160,6 +182,13 @@ Verdict check_collapse(const State& s, Scratch& sc, const Candidate& c);
 // After check_collapse(s, sc, c) returned Ok on the current s.
 void commit_collapse(State& s, const Scratch& sc, const Candidate& c);
 void init_error_bound(State& s);
+
+// decimate_embedding.cpp
+// After link_ok(s, sc, c): projects the new fan and its 2-ring onto one plane. Returns false when
+// that decides nothing (run the exact test on the whole 2-ring); true when it proves that no new
+// fan face can cross a 2-ring face except those left in sc.ring2_ids (with repeats), which still
+// need the exact test.
+bool fan_embedding_certified(const State& s, Scratch& sc, const Candidate& c);
 
 // decimate_pass.cpp
 // One ranked pass over the candidates in `order` until `target` faces; returns the collapses done.

@@ -52,6 +52,7 @@ bool Quadric::minimizer(Vec3& out) const {
 
 void init_quadrics(State& s) {
   const double wf = s.params->feature_plane_weight;
+  reserve_huge(s.quadric, s.pos.size());
   s.quadric.assign(s.pos.size(), Quadric{});
   parallel_for_each_index(s.pos.size(), [&](std::size_t vi) {
     const auto v = static_cast<std::uint32_t>(vi);

@@ -1,18 +1,22 @@
 // decimate stage: feature lines and corners of a box kept exactly, target reached on a sphere,
 // the distance bound enforced (measured by the quality report), regions and boundaries kept,
-// cancellation and parameter checks.
+// cancellation and parameter checks; the projection certificate of the self-intersection test
+// gives the exact test's verdicts.
 #include "pipeline/decimate.h"
 
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/decimate_detail.h"
 #include "pipeline/quality.h"
 #include "tests/support/shapes.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
+#include <random>
 #include <set>
 
 namespace meshprep {
@@ -260,6 +264,66 @@ TEST(Decimate, BadParamsAreInvalidJob) {
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_normal_deviation_deg = 120; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_aspect_ratio = 0.5; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_passes = 0; }), ExitCode::InvalidJob);
+}
+
+// Every vertex moved by up to `amount` times the mean edge length in each coordinate (seeded).
+TriangleSoup crumpled(TriangleSoup soup, double amount, unsigned seed) {
+  double length = 0;
+  for (std::size_t t = 0; t < soup.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = soup.triangles[3 * t + k], b = soup.triangles[3 * t + (k + 1) % 3];
+      double d2 = 0;
+      for (int i = 0; i < 3; ++i) d2 += std::pow(soup.positions[3 * a + i] - soup.positions[3 * b + i], 2);
+      length += std::sqrt(d2);
+    }
+  length /= double(3 * soup.triangle_count());
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amount * length, amount * length);
+  for (double& x : soup.positions) x += u(rng);
+  return soup;
+}
+
+// Every edge's planned collapse gets the same verdict with the projection certificate (which
+// clears 2-ring faces without the exact pair tests) as with the exact test alone, on smooth and
+// crumpled shapes; on the smooth ones the certificate clears the whole 2-ring of many collapses
+// (55% on the sphere, 19% on the coarse torus, whose grid lines make flat link corners), on the
+// crumpled ones the exact test refuses some.
+TEST(Decimate, EmbeddingCertificateGivesTheExactVerdicts) {
+  using namespace decimate_detail;
+  DecimateParams p;
+  p.feature_angle_deg = 180;  // no dihedral features: every edge plans a free collapse
+  for (const double amount : {0.0, 0.3, 0.6})
+    for (const TriangleSoup& shape : {test::sphere({0, 0, 0}, 1, 4), test::torus(3, 1, 48, 24)}) {
+      SCOPED_TRACE(amount);
+      const Mesh mesh = test::to_mesh(crumpled(shape, amount, 7));
+      State s;
+      s.params = &p;
+      prepare_state(s, mesh);
+      std::size_t edges = 0, cleared = 0, refused = 0;
+      for (std::size_t f = 0; f < s.tri.size() / 3; ++f)
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t a = s.tri[3 * f + k], b = s.tri[3 * f + (k + 1) % 3];
+          if (a > b) continue;
+          const Candidate c = plan_collapse(s, a, b);
+          ++edges;
+          s.certify_embedding = true;
+          const Verdict with = check_collapse(s, s.serial, c);
+          s.certify_embedding = false;
+          const Verdict exact = check_collapse(s, s.serial, c);
+          ASSERT_EQ(int(with), int(exact)) << "edge " << a << "-" << b;
+          refused += exact == Verdict::SelfIntersection;
+          if (link_ok(s, s.serial, c) && fan_embedding_certified(s, s.serial, c) && s.serial.ring2_ids.empty()) ++cleared;
+        }
+      if (amount == 0) {
+        EXPECT_GT(cleared, edges / 6);
+        EXPECT_EQ(refused, 0u);
+      }
+      if (amount == 0.6) {
+        EXPECT_GT(refused, 0u);
+      }
+      std::printf("amount %.1f: %zu edges, %zu cleared by the certificate, %zu refused as self-intersecting\n", amount,
+                  edges, cleared, refused);
+    }
 }
 
 TEST(Decimate, EmptyMeshIsANoOp) {
