@@ -29,7 +29,7 @@ namespace {
 
 constexpr int kMaxFan = 32;        // larger fans go to the exact test
 constexpr double kMinCos = 0.05;   // normals within ~87° of the projection direction
-constexpr double kAngleEps = 1e-9; // relative margin of the 2D orientation tests
+constexpr double kAngleEps = 1e-9; // margin of the 2D orientation tests, relative to the fan's size²
 
 struct P2 {
   double x = 0, y = 0;
@@ -38,20 +38,76 @@ struct P2 {
 [[gnu::always_inline]] inline double cross(const P2& a, const P2& b) { return a.x * b.y - a.y * b.x; }
 [[gnu::always_inline]] inline double len2(const P2& a) { return a.x * a.x + a.y * a.y; }
 
-// cross(a, b) <= -kAngleEps·|a|·|b| without square roots (a robustly clockwise of b).
-[[gnu::always_inline]] inline bool robustly_cw(const P2& a, const P2& b) {
-  const double c = cross(a, b);
-  return c <= 0 && c * c >= kAngleEps * kAngleEps * len2(a) * len2(b);
-}
+// cross(a, b) <= -tol: a robustly clockwise of b (tol = kAngleEps · the fan's squared radius,
+// far above the rounding of a cross product of vectors of the 2-ring's size).
+[[gnu::always_inline]] inline bool robustly_cw(const P2& a, const P2& b, double tol) { return cross(a, b) <= -tol; }
 
 // Is direction d robustly outside the open cone swept counter-clockwise from s to e (< 180°)?
-[[gnu::always_inline]] inline bool outside_cone(const P2& s, const P2& e, const P2& d) { return robustly_cw(s, d) || robustly_cw(d, e); }
+[[gnu::always_inline]] inline bool outside_cone(const P2& s, const P2& e, const P2& d, double tol) {
+  return robustly_cw(s, d, tol) || robustly_cw(d, e, tol);
+}
 
 // Does the face with edge vectors ga, gb (3D) and their projections da, db project with positive
 // orientation, its normal within acos(kMinCos) of the projection direction?
 [[gnu::always_inline]] inline bool projects_upright(const Vec3& ga, const Vec3& gb, const P2& da, const P2& db) {
   const double orient = cross(da, db);
   return orient > 0 && orient * orient >= kMinCos * kMinCos * OpenMesh::cross(ga, gb).sqrnorm();
+}
+
+// At reflex link vertex i (neighbours ip, in): does every fan face (p, L[j], L[j+1]) not at i lie
+// in the closed inner half-plane of the line along d_next or of the line along d_prev? Q holds
+// the link relative to p (p at the origin).
+bool far_faces_inside(const std::array<P2, kMaxFan>& Q, std::size_t k, std::size_t i, const P2& d_next,
+                      const P2& d_prev) {
+  const std::size_t ip = i == 0 ? k - 1 : i - 1;
+  const P2 origin{0, 0};
+  const P2 dp = origin - Q[i];
+  const bool p_next = cross(d_next, dp) >= 0, p_prev = cross(d_prev, dp) <= 0;
+  for (std::size_t j = 0; j < k; ++j) {
+    if (j == i || j == ip) continue;
+    const P2 d0 = Q[j] - Q[i], d1 = Q[j + 1 == k ? 0 : j + 1] - Q[i];
+    const bool by_next = p_next && cross(d_next, d0) >= 0 && cross(d_next, d1) >= 0;
+    if (!by_next && !(p_prev && cross(d_prev, d0) <= 0 && cross(d_prev, d1) <= 0)) return false;
+  }
+  return true;
+}
+
+// Do two 2D triangles have disjoint interiors? Separating axis test over the six edge normals
+// (exact for convex polygons; touching projections count as apart).
+bool triangles_apart(const std::array<P2, 3>& g, const std::array<P2, 3>& t) {
+  for (int side = 0; side < 2; ++side) {
+    const std::array<P2, 3>& e = side == 0 ? g : t;
+    for (int k = 0; k < 3; ++k) {
+      const P2 d = e[(k + 1) % 3] - e[k];
+      const P2 axis{-d.y, d.x};
+      double g_lo = INFINITY, g_hi = -INFINITY, t_lo = INFINITY, t_hi = -INFINITY;
+      for (int m = 0; m < 3; ++m) {
+        const double x = axis.x * g[m].x + axis.y * g[m].y, y = axis.x * t[m].x + axis.y * t[m].y;
+        g_lo = std::min(g_lo, x), g_hi = std::max(g_hi, x), t_lo = std::min(t_lo, y), t_hi = std::max(t_hi, y);
+      }
+      if (g_hi <= t_lo || t_hi <= g_lo) return true;
+    }
+  }
+  return false;
+}
+
+// For a 2-ring face G = (l, a, b) at link vertex i whose corner cone misses the two fan faces at
+// l: does every other fan face lie on the closed outer side of the line along da (G is on its
+// left) or of the line along db (G is on its right), or else apart from G by the separating axis
+// test? (Coordinates relative to l.)
+bool far_faces_beside(const std::array<P2, kMaxFan>& Q, std::size_t k, std::size_t i, const P2& da, const P2& db) {
+  const std::size_t ip = i == 0 ? k - 1 : i - 1;
+  const P2 origin{0, 0};
+  const P2 dp = origin - Q[i];
+  const bool p_a = cross(da, dp) <= 0, p_b = cross(db, dp) >= 0;
+  for (std::size_t j = 0; j < k; ++j) {
+    if (j == i || j == ip) continue;
+    const P2 d0 = Q[j] - Q[i], d1 = Q[j + 1 == k ? 0 : j + 1] - Q[i];
+    const bool by_a = p_a && cross(da, d0) <= 0 && cross(da, d1) <= 0;
+    if (by_a || (p_b && cross(db, d0) >= 0 && cross(db, d1) >= 0)) continue;
+    if (!triangles_apart({P2{0, 0}, da, db}, {dp, d0, d1})) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -112,6 +168,9 @@ bool fan_embedding_certified(const State& s, Scratch& sc, const Candidate& c) {
     winding += Q[i].y <= 0 && Q[j].y > 0;
   }
   if (winding != 1) return false;
+  double radius2 = 0;
+  for (std::size_t i = 0; i < k; ++i) radius2 = std::max(radius2, len2(Q[i]));
+  const double tol = kAngleEps * radius2;
 
   // Strict convexity at each link vertex; the polygon is convex when it holds at all of them
   // (a simple, locally convex polygon), else each convex corner checks the whole link itself.
@@ -120,7 +179,7 @@ bool fan_embedding_certified(const State& s, Scratch& sc, const Candidate& c) {
   for (std::size_t i = 0; i < k; ++i) {
     const P2 d_next = Q[i + 1 == k ? 0 : i + 1] - Q[i], d_prev = Q[i == 0 ? k - 1 : i - 1] - Q[i];
     const double cr = cross(d_next, d_prev);
-    convex[i] = cr > 0 && cr * cr > kAngleEps * kAngleEps * len2(d_next) * len2(d_prev);
+    convex[i] = cr > tol;
     all_convex = all_convex && convex[i];
   }
   // Each link vertex l whose corner cone holds the whole link polygon clears its 2-ring faces by
@@ -138,25 +197,34 @@ bool fan_embedding_certified(const State& s, Scratch& sc, const Candidate& c) {
         const P2 dx = Q[w] - Q[i];
         cone_holds_link = cross(d_next, dx) >= 0 && cross(dx, d_prev) >= 0;
       }
+    // A corner that is not strictly convex (reflex or flat): a 2-ring face with both rays in
+    // C = {right of the line along d_next and left of the line along d_prev} (the outside of the
+    // corner, all of it when that is under 180°) misses the two fan faces at l, which lie on the
+    // other sides of those lines; every other fan face must lie on the inner side of one of them.
+    const bool reflex_separated = !convex[i] && far_faces_inside(Q, k, i, d_next, d_prev);
     s.for_each_face(l, [&](std::uint32_t g) {
       const std::uint32_t* t = &s.tri[3 * g];
       if (t[0] == u || t[1] == u || t[2] == u || t[0] == v || t[1] == v || t[2] == v) return;  // fan or dying
-      if (!cone_holds_link) {
+      if (!convex[i] && !reflex_separated) {
         sc.ring2_ids.push_back(g);
         return;
       }
-      // G = (l, a, b) counter-clockwise; its cone at l runs from da to db, the polygon's from
-      // d_next to d_prev. A ray of G along a link edge (b == nxt: the face across l → nxt;
-      // a == prev: across prev → l) is a shared boundary ray, exactly equal by construction.
+      // G = (l, a, b) counter-clockwise; its cone at l runs from da to db. A ray of G along a link
+      // edge (b == nxt: the face across l → nxt; a == prev: across prev → l) is a shared boundary
+      // ray, exactly equal by construction.
       const int at = t[0] == l ? 0 : t[1] == l ? 1 : 2;
       const std::uint32_t a = t[(at + 1) % 3], b = t[(at + 2) % 3];
       const P2 da = (a == prev ? Q[ip] : project(s.pos[a] - c.p)) - Q[i];
       const P2 db = (b == nxt ? Q[in] : project(s.pos[b] - c.p)) - Q[i];
-      const bool clears = a != nxt && b != prev &&  // a link edge's own direction again: not a 2-manifold fan
-                          robustly_cw(db, da) &&     // positive orientation
-                          (a == prev || outside_cone(d_next, d_prev, da)) &&
-                          (b == nxt || outside_cone(d_next, d_prev, db)) &&
-                          (b == nxt || outside_cone(da, db, d_next)) && (a == prev || outside_cone(da, db, d_prev));
+      bool clears = a != nxt && b != prev &&  // a link edge's own direction again: not a 2-manifold fan
+                    robustly_cw(db, da, tol);  // positive orientation
+      if (clears && convex[i])  // G's cone and the polygon's (d_next → d_prev) disjoint
+        clears = (a == prev || outside_cone(d_next, d_prev, da, tol)) && (b == nxt || outside_cone(d_next, d_prev, db, tol)) &&
+                 (b == nxt || outside_cone(da, db, d_next, tol)) && (a == prev || outside_cone(da, db, d_prev, tol)) &&
+                 (cone_holds_link || far_faces_beside(Q, k, i, da, db));
+      else if (clears)  // G's cone inside C (C convex: both rays inside suffice)
+        clears = (a == prev || (cross(d_prev, da) >= 0 && cross(da, d_next) >= 0)) &&
+                 (b == nxt || (cross(d_prev, db) >= 0 && cross(db, d_next) >= 0));
       (clears ? sc.ring2_cleared : sc.ring2_ids).push_back(g);
     });
   }

@@ -4,6 +4,7 @@
 // Kobbelt et al. 1998's vertex types: smooth, on one feature line, corner (>= 3 feature edges, a
 // line turning sharply, or two lines meeting) and line end; only line vertices may move.
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/parallel.h"
 #include "pipeline/decimate_detail.h"
 
 #include <algorithm>
@@ -74,14 +75,20 @@ void FeatureEdges::erase(std::uint32_t a, std::uint32_t b) {
 
 namespace {
 
-// Unit normal per mesh face idx; the state's faces are the mesh's in iteration order.
+// Unit normal per mesh face idx; the state's faces are the mesh's in iteration order (the same
+// index when the mesh has no deleted faces: then in parallel).
 std::vector<Vec3> face_normals(const State& s, const Mesh& mesh) {
   std::vector<Vec3> normal(mesh.n_faces(), Vec3(0, 0, 0));
-  std::size_t k = 0;
-  for (auto f : mesh.faces()) {
-    const std::uint32_t* t = &s.tri[3 * k++];
-    normal[f.idx()] = geom::triangle_normal(s.pos[t[0]], s.pos[t[1]], s.pos[t[2]]);
+  auto of_state_face = [&](std::size_t k) {
+    const std::uint32_t* t = &s.tri[3 * k];
+    return geom::triangle_normal(s.pos[t[0]], s.pos[t[1]], s.pos[t[2]]);
+  };
+  if (s.tri.size() / 3 == mesh.n_faces()) {
+    parallel_for_each_index(mesh.n_faces(), [&](std::size_t f) { normal[f] = of_state_face(f); });
+    return normal;
   }
+  std::size_t k = 0;
+  for (auto f : mesh.faces()) normal[f.idx()] = of_state_face(k++);
   return normal;
 }
 
@@ -131,22 +138,34 @@ bool init_features(State& s, const Mesh& mesh, const std::vector<std::uint32_t>&
   const std::vector<Vec3> normal = has_feature ? std::vector<Vec3>{} : face_normals(s, mesh);
   s.boundary.assign(s.pos.size(), 0);
   s.features.reset(1024);
-  for (auto e : mesh.edges()) {
+  // Per edge (in parallel): 0 = none, 1 = feature, 2 = boundary (a feature too); then the few
+  // flagged edges go into the map in edge order.
+  std::vector<std::uint8_t> flag(mesh.n_edges(), 0);
+  const bool has_status = mesh.has_edge_status();
+  parallel_for_each_index(mesh.n_edges(), [&](std::size_t i) {
+    const EdgeHandle e(static_cast<int>(i));
+    if (has_status && mesh.status(e).deleted()) return;
+    if (mesh.is_boundary(e)) {
+      flag[i] = 2;
+      return;
+    }
+    const auto h = mesh.halfedge_handle(e, 0);
+    const FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+    bool feature = false;
+    if (has_region && mesh.property(region_prop, f0) != mesh.property(region_prop, f1)) feature = true;
+    else if (has_feature) feature = mesh.property(feature_prop, e);
+    else
+      feature = OpenMesh::dot(normal[f0.idx()], normal[f1.idx()]) < cos_feature;
+    flag[i] = feature;
+  });
+  for (std::size_t i = 0; i < flag.size(); ++i) {
+    if (!flag[i]) continue;
+    const EdgeHandle e(static_cast<int>(i));
     const auto h = mesh.halfedge_handle(e, 0);
     const std::uint32_t a = vertex_of[mesh.from_vertex_handle(h).idx()];
     const std::uint32_t b = vertex_of[mesh.to_vertex_handle(h).idx()];
-    bool feature = false;
-    if (mesh.is_boundary(e)) {
-      s.boundary[a] = s.boundary[b] = 1;
-      feature = true;
-    } else {
-      const FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
-      if (has_region && mesh.property(region_prop, f0) != mesh.property(region_prop, f1)) feature = true;
-      else if (has_feature) feature = mesh.property(feature_prop, e);
-      else
-        feature = OpenMesh::dot(normal[f0.idx()], normal[f1.idx()]) < cos_feature;
-    }
-    if (feature) s.features.insert(a, b, s.has_line_ids ? mesh.property(line_prop, e) : -1);
+    if (flag[i] == 2) s.boundary[a] = s.boundary[b] = 1;
+    s.features.insert(a, b, s.has_line_ids ? mesh.property(line_prop, e) : -1);
   }
   std::vector<std::uint8_t> given;
   if (has_class) {
