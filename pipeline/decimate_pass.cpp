@@ -5,6 +5,10 @@
 // keeps them safe to run concurrently. A batched parallel validation over strongly independent
 // sets (disjoint closed 1-rings) was measured slower here: the rank order is spatially coherent,
 // so most of a batch conflicts and is deferred, and scattering the order costs cache locality.
+// Speculative checking (verdicts computed in parallel against the state at the start of a block
+// of the order, reused unless an earlier commit of the block touched the closed 1-rings) was
+// measured useless for the same reason: on the 1M-face torus only ~2% of the checks had clean
+// 1-rings even for blocks of 256 candidates (0.2% for 16384).
 #include "pipeline/decimate_detail.h"
 
 #include <algorithm>
@@ -35,9 +39,23 @@ std::size_t run_pass(State& s, const std::vector<Candidate>& cand, const std::ve
   const std::size_t goal = (s.live_faces - target + 1) / 2;
   const double error_goal = goal < order.size() ? 1.5 * cand[order[goal]].error : INFINITY;
   std::size_t done = 0;
-  for (std::uint32_t i : order) {
+  const std::size_t n = order.size();
+  for (std::size_t at = 0; at < n; ++at) {
     if (s.live_faces <= target) break;
-    const Candidate& c = cand[i];
+    // The rank order scatters over the mesh: fetch the candidates ahead of time, and the first
+    // vertex data of the nearer ones (the loop is bound by these cache misses more than by its
+    // arithmetic: commit CPU time 0.75 -> 0.48 s on the 500k-face torus, min of 5; prefetching
+    // the adjacent faces too measured no better).
+    if (at + 16 < n) __builtin_prefetch(&cand[order[at + 16]]);
+    if (at + 8 < n) {
+      const Candidate& ahead = cand[order[at + 8]];
+      for (const std::uint32_t w : {ahead.from, ahead.to}) {
+        __builtin_prefetch(&s.locked[w]);
+        __builtin_prefetch(&s.adj_offset[w]);
+        __builtin_prefetch(&s.pos[w]);
+      }
+    }
+    const Candidate& c = cand[order[at]];
     if (c.error > error_goal && done > goal / 10) break;
     if (s.locked[c.from] || s.locked[c.to]) continue;
     const Verdict v = check_collapse(s, s.serial, c);
