@@ -2,7 +2,8 @@
 // OpenMesh's Decimater modules (ModNormalFlipping, ModAspectRatio) and the topological link
 // condition of Dey et al. 1999 (the common neighbours of the two endpoints are exactly the
 // vertices opposite the edge); a local test of the new fan against its 2-ring faces refuses
-// self-intersections the collapse would create.
+// self-intersections the collapse would create (after a cheaper projection certificate,
+// decimate_embedding.cpp, has cleared what it can).
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/triangle_bvh.h"
 #include "pipeline/decimate_detail.h"

@@ -112,8 +112,9 @@ struct Scratch {
 
 struct State {
   const DecimateParams* params = nullptr;
-  // Try the projection certificate before the exact self-intersection test (same verdicts; false
-  // only for tests comparing the two).
+  // Try the projection certificate before the exact self-intersection test (decimate_embedding.cpp:
+  // the exact test's verdicts, except that it also clears near-coplanar faces that only touch);
+  // false only for tests comparing the two.
   bool certify_embedding = true;
   std::vector<Vec3> pos;
   std::vector<std::uint32_t> tri;  // 3 per face; a dead face's are kNone

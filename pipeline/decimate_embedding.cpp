@@ -8,15 +8,22 @@
 //       vertex l is cleared when
 //   (3) P lies in its corner cone at l (l strictly convex, every link vertex inside the cone),
 //   (4) G projects with positive orientation (its normal has a positive n component), and G's
-//       corner cone at l and P's have disjoint
-//       interiors (a triangle lies in its cone at each of its corners).
+//       corner cone at l and P's have disjoint interiors (a triangle lies in its cone at each of
+//       its corners).
 // Then the projections of G and of every fan face have disjoint interiors, so in 3D the two
 // faces can meet only on their boundaries (the projection is an affine bijection on each face):
-// they touch at most, which the exact test does not count either. A cleared face across a link
-// edge is not folded onto the fan: the fan face's normal has an n component >= kMinCos and G's a
-// positive one, so their dot product stays above the exact test's -0.9995 (kMinCos > 0.032). The 2-ring faces not cleared are handed to the
-// exact test; boundary fans and fans failing (1)-(2) are left to it entirely. O(k²) arithmetic
-// for a fan of k faces (k ~ 10), no allocation beyond the scratch's list.
+// they touch at most. A cleared face across a link edge is not folded onto the fan: the fan
+// face's normal has an n component >= kMinCos and G's a positive one, so their dot product stays
+// above the exact test's -0.9995 (kMinCos > 0.032). Corners that are not strictly convex, and
+// convex corners whose cone misses part of the link, clear G by separating lines instead (the
+// lines along the corner's link edges or G's edges, then a 2D separating-axis test per fan face).
+// The 2-ring faces not cleared are handed to the exact test; boundary fans and fans failing
+// (1)-(2) are left to it entirely. O(k²) arithmetic for a fan of k faces (k ~ 10), no allocation.
+// On the test shapes (smooth and crumpled sphere and torus) every edge gets the exact test's
+// verdict. Where faces are nearly coplanar the exact test's intersection-line intervals are
+// ill-conditioned and report neighbours that only touch as crossing; the certificate clears
+// those (fandisk x64: 37 instead of 1733 refusals, and the output has 47 instead of 49
+// self-intersecting face pairs by the quality report's global check).
 #include "pipeline/decimate_detail.h"
 
 #include <algorithm>
