@@ -110,23 +110,34 @@ bool has_halfedge(const State& s, std::uint32_t b, std::uint32_t a) {
 }
 
 // Every edge once (interior edges from the halfedge with a < b, boundary edges from their only
-// halfedge), with its planned collapse.
-void plan_pass(const State& s, std::vector<std::uint64_t>& edges, std::vector<Candidate>& out) {
+// halfedge), with its planned collapse, in face order: a parallel pass marks each face's edges
+// (3 bits), a prefix sum places them, a second parallel pass plans them in place.
+void plan_pass(const State& s, std::vector<std::uint64_t>& first, std::vector<Candidate>& out) {
   const std::size_t m = s.tri.size() / 3;
-  reserve_huge(edges, 3 * m);
-  edges.assign(3 * m, ~0ull);
+  reserve_huge(first, m + 1);
+  first.resize(m + 1);
   parallel_for_each_index(m, [&](std::size_t f) {
-    if (!s.face_alive[f]) return;
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = s.tri[3 * f + k], b = s.tri[3 * f + (k + 1) % 3];
-      if (a < b || !has_halfedge(s, b, a)) edges[3 * f + k] = std::uint64_t(a) << 32 | b;
-    }
+    std::uint64_t mask = 0;
+    if (s.face_alive[f])
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = s.tri[3 * f + k], b = s.tri[3 * f + (k + 1) % 3];
+        if (a < b || !has_halfedge(s, b, a)) mask |= 1u << k;
+      }
+    first[f] = mask;  // the mask for now, its edges' first slot below
   });
-  edges.erase(std::remove(edges.begin(), edges.end(), ~0ull), edges.end());
-  reserve_huge(out, edges.size());
-  out.resize(edges.size());
-  parallel_for_each_index(edges.size(), [&](std::size_t i) {
-    out[i] = plan_collapse(s, std::uint32_t(edges[i] >> 32), std::uint32_t(edges[i] & 0xffffffffu));
+  std::uint64_t total = 0;
+  for (std::size_t f = 0; f < m; ++f) {
+    const std::uint64_t mask = first[f];
+    first[f] = total << 3 | mask;
+    total += (mask & 1) + (mask >> 1 & 1) + (mask >> 2);
+  }
+  first[m] = total << 3;
+  reserve_huge(out, total);
+  out.resize(total);
+  parallel_for_each_index(m, [&](std::size_t f) {
+    std::uint64_t slot = first[f] >> 3;
+    for (int k = 0; k < 3; ++k)
+      if (first[f] >> k & 1) out[slot++] = plan_collapse(s, s.tri[3 * f + k], s.tri[3 * f + (k + 1) % 3]);
   });
 }
 
@@ -198,14 +209,14 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   };
   const double setup_s = since(t0);
   double plan_s = 0, commit_s = 0;
-  std::vector<std::uint64_t> edges;
+  std::vector<std::uint64_t> first_edge;
   std::vector<Candidate> cand;
   std::vector<std::uint32_t> order, keys;
   while (s.live_faces > r.target_faces && r.passes < std::size_t(params.max_passes)) {
     ctx.check_cancel();
     const auto tp = std::chrono::steady_clock::now();
     if (r.passes > 0) build_adjacency(s);
-    plan_pass(s, edges, cand);
+    plan_pass(s, first_edge, cand);
     rank(cand, order, keys);
     plan_s += since(tp);
     const auto tc = std::chrono::steady_clock::now();
