@@ -107,11 +107,12 @@ double quality(const std::array<Vec3, 3>& q) {
 }
 
 // Smallest angle below `sin_min` (as its sine)? The smallest angle is opposite the shortest edge,
-// and sin(angle) = 2·area / (product of the two edges at it); no trigonometry in the hot loop.
+// and sin(angle) = 2·area / (product of the two edges at it); compared squared, no trigonometry
+// and no square root in the hot loop.
 bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_normal, double sin_min) {
-  double l[3] = {(q[1] - q[0]).sqrnorm(), (q[2] - q[1]).sqrnorm(), (q[0] - q[2]).sqrnorm()};
-  std::sort(l, l + 3);
-  return unnormalized_normal.norm() < sin_min * std::sqrt(l[1] * l[2]);
+  const double l0 = (q[1] - q[0]).sqrnorm(), l1 = (q[2] - q[1]).sqrnorm(), l2 = (q[0] - q[2]).sqrnorm();
+  const double two_longest = l0 < l1 ? (l0 < l2 ? l1 * l2 : l0 * l1) : (l1 < l2 ? l0 * l2 : l0 * l1);
+  return unnormalized_normal.sqrnorm() < sin_min * sin_min * two_longest;
 }
 
 Verdict shape_ok(const State& s, const Scratch& sc, const Candidate& c) {
@@ -124,12 +125,12 @@ Verdict shape_ok(const State& s, const Scratch& sc, const Candidate& c) {
     const std::array<Vec3, 3> q = moved_face(s, f, c), o = current_face(s, f);
     const Vec3 nu = geom::triangle_normal_unnormalized(q[0], q[1], q[2]);
     if (nu.sqrnorm() == 0 || below_min_angle(q, nu, sin_min)) return Verdict::Degenerate;
-    const Vec3 nn = nu / nu.norm();
-    const Vec3 no = geom::triangle_normal(o[0], o[1], o[2]);
-    if (no.sqrnorm() > 0) {
-      const double d = OpenMesh::dot(nn, no);
+    const Vec3 nou = geom::triangle_normal_unnormalized(o[0], o[1], o[2]);
+    if (nou.sqrnorm() > 0) {
+      const double d = OpenMesh::dot(nu, nou);  // the cosine times both lengths
       if (d <= 0) return Verdict::Flip;
-      if (prm.max_normal_deviation_deg > 0 && d < cos_normal) return Verdict::Normal;
+      if (prm.max_normal_deviation_deg > 0 && d < cos_normal * std::sqrt(nu.sqrnorm() * nou.sqrnorm()))
+        return Verdict::Normal;
     }
     if (prm.min_triangle_quality > 0) {
       const double qn = quality(q);
