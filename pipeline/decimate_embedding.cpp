@@ -122,7 +122,7 @@ bool far_faces_beside(const std::array<P2, kMaxFan>& Q, std::size_t k, std::size
 bool fan_embedding_certified(const State& s, Scratch& sc, const Candidate& c) {
   const std::uint32_t u = c.from, v = c.to;
   const std::size_t k = sc.fan.size();
-  if (s.boundary[u] || s.boundary[v] || k < 3 || k > std::size_t(kMaxFan)) return false;
+  if (s.boundary[u] || s.boundary[v] || k < 4 || k > std::size_t(kMaxFan)) return false;
   // The new fan's link edges x → y (the fan face (v, x, y) runs counter-clockwise around p).
   std::array<std::uint32_t, kMaxFan> edge_from, edge_to;
   Vec3 nsum(0, 0, 0);
@@ -212,6 +212,9 @@ bool fan_embedding_certified(const State& s, Scratch& sc, const Candidate& c) {
     s.for_each_face(l, [&](std::uint32_t g) {
       const std::uint32_t* t = &s.tri[3 * g];
       if (t[0] == u || t[1] == u || t[2] == u || t[0] == v || t[1] == v || t[2] == v) return;  // fan or dying
+      // A face holding nxt is tested at nxt or further on (a face's link vertices cannot hold every
+      // successor for k >= 4), e.g. the one across l → nxt as the one across prev → l at nxt.
+      if (t[0] == nxt || t[1] == nxt || t[2] == nxt) return;
       if (!convex[i] && !reflex_separated) {
         sc.ring2_ids.push_back(g);
         return;
