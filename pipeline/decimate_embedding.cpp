@@ -22,8 +22,8 @@
 // On the test shapes (smooth and crumpled sphere and torus) every edge gets the exact test's
 // verdict. Where faces are nearly coplanar the exact test's intersection-line intervals are
 // ill-conditioned and report neighbours that only touch as crossing; the certificate clears
-// those (fandisk x64: 37 instead of 1733 refusals, and the output has 47 instead of 49
-// self-intersecting face pairs by the quality report's global check).
+// those (fandisk x64: 53 instead of 1733 refusals; the output has 49 self-intersecting face
+// pairs by the quality report's global check, as with the exact test alone).
 #include "pipeline/decimate_detail.h"
 
 #include <algorithm>
