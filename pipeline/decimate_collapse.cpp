@@ -2,7 +2,8 @@
 // OpenMesh's Decimater modules (ModNormalFlipping, ModAspectRatio) and the topological link
 // condition of Dey et al. 1999 (the common neighbours of the two endpoints are exactly the
 // vertices opposite the edge); a local test of the new fan against its 2-ring faces refuses
-// self-intersections the collapse would create.
+// self-intersections the collapse would create (after a cheaper projection certificate,
+// decimate_embedding.cpp, has cleared what it can).
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/triangle_bvh.h"
 #include "pipeline/decimate_detail.h"
@@ -106,11 +107,12 @@ double quality(const std::array<Vec3, 3>& q) {
 }
 
 // Smallest angle below `sin_min` (as its sine)? The smallest angle is opposite the shortest edge,
-// and sin(angle) = 2·area / (product of the two edges at it); no trigonometry in the hot loop.
+// and sin(angle) = 2·area / (product of the two edges at it); compared squared, no trigonometry
+// and no square root in the hot loop.
 bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_normal, double sin_min) {
-  double l[3] = {(q[1] - q[0]).sqrnorm(), (q[2] - q[1]).sqrnorm(), (q[0] - q[2]).sqrnorm()};
-  std::sort(l, l + 3);
-  return unnormalized_normal.norm() < sin_min * std::sqrt(l[1] * l[2]);
+  const double l0 = (q[1] - q[0]).sqrnorm(), l1 = (q[2] - q[1]).sqrnorm(), l2 = (q[0] - q[2]).sqrnorm();
+  const double two_longest = l0 < l1 ? (l0 < l2 ? l1 * l2 : l0 * l1) : (l1 < l2 ? l0 * l2 : l0 * l1);
+  return unnormalized_normal.sqrnorm() < sin_min * sin_min * two_longest;
 }
 
 Verdict shape_ok(const State& s, const Scratch& sc, const Candidate& c) {
@@ -123,12 +125,12 @@ Verdict shape_ok(const State& s, const Scratch& sc, const Candidate& c) {
     const std::array<Vec3, 3> q = moved_face(s, f, c), o = current_face(s, f);
     const Vec3 nu = geom::triangle_normal_unnormalized(q[0], q[1], q[2]);
     if (nu.sqrnorm() == 0 || below_min_angle(q, nu, sin_min)) return Verdict::Degenerate;
-    const Vec3 nn = nu / nu.norm();
-    const Vec3 no = geom::triangle_normal(o[0], o[1], o[2]);
-    if (no.sqrnorm() > 0) {
-      const double d = OpenMesh::dot(nn, no);
+    const Vec3 nou = geom::triangle_normal_unnormalized(o[0], o[1], o[2]);
+    if (nou.sqrnorm() > 0) {
+      const double d = OpenMesh::dot(nu, nou);  // the cosine times both lengths
       if (d <= 0) return Verdict::Flip;
-      if (prm.max_normal_deviation_deg > 0 && d < cos_normal) return Verdict::Normal;
+      if (prm.max_normal_deviation_deg > 0 && d < cos_normal * std::sqrt(nu.sqrnorm() * nou.sqrnorm()))
+        return Verdict::Normal;
     }
     if (prm.min_triangle_quality > 0) {
       const double qn = quality(q);
@@ -195,10 +197,9 @@ bool faces_cross(TestFace& f, TestFace& g, double eps) {
   return OpenMesh::dot(f.normal(), g.normal()) < -0.9995;
 }
 
-// The 2-ring faces of the collapse (faces around the vertices of both 1-rings, minus every face
-// around `from` or `to`) whose box meets the box of the changed fan, into sc.ring2_geom. The few
-// ids are deduplicated by sorting (no stamp array over all faces: its loads miss the cache).
-void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves) {
+// The 2-ring faces of the collapse: faces around the vertices of both 1-rings, minus every face
+// around `from` or `to`, into sc.ring2_ids (with repeats).
+void collect_ring2(const State& s, Scratch& sc, const Candidate& c) {
   sc.ring2_ids.clear();
   for (const auto* ring : {&sc.ring_a, &sc.ring_b})
     for (std::uint32_t w : *ring)
@@ -206,9 +207,14 @@ void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves
         s.for_each_face(w, [&](std::uint32_t g) {
           if (!has_vertex(s, g, c.from) && !has_vertex(s, g, c.to)) sc.ring2_ids.push_back(g);
         });
+}
+
+// The faces of sc.ring2_ids whose box meets the box of the changed fan, once each, into
+// sc.ring2_geom. The few ids are deduplicated by sorting (no stamp array over all faces: its
+// loads miss the cache).
+void keep_near_fan(const State& s, Scratch& sc, const Candidate& c, bool to_moves) {
   std::sort(sc.ring2_ids.begin(), sc.ring2_ids.end());
   sc.ring2_ids.erase(std::unique(sc.ring2_ids.begin(), sc.ring2_ids.end()), sc.ring2_ids.end());
-  // Only 2-ring faces meeting the box of the changed fan can cross it.
   Aabb fan_box{c.p, c.p};
   auto grow = [&](const std::vector<std::uint32_t>& ring) {
     for (std::uint32_t w : ring)
@@ -223,10 +229,8 @@ void gather_ring2(const State& s, Scratch& sc, const Candidate& c, bool to_moves
   }
 }
 
-bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
-  const bool to_moves = c.p != s.pos[c.to];
-  gather_ring2(s, sc, c, to_moves);
-  if (sc.ring2_geom.empty()) return true;
+// Does no changed fan face cross a face of sc.ring2_geom?
+bool fan_misses(const State& s, Scratch& sc, const Candidate& c, bool to_moves) {
   for (std::uint32_t f : sc.fan) {
     if (!to_moves && !has_vertex(s, f, c.from)) continue;
     std::uint32_t qv[3];
@@ -237,6 +241,16 @@ bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
       if (tf.box.overlaps(g.box) && faces_cross(tf, g, eps)) return false;
   }
   return true;
+}
+
+// The projection certificate (decimate_embedding.cpp) clears most of the 2-ring; the exact pair
+// tests run on the rest (on all of it when the certificate does not apply).
+bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
+  const bool to_moves = c.p != s.pos[c.to];
+  if (!s.certify_embedding || !fan_embedding_certified(s, sc, c)) collect_ring2(s, sc, c);
+  if (sc.ring2_ids.empty()) return true;
+  keep_near_fan(s, sc, c, to_moves);
+  return sc.ring2_geom.empty() || fan_misses(s, sc, c, to_moves);
 }
 
 }  // namespace
