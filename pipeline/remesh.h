@@ -13,7 +13,12 @@
 // collapse), no flipped faces (every operation checks the normals of the faces it changes, and a
 // relaxation step that would flip a face is undone for that face's vertices); no operation
 // creates a face under 1° (collapses, flips) or 0.05° (relaxation) unless it replaces a worse one.
-// Not guaranteed: freedom from self-intersections where the input has sheets closer than L.
+// Narrow strips between feature lines (chamfers, fillet run-outs under a quarter of the size)
+// are folded onto one line and corners closer than that merged (feature_gap_ratio), so the
+// surface may move by up to that gap there. Not guaranteed: freedom from self-intersections
+// where the input has sheets closer than L; the projection is a local walk from the last face
+// (remesh_project.cpp), Embree's closest point unless the reference comes back within 5% of a
+// face's smallest altitude of the walk's answer (a sheet that close can capture the walk).
 #pragma once
 
 #include "pipeline/core/context.h"
