@@ -11,6 +11,7 @@
 // more; a line vertex slides along its line under the same rule (a short 1-D search, projected
 // to the input's polyline).
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/parallel.h"
 #include "pipeline/remesh_detail.h"
 
 #include <cmath>
@@ -106,10 +107,7 @@ bool move_if_better(State& s, VertexHandle v, double target) {
   Vec3 q = apex - OpenMesh::dot(apex - p, normal) * normal;
   std::uint32_t hint = m.property(s.hint_face, v);
   if (s.params.project && s.ref) {
-    ReferenceSurface::QueryOptions o;
-    o.hint_face = hint;
-    o.preferred_normal = &normal;
-    const ClosestPoint cp = s.ref->closest_point(q, o);
+    const ClosestPoint cp = s.walk.closest_point(q, hint, &normal);
     if (!cp.found || OpenMesh::dot(cp.normal, normal) < 0.5) return false;
     q = cp.point;
     hint = cp.face;
@@ -156,38 +154,49 @@ bool slide_if_better(State& s, VertexHandle v, double target) {
 std::size_t polish_angles(State& s, double target_deg, int rounds) {
   Mesh& m = s.mesh;
   const double target = geom::deg_to_rad(target_deg);
-  std::size_t done = 0;
+  auto is_bad = [&](FaceHandle f) {
+    if (m.status(f).deleted()) return false;
+    auto h = m.halfedge_handle(f);
+    const Vec3 a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h)),
+               c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+    return min_angle(a, b, c) < target && !touches_fixed(s, f);
+  };
+  // Round 0 scans every face (in parallel); later rounds only the faces around what changed.
+  std::vector<std::uint8_t> flag(m.n_faces(), 0);
+  parallel_for_each_index(m.n_faces(), [&](std::size_t i) { flag[i] = is_bad(FaceHandle(static_cast<int>(i))); });
   std::vector<FaceHandle> bad;
-  for (int round = 0; round < rounds; ++round) {
-    bad.clear();
-    for (auto f : m.faces()) {
-      auto h = m.halfedge_handle(f);
-      const Vec3 a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h)),
-                 c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
-      if (min_angle(a, b, c) < target && !touches_fixed(s, f)) bad.push_back(f);
-    }
-    if (bad.empty()) break;
-    std::size_t changed = 0;
+  for (std::size_t i = 0; i < flag.size(); ++i)
+    if (flag[i]) bad.emplace_back(static_cast<int>(i));
+  std::vector<VertexHandle> touched;
+  std::size_t done = 0;
+  for (int round = 0; round < rounds && !bad.empty(); ++round) {
+    touched.clear();
     for (const FaceHandle f : bad) {
-      if (m.status(f).deleted()) continue;
+      if (!is_bad(f)) continue;  // fixed by an earlier operation of this round
       EdgeHandle edges[3];
       int k = 0;
       for (auto e : m.fe_range(f)) edges[k++] = e;
       bool flipped = false;
-      for (const EdgeHandle e : edges)
-        if (flip_if_better(s, e)) {
-          flipped = true;
-          ++changed;
-          break;  // f is gone: its vertices are visited through the faces still listed
-        }
+      for (const EdgeHandle e : edges) {
+        if (!flip_if_better(s, e)) continue;
+        for (int side = 0; side < 2; ++side)
+          for (auto v : m.fv_range(m.face_handle(m.halfedge_handle(e, side)))) touched.push_back(v);
+        flipped = true;
+        break;  // f is gone: its vertices are visited through the faces still listed
+      }
       if (flipped) continue;
       VertexHandle vs[3];
       k = 0;
       for (auto v : m.fv_range(f)) vs[k++] = v;
-      for (const VertexHandle v : vs) changed += move_if_better(s, v, target) || slide_if_better(s, v, target);
+      for (const VertexHandle v : vs)
+        if (move_if_better(s, v, target) || slide_if_better(s, v, target)) touched.push_back(v);
     }
-    done += changed;
-    if (changed == 0) break;
+    done += touched.size();
+    bad.clear();
+    for (const VertexHandle v : touched)
+      for (auto f : m.vf_range(v))
+        if (flag[std::size_t(f.idx())] != 2 && is_bad(f)) flag[std::size_t(f.idx())] = 2, bad.push_back(f);
+    for (const FaceHandle f : bad) flag[std::size_t(f.idx())] = 0;
   }
   return done;
 }

@@ -163,35 +163,47 @@ void ReferenceSurface::build() {
     face_normals_[f] = geom::triangle_normal(corner(*this, fi, 0), corner(*this, fi, 1), corner(*this, fi, 2));
   }
 
-  embree_ = std::make_unique<Embree>();
-  embree_->device = rtcNewDevice(nullptr);
-  if (!embree_->device)
+}
+
+// The BVH is built on the first query that needs it (std::call_once: thread-safe, and retried if
+// it threw): a stage that answers most queries by a local walk (remesh) may never need it.
+RTCSceneTy* ReferenceSurface::scene() const {
+  std::call_once(embree_once_, [this] { build_bvh(); });
+  return embree_->scene;
+}
+
+void ReferenceSurface::build_bvh() const {
+  const std::size_t nv = positions_.size() / 3, nf = triangles_.size() / 3;
+  auto embree = std::make_unique<Embree>();
+  embree->device = rtcNewDevice(nullptr);
+  if (!embree->device)
     throw Error(ExitCode::Processing, kWhere, std::string("Embree device creation failed: ") +
                                                   embree_error_name(rtcGetDeviceError(nullptr)));
-  embree_->scene = rtcNewScene(embree_->device);
-  check_device(embree_->device, "rtcNewScene");
-  rtcSetSceneFlags(embree_->scene, RTC_SCENE_FLAG_ROBUST);
+  embree->scene = rtcNewScene(embree->device);
+  check_device(embree->device, "rtcNewScene");
+  rtcSetSceneFlags(embree->scene, RTC_SCENE_FLAG_ROBUST);
   if (nf > 0) {
-    RTCGeometry geometry = rtcNewGeometry(embree_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    check_device(embree_->device, "rtcNewGeometry");
+    RTCGeometry geometry = rtcNewGeometry(embree->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    check_device(embree->device, "rtcNewGeometry");
     auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                            3 * sizeof(float), nv));
     auto* ib = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0,
                                                                    RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nf));
     if (!vb || !ib) {
       rtcReleaseGeometry(geometry);
-      check_device(embree_->device, "rtcSetNewGeometryBuffer");
+      check_device(embree->device, "rtcSetNewGeometryBuffer");
       throw Error(ExitCode::ResourceLimit, kWhere, "Embree could not allocate the geometry buffers");
     }
     for (std::size_t i = 0; i < positions_.size(); ++i) vb[i] = static_cast<float>(positions_[i]);
     std::copy(triangles_.begin(), triangles_.end(), ib);
     rtcCommitGeometry(geometry);
-    rtcAttachGeometry(embree_->scene, geometry);
+    rtcAttachGeometry(embree->scene, geometry);
     rtcReleaseGeometry(geometry);
-    check_device(embree_->device, "geometry commit");
+    check_device(embree->device, "geometry commit");
   }
-  rtcCommitScene(embree_->scene);
-  check_device(embree_->device, "rtcCommitScene");
+  rtcCommitScene(embree->scene);
+  check_device(embree->device, "rtcCommitScene");
+  embree_ = std::move(embree);
 }
 
 ClosestPoint ReferenceSurface::closest_point(const Vec3& p, double max_distance) const {
@@ -227,7 +239,7 @@ ClosestPoint ReferenceSurface::closest_point(const Vec3& p, const QueryOptions& 
 
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
-  rtcPointQuery(embree_->scene, &query, &context, point_query_callback, &st);
+  rtcPointQuery(scene(), &query, &context, point_query_callback, &st);
   if (st.best_face == ~0u) return out;
   out.found = true;
   out.point = st.best_point;
@@ -257,7 +269,7 @@ RayHit ReferenceSurface::intersect(const Vec3& origin, const Vec3& dir, double t
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  rtcIntersect1(embree_->scene, &context, &rh);
+  rtcIntersect1(scene(), &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return out;
   out.hit = true;
   out.face = rh.hit.primID;

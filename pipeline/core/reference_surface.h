@@ -1,4 +1,4 @@
-// The reference surface: an immutable copy of a triangle mesh held in an Embree BVH, answering
+// The reference surface: an immutable copy of a triangle mesh held in an Embree BVH (built on the first query that needs it), answering
 // closest-point queries (rtcPointQuery) and rays. It is built once per job from the cleaned
 // input (or the job's `reference` file) and shared read-only by every stage and metric; all
 // query methods are thread-safe.
@@ -9,7 +9,10 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <vector>
+
+struct RTCSceneTy;  // Embree's opaque scene (RTCScene is RTCSceneTy*)
 
 namespace meshprep {
 
@@ -72,7 +75,11 @@ class ReferenceSurface {
   double tie_tolerance_ = 0;
   double float_margin_ = 0;  // bound on the float BVH's rounding, added to search radii
   struct Embree;
-  std::unique_ptr<Embree> embree_;
+  // Built on first use (scene()): mutable under the once flag, read-only afterwards.
+  void build_bvh() const;
+  RTCSceneTy* scene() const;
+  mutable std::once_flag embree_once_;
+  mutable std::unique_ptr<Embree> embree_;
 };
 
 }  // namespace meshprep
