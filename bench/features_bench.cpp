@@ -21,6 +21,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "tests/support/curvature_reference.h"
 #include "tests/support/shapes.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/curvature.h"
@@ -69,33 +70,16 @@ void row(const char* name, double wall, std::size_t n, const char* unit, int thr
 }
 
 // The plain way: per vertex a std::set 2-ring by circulators, OpenMesh's vertex normal and a
-// dynamic-size Eigen least-squares solve of the same 5-unknown paraboloid.
+// dynamic-size Eigen least-squares solve of the same 5-unknown paraboloid (test::plain_paraboloid_fit).
 double plain_curvature(Mesh& mesh, std::vector<double>& kmax) {
   kmax.assign(mesh.n_vertices(), 0);
   double checksum = 0;
   for (auto v : mesh.vertices()) {
-    std::set<int> ring;
-    for (auto w : mesh.vv_range(v)) {
-      ring.insert(w.idx());
-      for (auto x : mesh.vv_range(w)) ring.insert(x.idx());
-    }
-    ring.erase(v.idx());
     Mesh::Normal n;
     mesh.calc_vertex_normal_correct(v, n);
     n.normalize();
-    const Vec3 e = std::abs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-    const Vec3 t1 = OpenMesh::cross(n, e).normalized(), t2 = OpenMesh::cross(n, t1);
-    Eigen::MatrixXd a(static_cast<Eigen::Index>(ring.size()), 5);
-    Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
-    Eigen::Index row = 0;
-    for (int w : ring) {
-      const Vec3 d = mesh.point(VertexHandle(w)) - mesh.point(v);
-      const double x = OpenMesh::dot(d, t1), y = OpenMesh::dot(d, t2);
-      a.row(row) << x * x, x * y, y * y, x, y;
-      h[row++] = -OpenMesh::dot(d, n);
-    }
-    const Eigen::VectorXd c = a.colPivHouseholderQr().solve(h);
-    const double mean = c[0] + c[2], disc = std::sqrt((c[0] - c[2]) * (c[0] - c[2]) + c[1] * c[1]);
+    const test::PlainFit c = test::plain_paraboloid_fit(mesh, v, n);
+    const double mean = c.a + c.c, disc = std::sqrt((c.a - c.c) * (c.a - c.c) + c.b * c.b);
     kmax[static_cast<std::size_t>(v.idx())] = std::abs(mean + disc) >= std::abs(mean - disc) ? mean + disc : mean - disc;
     checksum += kmax[static_cast<std::size_t>(v.idx())];
   }

@@ -3,6 +3,7 @@
 // at features (a subdivided box is flat everywhere, right up to its edges).
 #include "pipeline/curvature.h"
 #include "pipeline/features.h"
+#include "tests/support/curvature_reference.h"
 #include "tests/support/shapes.h"
 
 #include <Eigen/Dense>
@@ -163,29 +164,13 @@ TEST(Curvature, MatchesDenseLeastSquaresOnTorus) {
   double worst_ref = 0, worst_dir = 0, worst_kmax = 0, worst_kmin = 0;
   for (auto v : mesh.vertices()) {
     const auto i = static_cast<std::size_t>(v.idx());
-    std::set<int> ring;
-    for (auto w : mesh.vv_range(v)) {
-      ring.insert(w.idx());
-      for (auto x : mesh.vv_range(w)) ring.insert(x.idx());
-    }
-    ring.erase(v.idx());
     Vec3 n(0, 0, 0);
     for (auto f : mesh.vf_range(v)) n += areas[static_cast<std::size_t>(f.idx())] * normals[static_cast<std::size_t>(f.idx())];
     n.normalize();
-    const Vec3 e = std::abs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-    const Vec3 t1 = OpenMesh::cross(n, e).normalized(), t2 = OpenMesh::cross(n, t1);
-    Eigen::MatrixXd a(static_cast<Eigen::Index>(ring.size()), 5);
-    Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
-    Eigen::Index row = 0;
-    for (int w : ring) {
-      const Vec3 d = mesh.point(VertexHandle(w)) - mesh.point(v);
-      const double x = OpenMesh::dot(d, t1), y = OpenMesh::dot(d, t2);
-      a.row(row) << x * x, x * y, y * y, x, y;
-      h[row++] = -OpenMesh::dot(d, n);
-    }
-    const Eigen::VectorXd c = a.colPivHouseholderQr().solve(h);
+    const test::PlainFit fit = test::plain_paraboloid_fit(mesh, v, n);
+    const Vec3 &t1 = fit.t1, &t2 = fit.t2;
     Eigen::Matrix2d shape;
-    shape << 2 * c[0], c[1], c[1], 2 * c[2];
+    shape << 2 * fit.a, fit.b, fit.b, 2 * fit.c;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(shape);
     const int big = std::abs(eig.eigenvalues()[1]) >= std::abs(eig.eigenvalues()[0]) ? 1 : 0;
     const double kmax = eig.eigenvalues()[big], kmin = eig.eigenvalues()[1 - big];
