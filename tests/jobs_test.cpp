@@ -208,7 +208,7 @@ TEST(Remesh, WheelPartJobKeepsTopologyAndSurfaceCheckAcceptsIt) {
   // Measured: valence-6 share 0.42 -> 0.77 (the CAD export is all fans and strips).
   EXPECT_GT(run.report["valence"]["valence6_share"].get<double>(),
             before.report["valence"]["valence6_share"].get<double>() + 0.25);
-  // Measured: min angle 29.2 deg away from corners, 10.0 overall (was 0.38 and 0.37 before the
+  // Measured: min angle 28.7 deg away from corners, 10.0 overall (was 0.38 and 0.37 before the
   // narrow chamfers and fillet run-outs were folded and close corners merged).
   const json& r = run.report["stages"][2]["details"];
   EXPECT_GT(r["min_angle_non_corner_deg"].get<double>(), 25);
