@@ -114,6 +114,15 @@ inline bool all_angles_at_least(const Vec3& a, const Vec3& b, const Vec3& c, dou
 // Vertex classes from e:feature: 0 feature edges smooth, 2 a line vertex unless the line turns by
 // more than corner_angle_deg there, otherwise (1 or >= 3) a corner / line end.
 void classify_vertices(State& s, double corner_angle_deg);
+// Whether the faces around from(h) that survive collapsing h (from into to, to keeping its
+// position) stay valid: none degenerate or turned by 60° or more, none under 1° unless the fan
+// already had a smaller angle.
+bool surviving_fan_ok(const Mesh& m, HalfedgeHandle h);
+// Whether flipping interior edge e is allowed and raises the smaller minimum angle of its two
+// faces, which is under `below` (rad), by more than min_gain: valences of its ends stay >= 3,
+// OpenMesh allows the flip, neither new face turns against the pair's mean normal, and the bend
+// between the two faces grows by at most 5°.
+bool flip_raises_min_angle(const Mesh& m, EdgeHandle e, double below, double min_gain);
 // Collapses h (from into to) and merges the feature flags (and line ids) of the vanishing
 // triangles' other two edges: the merged edge is a feature if either was. opp: the two
 // triangles' far vertices (invalid on a boundary side).

@@ -183,19 +183,15 @@ StripResult resolve_narrow_strips(State& s, double ratio, double corner_angle_de
     side.length += len;
   }
   std::vector<EdgeHandle> release;
-  std::map<std::pair<int, int>, int> weaker;  // pair -> the line it releases
-  for (const auto& [key, sides] : pairs) weaker[key] = sides[0].mean() < sides[1].mean() ? key.first : key.second;
   for (const StripEdge& st : strips) {
-    const auto key = std::minmax(st.own, st.other);
-    const auto it = weaker.find(key);
-    if (st.narrow && it != weaker.end() && it->second == st.own) {
-      release.push_back(st.e);
+    if (st.narrow) {  // release it when its line is the weaker of the pair; the stronger side stays
+      const auto key = std::minmax(st.own, st.other);
+      const std::array<Side, 2>& sides = pairs.at(key);
+      if ((sides[0].mean() < sides[1].mean() ? key.first : key.second) == st.own) release.push_back(st.e);
       continue;
     }
-    // The stronger side of a narrow strip stays as it is (the other side folds onto it). Where a
-    // strip is wider than ratio × size, sizes of 1.5 × the gap keep the triangles across it
-    // about 45° ones (never under the floor); endpoints in a narrow part are left to the release.
-    if (st.narrow) continue;
+    // Where a strip is wider than ratio × size, sizes of 1.5 × the gap keep the triangles across
+    // it about 45° ones (never under the floor); endpoints in a narrow part are left to the release.
     for (const auto& [x, gap] : {std::pair{st.u, st.gap_u}, std::pair{st.w, st.gap_w}}) {
       double& size = m.property(s.size, x);
       const double cap = std::max(1.5 * gap, floor_size);
@@ -217,32 +213,14 @@ StripResult resolve_narrow_strips(State& s, double ratio, double corner_angle_de
 namespace {
 
 // Whether v0 may be merged into v1 (v1 keeps its position): the link condition, no vanishing
-// triangle's far vertex left with valence < 3, and no surviving face of v0's fan turned by 60°
-// or more, degenerate, or under 1° unless the fan had a smaller angle already.
+// triangle's far vertex left with valence < 3, and v0's surviving fan valid (surviving_fan_ok).
 bool merge_ok(Mesh& m, HalfedgeHandle h) {  // non-const: OpenMesh's is_collapse_ok marks vertices
-  const VertexHandle v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
+  const VertexHandle v0 = m.from_vertex_handle(h);
   if (m.is_boundary(v0) && !m.is_boundary(m.edge_handle(h))) return false;
   if (!m.is_collapse_ok(h)) return false;
   for (const HalfedgeHandle side : {h, m.opposite_halfedge_handle(h)})
     if (m.face_handle(side).is_valid() && m.valence(m.to_vertex_handle(m.next_halfedge_handle(side))) <= 3) return false;
-  double fan_min = M_PI;
-  for (auto oh : m.voh_range(v0)) {
-    if (!m.face_handle(oh).is_valid()) continue;
-    const Vec3 b = m.point(m.to_vertex_handle(oh)), c = m.point(m.to_vertex_handle(m.next_halfedge_handle(oh)));
-    fan_min = std::min(fan_min, geom::triangle_angles(m.point(v0), b, c).min());
-  }
-  const double floor_angle = std::min(geom::deg_to_rad(1.0), fan_min);
-  const Vec3 p1 = m.point(v1);
-  for (auto oh : m.voh_range(v0)) {
-    if (!m.face_handle(oh).is_valid()) continue;
-    const VertexHandle b = m.to_vertex_handle(oh), c = m.to_vertex_handle(m.next_halfedge_handle(oh));
-    if (b == v1 || c == v1) continue;
-    const Vec3 before = geom::triangle_normal(m.point(v0), m.point(b), m.point(c));
-    const Vec3 after = geom::triangle_normal(p1, m.point(b), m.point(c));
-    if (!(after.sqrnorm() > 0) || OpenMesh::dot(before, after) < 0.5) return false;
-    if (geom::triangle_angles(p1, m.point(b), m.point(c)).min() < floor_angle) return false;
-  }
-  return true;
+  return surviving_fan_ok(m, h);
 }
 
 }  // namespace

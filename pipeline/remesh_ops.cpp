@@ -167,38 +167,7 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi, bool long_ok) {
     if (m.valence(opp) <= 3) return false;
   }
   if (m.valence(v0) + m.valence(v1) <= 6 && !m.is_boundary(v0)) return false;  // tetrahedron-like
-  const Vec3 p1 = m.point(v1);
-  // Faces around v0 that survive: no flip, and no new face under 1° unless the fan already had
-  // a smaller angle (a sliver neighbourhood of a CAD tessellation must be allowed to improve; the
-  // fan's smallest angle is computed only when a new face is under 1°).
-  double fan_min = -1;
-  auto fan_min_angle = [&] {
-    if (fan_min < 0) {
-      fan_min = M_PI;
-      for (auto fh : m.voh_range(v0)) {
-        if (!m.face_handle(fh).is_valid()) continue;
-        const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
-        fan_min = std::min(fan_min, geom::triangle_angles(m.point(v0), m.point(b), m.point(c)).min());
-      }
-    }
-    return fan_min;
-  };
-  static const double cot_min = 1.0 / std::tan(kMinAngleRad);
-  for (auto fh : m.voh_range(v0)) {
-    const FaceHandle f = m.face_handle(fh);
-    if (!f.is_valid()) continue;
-    const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
-    if (b == v1 || c == v1) continue;
-    const Vec3 pa = m.point(v0), pb = m.point(b), pc = m.point(c);
-    const Vec3 before = geom::triangle_normal(pa, pb, pc), after = geom::triangle_normal(p1, pb, pc);
-    const Vec3 nu = geom::triangle_normal_unnormalized(p1, pb, pc);
-    if (!(nu.sqrnorm() > 0)) return false;
-    if (!all_angles_at_least(p1, pb, pc, nu.norm(), cot_min, kMinAngleRad) &&
-        geom::triangle_angles(p1, pb, pc).min() < fan_min_angle())
-      return false;
-    if (OpenMesh::dot(before, after) < 0.5) return false;  // turns by more than 60°
-  }
-  return true;
+  return surviving_fan_ok(m, h);
 }
 
 // The cheap part of collapse_ok for every halfedge, in parallel and read-only: the edge is
@@ -265,6 +234,57 @@ void mark_after_collapse(const Mesh& m, VertexHandle v1, const VertexHandle (&op
 // Serial in edge order, as Botsch & Kobbelt; the edges that cannot pass (collapse_prefilter) are
 // skipped unless a collapse before them changed their neighbourhood (mark_after_collapse), so the
 // result is the same as testing every edge in full.
+bool surviving_fan_ok(const Mesh& m, HalfedgeHandle h) {
+  const VertexHandle v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
+  const Vec3 p1 = m.point(v1);
+  // No flip, and no new face under 1° unless the fan already had a smaller angle (a sliver
+  // neighbourhood of a CAD tessellation must be allowed to improve; the fan's smallest angle is
+  // computed only when a new face is under 1°).
+  double fan_min = -1;
+  auto fan_min_angle = [&] {
+    if (fan_min < 0) {
+      fan_min = M_PI;
+      for (auto fh : m.voh_range(v0)) {
+        if (!m.face_handle(fh).is_valid()) continue;
+        const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
+        fan_min = std::min(fan_min, geom::triangle_angles(m.point(v0), m.point(b), m.point(c)).min());
+      }
+    }
+    return fan_min;
+  };
+  static const double cot_min = 1.0 / std::tan(kMinAngleRad);
+  for (auto fh : m.voh_range(v0)) {
+    const FaceHandle f = m.face_handle(fh);
+    if (!f.is_valid()) continue;
+    const VertexHandle b = m.to_vertex_handle(fh), c = m.to_vertex_handle(m.next_halfedge_handle(fh));
+    if (b == v1 || c == v1) continue;
+    const Vec3 pa = m.point(v0), pb = m.point(b), pc = m.point(c);
+    const Vec3 before = geom::triangle_normal(pa, pb, pc), after = geom::triangle_normal(p1, pb, pc);
+    const Vec3 nu = geom::triangle_normal_unnormalized(p1, pb, pc);
+    if (!(nu.sqrnorm() > 0)) return false;
+    if (!all_angles_at_least(p1, pb, pc, nu.norm(), cot_min, kMinAngleRad) &&
+        geom::triangle_angles(p1, pb, pc).min() < fan_min_angle())
+      return false;
+    if (OpenMesh::dot(before, after) < 0.5) return false;  // turns by more than 60°
+  }
+  return true;
+}
+
+bool flip_raises_min_angle(const Mesh& m, EdgeHandle e, double below, double min_gain) {
+  const auto [h, o, a, b, c, d] = edge_quad(m, e);
+  const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
+  const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
+  if (q_before >= below) return false;
+  if (m.valence(a) <= 3 || m.valence(b) <= 3 || !m.is_flip_ok(e)) return false;
+  const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
+  const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
+  const Vec3 avg = n0 + n1;
+  if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) return false;
+  if (geom::angle_between(m0, m1) > geom::angle_between(n0, n1) + geom::deg_to_rad(5)) return false;
+  const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
+  return q_after > q_before + min_gain;
+}
+
 void collapse_keeping_features(State& s, HalfedgeHandle h, VertexHandle opp[2]) {
   Mesh& m = s.mesh;
   // Feature flags of the edges that merge: (v0, vl) into (v1, vl), (v0, vr) into (v1, vr).
@@ -410,16 +430,7 @@ std::size_t flip_slivers(State& s) {
     };
     const double cot_sum = cot(ca, cb) + cot(da, db);
     if (!(cot_sum < 0)) return false;
-    const double q_before = std::min(geom::triangle_angles(pb, pa, pc).min(), geom::triangle_angles(pa, pb, pd).min());
-    if (q_before >= bad) return false;
-    if (m.valence(a) <= 3 || m.valence(b) <= 3 || !m.is_flip_ok(e)) return false;
-    const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
-    const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
-    const Vec3 avg = n0 + n1;
-    if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) return false;
-    if (geom::angle_between(m0, m1) > geom::angle_between(n0, n1) + geom::deg_to_rad(5)) return false;
-    const double q_after = std::min(geom::triangle_angles(pc, pd, pa).min(), geom::triangle_angles(pd, pc, pb).min());
-    return q_after > q_before;
+    return flip_raises_min_angle(m, e, bad, 0.0);
   };
   return flip_pass(m, wanted, [](const EdgeQuad&) {});
 }

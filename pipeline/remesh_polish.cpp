@@ -31,21 +31,8 @@ bool touches_fixed(const State& s, FaceHandle f) {
 
 // Flip e when it raises the pair's smallest angle (and breaks nothing).
 bool flip_if_better(State& s, EdgeHandle e) {
-  Mesh& m = s.mesh;
-  if (s.is_feature(e) || m.is_boundary(e)) return false;
-  const auto [h, o, a, b, c, d] = edge_quad(m, e);
-  if (m.valence(a) <= 3 || m.valence(b) <= 3) return false;
-  const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
-  const double before = std::min(min_angle(pb, pa, pc), min_angle(pa, pb, pd));
-  const double after = std::min(min_angle(pc, pd, pa), min_angle(pd, pc, pb));
-  if (!(after > before + 1e-9)) return false;
-  const Vec3 n0 = geom::triangle_normal(pb, pa, pc), n1 = geom::triangle_normal(pa, pb, pd);
-  const Vec3 m0 = geom::triangle_normal(pc, pd, pa), m1 = geom::triangle_normal(pd, pc, pb);
-  const Vec3 avg = n0 + n1;
-  if (OpenMesh::dot(m0, avg) <= 0 || OpenMesh::dot(m1, avg) <= 0) return false;
-  if (geom::angle_between(m0, m1) > geom::angle_between(n0, n1) + geom::deg_to_rad(5)) return false;
-  if (!m.is_flip_ok(e)) return false;
-  m.flip(e);
+  if (s.is_feature(e) || s.mesh.is_boundary(e) || !flip_raises_min_angle(s.mesh, e, INFINITY, 1e-9)) return false;
+  s.mesh.flip(e);
   return true;
 }
 
