@@ -29,14 +29,14 @@ constexpr double kParallelCos = 0.8660254037844386;  // cos 30°: lines closer t
 constexpr double kAcrossCos = 0.5;                    // the gap is measured within 60° of across the line
 
 // Labels of the feature lines: connected feature edges joined at Line vertices (a corner or a
-// line end starts a new line), -1 for other edges.
-std::vector<int> label_lines(const State& s) {
+// line end starts a new line), -1 for other edges. `features`: the feature edges, by index.
+std::vector<int> label_lines(const State& s, const std::vector<EdgeHandle>& features) {
   const Mesh& m = s.mesh;
   std::vector<int> label(m.n_edges(), -1);
   std::vector<EdgeHandle> stack;
   int next = 0;
-  for (auto e0 : m.edges()) {
-    if (!s.is_feature(e0) || label[e0.idx()] >= 0) continue;
+  for (const EdgeHandle e0 : features) {
+    if (label[e0.idx()] >= 0) continue;
     label[e0.idx()] = next;
     stack.assign(1, e0);
     while (!stack.empty()) {
@@ -108,10 +108,15 @@ StripResult resolve_narrow_strips(State& s, double ratio, double corner_angle_de
   Mesh& m = s.mesh;
   StripResult out;
   if (!(ratio > 0)) return out;
-  const std::vector<int> label = label_lines(s);
-  std::vector<double> angle(m.n_edges(), 0);
+  // Runs after every split round: a mesh without features costs one pass over its edges.
+  std::vector<EdgeHandle> features;
   for (auto e : m.edges())
-    if (label[e.idx()] >= 0 && !m.is_boundary(e)) angle[e.idx()] = dihedral(m, e);
+    if (s.is_feature(e)) features.push_back(e);
+  if (features.empty()) return out;
+  const std::vector<int> label = label_lines(s, features);
+  std::vector<double> angle(m.n_edges(), 0);
+  for (const EdgeHandle e : features)
+    if (!m.is_boundary(e)) angle[e.idx()] = dihedral(m, e);
 
   // The nearest near-parallel feature edge of another line across from x (among the edges of x
   // and of its two rings; ring-1 vertices are visited more than once, which is only slower):
@@ -162,9 +167,9 @@ StripResult resolve_narrow_strips(State& s, double ratio, double corner_angle_de
   };
   std::vector<StripEdge> strips;
   std::map<std::pair<int, int>, std::array<Side, 2>> pairs;  // (lower label, higher label) -> sides
-  for (auto e : m.edges()) {
+  for (const EdgeHandle e : features) {
     const int own = label[e.idx()];
-    if (own < 0 || !releasable(s, e)) continue;
+    if (!releasable(s, e)) continue;
     const HalfedgeHandle h = m.halfedge_handle(e, 0);
     const VertexHandle u = m.from_vertex_handle(h), w = m.to_vertex_handle(h);
     Vec3 dir = m.point(w) - m.point(u);
