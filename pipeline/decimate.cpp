@@ -17,6 +17,7 @@
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/core/vertex_faces.h"
 #include "pipeline/decimate_detail.h"
 
 #include <algorithm>
@@ -84,17 +85,7 @@ void build_adjacency(State& s) {
   const std::size_t n = s.pos.size(), m = s.tri.size() / 3;
   reserve_huge(s.adj_offset, n + 1);
   reserve_huge(s.adj_faces, 3 * m);
-  s.adj_offset.assign(n + 1, 0);
-  for (std::size_t f = 0; f < m; ++f)
-    if (s.face_alive[f])
-      for (int k = 0; k < 3; ++k) ++s.adj_offset[s.tri[3 * f + k] + 1];
-  for (std::size_t v = 0; v < n; ++v) s.adj_offset[v + 1] += s.adj_offset[v];
-  s.adj_faces.resize(s.adj_offset[n]);
-  std::vector<std::uint32_t>& fill = s.merged_from;  // reused as the fill cursor, reset below
-  fill.assign(s.adj_offset.begin(), s.adj_offset.end() - 1);
-  for (std::size_t f = 0; f < m; ++f)
-    if (s.face_alive[f])
-      for (int k = 0; k < 3; ++k) s.adj_faces[fill[s.tri[3 * f + k]]++] = static_cast<std::uint32_t>(f);
+  build_vertex_faces(s.tri.data(), m, n, s.adj_offset, s.adj_faces, s.face_alive.data());
   s.merged_from.assign(n, kNone);
   s.locked.assign(n, 0);
 }

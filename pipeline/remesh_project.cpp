@@ -5,6 +5,7 @@
 // query (ReferenceWalk::closest_point) whose sphere is then tiny, or, when the walk ends far
 // inside its face neighbourhood (walk_only), is taken as it is.
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/vertex_faces.h"
 #include "pipeline/remesh_detail.h"
 
 #include <algorithm>
@@ -17,12 +18,7 @@ void ReferenceWalk::build(const ReferenceSurface& r) {
   ref = &r;
   const std::size_t nv = r.vertex_count(), nf = r.face_count();
   const std::vector<std::uint32_t>& tri = r.triangles();
-  first.assign(nv + 1, 0);
-  for (std::size_t i = 0; i < 3 * nf; ++i) ++first[tri[i] + 1];
-  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
-  faces.resize(3 * nf);
-  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-  for (std::size_t i = 0; i < 3 * nf; ++i) faces[fill[tri[i]]++] = std::uint32_t(i / 3);
+  build_vertex_faces(tri.data(), nf, nv, first, faces);
   // The smallest altitude of each face: a point closer to a face than a share of it cannot be
   // closer to a face that shares no corner with it unless the surface comes back within that
   // distance (the certificate of walk_only).
