@@ -4,7 +4,7 @@
 // every output is judged by the same quality report against a reference surface of the input.
 // Inputs: a ~1M-face torus made in code, and fandisk (shared meshes) 1:4-split to ~830k faces.
 // Usage: decimate_bench [ratio=0.1] [skip_openmesh=0] [torus_nu=1000 (torus of nu x nu/2 quads)]
-//        [skip_fandisk=0]. For instruction counts under load: valgrind --tool=callgrind
+//        [skip_fandisk=0] [runs=3]. For instruction counts under load: valgrind --tool=callgrind
 //        --toggle-collect='meshprep::decimate(*' --toggle-collect=meshopt_simplify ... 0.1 1 300 1
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
@@ -21,6 +21,7 @@
 #include <map>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -104,7 +105,13 @@ Row judge(const std::string& tool, double t, const TriangleSoup& out, const Refe
   return r;
 }
 
-Row run_meshprep(const TriangleSoup& in, double ratio, const ReferenceSurface& ref) {
+// One timed run: the output soup and the seconds.
+struct Run {
+  TriangleSoup out;
+  double time_s = 0;
+};
+
+Run run_meshprep(const TriangleSoup& in, double ratio) {
   static const auto logger = std::getenv("MESHPREP_BENCH_LOG") ? spdlog::stderr_color_mt("decimate") : nullptr;
   Context ctx(logger);
   Mesh m = build_mesh(in);
@@ -113,10 +120,10 @@ Row run_meshprep(const TriangleSoup& in, double ratio, const ReferenceSurface& r
   const double t0 = now_s();
   decimate(m, p, ctx);
   const double t = now_s() - t0;
-  return judge("meshprep", t, to_soup(m), ref);
+  return {to_soup(m), t};
 }
 
-Row run_meshopt(const TriangleSoup& in, double ratio, const ReferenceSurface& ref) {
+Run run_meshopt(const TriangleSoup& in, double ratio) {
   std::vector<float> pos(in.positions.begin(), in.positions.end());
   std::vector<unsigned> out(in.triangles.size());
   const std::size_t target = 3 * std::size_t(std::llround(ratio * double(in.triangle_count())));
@@ -125,10 +132,24 @@ Row run_meshopt(const TriangleSoup& in, double ratio, const ReferenceSurface& re
   const std::size_t n = meshopt_simplify(out.data(), in.triangles.data(), in.triangles.size(), pos.data(),
                                          in.vertex_count(), 12, target, 1e-2f, 0, &err);
   const double t = now_s() - t0;
-  TriangleSoup s;
-  s.positions = in.positions;
-  s.triangles.assign(out.begin(), out.begin() + long(n));
-  return judge("meshopt", t, s, ref);
+  Run r;
+  r.out.positions = in.positions;
+  r.out.triangles.assign(out.begin(), out.begin() + long(n));
+  r.time_s = t;
+  return r;
+}
+
+// The best time of `runs` interleaved runs of each (both outputs are the same every run): the
+// first run in a process pays the first-touch page faults of its arrays, which on this kind of
+// virtual machine cost ~3 ms per MB of 4 KiB pages, whichever tool runs first.
+std::pair<Row, Row> best_of(const TriangleSoup& in, double ratio, int runs, const ReferenceSurface& ref) {
+  Run mp, mo;
+  for (int r = 0; r < runs; ++r) {
+    Run a = run_meshprep(in, ratio), b = run_meshopt(in, ratio);
+    if (r == 0 || a.time_s < mp.time_s) mp = std::move(a);
+    if (r == 0 || b.time_s < mo.time_s) mo = std::move(b);
+  }
+  return {judge("meshprep", mp.time_s, mp.out, ref), judge("meshopt", mo.time_s, mo.out, ref)};
 }
 
 struct OmTraits : OpenMesh::DefaultTraits {
@@ -171,11 +192,12 @@ void print(const Row& r) {
               r.degenerate);
 }
 
-void bench(const std::string& name, const TriangleSoup& in, double ratio, bool openmesh) {
-  std::printf("%s: %zu faces -> %.0f%% (distances relative to the bbox diagonal)\n", name.c_str(), in.triangle_count(),
-              100 * ratio);
+void bench(const std::string& name, const TriangleSoup& in, double ratio, bool openmesh, int runs) {
+  std::printf("%s: %zu faces -> %.0f%% (distances relative to the bbox diagonal; meshprep and meshopt: best of %d "
+              "interleaved runs, OpenMesh: one run)\n",
+              name.c_str(), in.triangle_count(), 100 * ratio, runs);
   const ReferenceSurface ref(in.positions, in.triangles);
-  const Row mp = run_meshprep(in, ratio, ref), mo = run_meshopt(in, ratio, ref);
+  const auto [mp, mo] = best_of(in, ratio, runs, ref);
   print(mp);
   print(mo);
   std::printf("  ratio meshprep/meshopt time: %.2f\n", mp.time_s / mo.time_s);
@@ -194,13 +216,14 @@ int main(int argc, char** argv) {
   const bool openmesh = !(argc > 2 && std::atoi(argv[2]) != 0);
   const int torus_nu = argc > 3 ? std::max(4, std::atoi(argv[3])) : 1000;
   const bool with_fandisk = !(argc > 4 && std::atoi(argv[4]) != 0);
-  bench("torus (generated)", meshprep::test::torus(3, 1, torus_nu, torus_nu / 2), ratio, openmesh);
+  const int runs = argc > 5 ? std::max(1, std::atoi(argv[5])) : 3;
+  bench("torus (generated)", meshprep::test::torus(3, 1, torus_nu, torus_nu / 2), ratio, openmesh, runs);
   const std::filesystem::path fandisk = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / "fandisk.off";
   if (!with_fandisk) return 0;
   if (std::filesystem::exists(fandisk)) {
     TriangleSoup base = io::read_mesh(fandisk);
     weld_exact(base);
-    bench("fandisk x64 (1:4 split three times)", split4(split4(split4(base))), ratio, openmesh);
+    bench("fandisk x64 (1:4 split three times)", split4(split4(split4(base))), ratio, openmesh, runs);
   } else {
     std::printf("fandisk: %s absent, skipped\n", fandisk.c_str());
   }

@@ -128,27 +128,12 @@ void plan_pass(const State& s, std::vector<std::uint64_t>& first, std::vector<Ca
   parallel_for_each_index(m, [&](std::size_t f) {
     std::uint64_t slot = first[f] >> 3;
     for (int k = 0; k < 3; ++k)
-      if (first[f] >> k & 1) out[slot++] = plan_collapse(s, s.tri[3 * f + k], s.tri[3 * f + (k + 1) % 3]);
+      if (first[f] >> k & 1) {
+        Candidate& c = out[slot++];
+        c = plan_collapse(s, s.tri[3 * f + k], s.tri[3 * f + (k + 1) % 3]);
+        c.group = group_of(s, c);
+      }
   });
-}
-
-// Counting sort by the top 16 bits of the float error (sign, exponent, 7 mantissa bits).
-void rank(const std::vector<Candidate>& c, std::vector<std::uint32_t>& order, std::vector<std::uint32_t>& keys) {
-  constexpr std::size_t kBuckets = 1u << 16;
-  std::vector<std::uint32_t> histogram(kBuckets + 1, 0);
-  reserve_huge(keys, c.size());
-  keys.resize(c.size());
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    const float e = static_cast<float>(std::min(c[i].error, 3e38));
-    std::uint32_t bits;
-    std::memcpy(&bits, &e, 4);
-    keys[i] = bits >> 16;
-    ++histogram[keys[i] + 1];
-  }
-  for (std::size_t b = 0; b < kBuckets; ++b) histogram[b + 1] += histogram[b];
-  reserve_huge(order, c.size());
-  order.resize(c.size());
-  for (std::size_t i = 0; i < c.size(); ++i) order[histogram[keys[i]]++] = static_cast<std::uint32_t>(i);
 }
 
 }  // namespace
@@ -160,6 +145,7 @@ bool prepare_state(State& s, const Mesh& mesh) {
   build_adjacency(s);
   const bool from_property = init_features(s, mesh, vertex_of);
   init_quadrics(s);
+  assign_slabs(s);
   return from_property;
 }
 
@@ -202,16 +188,17 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   double plan_s = 0, commit_s = 0;
   std::vector<std::uint64_t> first_edge;
   std::vector<Candidate> cand;
-  std::vector<std::uint32_t> order, keys;
+  Ranking ranking;
   while (s.live_faces > r.target_faces && r.passes < std::size_t(params.max_passes)) {
     ctx.check_cancel();
     const auto tp = std::chrono::steady_clock::now();
     if (r.passes > 0) build_adjacency(s);
+    mark_slab_cuts(s, r.passes, r.target_faces);
     plan_pass(s, first_edge, cand);
-    rank(cand, order, keys);
+    rank(cand, (s.live_faces - r.target_faces + 1) / 2, ranking);
     plan_s += since(tp);
     const auto tc = std::chrono::steady_clock::now();
-    const std::size_t done = run_pass(s, cand, order, r.target_faces, r);
+    const std::size_t done = run_pass(s, cand, ranking, r.target_faces, r);
     commit_s += since(tc);
     ++r.passes;
     r.collapses += done;

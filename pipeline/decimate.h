@@ -3,7 +3,8 @@
 // vertices move only along their own line, corners never), enforces a distance bound to the
 // reference surface, and refuses every collapse that would flip, degenerate, pinch (link
 // condition) or self-intersect. Collapses run in passes over independent vertex sets ranked by a
-// counting sort of their error (as meshoptimizer's simplifier), on flat arrays.
+// counting sort of their error (as meshoptimizer's simplifier), on flat arrays, in four spatial
+// slabs at once (the output does not depend on the thread count).
 #pragma once
 
 #include "pipeline/core/context.h"
@@ -67,6 +68,8 @@ struct DecimateResult {
   bool reached_target = false;            // faces_out <= target_faces
   std::size_t collapses = 0;              // edge collapses done
   std::size_t passes = 0;                 // ranked passes over independent sets
+  std::size_t concurrent_collapses = 0;   // of them done by the slab workers in parallel (the rest
+                                          // near slab cuts, on feature lines or near the target)
   std::size_t feature_edges_in = 0, feature_edges_out = 0;
   std::size_t corners = 0;                // corner + line-end vertices (never moved)
   bool features_from_property = false;    // true when the mesh's "e:feature" decided

@@ -125,7 +125,6 @@ void commit_error_bound(State& s, const Scratch& sc, const Candidate& c) {
   }
   s.holds_point[c.from] = 0;
   if (to_moves) s.holds_point[c.to] = 0;
-  s.max_point_distance = std::max(s.max_point_distance, sc.pending_point_distance);
 }
 
 }  // namespace meshprep::decimate_detail

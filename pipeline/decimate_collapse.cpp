@@ -264,14 +264,17 @@ Verdict check_collapse(const State& s, Scratch& sc, const Candidate& c) {
   return Verdict::Ok;
 }
 
-void commit_collapse(State& s, const Scratch& sc, const Candidate& c) {
+void commit_collapse(State& s, const Scratch& sc, const Candidate& c, PassTally& t) {
   const std::uint32_t u = c.from, v = c.to;
-  if (s.max_error > 0) commit_error_bound(s, sc, c);  // needs the pre-collapse fans
+  if (s.max_error > 0) {
+    commit_error_bound(s, sc, c);  // needs the pre-collapse fans
+    t.max_point_distance = std::max(t.max_point_distance, sc.pending_point_distance);
+  }
   s.for_each_face(u, [&](std::uint32_t f) {
     if (has_vertex(s, f, v)) {
       s.face_alive[f] = 0;
       s.tri[3 * f] = s.tri[3 * f + 1] = s.tri[3 * f + 2] = kNone;  // no vertex finds it any more
-      --s.live_faces;
+      ++t.faces_removed;
       return;
     }
     for (int k = 0; k < 3; ++k)
@@ -289,6 +292,8 @@ void commit_collapse(State& s, const Scratch& sc, const Candidate& c) {
   s.vertex_alive[u] = 0;
   s.merged_from[v] = u;
   s.locked[u] = s.locked[v] = 1;
+  ++t.collapses;
+  t.max_quadric_error = std::max(t.max_quadric_error, c.error);
 }
 
 }  // namespace meshprep::decimate_detail

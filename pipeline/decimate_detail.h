@@ -10,6 +10,7 @@
 #include "pipeline/decimate.h"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -20,6 +21,16 @@ class ReferenceSurface;
 namespace meshprep::decimate_detail {
 
 inline constexpr std::uint32_t kNone = 0xffffffffu;
+
+// The collapse passes run on kSlabs slabs of the mesh at once (decimate_pass.cpp): a fixed count,
+// so the output does not depend on the machine's thread count. Candidates a slab may not run
+// concurrently (near a slab cut, or moving a feature vertex) form group kSerialGroup, run after.
+inline constexpr int kSlabs = 4;
+inline constexpr std::uint8_t kSerialGroup = kSlabs;
+inline constexpr int kCutRings = 3;  // a slab's worker stays more than this many rings from other slabs
+// Fewer faces than this above the target: the pass runs serially in one error order (the slabs'
+// shares of a few faces would round to nothing, and the last collapses go where they cost least).
+inline constexpr std::size_t kConcurrentExcess = 4096;
 
 // Room for n elements in untouched memory marked for transparent huge pages (huge_buffer.h):
 // first touch faults once per 2 MiB instead of per 4 KiB, and the collapse loop's scattered reads
@@ -76,6 +87,7 @@ struct Candidate {
   Vec3 p{0, 0, 0};
   double error = 0;
   bool feature_refused = false;  // kept in the ranking so refusals are counted where they bite
+  std::uint8_t group = kSerialGroup;  // the slab that runs it concurrently, or kSerialGroup
 };
 
 // A face of the self-intersection test with what the pair tests need, each computed once.
@@ -132,6 +144,12 @@ struct State {
   std::vector<std::uint32_t> adj_offset, adj_faces;  // vertex → faces (CSR) at pass start
   std::vector<std::uint32_t> merged_from;            // vertex merged into this one during the pass
   std::vector<std::uint8_t> locked;
+  std::vector<std::uint8_t> near_cut;                // within kCutRings of another slab's vertex
+  bool concurrent_pass = false;                      // false: every candidate in kSerialGroup
+
+  // Each vertex's half-slab, fixed for the run (2·kSlabs of equal vertex counts along the bbox's
+  // longest axis), and its slab in this pass (two neighbouring half-slabs).
+  std::vector<std::uint8_t> half_slab, slab;
 
   // Distance bound (max_error > 0): every input vertex is a point assigned to an output face.
   const ReferenceSurface* reference = nullptr;
@@ -141,7 +159,8 @@ struct State {
   std::vector<std::uint32_t> face_head, point_next;   // per-face linked lists of points
   double max_point_distance = 0;                      // largest accepted point-to-fan distance
 
-  Scratch serial;  // of the collapse loop
+  Scratch serial;                        // of the serial group (and of tests)
+  std::array<Scratch, kSlabs> workers;   // one per slab
 
   template <class Fn>
   void for_each_face(std::uint32_t v, Fn&& fn) const {  // current alive faces around v
@@ -180,8 +199,15 @@ enum class Verdict : std::uint8_t { Ok, Flip, Link, Degenerate, Normal, Error, Q
 bool link_ok(const State& s, Scratch& sc, const Candidate& c);
 // Reads s only (safe to run concurrently with separate scratches); fills sc.
 Verdict check_collapse(const State& s, Scratch& sc, const Candidate& c);
-// After check_collapse(s, sc, c) returned Ok on the current s.
-void commit_collapse(State& s, const Scratch& sc, const Candidate& c);
+// What the collapses of one slab's worker add up to in a pass (merged into s and r after it).
+struct PassTally {
+  std::size_t collapses = 0, faces_removed = 0;
+  double max_quadric_error = 0, max_point_distance = 0;
+  std::array<std::size_t, 9> refused{};  // by Verdict
+};
+// After check_collapse(s, sc, c) returned Ok on the current s. Writes the faces around c.from,
+// both endpoints' data and, for a feature vertex c.from, s.features; counts into t.
+void commit_collapse(State& s, const Scratch& sc, const Candidate& c, PassTally& t);
 void init_error_bound(State& s);
 
 // decimate_embedding.cpp
@@ -192,9 +218,25 @@ void init_error_bound(State& s);
 bool fan_embedding_certified(const State& s, Scratch& sc, const Candidate& c);
 
 // decimate_pass.cpp
-// One ranked pass over the candidates in `order` until `target` faces; returns the collapses done.
-std::size_t run_pass(State& s, const std::vector<Candidate>& cand, const std::vector<std::uint32_t>& order,
-                     std::size_t target, DecimateResult& r);
+// The ranking of one pass: candidate indices by group (slabs 0..kSlabs-1, then kSerialGroup), each
+// group in increasing error; group g is order[begin[g], begin[g + 1]).
+struct Ranking {
+  std::vector<std::uint32_t> order, keys, histogram;
+  std::array<std::size_t, kSlabs + 2> begin{};
+  double goal_error = INFINITY;  // 1.5 x the error of the goal-th cheapest candidate of all groups
+};
+// Once per run, in prepare_state: s.half_slab.
+void assign_slabs(State& s);
+// Once per pass, after the adjacency is built: s.concurrent_pass, s.slab and s.near_cut.
+void mark_slab_cuts(State& s, std::size_t pass, std::size_t target);
+// The group of a planned candidate (after mark_slab_cuts).
+std::uint8_t group_of(const State& s, const Candidate& c);
+// Counting sort of `cand` by group and error; `goal` = the collapses the pass aims at.
+void rank(const std::vector<Candidate>& cand, std::size_t goal, Ranking& out);
+// One ranked pass: the slabs' groups concurrently, then the serial group, each until its share of
+// the faces above `target`; returns the collapses done.
+std::size_t run_pass(State& s, const std::vector<Candidate>& cand, const Ranking& ranking, std::size_t target,
+                     DecimateResult& r);
 
 // decimate_output.cpp
 // The halfedge mesh of the alive faces, with the input's region names and, when asked, the

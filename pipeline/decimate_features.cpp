@@ -75,10 +75,12 @@ void FeatureEdges::erase(std::uint32_t a, std::uint32_t b) {
 
 namespace {
 
-// Unit normal per mesh face idx; the state's faces are the mesh's in iteration order (the same
-// index when the mesh has no deleted faces: then in parallel).
-std::vector<Vec3> face_normals(const State& s, const Mesh& mesh) {
-  std::vector<Vec3> normal(mesh.n_faces(), Vec3(0, 0, 0));
+// Unit normal per mesh face idx, in one uninitialised huge-page buffer (a zero-filled vector of
+// 24 MB for 1M faces cost more in 4 KiB page faults than the normals' arithmetic); the state's
+// faces are the mesh's in iteration order (the same index when the mesh has no deleted faces:
+// then in parallel).
+Buffer<Vec3> face_normals(const State& s, const Mesh& mesh) {
+  Buffer<Vec3> normal = make_buffer<Vec3>(mesh.n_faces());
   auto of_state_face = [&](std::size_t k) {
     const std::uint32_t* t = &s.tri[3 * k];
     return geom::triangle_normal(s.pos[t[0]], s.pos[t[1]], s.pos[t[2]]);
@@ -87,39 +89,45 @@ std::vector<Vec3> face_normals(const State& s, const Mesh& mesh) {
     parallel_for_each_index(mesh.n_faces(), [&](std::size_t f) { normal[f] = of_state_face(f); });
     return normal;
   }
+  std::fill(normal.get(), normal.get() + mesh.n_faces(), Vec3(0, 0, 0));
   std::size_t k = 0;
   for (auto f : mesh.faces()) normal[f.idx()] = of_state_face(k++);
   return normal;
 }
 
-// Counts feature edges per vertex and remembers the first two feature neighbours.
+// Vertex classes from the feature edges around each vertex: only the feature vertices' incidences
+// are gathered (sorted by vertex, ties in the map's order), no per-vertex counters.
 void classify(State& s, const std::vector<std::uint8_t>& given_class) {
-  const std::size_t n = s.pos.size();
-  std::vector<std::uint32_t> count(n, 0), nb(2 * n, kNone);
-  std::vector<int> nb_line(2 * n, -1);
+  struct Incidence {
+    std::uint32_t v, w;
+    int line;
+  };
+  std::vector<Incidence> inc;
+  inc.reserve(2 * s.features.size());
   s.features.for_each([&](std::uint32_t a, std::uint32_t b, int line_id) {
-    for (auto [v, w] : {std::pair{a, b}, std::pair{b, a}}) {
-      if (count[v] < 2) nb[2 * v + count[v]] = w, nb_line[2 * v + count[v]] = line_id;
-      ++count[v];
-    }
+    inc.push_back({a, b, line_id});
+    inc.push_back({b, a, line_id});
   });
+  std::stable_sort(inc.begin(), inc.end(), [](const Incidence& x, const Incidence& y) { return x.v < y.v; });
   const double corner_rad = geom::deg_to_rad(s.params->corner_angle_deg);
-  s.vclass.assign(n, std::uint8_t(VertexClass::Smooth));
-  for (std::size_t v = 0; v < n; ++v) {
-    VertexClass c = VertexClass::Smooth;
-    if (count[v] == 1) c = VertexClass::LineEnd;
-    if (count[v] >= 3) c = VertexClass::Corner;
-    if (count[v] == 2) {
-      const double turn = geom::angle_between(s.pos[v] - s.pos[nb[2 * v]], s.pos[nb[2 * v + 1]] - s.pos[v]);
-      const bool two_lines = s.has_line_ids && nb_line[2 * v] != nb_line[2 * v + 1];
+  s.vclass.assign(s.pos.size(), std::uint8_t(VertexClass::Smooth));
+  for (std::size_t i = 0; i < inc.size();) {
+    std::size_t j = i;
+    while (j < inc.size() && inc[j].v == inc[i].v) ++j;
+    const std::uint32_t v = inc[i].v;
+    VertexClass c = j - i == 1 ? VertexClass::LineEnd : VertexClass::Corner;
+    if (j - i == 2) {
+      const double turn = geom::angle_between(s.pos[v] - s.pos[inc[i].w], s.pos[inc[i + 1].w] - s.pos[v]);
+      const bool two_lines = s.has_line_ids && inc[i].line != inc[i + 1].line;
       c = turn > corner_rad || two_lines ? VertexClass::Corner : VertexClass::Line;
     }
-    // A class given by the features stage may only make a vertex more fixed, never freer.
-    if (!given_class.empty() && (given_class[v] == std::uint8_t(VertexClass::Corner) ||
-                                 given_class[v] == std::uint8_t(VertexClass::LineEnd)))
-      c = VertexClass(given_class[v]);
     s.vclass[v] = std::uint8_t(c);
+    i = j;
   }
+  // A class given by the features stage may only make a vertex more fixed, never freer.
+  for (std::size_t v = 0; v < given_class.size(); ++v)
+    if (given_class[v] == std::uint8_t(VertexClass::Corner) || given_class[v] == std::uint8_t(VertexClass::LineEnd))
+      s.vclass[v] = given_class[v];
 }
 
 }  // namespace
@@ -135,7 +143,7 @@ bool init_features(State& s, const Mesh& mesh, const std::vector<std::uint32_t>&
   const bool has_region = mesh.get_property_handle(region_prop, kFaceRegion);
   const double cos_feature = std::cos(geom::deg_to_rad(s.params->feature_angle_deg));
 
-  const std::vector<Vec3> normal = has_feature ? std::vector<Vec3>{} : face_normals(s, mesh);
+  const Buffer<Vec3> normal = has_feature ? Buffer<Vec3>{} : face_normals(s, mesh);
   s.boundary.assign(s.pos.size(), 0);
   s.features.reset(1024);
   // Per edge (in parallel): 0 = none, 1 = feature, 2 = boundary (a feature too); then the few

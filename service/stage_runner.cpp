@@ -97,6 +97,7 @@ json to_json(const DecimateResult& r) {
           {"reached_target", r.reached_target},
           {"collapses", r.collapses},
           {"passes", r.passes},
+          {"concurrent_collapses", r.concurrent_collapses},
           {"feature_edges_in", r.feature_edges_in},
           {"feature_edges_out", r.feature_edges_out},
           {"corners", r.corners},

@@ -12,7 +12,9 @@
 #include "tests/support/shapes.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -324,6 +326,85 @@ TEST(Decimate, EmbeddingCertificateGivesTheExactVerdicts) {
       std::printf("amount %.1f: %zu edges, %zu cleared by the certificate, %zu refused as self-intersecting\n", amount,
                   edges, cleared, refused);
     }
+}
+
+// The slab cuts of the concurrent passes: a vertex is left off the cut bands exactly when every
+// vertex within kCutRings rings (breadth first over the pass's adjacency) is of its own slab, which
+// keeps concurrently checked collapses of two slabs 2·kCutRings + 1 rings apart.
+TEST(Decimate, SlabCutBandsAreExactlyTheRingsAroundOtherSlabs) {
+  using namespace decimate_detail;
+  DecimateParams p;
+  const Mesh mesh = test::to_mesh(test::torus(3, 1, 96, 48));
+  State s;
+  s.params = &p;
+  prepare_state(s, mesh);
+  mark_slab_cuts(s, 0, 0);
+  const std::size_t n = s.pos.size();
+  std::array<std::size_t, kSlabs> per_slab{};
+  for (std::uint8_t g : s.slab) ++per_slab[g];
+  for (std::size_t count : per_slab) EXPECT_NEAR(double(count), double(n) / kSlabs, 0.05 * double(n));
+  std::size_t banded = 0;
+  std::vector<int> depth(n, -1);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    std::vector<std::uint32_t> ball{v};
+    depth[v] = 0;
+    bool other = false;
+    for (std::size_t i = 0; i < ball.size(); ++i) {
+      const std::uint32_t w = ball[i];
+      other = other || s.slab[w] != s.slab[v];
+      if (depth[w] == kCutRings) continue;
+      for (std::uint32_t j = s.adj_offset[w]; j < s.adj_offset[w + 1]; ++j)
+        for (int k = 0; k < 3; ++k)
+          if (const std::uint32_t x = s.tri[3 * s.adj_faces[j] + k]; depth[x] < 0) {
+            depth[x] = depth[w] + 1;
+            ball.push_back(x);
+          }
+    }
+    for (std::uint32_t w : ball) depth[w] = -1;
+    ASSERT_EQ(bool(s.near_cut[v]), other) << "vertex " << v;
+    banded += other;
+  }
+  // Three cut planes, each crossing the tube twice: bands of 2·kCutRings + 1 rings of 48 vertices.
+  EXPECT_EQ(banded, 3u * 2 * (2 * kCutRings + 1) * 48);
+}
+
+// The slabs run concurrently, yet the output is the one of a single thread, bit for bit: on a
+// crumpled torus (refusals happen), with and without the enforced distance bound.
+TEST(Decimate, OutputDoesNotDependOnTheThreadCount) {
+  const Mesh input = test::to_mesh(crumpled(test::torus(3, 1, 240, 120), 0.2, 3));
+  for (const double bound : {0.0, 2e-3}) {
+    SCOPED_TRACE(bound);
+    DecimateParams p;
+    p.feature_angle_deg = 180;  // the crumpling would make dihedral features everywhere
+    p.max_error_rel = bound;
+    auto run = [&](int threads, DecimateResult& r) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+      Context ctx;
+      Mesh m = input;
+      r = decimate(m, p, ctx);
+      return m;
+    };
+    DecimateResult r1, r2;
+    const Mesh one = run(1, r1), many = run(8, r2);
+    EXPECT_TRUE(r2.reached_target || bound > 0);
+    // 69% here: the cut bands cover more of the coarser passes, and the last ~2000 collapses run serially.
+    EXPECT_GT(r2.concurrent_collapses, r2.collapses * 6 / 10);
+    EXPECT_EQ(r1.concurrent_collapses, r2.concurrent_collapses);
+    EXPECT_EQ(r1.collapses, r2.collapses);
+    EXPECT_EQ(r1.refused_by_flip + r1.refused_by_degenerate + r1.refused_by_error,
+              r2.refused_by_flip + r2.refused_by_degenerate + r2.refused_by_error);
+    ASSERT_EQ(one.n_vertices(), many.n_vertices());
+    ASSERT_EQ(one.n_faces(), many.n_faces());
+    for (auto v : one.vertices()) ASSERT_EQ(one.point(v), many.point(OpenMesh::VertexHandle(v.idx())));
+    for (auto f : one.faces()) {
+      auto a = one.cfv_begin(f);
+      auto b = many.cfv_begin(OpenMesh::FaceHandle(f.idx()));
+      for (int k = 0; k < 3; ++k, ++a, ++b) ASSERT_EQ(a->idx(), b->idx());
+    }
+    std::printf("%zu passes, bound %.0e: %zu collapses (%zu concurrent), %zu faces, refused flip %zu degenerate %zu error %zu\n", r2.passes,
+                bound, r2.collapses, r2.concurrent_collapses, r2.faces_out, r2.refused_by_flip,
+                r2.refused_by_degenerate, r2.refused_by_error);
+  }
 }
 
 TEST(Decimate, EmptyMeshIsANoOp) {
