@@ -217,10 +217,10 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   if (s.reference) r.achieved_max_error = std::max(measure_forward_error(out, *s.reference), s.max_point_distance);
   mesh = std::move(out);
   r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses, {:.3f} s (setup {:.3f}, "
+  ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses ({} concurrent), {:.3f} s (setup {:.3f}, "
                  "plan {:.3f}, commit {:.3f}, output {:.3f}); refused flip {} link {} "
                  "degenerate {} normal {} error {} quality {} feature {} self-intersection {}",
-                 r.faces_in, r.faces_out, r.target_faces, r.passes, r.collapses, r.time_s, setup_s, plan_s, commit_s, output_s, r.refused_by_flip,
+                 r.faces_in, r.faces_out, r.target_faces, r.passes, r.collapses, r.concurrent_collapses, r.time_s, setup_s, plan_s, commit_s, output_s, r.refused_by_flip,
                  r.refused_by_link, r.refused_by_degenerate, r.refused_by_normal, r.refused_by_error,
                  r.refused_by_quality, r.refused_by_feature, r.refused_by_self_intersection);
   return r;
