@@ -46,10 +46,12 @@ double cpu_s() {
 // n / (cpu / threads) estimates the rate on dedicated cores (assumes the loop scales).
 double g_best_cpu = 0;
 
-template <class Fn>
-double best_of(int runs, Fn&& fn) {
+// `before` runs untimed ahead of every run.
+template <class Fn, class Before = void (*)()>
+double best_of(int runs, Fn&& fn, Before&& before = [] {}) {
   double best = 1e300;
   for (int i = 0; i < runs; ++i) {
+    before();
     const double t = now_s(), c = cpu_s();
     fn();
     const double wall = now_s() - t;
@@ -132,16 +134,19 @@ int main(int argc, char** argv) {
 
   // --- curvature ---
   const std::vector<std::uint8_t> no_features(ne, 0);
+  // The previous run's field is released before each timed run (as in a job, where one field
+  // lives at a time; assigning over it would time its release and keep two fields' memory).
   CurvatureField field;
-  const double t_c1 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 1); });
+  const auto release = [&] { field = CurvatureField{}; };
+  const double t_c1 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 1); }, release);
   const double cpu_c1 = g_best_cpu;
   double t_c2_serial = 0, cpu_c2_serial = 0;
   {
     const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
-    t_c2_serial = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); });
+    t_c2_serial = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); }, release);
     cpu_c2_serial = g_best_cpu;
   }
-  const double t_c2 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); });
+  const double t_c2 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); }, release);
   const double cpu_c2 = g_best_cpu;
   std::vector<double> plain_kmax;
   double checksum = 0;

@@ -319,11 +319,40 @@ struct Inputs {
   std::size_t vertex_count;
 };
 
+// The ring walk's visit marks of one thread: `stamp[u] == token` marks u as already in the current
+// neighbourhood, one load and compare per candidate and nothing to clear (a new token per
+// neighbourhood). O(V), kept per thread across calls and zero-filled only when it grows or the
+// token wraps: a fresh array per call cost each thread a zero-fill and its first-touch page faults
+// (2-ring call on a 500k-vertex torus, best of 10, alternating runs: 58-71 ms before, 49-54 ms
+// after). Holds 4 bytes per vertex of the largest mesh a thread has seen. A walk never yields to
+// other tasks, so calls sharing a thread only share the token sequence.
+struct StampArray {
+  Buffer<std::uint32_t> stamp;
+  std::size_t size = 0;
+  std::uint32_t token = 0;
+
+  std::uint32_t* reserve(std::size_t nv) {
+    if (size < nv) {
+      stamp = make_buffer<std::uint32_t>(nv);
+      std::fill_n(stamp.get(), nv, 0u);
+      size = nv;
+      token = 0;
+    }
+    return stamp.get();
+  }
+  std::uint32_t next_token() {
+    if (token == 0xffffffffu) {
+      std::fill_n(stamp.get(), size, 0u);
+      token = 0;
+    }
+    return ++token;
+  }
+};
+thread_local StampArray t_stamps;
+
 // Per-thread scratch for one compute_curvature call: two neighbourhood slots (the two lanes of
-// the next fit), the vertex each belongs to, and the ring walk's frontiers. `stamp[u] == token`
-// marks u as already in the current neighbourhood: one load and compare per candidate, nothing
-// to clear (a new token per neighbourhood); O(V) per thread, allocated and zeroed once per call
-// on first use. Plain arrays of capacity kMaxList, never exceeded by the walks below.
+// the next fit), the vertex each belongs to, and the ring walk's frontiers. Plain arrays of
+// capacity kMaxList, never exceeded by the walks below.
 struct Workspace {
   std::uint32_t samples[kMaxList];
   std::uint32_t frontier[2][kMaxList];
@@ -331,17 +360,6 @@ struct Workspace {
   std::uint32_t vertex[kLanes] = {};
   FitScratch fit;
   int pending = 0;
-  Buffer<std::uint32_t> stamp;
-  std::uint32_t token = 0;
-
-  std::uint32_t next_token(std::size_t nv) {
-    if (!stamp || token == 0xffffffffu) {
-      if (!stamp) stamp = make_buffer<std::uint32_t>(nv);
-      std::fill_n(stamp.get(), nv, 0u);
-      token = 0;
-    }
-    return ++token;
-  }
 };
 
 // Appends to `samples` (holding `count`, the first ring) the neighbours of smooth samples, ring
@@ -351,8 +369,8 @@ struct Workspace {
 // only for new ones.
 std::size_t expand_rings(const Inputs& in, std::uint32_t v, std::uint32_t* samples, std::size_t count,
                          std::size_t front_count, Workspace& ws) {
-  const std::uint32_t token = ws.next_token(in.vertex_count);
-  std::uint32_t* const stamp = ws.stamp.get();
+  std::uint32_t* const stamp = t_stamps.reserve(in.vertex_count);
+  const std::uint32_t token = t_stamps.next_token();
   const std::uint32_t* const offset = in.rings.offset.get();
   const std::uint32_t* const spoke = in.rings.spoke.get();
   stamp[v] = token;
