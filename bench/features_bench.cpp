@@ -136,7 +136,9 @@ int main(int argc, char** argv) {
   const std::vector<std::uint8_t> no_features(ne, 0);
   // The previous run's field is released before each timed run (as in a job, where one field
   // lives at a time; assigning over it would time its release and keep two fields' memory).
-  CurvatureField field;
+  // One untimed call first: the process's first calls also pay the allocator's growth (glibc
+  // raises its mmap and trim thresholds after the first large frees), whichever variant runs first.
+  CurvatureField field = compute_curvature(mesh, normals, areas, no_features, 2);
   const auto release = [&] { field = CurvatureField{}; };
   const double t_c1 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 1); }, release);
   const double cpu_c1 = g_best_cpu;
