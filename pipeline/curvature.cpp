@@ -8,10 +8,11 @@
 // Hot loop: the one-rings are flattened once into CSR arrays (spoke = far vertex with a
 // stop-edge and a feature-vertex bit, plus the spoke's face), so the k-ring walk reads
 // contiguous arrays instead of halfedge circulators, and dedups by a per-thread stamp array
-// (no set to clear). Neighbourhoods are queued four at a time and fitted side by side, one per
-// SIMD lane: the normal equations from the 12 distinct moments, solved by an unpivoted fixed-size
-// LDLᵀ (the ridge keeps them SPD), all in lanes. Per-thread scratch, CSR arrays and outputs on
-// huge pages, no allocation per vertex. Summary and properties: curvature_stats.cpp.
+// (no set to clear). Neighbourhoods are queued eight at a time and fitted side by side, one per
+// SIMD lane (one AVX-512 pass or two 4-lane passes): the normal equations from the 12 distinct
+// moments, solved by an unpivoted fixed-size LDLᵀ (the ridge keeps them SPD), all in lanes.
+// Per-thread scratch, CSR arrays and outputs on huge pages, no allocation per vertex. Summary
+// and properties: curvature_stats.cpp.
 #include "pipeline/curvature.h"
 
 #include "pipeline/core/error.h"
@@ -110,25 +111,34 @@ Rings build_rings(const Mesh& mesh, const std::vector<std::uint8_t>& edge_featur
   return r;
 }
 
-// The fit runs kLanes neighbourhoods side by side, one per SIMD lane (GCC/Clang vector
-// extension): the per-fit part (frame, scaling, the 5×5 solve and the eigenvectors: a chain of
-// divisions and square roots) and the moment sums then cost one instruction per kLanes fits.
-// Built twice on x86-64 (AVX2 and baseline, picked once at load time): lanes never mix and
-// neither build can contract into FMA (AVX2 does not include it), so both give the same bits,
-// and a fit's result does not depend on its partners.
-// Vectors are passed by reference only (by value they would change the ABI between the clones).
-constexpr int kLanes = 4;
-using Lanes = double __attribute__((vector_size(8 * kLanes)));
-using LaneMask = long long __attribute__((vector_size(8 * kLanes)));
+// The fit runs neighbourhoods side by side, one per SIMD lane (GCC/Clang vector extension): the
+// per-fit part (frame, scaling, the 5×5 solve and the eigenvectors: a chain of divisions and
+// square roots) and the moment sums then cost one instruction per vector of fits. kLanes = 8
+// neighbourhoods are queued per call: one 8-lane pass where AVX-512 is present (checked once at
+// run time), else two 4-lane passes (built twice: AVX2 and baseline, picked at load time). Lanes
+// never mix and no build contracts into FMA (this file is compiled with -ffp-contract=off), so
+// every path gives the same bits, and a fit's result does not depend on its partners.
+// Vectors are passed by reference only (by value they would change the ABI between the builds).
+constexpr int kLanes = 8;
+using Lanes4 = double __attribute__((vector_size(32)));
+using Lanes8 = double __attribute__((vector_size(64)));
+template <class V>
+using MaskOf = decltype(V{} > V{});
+template <class V>
+constexpr int kWidth = int(sizeof(V) / sizeof(double));
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define MESHPREP_LANE_CLONES __attribute__((target_clones("avx2", "default")))
+#define MESHPREP_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl")))
+#define MESHPREP_HAS_AVX512_PATH 1
 #else
 #define MESHPREP_LANE_CLONES
+#define MESHPREP_HAS_AVX512_PATH 0
 #endif
 
-inline void lane_sqrt(Lanes& r, const Lanes& v) {
-  for (int k = 0; k < kLanes; ++k) r[k] = std::sqrt(v[k]);
+template <class V>
+[[gnu::always_inline]] inline void lane_sqrt(V& r, const V& v) {
+  for (int k = 0; k < kWidth<V>; ++k) r[k] = std::sqrt(v[k]);
 }
 
 // One neighbourhood to fit: the unit normal, the sample count and the largest squared distance
@@ -150,26 +160,33 @@ struct FitScratch {
   alignas(64) double d[kMaxList][3][kLanes];
 };
 
-inline void load_lanes(Lanes& v, const double (&row)[kLanes]) { std::memcpy(&v, row, sizeof v); }
-inline void store_lanes(double (&row)[kLanes], const Lanes& v) { std::memcpy(row, &v, sizeof v); }
+template <class V>
+[[gnu::always_inline]] inline void load_lanes(V& v, const double* row) {
+  std::memcpy(&v, row, sizeof v);
+}
+template <class V>
+[[gnu::always_inline]] inline void store_lanes(double* row, const V& v) {
+  std::memcpy(row, &v, sizeof v);
+}
 
 // Solves m x = r per lane for a symmetric positive definite 5×5 m (upper triangle read) by an
 // unpivoted LDLᵀ; a non-positive or non-finite pivot drops its direction (x component 0).
 // Fully unrolled (constant trip counts): the loops' bookkeeping cost as much as the arithmetic.
-[[gnu::always_inline]] inline void solve_spd(const Lanes (&m)[5][5], const Lanes (&r)[5], Lanes (&x)[5]) {
-  const Lanes zero = {};
-  Lanes l[5][5] = {}, d[5] = {}, dinv[5] = {}, z[5] = {};
+template <class V>
+[[gnu::always_inline]] inline void solve_spd(const V (&m)[5][5], const V (&r)[5], V (&x)[5]) {
+  const V zero = {};
+  V l[5][5] = {}, d[5] = {}, dinv[5] = {}, z[5] = {};
 #pragma GCC unroll 5
   for (int j = 0; j < 5; ++j) {
-    Lanes dj = m[j][j];
+    V dj = m[j][j];
 #pragma GCC unroll 5
     for (int k = 0; k < j; ++k) dj -= l[j][k] * l[j][k] * d[k];
     d[j] = dj;
-    const Lanes inv = 1 / dj;
+    const V inv = 1 / dj;
     dinv[j] = (dj > 0) & (dj <= std::numeric_limits<double>::max()) ? inv : zero;
 #pragma GCC unroll 5
     for (int i = j + 1; i < 5; ++i) {
-      Lanes v = m[j][i];
+      V v = m[j][i];
 #pragma GCC unroll 5
       for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k] * d[k];
       l[i][j] = v * dinv[j];
@@ -177,7 +194,7 @@ inline void store_lanes(double (&row)[kLanes], const Lanes& v) { std::memcpy(row
   }
 #pragma GCC unroll 5
   for (int i = 0; i < 5; ++i) {
-    Lanes v = r[i];
+    V v = r[i];
 #pragma GCC unroll 5
     for (int k = 0; k < i; ++k) v -= l[i][k] * z[k];
     z[i] = v;
@@ -186,7 +203,7 @@ inline void store_lanes(double (&row)[kLanes], const Lanes& v) { std::memcpy(row
   for (int i = 0; i < 5; ++i) z[i] *= dinv[i];
 #pragma GCC unroll 5
   for (int i = 4; i >= 0; --i) {
-    Lanes v = z[i];
+    V v = z[i];
 #pragma GCC unroll 5
     for (int k = i + 1; k < 5; ++k) v -= l[k][i] * x[k];
     x[i] = v;
@@ -197,15 +214,17 @@ inline void store_lanes(double (&row)[kLanes], const Lanes& v) { std::memcpy(row
 // terms absorb a tilt of the estimated normal, which would otherwise bias a, b, c) over each
 // job's samples in its tangent frame, coordinates scaled by the RMS sample distance for
 // conditioning. The curvature is read from the Hessian [[2a, b], [b, 2c]].
-MESHPREP_LANE_CLONES
-void fit_paraboloids(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&out)[kLanes]) {
-  const Lanes zero = {}, one = zero + 1;
+// V [base, base + width of V) of the queued jobs.
+template <class V>
+[[gnu::always_inline]] inline void fit_block(const FitJob* job, FitScratch& fs, int base, Principal* out) {
+  constexpr int W = kWidth<V>;
+  const V zero = {}, one = zero + 1;
   const double huge = std::numeric_limits<double>::max();
   // Tangent frame (t1, t2, n) per lane: t1 = n × (the coordinate axis least aligned with n),
   // normalised; t2 = n × t1.
-  Lanes far2, nx, ny, nz, ux, uy, uz, n_samples;
+  V far2, nx, ny, nz, ux, uy, uz, n_samples;
   std::size_t count = 0;
-  for (int k = 0; k < kLanes; ++k) {
+  for (int k = 0; k < W; ++k) {
     const FitJob& j = job[k];
     const double a0 = std::abs(j.n[0]), a1 = std::abs(j.n[1]), a2 = std::abs(j.n[2]);
     const int axis = a0 < a1 ? (a0 < a2 ? 0 : 2) : (a1 < a2 ? 1 : 2);
@@ -217,88 +236,88 @@ void fit_paraboloids(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&ou
     n_samples[k] = static_cast<double>(j.count);
     count = std::max(count, j.count);
   }
-  Lanes ulen;
+  V ulen;
   lane_sqrt(ulen, ux * ux + uy * uy + uz * uz);
-  const Lanes t1x = ux / ulen, t1y = uy / ulen, t1z = uz / ulen;
-  const Lanes t2x = ny * t1z - nz * t1y, t2y = nz * t1x - nx * t1z, t2z = nx * t1y - ny * t1x;
-  Lanes ax = t1x, ay = t1y, az = t1z, bx = t2x, by = t2y, bz = t2z, cx = -nx, cy = -ny, cz = -nz;
+  const V t1x = ux / ulen, t1y = uy / ulen, t1z = uz / ulen;
+  const V t2x = ny * t1z - nz * t1y, t2y = nz * t1x - nx * t1z, t2z = nx * t1y - ny * t1x;
+  V ax = t1x, ay = t1y, az = t1z, bx = t2x, by = t2y, bz = t2z, cx = -nx, cy = -ny, cz = -nz;
   // Coordinates pre-scaled by the largest of the first three sample distances (any scale of the
   // right order avoids overflow and underflow of the fourth moments), folded into the frame; the
   // moments are rescaled to RMS-distance units afterwards, which gives the RMS-scaled system.
-  Lanes far;
+  V far;
   lane_sqrt(far, far2);
-  const Lanes inv_far = one / far;
-  const Lanes inv0 = (far > 0) & (far <= huge) ? inv_far : one;
+  const V inv_far = one / far;
+  const V inv0 = (far > 0) & (far <= huge) ? inv_far : one;
   ax *= inv0, ay *= inv0, az *= inv0, bx *= inv0, by *= inv0, bz *= inv0, cx *= inv0, cy *= inv0, cz *= inv0;
   // Tangent coordinates and heights, in place of the offsets (zero rows stay zero: every moment
   // below has degree >= 1, so they add nothing).
   for (std::size_t i = 0; i < count; ++i) {
-    Lanes d0, d1, d2;
-    load_lanes(d0, fs.d[i][0]), load_lanes(d1, fs.d[i][1]), load_lanes(d2, fs.d[i][2]);
-    store_lanes(fs.d[i][0], d0 * ax + d1 * ay + d2 * az);
-    store_lanes(fs.d[i][1], d0 * bx + d1 * by + d2 * bz);
-    store_lanes(fs.d[i][2], d0 * cx + d1 * cy + d2 * cz);
+    V d0, d1, d2;
+    load_lanes(d0, &fs.d[i][0][base]), load_lanes(d1, &fs.d[i][1][base]), load_lanes(d2, &fs.d[i][2][base]);
+    store_lanes(&fs.d[i][0][base], d0 * ax + d1 * ay + d2 * az);
+    store_lanes(&fs.d[i][1][base], d0 * bx + d1 * by + d2 * bz);
+    store_lanes(&fs.d[i][2][base], d0 * cx + d1 * cy + d2 * cz);
   }
   // The 12 moments xᵃyᵇ (2 <= a + b <= 4), 5 right-hand sides and Σh², in two passes of at most
   // ten running sums each (all eighteen at once do not fit the register file).
-  Lanes s20 = zero, s11 = zero, s02 = zero, s30 = zero, s21 = zero, s12 = zero, s03 = zero, r10 = zero,
+  V s20 = zero, s11 = zero, s02 = zero, s30 = zero, s21 = zero, s12 = zero, s03 = zero, r10 = zero,
         r01 = zero, shh = zero;
   for (std::size_t i = 0; i < count; ++i) {
-    Lanes x, y, h;
-    load_lanes(x, fs.d[i][0]), load_lanes(y, fs.d[i][1]), load_lanes(h, fs.d[i][2]);
-    const Lanes xx = x * x, xy = x * y, yy = y * y;
+    V x, y, h;
+    load_lanes(x, &fs.d[i][0][base]), load_lanes(y, &fs.d[i][1][base]), load_lanes(h, &fs.d[i][2][base]);
+    const V xx = x * x, xy = x * y, yy = y * y;
     s20 += xx, s11 += xy, s02 += yy;
     s30 += xx * x, s21 += xx * y, s12 += x * yy, s03 += yy * y;
     r10 += h * x, r01 += h * y, shh += h * h;
   }
-  Lanes s40 = zero, s31 = zero, s22 = zero, s13 = zero, s04 = zero, r20 = zero, r11 = zero, r02 = zero;
+  V s40 = zero, s31 = zero, s22 = zero, s13 = zero, s04 = zero, r20 = zero, r11 = zero, r02 = zero;
   for (std::size_t i = 0; i < count; ++i) {
-    Lanes x, y, h;
-    load_lanes(x, fs.d[i][0]), load_lanes(y, fs.d[i][1]), load_lanes(h, fs.d[i][2]);
-    const Lanes xx = x * x, xy = x * y, yy = y * y;
+    V x, y, h;
+    load_lanes(x, &fs.d[i][0][base]), load_lanes(y, &fs.d[i][1][base]), load_lanes(h, &fs.d[i][2][base]);
+    const V xx = x * x, xy = x * y, yy = y * y;
     s40 += xx * xx, s31 += xx * xy, s22 += xx * yy, s13 += xy * yy, s04 += yy * yy;
     r20 += h * xx, r11 += h * xy, r02 += h * yy;
   }
-  const Lanes ss = s20 + s02 + shh;  // Σ |d|² in pre-scaled units
-  const LaneMask valid = (n_samples > 0) & (ss > 0) & (ss <= huge);
-  const Lanes mean_ss = ss / n_samples;
-  Lanes rms;
+  const V ss = s20 + s02 + shh;  // Σ |d|² in pre-scaled units
+  const MaskOf<V> valid = (n_samples > 0) & (ss > 0) & (ss <= huge);
+  const V mean_ss = ss / n_samples;
+  V rms;
   lane_sqrt(rms, valid ? mean_ss : one);
-  const Lanes f = one / rms, f2 = f * f, f3 = f2 * f, f4 = f2 * f2;
-  const Lanes inv = inv0 * f;  // 1 / RMS sample distance
+  const V f = one / rms, f2 = f * f, f3 = f2 * f, f4 = f2 * f2;
+  const V inv = inv0 * f;  // 1 / RMS sample distance
   // Four or fewer samples: 3 unknowns (rows and columns of d, e replaced by the identity with a
   // zero right-hand side, which leaves the leading 3×3 solve exactly as on its own).
-  const LaneMask five = n_samples >= 5;
-  const Lanes m30 = s30 * f3, m21 = s21 * f3, m12 = s12 * f3, m03 = s03 * f3;
-  const Lanes m20 = s20 * f2, m11 = s11 * f2, m02 = s02 * f2, q10 = r10 * f2, q01 = r01 * f2;
-  Lanes m[5][5] = {{s40 * f4, s31 * f4, s22 * f4, five ? m30 : zero, five ? m21 : zero},
+  const MaskOf<V> five = n_samples >= 5;
+  const V m30 = s30 * f3, m21 = s21 * f3, m12 = s12 * f3, m03 = s03 * f3;
+  const V m20 = s20 * f2, m11 = s11 * f2, m02 = s02 * f2, q10 = r10 * f2, q01 = r01 * f2;
+  V m[5][5] = {{s40 * f4, s31 * f4, s22 * f4, five ? m30 : zero, five ? m21 : zero},
                    {zero, s22 * f4, s13 * f4, five ? m21 : zero, five ? m12 : zero},
                    {zero, zero, s04 * f4, five ? m12 : zero, five ? m03 : zero},
                    {zero, zero, zero, five ? m20 : one, five ? m11 : zero},
                    {zero, zero, zero, zero, five ? m02 : one}};
-  const Lanes r[5] = {r20 * f3, r11 * f3, r02 * f3, five ? q10 : zero, five ? q01 : zero};
+  const V r[5] = {r20 * f3, r11 * f3, r02 * f3, five ? q10 : zero, five ? q01 : zero};
   // Ridge per unknown: a rank-deficient neighbourhood (one sector triangle, collinear samples)
   // gets the small-norm solution instead of garbage; 1e-9 does not bias full-rank fits.
   for (int k = 0; k < 5; ++k) m[k][k] = m[k][k] * (1 + 1e-9) + 1e-12;
-  Lanes x[5] = {};
+  V x[5] = {};
   solve_spd(m, r, x);
-  const Lanes a = x[0] * inv, b = x[1] * inv, c = x[2] * inv;  // back to input units (h/ρ² scales by inv)
-  Lanes disc;
+  const V a = x[0] * inv, b = x[1] * inv, c = x[2] * inv;  // back to input units (h/ρ² scales by inv)
+  V disc;
   lane_sqrt(disc, (a - c) * (a - c) + b * b);
-  const Lanes mean = a + c, k1 = mean + disc, k2 = mean - disc;  // eigenvalues of [[2a, b], [b, 2c]]
+  const V mean = a + c, k1 = mean + disc, k2 = mean - disc;  // eigenvalues of [[2a, b], [b, 2c]]
   // Eigenvector of k1 without trigonometry: (b, k1 - 2a) or (k1 - 2c, b), whichever is longer.
-  const Lanes gx = b, gy = k1 - 2 * a, fx = k1 - 2 * c, fy = b;
-  const LaneMask second = fx * fx + fy * fy > gx * gx + gy * gy;
-  const Lanes ex = second ? fx : gx, ey = second ? fy : gy;
-  Lanes elen;
+  const V gx = b, gy = k1 - 2 * a, fx = k1 - 2 * c, fy = b;
+  const MaskOf<V> second = fx * fx + fy * fy > gx * gx + gy * gy;
+  const V ex = second ? fx : gx, ey = second ? fy : gy;
+  V elen;
   lane_sqrt(elen, ex * ex + ey * ey);
-  const LaneMask has_dir = elen > 0;  // else umbilic: any tangent direction
-  const Lanes exn = ex / elen, eyn = ey / elen;
-  const Lanes cu = has_dir ? exn : one, cv = has_dir ? eyn : zero;
+  const MaskOf<V> has_dir = elen > 0;  // else umbilic: any tangent direction
+  const V exn = ex / elen, eyn = ey / elen;
+  const V cu = has_dir ? exn : one, cv = has_dir ? eyn : zero;
   // Directions in 3D: e1 = cu t1 + cv t2, e2 = n × e1.
-  const Lanes e1x = cu * t1x + cv * t2x, e1y = cu * t1y + cv * t2y, e1z = cu * t1z + cv * t2z;
-  const Lanes e2x = ny * e1z - nz * e1y, e2y = nz * e1x - nx * e1z, e2z = nx * e1y - ny * e1x;
-  for (int k = 0; k < kLanes; ++k) {
+  const V e1x = cu * t1x + cv * t2x, e1y = cu * t1y + cv * t2y, e1z = cu * t1z + cv * t2z;
+  const V e2x = ny * e1z - nz * e1y, e2y = nz * e1x - nx * e1z, e2z = nx * e1y - ny * e1x;
+  for (int k = 0; k < W; ++k) {
     Principal& o = out[k];
     if (!valid[k] || !std::isfinite(k1[k]) || !std::isfinite(k2[k])) {
       o = {};
@@ -308,6 +327,27 @@ void fit_paraboloids(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&ou
     if (std::abs(k1[k]) >= std::abs(k2[k])) o = {k1[k], k2[k], e1, e2};
     else o = {k2[k], k1[k], e2, e1};
   }
+}
+
+// The kLanes queued fits.
+MESHPREP_LANE_CLONES
+void fit_paraboloids_4x2(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&out)[kLanes]) {
+  fit_block<Lanes4>(job, fs, 0, out);
+  fit_block<Lanes4>(job + 4, fs, 4, out + 4);
+}
+#if MESHPREP_HAS_AVX512_PATH
+MESHPREP_AVX512
+void fit_paraboloids_8(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&out)[kLanes]) {
+  fit_block<Lanes8>(job, fs, 0, out);
+}
+#endif
+void fit_paraboloids(const FitJob (&job)[kLanes], FitScratch& fs, Principal (&out)[kLanes]) {
+#if MESHPREP_HAS_AVX512_PATH
+  static const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                             __builtin_cpu_supports("avx512vl");
+  if (avx512) return fit_paraboloids_8(job, fs, out);
+#endif
+  fit_paraboloids_4x2(job, fs, out);
 }
 
 struct Inputs {
