@@ -2,11 +2,14 @@
 // error order, each checked against the current geometry and committed at once; a commit locks
 // both endpoints for the rest of the pass, so the pass's collapses form an independent set.
 //
-// The pass runs on kSlabs slabs at once. Each vertex belongs to one slab for the whole run (equal
-// vertex counts along the longest bbox axis). A candidate runs in its slab's worker when both
-// endpoints are more than kCutRings rings (in the mesh at the pass start) from any vertex of
-// another slab and the removed vertex is smooth (a feature vertex's commit writes the shared
-// feature-edge map); every other candidate is deferred to the serial group, run after the slabs.
+// The pass runs on kSlabs slabs at once. Each vertex has a half-slab for the whole run (2·kSlabs
+// equal vertex counts along the longest bbox axis); a slab is two neighbouring half-slabs, paired
+// differently on even and odd passes, so a band deferred in one pass lies inside a slab in the
+// next. A candidate runs in its slab's worker when both endpoints are more than kCutRings rings
+// (in the mesh at the pass start) from any vertex of another slab and the removed vertex is
+// smooth (a feature vertex's commit writes the shared feature-edge map); every other candidate is
+// deferred to the serial group, run after the slabs, and a pass that starts within
+// kConcurrentExcess faces of the target runs serially in one error order.
 // Why two workers cannot touch the same data: within a pass a vertex's current 1-ring lies in its
 // 2-ring at the pass start (a vertex joins a ring only as the kept end of a collapse of a ring
 // vertex, and is locked then), so a check reads vertices within 4 rings of its endpoints and faces
@@ -37,7 +40,6 @@
 namespace meshprep::decimate_detail {
 
 namespace {
-
 
 void add_refusals(DecimateResult& r, const PassTally& t) {
   auto n = [&](Verdict v) { return t.refused[std::size_t(v)]; };
