@@ -112,7 +112,9 @@ void plan_pass(const State& s, std::vector<std::uint64_t>& first, std::vector<Ca
     if (s.face_alive[f])
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t a = s.tri[3 * f + k], b = s.tri[3 * f + (k + 1) % 3];
-        if (a < b || !has_halfedge(s, b, a)) mask |= 1u << k;
+        // An edge with an endpoint off the boundary is interior, so its twin (b, a) exists and
+        // counts it; only between two boundary vertices is the twin looked up.
+        if (a < b || (s.boundary[a] && s.boundary[b] && !has_halfedge(s, b, a))) mask |= 1u << k;
       }
     first[f] = mask;  // the mask for now, its edges' first slot below
   });
