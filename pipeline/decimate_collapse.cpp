@@ -146,8 +146,8 @@ Verdict shape_ok(const State& s, const Scratch& sc, const Candidate& c) {
 
 Aabb box_of(const std::array<Vec3, 3>& q) {
   Aabb b{q[0], q[0]};
-  for (int k = 1; k < 3; ++k)
-    for (int i = 0; i < 3; ++i) b.lo[i] = std::min(b.lo[i], q[k][i]), b.hi[i] = std::max(b.hi[i], q[k][i]);
+  b.grow(q[1]);
+  b.grow(q[2]);
   return b;
 }
 
@@ -217,8 +217,7 @@ void keep_near_fan(const State& s, Scratch& sc, const Candidate& c, bool to_move
   sc.ring2_ids.erase(std::unique(sc.ring2_ids.begin(), sc.ring2_ids.end()), sc.ring2_ids.end());
   Aabb fan_box{c.p, c.p};
   auto grow = [&](const std::vector<std::uint32_t>& ring) {
-    for (std::uint32_t w : ring)
-      for (int i = 0; i < 3; ++i) fan_box.lo[i] = std::min(fan_box.lo[i], s.pos[w][i]), fan_box.hi[i] = std::max(fan_box.hi[i], s.pos[w][i]);
+    for (std::uint32_t w : ring) fan_box.grow(s.pos[w]);
   };
   grow(sc.ring_a);
   if (to_moves) grow(sc.ring_b);

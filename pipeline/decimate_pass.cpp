@@ -101,8 +101,7 @@ void assign_slabs(State& s) {
   s.slab.assign(n, 0);
   if (n == 0) return;
   Aabb box{s.pos[0], s.pos[0]};
-  for (const Vec3& p : s.pos)
-    for (int i = 0; i < 3; ++i) box.lo[i] = std::min(box.lo[i], p[i]), box.hi[i] = std::max(box.hi[i], p[i]);
+  for (const Vec3& p : s.pos) box.grow(p);
   const Vec3 ext = box.hi - box.lo;
   const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : ext[1] >= ext[2] ? 1 : 2;
   // The cuts: quantiles of a strided sample of at most 65536 vertices (a full copy of the

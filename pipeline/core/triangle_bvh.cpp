@@ -45,11 +45,7 @@ TriangleBvh::TriangleBvh(const std::vector<double>& positions, const std::vector
   auto vertex = [&](std::uint32_t v) { return Vec3(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]); };
   parallel_for_each_index(nf, [&](std::size_t f) {
     Aabb b{vertex(triangles[3 * f]), vertex(triangles[3 * f])};
-    for (int k = 1; k < 3; ++k) {
-      const Vec3 p = vertex(triangles[3 * f + k]);
-      b.lo.minimize(p);
-      b.hi.maximize(p);
-    }
+    for (int k = 1; k < 3; ++k) b.grow(vertex(triangles[3 * f + k]));
     face_boxes_[f] = b;
   });
   Aabb all = face_boxes_[0];

@@ -15,6 +15,10 @@ namespace meshprep {
 
 struct Aabb {
   Vec3 lo{0, 0, 0}, hi{0, 0, 0};
+  void grow(const Vec3& p) {
+    lo.minimize(p);
+    hi.maximize(p);
+  }
   bool overlaps(const Aabb& o) const {
     return lo[0] <= o.hi[0] && o.lo[0] <= hi[0] && lo[1] <= o.hi[1] && o.lo[1] <= hi[1] && lo[2] <= o.hi[2] &&
            o.lo[2] <= hi[2];
