@@ -195,6 +195,7 @@ Candidate plan_collapse(const State& s, std::uint32_t a, std::uint32_t b);
 
 // decimate_collapse.cpp
 enum class Verdict : std::uint8_t { Ok, Flip, Link, Degenerate, Normal, Error, Quality, Feature, SelfIntersection };
+inline constexpr std::size_t kVerdicts = std::size_t(Verdict::SelfIntersection) + 1;
 // Link condition and duplicate-face test of c; fills sc.fan, sc.ring_a, sc.ring_b.
 bool link_ok(const State& s, Scratch& sc, const Candidate& c);
 // Reads s only (safe to run concurrently with separate scratches); fills sc.
@@ -203,7 +204,7 @@ Verdict check_collapse(const State& s, Scratch& sc, const Candidate& c);
 struct PassTally {
   std::size_t collapses = 0, faces_removed = 0;
   double max_quadric_error = 0, max_point_distance = 0;
-  std::array<std::size_t, 9> refused{};  // by Verdict
+  std::array<std::size_t, kVerdicts> refused{};  // by Verdict
 };
 // After check_collapse(s, sc, c) returned Ok on the current s. Writes the faces around c.from,
 // both endpoints' data and, for a feature vertex c.from, s.features; counts into t.
