@@ -417,6 +417,14 @@ std::size_t expand_rings(const Inputs& in, std::uint32_t v, std::uint32_t* sampl
   for (std::size_t i = 0; i < count; ++i) stamp[samples[i]] = token;
   std::uint32_t* front = ws.frontier[0];
   std::uint32_t* next = ws.frontier[1];
+  // Marks u as seen and appends it to the samples; 1 when it was new.
+  auto take = [&](std::uint32_t u) -> std::size_t {
+    const std::size_t fresh = stamp[u] != token;
+    stamp[u] = token;
+    samples[count] = u;
+    count += fresh;
+    return fresh;
+  };
   for (int ring = 1; ring < in.ring_count && front_count > 0; ++ring) {
     // The last ring needs no next frontier; a fan that fits below kMaxSamples needs no per-spoke
     // cap test.
@@ -428,33 +436,19 @@ std::size_t expand_rings(const Inputs& in, std::uint32_t v, std::uint32_t* sampl
         for (std::uint32_t k = begin; k < end; ++k) {
           if (count >= kMaxSamples) return count;
           const std::uint32_t s = spoke[k], u = s & kIndexMask;
-          const std::size_t fresh = stamp[u] != token;
-          stamp[u] = token;
-          samples[count] = u;
-          count += fresh;
           next[next_count] = u;
-          next_count += fresh & ~(s >> 30) & 1u;  // new and not a feature vertex (kFeatureBit)
+          next_count += take(u) & ~(s >> 30) & 1u;  // new and not a feature vertex (kFeatureBit)
         }
         continue;
       }
       if (last) {
-        for (std::uint32_t k = begin; k < end; ++k) {
-          const std::uint32_t u = spoke[k] & kIndexMask;
-          const std::size_t fresh = stamp[u] != token;
-          stamp[u] = token;
-          samples[count] = u;
-          count += fresh;
-        }
+        for (std::uint32_t k = begin; k < end; ++k) take(spoke[k] & kIndexMask);
         continue;
       }
       for (std::uint32_t k = begin; k < end; ++k) {
         const std::uint32_t s = spoke[k], u = s & kIndexMask;
-        const std::size_t fresh = stamp[u] != token;
-        stamp[u] = token;
-        samples[count] = u;
-        count += fresh;
         next[next_count] = u;
-        next_count += fresh & ~(s >> 30) & 1u;  // new and not a feature vertex (kFeatureBit)
+        next_count += take(u) & ~(s >> 30) & 1u;  // new and not a feature vertex (kFeatureBit)
       }
     }
     std::swap(front, next);
