@@ -23,6 +23,7 @@
 
 #include "tests/support/curvature_reference.h"
 #include "tests/support/shapes.h"
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/curvature.h"
 #include "pipeline/features.h"
@@ -150,6 +151,13 @@ int main(int argc, char** argv) {
   }
   const double t_c2 = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); }, release);
   const double cpu_c2 = g_best_cpu;
+  // The same with every large buffer on fresh memory (no retained mappings, huge_buffer.h): the
+  // first call of a process, when no earlier stage freed buffers of that size.
+  const std::size_t retention = buffer_retention().limit_bytes;
+  set_buffer_retention_limit(0);
+  const double t_c2_fresh = best_of(runs, [&] { field = compute_curvature(mesh, normals, areas, no_features, 2); }, release);
+  const double cpu_c2_fresh = g_best_cpu;
+  set_buffer_retention_limit(retention);
   std::vector<double> plain_kmax;
   double checksum = 0;
   const double t_plain = best_of(1, [&] { checksum = plain_curvature(mesh, plain_kmax); });
@@ -161,6 +169,8 @@ int main(int argc, char** argv) {
   row("meshprep compute_curvature, 1 ring", t_c1, nvert, "vertices", g_threads);
   g_best_cpu = cpu_c2;
   row("meshprep compute_curvature, 2 rings (default)", t_c2, nvert, "vertices", g_threads);
+  g_best_cpu = cpu_c2_fresh;
+  row("  the same on fresh memory (no retained buffers)", t_c2_fresh, nvert, "vertices", g_threads);
   g_best_cpu = cpu_c2_serial;
   row("meshprep compute_curvature, 2 rings, 1 thread", t_c2_serial, nvert, "vertices", 1);
   g_best_cpu = cpu_plain;

@@ -22,6 +22,7 @@ function(meshprep_add_test name)
 endfunction()
 
 meshprep_add_test(core_test meshprep_core)
+meshprep_add_test(buffer_test meshprep_core)
 meshprep_add_test(io_test meshprep_io)
 meshprep_add_test(clean_test meshprep_pipeline meshprep_io)
 meshprep_add_test(quality_test meshprep_pipeline)

@@ -21,23 +21,45 @@
 
 namespace meshprep {
 
+namespace detail {
+// 2 MiB-aligned, huge-page-marked mappings of `bytes` (a multiple of 2 MiB): a retained one when
+// one is free (huge_buffer.cpp), else a fresh one; nullptr when the kernel refuses.
+void* map_huge(std::size_t bytes);
+void unmap_huge(void* p, std::size_t bytes);
+}  // namespace detail
+
 // Small buffers come from malloc; large ones are mapped on their own, so their huge-page flag
-// never reaches memory that the heap hands out again (a 4 KiB touch there would fault 2 MiB), and
-// freeing them returns the memory at once.
+// never reaches memory that the heap hands out again (a 4 KiB touch there would fault 2 MiB).
+// A freed mapping is retained for the next large buffer of the process, up to a limit (see
+// set_buffer_retention_limit), and returned to the kernel beyond it.
 struct FreeDeleter {
   std::size_t mapped = 0;  // bytes mapped (0: malloc)
   void operator()(void* p) const {
-#if defined(__linux__)
-    if (mapped) {
-      munmap(p, mapped);
-      return;
-    }
-#endif
+    if (mapped) return detail::unmap_huge(p, mapped);
     std::free(p);
   }
 };
 template <class T>
 using Buffer = std::unique_ptr<T[], FreeDeleter>;
+
+// Retention of freed large buffers. On this project's virtual machines the kernel's first touch
+// of fresh memory (fault and zeroing, even on huge pages) costs about 0.3 ms per MiB, as much as
+// a stage's own work when a stage runs twice in a job (curvature in `features` and again in
+// `remesh`) or a loop maps the same sizes again: a retained mapping is reused as it is (the
+// contents are garbage, as for any Buffer) and costs nothing to touch. Retained memory is
+// marked MADV_FREE, so the kernel may take it back under memory pressure (then it faults like
+// fresh memory); a failed mapping or allocation releases it all first (std::new_handler too).
+struct BufferRetention {
+  std::size_t limit_bytes = 0;     // largest total retained
+  std::size_t retained_bytes = 0;  // free mappings held now
+  std::size_t reused = 0;          // buffers served from retained mappings
+  std::size_t mapped = 0;          // buffers that needed a fresh mapping
+};
+BufferRetention buffer_retention();
+// Default: an eighth of physical memory, at most 4 GiB, and at most an eighth of RLIMIT_AS when
+// one is set. 0 stops retaining and releases what is held.
+void set_buffer_retention_limit(std::size_t bytes);
+void release_retained_buffers();
 
 // Marks the whole 2 MiB pages inside [p, p + bytes) for transparent huge pages: for memory that
 // another container allocated (reserved) but has not touched yet. A hint; no effect below 4 MiB.
@@ -58,22 +80,12 @@ Buffer<T> make_buffer(std::size_t n) {
   if (n > (std::size_t(1) << 60) / sizeof(T))
     throw Error(ExitCode::ResourceLimit, "memory", "cannot allocate " + std::to_string(n) + " elements");
   const std::size_t bytes = std::max<std::size_t>(n * sizeof(T), 1);
-#if defined(__linux__)
   if (bytes >= 2 * kHuge) {
-    // Map 2 MiB more than needed, unmap the unaligned head and the tail.
     const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
-    void* m = mmap(nullptr, rounded + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (m == MAP_FAILED) throw Error(ExitCode::ResourceLimit, "memory", "cannot map " + std::to_string(bytes) + " bytes");
-    const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(m);
-    const std::uintptr_t aligned = (base + kHuge - 1) & ~(std::uintptr_t(kHuge) - 1);
-    if (aligned > base) munmap(m, aligned - base);
-    if (base + kHuge > aligned) munmap(reinterpret_cast<void*>(aligned + rounded), base + kHuge - aligned);
-#if defined(MADV_HUGEPAGE)
-    madvise(reinterpret_cast<void*>(aligned), rounded, MADV_HUGEPAGE);  // a hint; failure only costs the small pages
-#endif
-    return Buffer<T>(reinterpret_cast<T*>(aligned), FreeDeleter{rounded});
+    void* m = detail::map_huge(rounded);
+    if (!m) throw Error(ExitCode::ResourceLimit, "memory", "cannot map " + std::to_string(bytes) + " bytes");
+    return Buffer<T>(static_cast<T*>(m), FreeDeleter{rounded});
   }
-#endif
   void* p = std::malloc(bytes);
   if (!p) throw Error(ExitCode::ResourceLimit, "memory", "cannot allocate " + std::to_string(bytes) + " bytes");
   return Buffer<T>(static_cast<T*>(p));
