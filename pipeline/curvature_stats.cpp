@@ -3,6 +3,7 @@
 // that keep it.
 #include "pipeline/curvature.h"
 
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/parallel.h"
 
 #include <algorithm>
@@ -33,10 +34,14 @@ void compute_face_geometry(const Mesh& mesh, std::vector<Vec3>& normals, std::ve
 }
 
 namespace {
-double percentile(std::vector<double>& v, double q) {
-  if (v.empty()) return 0;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+// The element at rank round(q (n - 1)) of v[0, n), found by nth_element on v[from, n): ranks of
+// increasing q in turn each search only above the previous one (nth_element leaves the larger
+// elements there).
+double percentile(double* v, std::size_t n, std::size_t& from, double q) {
+  if (n == 0) return 0;
+  const std::size_t k = std::min(n - 1, static_cast<std::size_t>(q * static_cast<double>(n - 1) + 0.5));
+  std::nth_element(v + std::min(from, k), v + k, v + n);
+  from = k;
   return v[k];
 }
 void add_to_histogram(ValueHistogram& h, double x) {
@@ -46,12 +51,16 @@ void add_to_histogram(ValueHistogram& h, double x) {
 }
 }  // namespace
 
+// Counts first, then |κmax| and κmin/κmax in flat buffers of exactly that size: vectors grown by
+// push_back and copied for the percentiles cost 60 ms on a 500k-vertex torus in a fresh process
+// (their reallocations fault in fresh 4 KiB pages), more than the fit itself.
 CurvatureStats curvature_stats(const CurvatureField& field, int bins) {
   CurvatureStats s;
   const std::size_t nbins = static_cast<std::size_t>(std::max(bins, 1));
-  std::vector<double> abs_kmax, ratio;
+  const std::size_t n = field.defined.size();
   bool first = true;
-  for (std::size_t i = 0; i < field.defined.size(); ++i) {
+  std::size_t nonzero = 0;
+  for (std::size_t i = 0; i < n; ++i) {
     if (!field.defined[i]) continue;
     const double kx = field.kmax[i], kn = field.kmin[i];
     if (first) {
@@ -61,22 +70,29 @@ CurvatureStats curvature_stats(const CurvatureField& field, int bins) {
     }
     s.kmax_min = std::min(s.kmax_min, kx); s.kmax_max = std::max(s.kmax_max, kx);
     s.kmin_min = std::min(s.kmin_min, kn); s.kmin_max = std::max(s.kmin_max, kn);
-    abs_kmax.push_back(std::abs(kx));
-    if (kx != 0) ratio.push_back(kn / kx);
+    ++s.vertices;
+    nonzero += kx != 0;
   }
-  s.vertices = abs_kmax.size();
-  for (std::size_t i = 0; i < field.defined.size(); ++i) s.undefined_vertices += !field.defined[i];
-  std::vector<double> ratio_copy = ratio, abs_copy = abs_kmax;
-  s.abs_kmax_p50 = percentile(abs_copy, 0.50);
-  s.abs_kmax_p95 = percentile(abs_copy, 0.95);
-  s.abs_kmax_p99 = percentile(abs_copy, 0.99);
-  s.ratio_p50 = percentile(ratio_copy, 0.50);
+  s.undefined_vertices = n - s.vertices;
+  Buffer<double> abs_kmax = make_buffer<double>(s.vertices), ratio = make_buffer<double>(nonzero);
+  for (std::size_t i = 0, a = 0, r = 0; i < n; ++i) {
+    if (!field.defined[i]) continue;
+    const double kx = field.kmax[i];
+    abs_kmax[a++] = std::abs(kx);
+    if (kx != 0) ratio[r++] = field.kmin[i] / kx;
+  }
+  std::size_t from = 0;
+  s.abs_kmax_p50 = percentile(abs_kmax.get(), s.vertices, from, 0.50);
+  s.abs_kmax_p95 = percentile(abs_kmax.get(), s.vertices, from, 0.95);
+  s.abs_kmax_p99 = percentile(abs_kmax.get(), s.vertices, from, 0.99);
+  from = 0;
+  s.ratio_p50 = percentile(ratio.get(), nonzero, from, 0.50);
   const double K = s.abs_kmax_p99 > 0 ? s.abs_kmax_p99 : 1.0;
   s.kmax = {-K, 2 * K / static_cast<double>(nbins), std::vector<std::uint64_t>(nbins, 0)};
   s.ratio = {-1.0, 2.0 / static_cast<double>(nbins), std::vector<std::uint64_t>(nbins, 0)};
-  for (std::size_t i = 0; i < field.defined.size(); ++i)
+  for (std::size_t i = 0; i < n; ++i)
     if (field.defined[i]) add_to_histogram(s.kmax, field.kmax[i]);
-  for (double r : ratio) add_to_histogram(s.ratio, r);
+  for (std::size_t i = 0; i < nonzero; ++i) add_to_histogram(s.ratio, ratio[i]);
   return s;
 }
 
