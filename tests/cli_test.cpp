@@ -1,6 +1,7 @@
 // The CLI contract, end to end through the real binary: exit codes, JSON on stdout, outputs
 // written atomically and only inside the output root, no partial output on any failure.
 #include "io/mesh_io.h"
+#include "service/malloc_setup.h"
 #include "tests/support/process.h"
 #include "tests/support/shapes.h"
 
@@ -234,4 +235,23 @@ TEST(CliSchema, PrintsBothSchemas) {
   r = meshprep_cmd("schema report");
   ASSERT_EQ(r.exit_code, 0);
   EXPECT_NE(json::parse(r.out).dump().find("meshprep.report/1"), std::string::npos);
+}
+
+// The start-up re-exec onto huge-page malloc (service/malloc_setup.cpp) asks for it only once,
+// never against the user's own GLIBC_TUNABLES choice, and only where glibc and the kernel have it.
+TEST(MallocSetup, HugePageTunablesOnlyWhenUseful) {
+  using meshprep::service::huge_page_tunables;
+  const std::string thp = "always [madvise] never";
+  EXPECT_EQ(huge_page_tunables(nullptr, false, "2.36", thp), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(huge_page_tunables("", false, "2.36", thp), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(huge_page_tunables("glibc.malloc.arena_max=2", false, "2.36", thp),
+            "glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1");
+  EXPECT_EQ(huge_page_tunables("glibc.malloc.hugetlb=0", false, "2.36", thp), "");  // the user's choice
+  EXPECT_EQ(huge_page_tunables(nullptr, true, "2.36", thp), "");                     // already re-executed
+  EXPECT_EQ(huge_page_tunables(nullptr, false, "2.34", thp), "");                    // tunable unknown
+  EXPECT_EQ(huge_page_tunables(nullptr, false, "2.40", thp), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(huge_page_tunables(nullptr, false, "garbage", thp), "");
+  EXPECT_EQ(huge_page_tunables(nullptr, false, "2.36", "always madvise [never]"), "");  // THP off
+  EXPECT_EQ(huge_page_tunables(nullptr, false, "2.36", "[always] madvise never"), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(huge_page_tunables(nullptr, false, "2.36", ""), "");  // no THP in this kernel
 }
