@@ -41,6 +41,7 @@ void validate(const DecimateParams& p) {
   if (!(p.max_error_rel >= 0 && p.max_error_rel <= 1)) fail("max_error_rel must be in [0, 1]");
   if (!(p.max_normal_deviation_deg >= 0 && p.max_normal_deviation_deg <= 90))
     fail("max_normal_deviation_deg must be in [0, 90]");
+  if (!(p.max_fold_angle_deg >= 0 && p.max_fold_angle_deg <= 180)) fail("max_fold_angle_deg must be in [0, 180]");
   if (!(p.min_triangle_quality >= 0 && p.min_triangle_quality <= 1)) fail("min_triangle_quality must be in [0, 1]");
   if (!(p.max_aspect_ratio == 0 || p.max_aspect_ratio >= 1)) fail("max_aspect_ratio must be 0 or >= 1");
   if (!(p.degenerate_angle_deg >= 0 && p.degenerate_angle_deg <= 30)) fail("degenerate_angle_deg must be in [0, 30]");
@@ -220,10 +221,10 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   mesh = std::move(out);
   r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses ({} concurrent), {:.3f} s (setup {:.3f}, "
-                 "plan {:.3f}, commit {:.3f}, output {:.3f}); refused flip {} link {} "
+                 "plan {:.3f}, commit {:.3f}, output {:.3f}); refused flip {} fold {} link {} "
                  "degenerate {} normal {} error {} quality {} feature {} self-intersection {}",
                  r.faces_in, r.faces_out, r.target_faces, r.passes, r.collapses, r.concurrent_collapses, r.time_s, setup_s, plan_s, commit_s, output_s, r.refused_by_flip,
-                 r.refused_by_link, r.refused_by_degenerate, r.refused_by_normal, r.refused_by_error,
+                 r.refused_by_fold, r.refused_by_link, r.refused_by_degenerate, r.refused_by_normal, r.refused_by_error,
                  r.refused_by_quality, r.refused_by_feature, r.refused_by_self_intersection);
   return r;
 }

@@ -29,6 +29,11 @@ struct DecimateParams {
   // same face's normal before the collapse, in degrees; 0 = only flips (> 90°) are refused.
   // Default 0, range [0, 90].
   double max_normal_deviation_deg = 0;
+  // Refuse a collapse after which two neighbouring faces of the new fan meet at a dihedral angle
+  // (between their normals, 0 = flat) above this, in degrees, unless two neighbouring faces of
+  // the fan already met at one as sharp before; 0 = off. Stops fins: every face turning by under
+  // 90° does not keep two neighbours from closing onto each other. Default 150, range [0, 180].
+  double max_fold_angle_deg = 150;
   // Refuse a collapse producing a face of quality 4√3·area / (sum of squared edge lengths) below
   // this (1 = equilateral), unless that face was already worse before. Default 0 (off), range [0, 1].
   double min_triangle_quality = 0;
@@ -75,6 +80,7 @@ struct DecimateResult {
   bool features_from_property = false;    // true when the mesh's "e:feature" decided
   // Collapse attempts refused, by reason (an edge refused in several passes counts each time).
   std::size_t refused_by_flip = 0;        // a face normal would turn by more than 90°
+  std::size_t refused_by_fold = 0;        // two neighbouring new faces beyond max_fold_angle_deg
   std::size_t refused_by_link = 0;        // link condition (would be non-manifold) or duplicate face
   std::size_t refused_by_degenerate = 0;  // a face would fall under degenerate_angle_deg
   std::size_t refused_by_normal = 0;      // beyond max_normal_deviation_deg

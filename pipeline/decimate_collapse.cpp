@@ -115,17 +115,27 @@ bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_norm
   return unnormalized_normal.sqrnorm() < sin_min * sin_min * two_longest;
 }
 
-Verdict shape_ok(const State& s, const Scratch& sc, const Candidate& c) {
+// Also records each fan face's corner and its unnormalised normals after and before in
+// sc.fan_corners (for fold_ok).
+Verdict shape_ok(const State& s, Scratch& sc, const Candidate& c) {
   const DecimateParams& prm = *s.params;
   const double sin_min = std::sin(geom::deg_to_rad(prm.degenerate_angle_deg));
   const double cos_normal = prm.max_normal_deviation_deg > 0 ? std::cos(geom::deg_to_rad(prm.max_normal_deviation_deg)) : 0;
   const bool to_moves = c.p != s.pos[c.to];
+  sc.fan_corners.clear();
   for (std::uint32_t f : sc.fan) {
-    if (!to_moves && !has_vertex(s, f, c.from)) continue;  // geometry unchanged
-    const std::array<Vec3, 3> q = moved_face(s, f, c), o = current_face(s, f);
+    const std::uint32_t* t = &s.tri[3 * f];
+    const int at = t[0] == c.from || t[0] == c.to ? 0 : t[1] == c.from || t[1] == c.to ? 1 : 2;
+    const std::array<Vec3, 3> o = current_face(s, f);
+    const Vec3 nou = geom::triangle_normal_unnormalized(o[0], o[1], o[2]);
+    if (!to_moves && t[at] != c.from) {  // geometry unchanged
+      sc.fan_corners.push_back({t[at], t[(at + 1) % 3], t[(at + 2) % 3], nou, nou});
+      continue;
+    }
+    const std::array<Vec3, 3> q = moved_face(s, f, c);
     const Vec3 nu = geom::triangle_normal_unnormalized(q[0], q[1], q[2]);
     if (nu.sqrnorm() == 0 || below_min_angle(q, nu, sin_min)) return Verdict::Degenerate;
-    const Vec3 nou = geom::triangle_normal_unnormalized(o[0], o[1], o[2]);
+    sc.fan_corners.push_back({t[at], t[(at + 1) % 3], t[(at + 2) % 3], nu, nou});
     if (nou.sqrnorm() > 0) {
       const double d = OpenMesh::dot(nu, nou);  // the cosine times both lengths
       if (d <= 0) return Verdict::Flip;
@@ -142,6 +152,64 @@ Verdict shape_ok(const State& s, const Scratch& sc, const Candidate& c) {
     }
   }
   return Verdict::Ok;
+}
+
+// Would two faces meet at a dihedral angle (between normals) above max_fold_angle_deg across an
+// edge of the new fan, where they met at a smaller one before? Each face's own turn is bounded
+// by the flip test, but two neighbours turning towards each other make a fin (decimating the
+// Ahmed body to 20% gave 15 edges above 150°, the input none). After shape_ok (sc.fan_corners).
+//  - Between two fan faces: every new fan face holds `to`, so two share an edge exactly when
+//    one's vertex after `to` is the other's before it; compared with the sharpest such pair of
+//    the same endpoint's faces before.
+//  - Across a link edge a → b, against the unchanged face outside: new <= old + the fan face's
+//    turn, so a fan face that turned by under kFoldTurnDeg cannot fold beyond the limit unless
+//    that edge was within kFoldTurnDeg of it already; only the others look the outside face up.
+// The common case costs no square root: a fold needs a negative dot product whose square beats
+// cos²(limit) times both squared lengths.
+constexpr double kFoldTurnDeg = 5;
+
+bool fold_ok(const State& s, Scratch& sc, const Candidate& c) {
+  const double limit = s.params->max_fold_angle_deg;
+  if (!(limit > 0) || limit >= 180) return true;
+  const double cos_limit = std::cos(geom::deg_to_rad(limit));
+  // Is the cosine of the angle between a and b below cos_limit?
+  auto beyond = [&](const Vec3& a, const Vec3& b) {
+    const double d = OpenMesh::dot(a, b), w = cos_limit * cos_limit * a.sqrnorm() * b.sqrnorm();
+    return cos_limit >= 0 ? d < 0 || d * d < w : d < 0 && d * d > w;
+  };
+  auto cosine = [](const Vec3& a, const Vec3& b) {
+    const double l = std::sqrt(a.sqrnorm() * b.sqrnorm());
+    return l > 0 ? OpenMesh::dot(a, b) / l : 1.0;
+  };
+  bool internal_fold = false;
+  for (const Scratch::FanCorner& x : sc.fan_corners)
+    for (const Scratch::FanCorner& y : sc.fan_corners)
+      internal_fold = internal_fold || (y.a == x.b && beyond(x.n_new, y.n_new));
+  if (internal_fold) {
+    double worst_new = 1, worst_old = 1;
+    for (const Scratch::FanCorner& x : sc.fan_corners)
+      for (const Scratch::FanCorner& y : sc.fan_corners) {
+        if (y.a != x.b) continue;
+        worst_new = std::min(worst_new, cosine(x.n_new, y.n_new));
+        if (x.center == y.center) worst_old = std::min(worst_old, cosine(x.n_old, y.n_old));
+      }
+    if (worst_new < cos_limit && worst_new < worst_old) return false;
+  }
+  const double cos_turn = std::cos(geom::deg_to_rad(kFoldTurnDeg));
+  for (const Scratch::FanCorner& x : sc.fan_corners) {
+    const double d = OpenMesh::dot(x.n_new, x.n_old);
+    if (d > 0 && d * d > cos_turn * cos_turn * x.n_new.sqrnorm() * x.n_old.sqrnorm()) continue;  // turned < kFoldTurnDeg
+    bool folds = false;
+    s.for_each_face(x.a, [&](std::uint32_t g) {
+      if (folds || !has_vertex(s, g, x.b) || has_vertex(s, g, c.from) || has_vertex(s, g, c.to)) return;
+      const std::array<Vec3, 3> q = current_face(s, g);
+      const Vec3 n = geom::triangle_normal_unnormalized(q[0], q[1], q[2]);
+      if (!beyond(x.n_new, n)) return;
+      folds = cosine(x.n_new, n) < cosine(x.n_old, n);
+    });
+    if (folds) return false;
+  }
+  return true;
 }
 
 Aabb box_of(const std::array<Vec3, 3>& q) {
@@ -258,6 +326,7 @@ Verdict check_collapse(const State& s, Scratch& sc, const Candidate& c) {
   if (c.feature_refused) return Verdict::Feature;
   if (!link_ok(s, sc, c)) return Verdict::Link;
   if (const Verdict v = shape_ok(s, sc, c); v != Verdict::Ok) return v;
+  if (!fold_ok(s, sc, c)) return Verdict::Fold;
   if (s.params->check_self_intersections && !self_intersection_free(s, sc, c)) return Verdict::SelfIntersection;
   if (s.max_error > 0) return check_error_bound(s, sc, c);
   return Verdict::Ok;

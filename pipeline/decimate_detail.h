@@ -111,6 +111,13 @@ struct TestFace {
 // What one collapse check fills (one per thread if checks ever run concurrently).
 struct Scratch {
   std::vector<std::uint32_t> fan;             // surviving faces around both endpoints
+  // The fold test's view of the fan: per fan face its endpoint corner (from or to) and the other
+  // two vertices in order, and its unit normals after and before the collapse.
+  struct FanCorner {
+    std::uint32_t center, a, b;
+    Vec3 n_new, n_old;
+  };
+  std::vector<FanCorner> fan_corners;
   std::vector<std::uint32_t> ring_a, ring_b;  // vertices around from / to
   std::vector<std::uint32_t> ring2_ids;       // 2-ring faces of the self-intersection test
   std::vector<std::uint32_t> ring2_cleared;   // those the projection certificate cleared
@@ -194,7 +201,7 @@ void init_quadrics(State& s);
 Candidate plan_collapse(const State& s, std::uint32_t a, std::uint32_t b);
 
 // decimate_collapse.cpp
-enum class Verdict : std::uint8_t { Ok, Flip, Link, Degenerate, Normal, Error, Quality, Feature, SelfIntersection };
+enum class Verdict : std::uint8_t { Ok, Flip, Fold, Link, Degenerate, Normal, Error, Quality, Feature, SelfIntersection };
 inline constexpr std::size_t kVerdicts = std::size_t(Verdict::SelfIntersection) + 1;
 // Link condition and duplicate-face test of c; fills sc.fan, sc.ring_a, sc.ring_b.
 bool link_ok(const State& s, Scratch& sc, const Candidate& c);

@@ -44,6 +44,7 @@ namespace {
 void add_refusals(DecimateResult& r, const PassTally& t) {
   auto n = [&](Verdict v) { return t.refused[std::size_t(v)]; };
   r.refused_by_flip += n(Verdict::Flip);
+  r.refused_by_fold += n(Verdict::Fold);
   r.refused_by_link += n(Verdict::Link);
   r.refused_by_degenerate += n(Verdict::Degenerate);
   r.refused_by_normal += n(Verdict::Normal);

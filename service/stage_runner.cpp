@@ -103,6 +103,7 @@ json to_json(const DecimateResult& r) {
           {"corners", r.corners},
           {"features_from_property", r.features_from_property},
           {"refused_by_flip", r.refused_by_flip},
+          {"refused_by_fold", r.refused_by_fold},
           {"refused_by_link", r.refused_by_link},
           {"refused_by_degenerate", r.refused_by_degenerate},
           {"refused_by_normal", r.refused_by_normal},

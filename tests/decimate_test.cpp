@@ -4,8 +4,10 @@
 // gives the exact test's verdicts.
 #include "pipeline/decimate.h"
 
+#include "io/mesh_io.h"
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/decimate_detail.h"
 #include "pipeline/quality.h"
@@ -264,6 +266,7 @@ TEST(Decimate, BadParamsAreInvalidJob) {
   EXPECT_EQ(code_of([](DecimateParams& p) { p.target_ratio = 0; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_error = -1; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_normal_deviation_deg = 120; }), ExitCode::InvalidJob);
+  EXPECT_EQ(code_of([](DecimateParams& p) { p.max_fold_angle_deg = 181; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_aspect_ratio = 0.5; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_passes = 0; }), ExitCode::InvalidJob);
 }
@@ -405,6 +408,51 @@ TEST(Decimate, OutputDoesNotDependOnTheThreadCount) {
                 bound, r2.collapses, r2.concurrent_collapses, r2.faces_out, r2.refused_by_flip,
                 r2.refused_by_degenerate, r2.refused_by_error);
   }
+}
+
+// Largest dihedral angle (between face normals) over the interior edges, in degrees.
+double max_dihedral_deg(Mesh& m) {
+  m.request_face_normals();
+  m.update_face_normals();
+  double worst = 0;
+  for (auto e : m.edges())
+    if (!m.is_boundary(e)) worst = std::max(worst, std::abs(m.calc_dihedral_angle(e)) * 180 / M_PI);
+  return worst;
+}
+
+// A coarse torus (16 x 8 quads, largest dihedral 45°) taken to 10%: every face turns by under
+// 90° (no flip), yet without the fold test two neighbours close into fins of up to 168°. With it
+// no edge ends above the limit plus the 5° a link edge may gain from a face that turned less.
+TEST(Decimate, NoFinsBeyondTheFoldAngle) {
+  Context ctx;
+  for (double fold : {150.0, 120.0, 0.0}) {
+    Mesh m = test::to_mesh(test::torus(3, 1, 16, 8));
+    DecimateParams p;
+    p.max_fold_angle_deg = fold;
+    const DecimateResult r = decimate(m, p, ctx);
+    if (fold > 0) {
+      EXPECT_LE(max_dihedral_deg(m), fold + 5) << fold;
+      EXPECT_GT(r.refused_by_fold, 0u) << fold;
+    } else {
+      EXPECT_GT(max_dihedral_deg(m), 150.0);  // the fins the test stops
+      EXPECT_EQ(r.refused_by_fold, 0u);
+    }
+  }
+}
+
+// The Ahmed body (the CFD reference shape: flat sides and 90° edges) taken to 20% folded 15
+// edges beyond 150° before the fold test.
+TEST(Decimate, AhmedBodyKeepsNoFins) {
+  const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / "ahmed_body.stl";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared meshes absent";
+  Context ctx;
+  Mesh m = build_mesh(io::read_mesh(path));
+  ASSERT_LE(max_dihedral_deg(m), 91.0);
+  DecimateParams p;
+  p.target_ratio = 0.2;
+  decimate(m, p, ctx);
+  EXPECT_LT(m.n_faces(), 700u);
+  EXPECT_LE(max_dihedral_deg(m), 155.0);  // the default limit plus the 5° slack of link edges
 }
 
 TEST(Decimate, EmptyMeshIsANoOp) {
