@@ -2,8 +2,11 @@
 // coalescing, the retention limit, and that held memory never makes another allocation fail.
 #include "pipeline/core/huge_buffer.h"
 
+#include "pipeline/core/parallel.h"
+
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
@@ -74,6 +77,22 @@ TEST_F(BufferRetentionTest, LimitBoundsWhatIsHeld) {
   { Buffer<double> a = make_buffer<double>(6 * kMiB / sizeof(double)); }
   EXPECT_EQ(buffer_retention().retained_bytes, 0u);
   EXPECT_EQ(buffer_retention().limit_bytes, 0u);
+}
+
+// Buffers made and freed on many threads at once never share memory: each task fills its own
+// with its index and finds it intact after the others ran.
+TEST_F(BufferRetentionTest, ConcurrentBuffersNeverOverlap) {
+  std::atomic<int> broken{0};
+  parallel_for_each_index(64, [&](std::size_t task) {
+    for (int round = 0; round < 4; ++round) {
+      const std::size_t n = (2 + (task + round) % 5) * kMiB / sizeof(std::uint32_t);
+      Buffer<std::uint32_t> b = make_buffer<std::uint32_t>(n);
+      for (std::size_t i = 0; i < n; i += 1024) b[i] = static_cast<std::uint32_t>(task);
+      for (std::size_t i = 0; i < n; i += 1024) broken += b[i] != task;
+    }
+  }, 1);
+  EXPECT_EQ(broken.load(), 0);
+  EXPECT_LE(buffer_retention().retained_bytes, buffer_retention().limit_bytes);
 }
 
 TEST_F(BufferRetentionTest, SmallBuffersAreNotMapped) {
