@@ -6,7 +6,7 @@
 // 500k-vertex mesh took 88-118 ms of serial page faults. Measured on `meshprep run` of
 // motorBike.obj.gz (clean, decimate to 50%, features), two runs each: 3.23 / 3.20 s → 2.86 / 2.82 s,
 // peak RSS 184 → 188 MB. The binary therefore re-executes itself once with the tunable added,
-// unless the user set it (either way) or MESHPREP_MALLOC_REEXEC=0 is set.
+// unless the user set it (either way), MESHPREP_MALLOC_REEXEC=0 is set or valgrind runs it.
 #include "service/malloc_setup.h"
 
 #include <cstdio>
@@ -43,6 +43,8 @@ std::string huge_page_tunables(const char* current, bool reexecuted, const std::
 
 void reexec_with_huge_page_malloc(char** argv) {
 #if MESHPREP_CAN_REEXEC
+  // Under valgrind the exec would leave the tool behind (it follows children only when asked).
+  if (const char* preload = std::getenv("LD_PRELOAD"); preload && std::strstr(preload, "vgpreload")) return;
   const char* guard = std::getenv(kGuard);
   std::string thp;
   std::getline(std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled"), thp);
