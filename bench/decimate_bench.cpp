@@ -2,7 +2,9 @@
 // (0.18; target_error 1e-2, border not locked) and OpenMesh's Decimater (ModQuadric +
 // ModNormalFlipping, on an OpenMesh TriMesh of its own float type). Same input soup for all;
 // every output is judged by the same quality report against a reference surface of the input.
-// Inputs: a ~1M-face torus made in code, and fandisk (shared meshes) 1:4-split to ~830k faces.
+// Inputs: a ~1M-face torus made in code, fandisk (shared meshes) 1:4-split to ~830k faces, and the
+// Ahmed body as exported. Besides distances and normals: flipped and degenerate faces, and fins
+// (interior edges whose faces meet at more than 150°; none of the inputs has one).
 // Usage: decimate_bench [ratio=0.1] [skip_openmesh=0] [torus_nu=1000 (torus of nu x nu/2 quads)]
 //        [skip_fandisk=0] [runs=3]. For instruction counts under load: valgrind --tool=callgrind
 //        --toggle-collect='meshprep::decimate(*' --toggle-collect=meshopt_simplify ... 0.1 1 300 1
@@ -68,7 +70,16 @@ struct Row {
   std::size_t faces = 0;
   double hausdorff_rel = 0, rms_rel = 0, normal_p95_deg = 0, min_angle_deg = 0;
   std::size_t flipped = 0, degenerate = 0;
+  std::size_t fins = 0;  // interior edges whose faces meet at a dihedral angle above 150°
 };
+
+std::size_t fin_edges(Mesh& m) {
+  m.request_face_normals();
+  m.update_face_normals();
+  std::size_t n = 0;
+  for (auto e : m.edges()) n += !m.is_boundary(e) && std::abs(m.calc_dihedral_angle(e)) > 150 * std::numbers::pi / 180;
+  return n;
+}
 
 // Faces whose normal opposes the reference normal at the closest point of their centroid.
 std::size_t flipped_faces(const Mesh& m, const ReferenceSurface& ref) {
@@ -88,7 +99,7 @@ std::size_t flipped_faces(const Mesh& m, const ReferenceSurface& ref) {
 
 Row judge(const std::string& tool, double t, const TriangleSoup& out, const ReferenceSurface& ref) {
   Context ctx;
-  const Mesh m = build_mesh(out);
+  Mesh m = build_mesh(out);
   QualityParams qp;
   qp.self_intersections = false;
   const QualityReport q = compute_quality(m, qp, &ref, ctx);
@@ -102,6 +113,7 @@ Row judge(const std::string& tool, double t, const TriangleSoup& out, const Refe
   r.min_angle_deg = q.triangle_quality.min_angle_deg;
   r.degenerate = q.triangle_quality.degenerate_faces;
   r.flipped = flipped_faces(m, ref);
+  r.fins = fin_edges(m);
   return r;
 }
 
@@ -187,9 +199,9 @@ Row run_openmesh(const TriangleSoup& in, double ratio, const ReferenceSurface& r
 }
 
 void print(const Row& r) {
-  std::printf("  %-9s %8.3f s %8zu faces  hausdorff %.2e  rms %.2e  ndev p95 %6.2f deg  min angle %6.2f deg  flipped %zu  degenerate %zu\n",
+  std::printf("  %-9s %8.3f s %8zu faces  hausdorff %.2e  rms %.2e  ndev p95 %6.2f deg  min angle %6.2f deg  flipped %zu  degenerate %zu  fins %zu\n",
               r.tool.c_str(), r.time_s, r.faces, r.hausdorff_rel, r.rms_rel, r.normal_p95_deg, r.min_angle_deg, r.flipped,
-              r.degenerate);
+              r.degenerate, r.fins);
 }
 
 void bench(const std::string& name, const TriangleSoup& in, double ratio, bool openmesh, int runs) {
@@ -226,6 +238,14 @@ int main(int argc, char** argv) {
     bench("fandisk x64 (1:4 split three times)", split4(split4(split4(base))), ratio, openmesh, runs);
   } else {
     std::printf("fandisk: %s absent, skipped\n", fandisk.c_str());
+  }
+  // A CFD reference shape as exported (2.7k faces, flat sides, 90° edges): small, so its times are
+  // noise, but fins and flips show what each tool does to a coarse CAD mesh.
+  const std::filesystem::path ahmed = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / "ahmed_body.stl";
+  if (std::filesystem::exists(ahmed)) {
+    TriangleSoup body = io::read_mesh(ahmed);
+    weld_exact(body);
+    bench("ahmed_body (CAD export)", body, ratio, openmesh, runs);
   }
   return 0;
 }
