@@ -86,6 +86,9 @@ const ParamTable<DecimateParams>& decimate_table() {
         .number("max_error_rel", &P::max_error_rel, 0, 1, "the same bound as a fraction of the bbox diagonal (default 0)")
         .number("max_normal_deviation_deg", &P::max_normal_deviation_deg, 0, 90,
                 "refuse collapses that turn a face normal more than this, degrees; 0 = only flips (default 0)")
+        .number("max_plane_distance_rel", &P::max_plane_distance_rel, 0, 1,
+                "refuse collapses whose kept vertex is farther than this fraction of the bbox diagonal from the "
+                "merged faces' planes (RMS); 0 = off (default 0.01)")
         .number("max_fold_angle_deg", &P::max_fold_angle_deg, 0, 180,
                 "refuse collapses after which two neighbouring new faces meet at a dihedral angle above this, "
                 "unless the fan had one as sharp before, degrees; 0 = off (default 150)")

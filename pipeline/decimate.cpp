@@ -41,6 +41,7 @@ void validate(const DecimateParams& p) {
   if (!(p.max_error_rel >= 0 && p.max_error_rel <= 1)) fail("max_error_rel must be in [0, 1]");
   if (!(p.max_normal_deviation_deg >= 0 && p.max_normal_deviation_deg <= 90))
     fail("max_normal_deviation_deg must be in [0, 90]");
+  if (!(p.max_plane_distance_rel >= 0 && p.max_plane_distance_rel <= 1)) fail("max_plane_distance_rel must be in [0, 1]");
   if (!(p.max_fold_angle_deg >= 0 && p.max_fold_angle_deg <= 180)) fail("max_fold_angle_deg must be in [0, 180]");
   if (!(p.min_triangle_quality >= 0 && p.min_triangle_quality <= 1)) fail("min_triangle_quality must be in [0, 1]");
   if (!(p.max_aspect_ratio == 0 || p.max_aspect_ratio >= 1)) fail("max_aspect_ratio must be 0 or >= 1");
@@ -171,6 +172,10 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
 
   std::unique_ptr<ReferenceSurface> own_reference;
   s.max_error = params.max_error > 0 ? params.max_error : params.max_error_rel * bbox_diagonal(mesh);
+  if (params.max_plane_distance_rel > 0) {
+    const double tol = params.max_plane_distance_rel * bbox_diagonal(mesh);
+    s.plane_tol2 = tol * tol;
+  }
   r.max_error_bound = s.max_error;
   if (s.max_error > 0 || ctx.reference()) {
     s.reference = ctx.reference();

@@ -25,6 +25,12 @@ struct DecimateParams {
   // The same bound as a fraction of the input's bbox diagonal, used when max_error == 0; 0 = none.
   // Default 0, range [0, 1].
   double max_error_rel = 0;
+  // Refuse a collapse whose kept vertex lies farther than this fraction of the bbox diagonal from
+  // the planes of the faces merged into it, as their area-weighted RMS (the quadric's own
+  // distance estimate: no reference surface, no cost). Stops a face-count target from flattening
+  // a crease the feature angle did not mark (the Ahmed body's 25° slant at 10%: 6.3% of the
+  // diagonal without it). Counted as refused_by_error. 0 = off. Default 0.01, range [0, 1].
+  double max_plane_distance_rel = 0.01;
   // Refuse a collapse that turns the normal of any face of the new fan by more than this from the
   // same face's normal before the collapse, in degrees; 0 = only flips (> 90°) are refused.
   // Default 0, range [0, 90].

@@ -324,6 +324,7 @@ bool self_intersection_free(const State& s, Scratch& sc, const Candidate& c) {
 
 Verdict check_collapse(const State& s, Scratch& sc, const Candidate& c) {
   if (c.feature_refused) return Verdict::Feature;
+  if (s.plane_tol2 > 0 && c.error > s.plane_tol2 * (s.quadric[c.from].w + s.quadric[c.to].w)) return Verdict::Error;
   if (!link_ok(s, sc, c)) return Verdict::Link;
   if (const Verdict v = shape_ok(s, sc, c); v != Verdict::Ok) return v;
   if (!fold_ok(s, sc, c)) return Verdict::Fold;

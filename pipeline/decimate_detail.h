@@ -46,7 +46,8 @@ void reserve_huge(std::vector<T>& v, std::size_t n) {
 // Symmetric 4x4 quadric: Q(p) = pᵀAp + 2bᵀp + c.
 struct Quadric {
   double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0, b0 = 0, b1 = 0, b2 = 0, c = 0;
-  void add_plane(const Vec3& n, double d, double w);  // plane n·x + d = 0 (n unit), weight w
+  double w = 0;  // total plane weight: eval(p) / w is the mean squared distance of p to the planes
+  void add_plane(const Vec3& n, double d, double weight);  // plane n·x + d = 0 (n unit)
   Quadric& operator+=(const Quadric& q);
   double eval(const Vec3& p) const;
   bool minimizer(Vec3& out) const;  // false when A is (nearly) singular
@@ -161,6 +162,8 @@ struct State {
   // Distance bound (max_error > 0): every input vertex is a point assigned to an output face.
   const ReferenceSurface* reference = nullptr;
   double max_error = 0;
+  // (max_plane_distance_rel · bbox diagonal)², 0 = off: a collapse with error > this · weight is refused.
+  double plane_tol2 = 0;
   std::vector<Vec3> original;                         // input positions (points)
   std::vector<std::uint8_t> holds_point;              // vertex still at its input position
   std::vector<std::uint32_t> face_head, point_next;   // per-face linked lists of points

@@ -11,22 +11,23 @@
 
 namespace meshprep::decimate_detail {
 
-void Quadric::add_plane(const Vec3& n, double d, double w) {
-  a00 += w * n[0] * n[0];
-  a01 += w * n[0] * n[1];
-  a02 += w * n[0] * n[2];
-  a11 += w * n[1] * n[1];
-  a12 += w * n[1] * n[2];
-  a22 += w * n[2] * n[2];
-  b0 += w * d * n[0];
-  b1 += w * d * n[1];
-  b2 += w * d * n[2];
-  c += w * d * d;
+void Quadric::add_plane(const Vec3& n, double d, double weight) {
+  a00 += weight * n[0] * n[0];
+  a01 += weight * n[0] * n[1];
+  a02 += weight * n[0] * n[2];
+  a11 += weight * n[1] * n[1];
+  a12 += weight * n[1] * n[2];
+  a22 += weight * n[2] * n[2];
+  b0 += weight * d * n[0];
+  b1 += weight * d * n[1];
+  b2 += weight * d * n[2];
+  c += weight * d * d;
+  w += weight;
 }
 
 Quadric& Quadric::operator+=(const Quadric& q) {
   a00 += q.a00, a01 += q.a01, a02 += q.a02, a11 += q.a11, a12 += q.a12, a22 += q.a22;
-  b0 += q.b0, b1 += q.b1, b2 += q.b2, c += q.c;
+  b0 += q.b0, b1 += q.b1, b2 += q.b2, c += q.c, w += q.w;
   return *this;
 }
 

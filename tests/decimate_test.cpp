@@ -429,6 +429,7 @@ TEST(Decimate, NoFinsBeyondTheFoldAngle) {
     Mesh m = test::to_mesh(test::torus(3, 1, 16, 8));
     DecimateParams p;
     p.max_fold_angle_deg = fold;
+    p.max_plane_distance_rel = 0;  // the fold test alone (the plane bound refuses these fins too)
     const DecimateResult r = decimate(m, p, ctx);
     if (fold > 0) {
       EXPECT_LE(max_dihedral_deg(m), fold + 5) << fold;
@@ -440,19 +441,34 @@ TEST(Decimate, NoFinsBeyondTheFoldAngle) {
   }
 }
 
-// The Ahmed body (the CFD reference shape: flat sides and 90° edges) taken to 20% folded 15
-// edges beyond 150° before the fold test.
-TEST(Decimate, AhmedBodyKeepsNoFins) {
+// The Ahmed body (the CFD reference shape: flat sides, 90° edges and the 25° roof/slant crease,
+// unmarked at the default 30° feature angle) taken to 20%: before the fold test 15 edges folded
+// beyond 150°, and before the plane bound the count target flattened the crease (a face 6.3 cm,
+// 5.4% of the diagonal, from the surface).
+TEST(Decimate, AhmedBodyKeepsItsSlantAndNoFins) {
   const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / "ahmed_body.stl";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared meshes absent";
   Context ctx;
-  Mesh m = build_mesh(io::read_mesh(path));
+  const TriangleSoup soup = io::read_mesh(path);
+  Mesh m = build_mesh(soup);
   ASSERT_LE(max_dihedral_deg(m), 91.0);
   DecimateParams p;
   p.target_ratio = 0.2;
   decimate(m, p, ctx);
   EXPECT_LT(m.n_faces(), 700u);
   EXPECT_LE(max_dihedral_deg(m), 155.0);  // the default limit plus the 5° slack of link edges
+  const ReferenceSurface ref(soup.positions, soup.triangles);
+  const double diagonal = bbox_diagonal(build_mesh(soup));
+  double worst = 0;  // vertices and face centroids against the input
+  for (auto f : m.faces()) {
+    Vec3 c(0, 0, 0);
+    for (auto v : m.fv_range(f)) {
+      c += m.point(v) / 3.0;
+      worst = std::max(worst, ref.closest_point(m.point(v)).distance);
+    }
+    worst = std::max(worst, ref.closest_point(c).distance);
+  }
+  EXPECT_LT(worst, 0.02 * diagonal);
 }
 
 TEST(Decimate, EmptyMeshIsANoOp) {
