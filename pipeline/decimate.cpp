@@ -171,11 +171,10 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
     r.corners += c == std::uint8_t(VertexClass::Corner) || c == std::uint8_t(VertexClass::LineEnd);
 
   std::unique_ptr<ReferenceSurface> own_reference;
-  s.max_error = params.max_error > 0 ? params.max_error : params.max_error_rel * bbox_diagonal(mesh);
-  if (params.max_plane_distance_rel > 0) {
-    const double tol = params.max_plane_distance_rel * bbox_diagonal(mesh);
-    s.plane_tol2 = tol * tol;
-  }
+  const double diagonal = bbox_diagonal(mesh);
+  s.max_error = params.max_error > 0 ? params.max_error : params.max_error_rel * diagonal;
+  const double plane_tol = params.max_plane_distance_rel * diagonal;
+  s.plane_tol2 = plane_tol * plane_tol;
   r.max_error_bound = s.max_error;
   if (s.max_error > 0 || ctx.reference()) {
     s.reference = ctx.reference();

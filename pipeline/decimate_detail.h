@@ -112,8 +112,9 @@ struct TestFace {
 // What one collapse check fills (one per thread if checks ever run concurrently).
 struct Scratch {
   std::vector<std::uint32_t> fan;             // surviving faces around both endpoints
-  // The fold test's view of the fan: per fan face its endpoint corner (from or to) and the other
-  // two vertices in order, and its unit normals after and before the collapse.
+  // The fold test's view of the fan (filled by shape_ok): per fan face its endpoint corner (from
+  // or to), the other two vertices in order, and its unnormalised normals after and before the
+  // collapse.
   struct FanCorner {
     std::uint32_t center, a, b;
     Vec3 n_new, n_old;

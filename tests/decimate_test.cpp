@@ -267,6 +267,7 @@ TEST(Decimate, BadParamsAreInvalidJob) {
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_error = -1; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_normal_deviation_deg = 120; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_fold_angle_deg = 181; }), ExitCode::InvalidJob);
+  EXPECT_EQ(code_of([](DecimateParams& p) { p.max_plane_distance_rel = -0.1; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_aspect_ratio = 0.5; }), ExitCode::InvalidJob);
   EXPECT_EQ(code_of([](DecimateParams& p) { p.max_passes = 0; }), ExitCode::InvalidJob);
 }

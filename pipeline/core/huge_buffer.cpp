@@ -199,6 +199,5 @@ void unmap_huge(void* p, std::size_t bytes) { retained().give(p, bytes); }
 
 BufferRetention buffer_retention() { return retained().stats(); }
 void set_buffer_retention_limit(std::size_t bytes) { retained().set_limit(bytes); }
-void release_retained_buffers() { retained().release(); }
 
 }  // namespace meshprep

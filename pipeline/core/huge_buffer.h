@@ -59,7 +59,6 @@ BufferRetention buffer_retention();
 // Default: an eighth of physical memory, at most 4 GiB, and at most an eighth of RLIMIT_AS when
 // one is set. 0 stops retaining and releases what is held.
 void set_buffer_retention_limit(std::size_t bytes);
-void release_retained_buffers();
 
 // Marks the whole 2 MiB pages inside [p, p + bytes) for transparent huge pages: for memory that
 // another container allocated (reserved) but has not touched yet. A hint; no effect below 4 MiB.
