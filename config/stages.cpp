@@ -96,12 +96,14 @@ const ParamTable<DecimateParams>& decimate_table() {
                 "refuse collapses making faces of quality 4*sqrt(3)*area/sum(l^2) below this (default 0: off)")
         .number("max_aspect_ratio", &P::max_aspect_ratio, 0, kInf, "refuse collapses making faces of aspect ratio above this (default 0: off)")
         .number("degenerate_angle_deg", &P::degenerate_angle_deg, 0, 30,
-                "smallest angle a new face may have, degrees (default 1)")
+                "smallest angle a new face may have unless one as thin was beside it (CAD slivers), degrees "
+                "(default 1)")
         .number("feature_angle_deg", &P::feature_angle_deg, 0, 180,
                 "feature edges by dihedral angle when no features stage ran, degrees (default 30)")
         .number("corner_angle_deg", &P::corner_angle_deg, 0, 180, "corner angle when no features stage ran, degrees (default 50)")
         .flag("lock_features", &P::lock_features,
-              "feature edges never collapse; otherwise they collapse only along their own line (default false)")
+              "feature edges never collapse; otherwise they collapse only along their own line, whose ends may "
+              "move in along it (default false)")
         .flag("check_self_intersections", &P::check_self_intersections,
               "refuse collapses whose new faces cross the surrounding 2-ring (default true)")
         .number("feature_plane_weight", &P::feature_plane_weight, 0, kInf, "weight of the constraint planes along features (default 1)")

@@ -46,8 +46,11 @@ struct DecimateParams {
   // Refuse a collapse producing a face of aspect ratio (longest edge / (2√3·inradius)) above this,
   // unless that face was already worse before. Default 0 (off), range 0 or >= 1.
   double max_aspect_ratio = 0;
-  // Smallest interior angle a face of a new fan may have; below it the face counts as degenerate
-  // and the collapse is refused, in degrees. Default 1, range [0, 30].
+  // Smallest interior angle a face of a new fan may have, in degrees; a collapse making a face
+  // thinner than this is refused unless a face around its edge was already as thin (CAD
+  // tessellations are full of sub-degree slivers; refusing every collapse near one froze the
+  // DeFillet wheel part at 2.9% of the diagonal). The output's smallest angle is thus never
+  // below min(input's, this), less a 0.05% slack. Default 1, range [0, 30].
   double degenerate_angle_deg = 1;
   // Feature edges by dihedral angle (angle between face normals, 0 = flat) when the mesh has no
   // "e:feature" property, in degrees. Boundary edges and region borders are features always.
@@ -57,8 +60,8 @@ struct DecimateParams {
   // when the mesh has no "v:class" property, in degrees. Default 50, range [0, 180].
   double corner_angle_deg = 50;
   // true: feature edges never collapse; false: they collapse only along their own line (the kept
-  // vertex is one of the two endpoints, so the line's vertices stay input line vertices).
-  // Default false.
+  // vertex is one of the two endpoints, so the line's vertices stay input line vertices; a line's
+  // end may move in along it, a corner never moves). Default false.
   bool lock_features = false;
   // Refuse collapses whose new fan would cross a face of the surrounding 2-ring. Default true.
   bool check_self_intersections = true;
@@ -82,13 +85,13 @@ struct DecimateResult {
   std::size_t concurrent_collapses = 0;   // of them done by the slab workers in parallel (the rest
                                           // near slab cuts, on feature lines or near the target)
   std::size_t feature_edges_in = 0, feature_edges_out = 0;
-  std::size_t corners = 0;                // corner + line-end vertices (never moved)
+  std::size_t corners = 0;                // corner (never moved) + line-end vertices of the input
   bool features_from_property = false;    // true when the mesh's "e:feature" decided
   // Collapse attempts refused, by reason (an edge refused in several passes counts each time).
   std::size_t refused_by_flip = 0;        // a face normal would turn by more than 90°
   std::size_t refused_by_fold = 0;        // two neighbouring new faces beyond max_fold_angle_deg
   std::size_t refused_by_link = 0;        // link condition (would be non-manifold) or duplicate face
-  std::size_t refused_by_degenerate = 0;  // a face would fall under degenerate_angle_deg
+  std::size_t refused_by_degenerate = 0;  // a face would fall under degenerate_angle_deg (and its neighbours)
   std::size_t refused_by_normal = 0;      // beyond max_normal_deviation_deg
   std::size_t refused_by_error = 0;       // the distance bound would be exceeded
   std::size_t refused_by_quality = 0;     // min_triangle_quality / max_aspect_ratio

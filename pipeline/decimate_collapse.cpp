@@ -109,10 +109,32 @@ double quality(const std::array<Vec3, 3>& q) {
 // Smallest angle below `sin_min` (as its sine)? The smallest angle is opposite the shortest edge,
 // and sin(angle) = 2·area / (product of the two edges at it); compared squared, no trigonometry
 // and no square root in the hot loop.
-bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_normal, double sin_min) {
+// sin² of the smallest angle is |n|² / (product of the two longest squared edges).
+double two_longest_edges2(const std::array<Vec3, 3>& q) {
   const double l0 = (q[1] - q[0]).sqrnorm(), l1 = (q[2] - q[1]).sqrnorm(), l2 = (q[0] - q[2]).sqrnorm();
-  const double two_longest = l0 < l1 ? (l0 < l2 ? l1 * l2 : l0 * l1) : (l1 < l2 ? l0 * l2 : l0 * l1);
-  return unnormalized_normal.sqrnorm() < sin_min * sin_min * two_longest;
+  return l0 < l1 ? (l0 < l2 ? l1 * l2 : l0 * l1) : (l1 < l2 ? l0 * l2 : l0 * l1);
+}
+
+bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_normal, double sin_min) {
+  return unnormalized_normal.sqrnorm() < sin_min * sin_min * two_longest_edges2(q);
+}
+
+// "As thin" with a slack of 0.1% in sin² (0.05% in angle): a sliver between two circles whose
+// bottom vertex moves one step along its circle is the same sliver, skewed by a few 1e-6.
+constexpr double kThinSlack = 1e-3;
+
+// sin² of the smallest angle of the thinnest face around from or to before the collapse (the
+// two faces it removes included); 0 when one has no area.
+double thinnest_before(const State& s, const Candidate& c) {
+  double thinnest = 1;
+  for (const std::uint32_t w : {c.from, c.to})
+    s.for_each_face(w, [&](std::uint32_t f) {
+      if (w == c.to && has_vertex(s, f, c.from)) return;  // seen around from
+      const std::array<Vec3, 3> o = current_face(s, f);
+      const double l = two_longest_edges2(o);
+      thinnest = std::min(thinnest, l > 0 ? geom::triangle_normal_unnormalized(o[0], o[1], o[2]).sqrnorm() / l : 0.0);
+    });
+  return thinnest;
 }
 
 // Also records each fan face's corner and its unnormalised normals after and before in
@@ -122,6 +144,7 @@ Verdict shape_ok(const State& s, Scratch& sc, const Candidate& c) {
   const double sin_min = std::sin(geom::deg_to_rad(prm.degenerate_angle_deg));
   const double cos_normal = prm.max_normal_deviation_deg > 0 ? std::cos(geom::deg_to_rad(prm.max_normal_deviation_deg)) : 0;
   const bool to_moves = c.p != s.pos[c.to];
+  double thinnest_new = 1;  // sin² of the smallest angle of a new face under the degenerate angle
   sc.fan_corners.clear();
   for (std::uint32_t f : sc.fan) {
     const std::uint32_t* t = &s.tri[3 * f];
@@ -134,7 +157,8 @@ Verdict shape_ok(const State& s, Scratch& sc, const Candidate& c) {
     }
     const std::array<Vec3, 3> q = moved_face(s, f, c);
     const Vec3 nu = geom::triangle_normal_unnormalized(q[0], q[1], q[2]);
-    if (nu.sqrnorm() == 0 || below_min_angle(q, nu, sin_min)) return Verdict::Degenerate;
+    if (nu.sqrnorm() == 0) return Verdict::Degenerate;
+    if (below_min_angle(q, nu, sin_min)) thinnest_new = std::min(thinnest_new, nu.sqrnorm() / two_longest_edges2(q));
     sc.fan_corners.push_back({t[at], t[(at + 1) % 3], t[(at + 2) % 3], nu, nou});
     if (nou.sqrnorm() > 0) {
       const double d = OpenMesh::dot(nu, nou);  // the cosine times both lengths
@@ -151,6 +175,10 @@ Verdict shape_ok(const State& s, Scratch& sc, const Candidate& c) {
       if (an > prm.max_aspect_ratio && an > geom::aspect_ratio(o[0], o[1], o[2])) return Verdict::Quality;
     }
   }
+  // A face under the degenerate angle: refused unless one at least as thin was there before (a
+  // CAD tessellation's slivers must not freeze their neighbourhood; collapsing their short edges
+  // is how they go).
+  if (thinnest_new < 1 && thinnest_new < (1 - kThinSlack) * thinnest_before(s, c)) return Verdict::Degenerate;
   return Verdict::Ok;
 }
 
@@ -349,13 +377,21 @@ void commit_collapse(State& s, const Scratch& sc, const Candidate& c, PassTally&
     for (int k = 0; k < 3; ++k)
       if (s.tri[3 * f + k] == u) s.tri[3 * f + k] = v;
   });
-  if (s.vclass[u] != std::uint8_t(VertexClass::Smooth))
+  if (s.vclass[u] != std::uint8_t(VertexClass::Smooth)) {
     for (std::uint32_t w : sc.ring_a) {
       if (!s.features.contains(u, w)) continue;
       const int line = s.features.line(u, w);
       s.features.erase(u, w);
       if (w != v) s.features.insert(v, w, line);
     }
+    // A line end merged along its edge: the kept vertex ends the line now, or, when it was the
+    // line's other end, the line is gone.
+    if (s.vclass[u] == std::uint8_t(VertexClass::LineEnd)) {
+      std::uint8_t& kept = s.vclass[v];
+      if (kept == std::uint8_t(VertexClass::Line)) kept = std::uint8_t(VertexClass::LineEnd);
+      else if (kept == std::uint8_t(VertexClass::LineEnd)) kept = std::uint8_t(VertexClass::Smooth);
+    }
+  }
   s.pos[v] = c.p;
   s.quadric[v] += s.quadric[u];
   s.vertex_alive[u] = 0;

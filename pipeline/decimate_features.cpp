@@ -2,7 +2,8 @@
 // "v:class" properties when present (the features stage writes them), else detected locally by
 // dihedral angle; boundary edges and region borders are features always. Vertex classes follow
 // Kobbelt et al. 1998's vertex types: smooth, on one feature line, corner (>= 3 feature edges, a
-// line turning sharply, or two lines meeting) and line end; only line vertices may move.
+// line turning sharply, or two lines meeting) and line end; line vertices and line ends move only
+// along their line, corners never.
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/decimate_detail.h"

@@ -87,7 +87,9 @@ void init_quadrics(State& s) {
 namespace {
 
 bool is_smooth(const State& s, std::uint32_t v) { return s.vclass[v] == std::uint8_t(VertexClass::Smooth); }
-bool is_line(const State& s, std::uint32_t v) { return s.vclass[v] == std::uint8_t(VertexClass::Line); }
+bool is_movable_feature(const State& s, std::uint32_t v) {
+  return s.vclass[v] == std::uint8_t(VertexClass::Line) || s.vclass[v] == std::uint8_t(VertexClass::LineEnd);
+}
 
 Candidate make(std::uint32_t from, std::uint32_t to, const Vec3& p, const Quadric& q) {
   Candidate c;
@@ -124,18 +126,21 @@ Candidate plan_collapse(const State& s, std::uint32_t a, std::uint32_t b) {
   if (sa && sb) return plan_smooth(s, a, b, q);
   if (sa) return make(a, b, s.pos[b], q);  // a smooth vertex joins the feature vertex
   if (sb) return make(b, a, s.pos[a], q);
-  // Two feature vertices: only along a feature edge of their line, never a corner moving.
-  const bool along_line = !s.params->lock_features && s.features.contains(a, b) && (is_line(s, a) || is_line(s, b));
+  // Two feature vertices: only along a feature edge of their line, never a corner moving. A line
+  // end may move along its one edge (the line shortens; a spurious one-edge line of a curved
+  // tessellation vanishes instead of pinning two vertices for good).
+  const bool ma = is_movable_feature(s, a), mb = is_movable_feature(s, b);
+  const bool along_line = !s.params->lock_features && (ma || mb) && s.features.contains(a, b);
   if (!along_line) {
     Candidate c = make(a, b, s.pos[b], q);
     c.feature_refused = true;
     return c;
   }
-  if (is_line(s, a) && is_line(s, b)) {
+  if (ma && mb) {
     const Candidate ca = make(b, a, s.pos[a], q), cb = make(a, b, s.pos[b], q);
     return ca.error < cb.error ? ca : cb;
   }
-  return is_line(s, a) ? make(a, b, s.pos[b], q) : make(b, a, s.pos[a], q);
+  return ma ? make(a, b, s.pos[b], q) : make(b, a, s.pos[a], q);
 }
 
 }  // namespace meshprep::decimate_detail

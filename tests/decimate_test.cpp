@@ -443,9 +443,11 @@ TEST(Decimate, NoFinsBeyondTheFoldAngle) {
 }
 
 // The Ahmed body (the CFD reference shape: flat sides, 90° edges and the 25° roof/slant crease,
-// unmarked at the default 30° feature angle) taken to 20%: before the fold test 15 edges folded
-// beyond 150°, and before the plane bound the count target flattened the crease (a face 6.3 cm,
-// 5.4% of the diagonal, from the surface).
+// unmarked at the default 30° feature angle) taken to 10%: before the fold test 15 edges folded
+// beyond 150° (at 20%), before the plane bound the count target flattened the crease (a face 5.4%
+// of the diagonal from the surface), and before thin faces could collapse into no thinner ones the
+// coarse CAD tessellation's slivers stopped it at 610 faces, 1% of the diagonal off. OpenMesh's
+// Decimater (ModQuadric + ModNormalFlipping) reaches 270 faces at 1.8e-3 (bench/decimate_bench).
 TEST(Decimate, AhmedBodyKeepsItsSlantAndNoFins) {
   const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / "ahmed_body.stl";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared meshes absent";
@@ -454,9 +456,9 @@ TEST(Decimate, AhmedBodyKeepsItsSlantAndNoFins) {
   Mesh m = build_mesh(soup);
   ASSERT_LE(max_dihedral_deg(m), 91.0);
   DecimateParams p;
-  p.target_ratio = 0.2;
-  decimate(m, p, ctx);
-  EXPECT_LT(m.n_faces(), 700u);
+  p.target_ratio = 0.1;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_TRUE(r.reached_target);
   EXPECT_LE(max_dihedral_deg(m), 155.0);  // the default limit plus the 5° slack of link edges
   const ReferenceSurface ref(soup.positions, soup.triangles);
   const double diagonal = bbox_diagonal(build_mesh(soup));
@@ -469,7 +471,123 @@ TEST(Decimate, AhmedBodyKeepsItsSlantAndNoFins) {
     }
     worst = std::max(worst, ref.closest_point(c).distance);
   }
-  EXPECT_LT(worst, 0.02 * diagonal);
+  EXPECT_LT(worst, 2e-3 * diagonal);
+}
+
+// Smallest interior angle over the faces of m, in degrees.
+double min_angle_deg(const Mesh& m) {
+  double worst = 180;
+  for (auto f : m.faces()) {
+    Vec3 q[3];
+    int k = 0;
+    for (auto v : m.fv_range(f)) q[k++] = m.point(v);
+    for (int i = 0; i < 3; ++i)
+      worst = std::min(worst, geom::angle_between(q[(i + 1) % 3] - q[i], q[(i + 2) % 3] - q[i]) * 180 / M_PI);
+  }
+  return worst;
+}
+
+// A CAD-style cylinder, 100 long and of radius 1 with 64 segments in one ring: every side face
+// is a 0.06° sliver. Coarsening a cap circle widens the slivers beside it, but they stay under the
+// 1° degenerate angle, so a rule refusing every face under it froze the whole mesh. Faces no
+// thinner than the thinnest one they replace are taken (with a slack of 0.05% in angle): the
+// target is reached, the smallest angle falls by under 1%, and the circles' vertices stay on the
+// circles.
+TEST(Decimate, CadSliversDoNotFreezeTheirNeighbourhood) {
+  Context ctx;
+  const Mesh input = test::to_mesh(test::cylinder(1, 0, 100, 64, 1));
+  const double input_min_angle = min_angle_deg(input);
+  ASSERT_LT(input_min_angle, 0.1);
+  Mesh m = input;
+  DecimateParams p;
+  p.target_ratio = 0.25;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_TRUE(r.reached_target) << r.faces_out << " faces";
+  EXPECT_GE(min_angle_deg(m), 0.99 * input_min_angle);
+  for (auto v : m.vertices()) {
+    const Vec3 x = m.point(v);
+    const double radius = std::hypot(x[0], x[1]);
+    EXPECT_TRUE(x[2] == 0 || x[2] == 100) << "a vertex left the caps' planes";
+    if (radius > 1e-9) {
+      EXPECT_NEAR(radius, 1.0, 1e-12);
+    }
+  }
+  const QualityReport q = quality_of(m, input, ctx);
+  EXPECT_TRUE(q.topology.closed);
+  EXPECT_TRUE(q.topology.manifold);
+  EXPECT_EQ(q.topology.self_intersecting_pairs, 0u);
+}
+
+// A line of feature edges ending in the middle of a flat grid (given as "e:feature", as a crease
+// found by the features stage that fades out), decimated as far as it goes: its ends are not
+// corners, so they move in along the line, and every line vertex is an input vertex of the line. Fixed ends pinned the spurious
+// short lines of a curved CAD tessellation (rocker-arm: 987 ends and corners, 1.6% of the diagonal
+// at 10%, against 0.36% with moving ends).
+TEST(Decimate, LineEndsMoveOnlyAlongTheirLine) {
+  Context ctx;
+  Mesh m = test::to_mesh(test::grid(1, 1, 24, 24));
+  OpenMesh::EPropHandleT<bool> feature;
+  m.add_property(feature, kEdgeFeature);
+  std::size_t marked = 0;
+  auto on_line = [](const Vec3& x) { return std::abs(x[1] - 0.5) < 1e-12 && x[0] > 0.25 - 1e-12 && x[0] < 0.75 + 1e-12; };
+  for (auto e : m.edges()) {
+    const Vec3 a = m.point(m.from_vertex_handle(m.halfedge_handle(e, 0)));
+    const Vec3 b = m.point(m.to_vertex_handle(m.halfedge_handle(e, 0)));
+    m.property(feature, e) = on_line(a) && on_line(b);
+    marked += m.property(feature, e);
+  }
+  ASSERT_EQ(marked, 12u);
+  DecimateParams p;
+  p.target_faces = 1;  // as far as it goes
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_TRUE(r.features_from_property);
+  EXPECT_LE(r.faces_out, 4u);
+  OpenMesh::VPropHandleT<std::uint8_t> cls;
+  ASSERT_TRUE(m.get_property_handle(cls, kVertexClass));
+  ASSERT_TRUE(m.get_property_handle(feature, kEdgeFeature));
+  std::size_t line_edges = 0;
+  for (auto e : m.edges()) {
+    if (!m.property(feature, e) || m.is_boundary(e)) continue;
+    ++line_edges;
+    EXPECT_TRUE(on_line(m.point(m.from_vertex_handle(m.halfedge_handle(e, 0)))));
+    EXPECT_TRUE(on_line(m.point(m.to_vertex_handle(m.halfedge_handle(e, 0)))));
+  }
+  // On a flat grid moving along the line costs nothing: the ends meet and the line is gone (with
+  // fixed ends one edge stayed between them).
+  EXPECT_EQ(line_edges, 0u);
+  for (auto v : m.vertices()) {
+    const auto c = VertexClass(m.property(cls, v));
+    if (m.is_boundary(v) || c == VertexClass::Smooth) continue;
+    const Vec3 x = m.point(v);
+    EXPECT_TRUE(on_line(x)) << x[0] << " " << x[1];
+    EXPECT_NEAR(x[0] * 24, std::round(x[0] * 24), 1e-9) << "not an input vertex of the line";
+  }
+}
+
+// Real CAD parts against the distances OpenMesh's Decimater (ModQuadric + ModNormalFlipping)
+// reaches at 10% on the same input (bench/decimate_bench): rocker-arm 5.8e-3 of the diagonal
+// (a curved part whose coarse facets make short spurious feature lines), the DeFillet wheel part
+// 1.06e-3 (a tessellation full of sub-degree slivers). Each must be reached, and at least matched.
+TEST(Decimate, CadPartsMatchOpenMeshDistance) {
+  const struct {
+    const char* file;
+    double openmesh_hausdorff_rel;
+  } parts[] = {{"rocker-arm.off", 5.8e-3}, {"091_wheel_assembly_part.stl", 1.06e-3}};
+  for (const auto& part : parts) {
+    const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / part.file;
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared meshes absent";
+    Context ctx;
+    const Mesh input = build_mesh(io::read_mesh(path));
+    Mesh m = input;
+    DecimateParams p;
+    p.target_ratio = 0.1;
+    const DecimateResult r = decimate(m, p, ctx);
+    EXPECT_TRUE(r.reached_target) << part.file << ": " << r.faces_out << " faces";
+    const QualityReport q = quality_of(m, input, ctx);
+    EXPECT_LE(q.distance->hausdorff_rel, part.openmesh_hausdorff_rel) << part.file;
+    EXPECT_GE(q.triangle_quality.min_angle_deg, 0.99 * std::min(min_angle_deg(input), p.degenerate_angle_deg))
+        << part.file;
+  }
 }
 
 TEST(Decimate, EmptyMeshIsANoOp) {
