@@ -2,12 +2,14 @@
 // (0.18; target_error 1e-2, border not locked) and OpenMesh's Decimater (ModQuadric +
 // ModNormalFlipping, on an OpenMesh TriMesh of its own float type). Same input soup for all;
 // every output is judged by the same quality report against a reference surface of the input.
-// Inputs: a ~1M-face torus made in code, fandisk (shared meshes) 1:4-split to ~830k faces, and the
-// Ahmed body as exported. Besides distances and normals: flipped and degenerate faces, and fins
-// (interior edges whose faces meet at more than 150°; none of the inputs has one).
+// Inputs: a ~1M-face torus made in code, fandisk (shared meshes) 1:4-split to ~830k faces, and
+// shared CAD parts as exported (the Ahmed body, a wheel part, rocker-arm, ...). Besides distances
+// and normals: flipped and degenerate faces, and fins (interior edges whose faces meet at more
+// than 150°; the generated inputs have none, the wheel part 114 and block 65 as exported).
 // Usage: decimate_bench [ratio=0.1] [skip_openmesh=0] [torus_nu=1000 (torus of nu x nu/2 quads)]
-//        [skip_fandisk=0] [runs=3]. For instruction counts under load: valgrind --tool=callgrind
-//        --toggle-collect='meshprep::decimate(*' --toggle-collect=meshopt_simplify ... 0.1 1 300 1
+//        [skip_shared=0 (fandisk and the CAD parts)] [runs=3]. For instruction counts under load:
+//        valgrind --tool=callgrind --toggle-collect='meshprep::decimate(*'
+//        --toggle-collect=meshopt_simplify ... 0.1 1 300 1
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
@@ -227,11 +229,11 @@ int main(int argc, char** argv) {
   const double ratio = argc > 1 ? std::atof(argv[1]) : 0.1;
   const bool openmesh = !(argc > 2 && std::atoi(argv[2]) != 0);
   const int torus_nu = argc > 3 ? std::max(4, std::atoi(argv[3])) : 1000;
-  const bool with_fandisk = !(argc > 4 && std::atoi(argv[4]) != 0);
+  const bool with_shared = !(argc > 4 && std::atoi(argv[4]) != 0);
   const int runs = argc > 5 ? std::max(1, std::atoi(argv[5])) : 3;
   bench("torus (generated)", meshprep::test::torus(3, 1, torus_nu, torus_nu / 2), ratio, openmesh, runs);
   const std::filesystem::path fandisk = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / "fandisk.off";
-  if (!with_fandisk) return 0;
+  if (!with_shared) return 0;
   if (std::filesystem::exists(fandisk)) {
     TriangleSoup base = io::read_mesh(fandisk);
     weld_exact(base);
@@ -239,13 +241,14 @@ int main(int argc, char** argv) {
   } else {
     std::printf("fandisk: %s absent, skipped\n", fandisk.c_str());
   }
-  // A CFD reference shape as exported (2.7k faces, flat sides, 90° edges): small, so its times are
-  // noise, but fins and flips show what each tool does to a coarse CAD mesh.
-  const std::filesystem::path ahmed = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / "ahmed_body.stl";
-  if (std::filesystem::exists(ahmed)) {
-    TriangleSoup body = io::read_mesh(ahmed);
-    weld_exact(body);
-    bench("ahmed_body (CAD export)", body, ratio, openmesh, runs);
+  // Real CAD exports as they come (small, so their times are noise): what each tool does to a
+  // coarse tessellation with slivers, fillets and spurious short feature lines. The Ahmed body is
+  // the CFD reference shape (flat sides, 90° edges, the 25° slant).
+  for (const char* part : {"ahmed_body.stl", "091_wheel_assembly_part.stl", "rocker-arm.off", "abc3.stl", "block.off",
+                           "flange.stl.gz", "abc8.stl"}) {
+    const std::filesystem::path path = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / part;
+    if (!std::filesystem::exists(path)) continue;
+    bench(std::string(part) + " (CAD export)", io::read_mesh(path), ratio, openmesh, runs);
   }
   return 0;
 }
