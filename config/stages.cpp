@@ -85,7 +85,7 @@ const ParamTable<DecimateParams>& decimate_table() {
                 "enforced bound on the distance to the reference surface, input units; 0 = none (default 0)")
         .number("max_error_rel", &P::max_error_rel, 0, 1, "the same bound as a fraction of the bbox diagonal (default 0)")
         .number("max_normal_deviation_deg", &P::max_normal_deviation_deg, 0, 90,
-                "refuse collapses that turn a face normal more than this, degrees; 0 = only flips (default 0)")
+                "refuse collapses that turn a face normal more than this, degrees; 0 = only flips (default 45)")
         .number("max_plane_distance_rel", &P::max_plane_distance_rel, 0, 1,
                 "refuse collapses whose kept vertex is farther than this fraction of the bbox diagonal from the "
                 "merged faces' planes (RMS); 0 = off (default 0.01)")

@@ -33,8 +33,10 @@ struct DecimateParams {
   double max_plane_distance_rel = 0.01;
   // Refuse a collapse that turns the normal of any face of the new fan by more than this from the
   // same face's normal before the collapse, in degrees; 0 = only flips (> 90°) are refused.
-  // Default 0, range [0, 90].
-  double max_normal_deviation_deg = 0;
+  // Turns under 90° add up over collapses: at 0, decimating CAD parts to 10% left faces facing
+  // away from the surface (rocker-arm 5, the thin-walled abc8 lid 44 with 4.4% of the diagonal;
+  // at 45: 0, and 41 with 2.4%), the other shared parts unchanged. Default 45, range [0, 90].
+  double max_normal_deviation_deg = 45;
   // Refuse a collapse after which two neighbouring faces of the new fan meet at a dihedral angle
   // (between their normals, 0 = flat) above this, in degrees, unless two neighbouring faces of
   // the fan already met at one as sharp before; 0 = off. Stops fins: every face turning by under

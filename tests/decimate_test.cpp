@@ -430,7 +430,8 @@ TEST(Decimate, NoFinsBeyondTheFoldAngle) {
     Mesh m = test::to_mesh(test::torus(3, 1, 16, 8));
     DecimateParams p;
     p.max_fold_angle_deg = fold;
-    p.max_plane_distance_rel = 0;  // the fold test alone (the plane bound refuses these fins too)
+    p.max_plane_distance_rel = 0;  // the fold test alone (the plane bound and the normal bound
+    p.max_normal_deviation_deg = 0;  // refuse these fins too)
     const DecimateResult r = decimate(m, p, ctx);
     if (fold > 0) {
       EXPECT_LE(max_dihedral_deg(m), fold + 5) << fold;
