@@ -7,10 +7,11 @@
 //
 // Guarantees (each collapse is checked against the current geometry before it is done):
 // no face normal turns by 90° or more in one collapse, no face falls under degenerate_angle_deg
-// unless one as thin was beside it already, the link condition holds (the result is manifold whenever the input is), no new fan face
-// crosses a face of its 2-ring (faces further away are not tested), corners never move, feature
-// lines keep only input line vertices, and with a distance bound E every output point is within
-// E of the reference and every input vertex within E of the output.
+// unless one as thin was beside it already, the link condition holds (the result is manifold
+// whenever the input is), no new fan face crosses a face of its 2-ring (faces further away are
+// not tested), corners never move, feature lines keep only input line vertices, and with a
+// distance bound E every output point is within E of the reference and every input vertex and
+// quality-report face sample within E of the output.
 #include "pipeline/decimate.h"
 
 #include "pipeline/core/geometry.h"

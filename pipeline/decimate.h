@@ -102,8 +102,8 @@ struct DecimateResult {
   double max_quadric_error = 0;           // largest quadric error of a done collapse (area · length²)
   double max_error_bound = 0;             // the enforced absolute distance bound (0 = none)
   // Largest distance measured from the output (vertices, edge midpoints, centroids) to the
-  // reference, and with a bound also from every input vertex to the output; input units; -1 when
-  // there was neither a reference in ctx nor a bound.
+  // reference, and with a bound also from every input vertex and face sample to the output;
+  // input units; -1 when there was neither a reference in ctx nor a bound.
   double achieved_max_error = -1;
   double time_s = 0;
 };

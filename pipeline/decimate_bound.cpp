@@ -5,12 +5,16 @@
 // is used when k <= 6 suffices; a face too large against its slack must instead have all 28
 // samples of the k = 6 grid within E (denser than the quality report's 7 per face), which bounds
 // the distance at the samples, not between them.
-// Reference → output: every input vertex is a point assigned to the output face it is close to
-// (as OpenMesh's ModHausdorffT and Cohen et al.'s simplification envelopes keep them); a
-// collapse is legal only if every point of the changed fans finds a new fan face within E.
+// Reference → output: every input vertex, and every sample the quality report takes on an input
+// face (its 7 interior points), is a point assigned to the output face it is close to (as
+// OpenMesh's ModHausdorffT and Cohen et al.'s simplification envelopes keep the vertices); a
+// collapse is legal only if every point of the changed fans finds a new fan face within E. With
+// the vertices alone, the large faces of CAD exports went over the bound inside (rocker-arm at
+// E = 1e-3 of the diagonal: 1.2e-3 by the report; the thin-walled abc8 lid at 6e-3: 1.02e-2).
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/decimate_detail.h"
+#include "pipeline/quality_detail.h"
 
 #include <algorithm>
 #include <cmath>
@@ -63,11 +67,23 @@ void collect(const State& s, Scratch& sc, std::uint32_t f) {
 }  // namespace
 
 void init_error_bound(State& s) {
-  const std::size_t n = s.pos.size();
-  s.original = s.pos;
-  s.holds_point.assign(n, 1);
+  const std::size_t n = s.pos.size(), nf = s.tri.size() / 3;
+  const std::vector<std::array<double, 3>> bary = quality_detail::sample_barycentrics(QualityParams{}.samples_per_face);
+  s.original.clear();
+  s.original.reserve(n + bary.size() * nf);
+  s.original.assign(s.pos.begin(), s.pos.end());
+  s.holds_point.assign(n, 1);  // points [0, n) are the vertices, the samples follow
+  s.face_head.assign(nf, kNone);
   s.point_next.assign(n, kNone);
-  s.face_head.assign(s.tri.size() / 3, kNone);
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (!s.face_alive[f]) continue;
+    const Vec3 &p0 = s.pos[s.tri[3 * f]], &p1 = s.pos[s.tri[3 * f + 1]], &p2 = s.pos[s.tri[3 * f + 2]];
+    for (const auto& b : bary) {
+      s.point_next.push_back(s.face_head[f]);
+      s.face_head[f] = static_cast<std::uint32_t>(s.original.size());
+      s.original.push_back(b[0] * p0 + b[1] * p1 + b[2] * p2);
+    }
+  }
   s.max_point_distance = 0;
 }
 

@@ -160,13 +160,14 @@ struct State {
   // longest axis), and its slab in this pass (two neighbouring half-slabs).
   std::vector<std::uint8_t> half_slab, slab;
 
-  // Distance bound (max_error > 0): every input vertex is a point assigned to an output face.
+  // Distance bound (max_error > 0): every input vertex and every quality-report sample of an input
+  // face is a point assigned to an output face (the vertices first, same indices).
   const ReferenceSurface* reference = nullptr;
   double max_error = 0;
   // (max_plane_distance_rel · bbox diagonal)², 0 = off: a collapse with error > this · weight is refused.
   double plane_tol2 = 0;
-  std::vector<Vec3> original;                         // input positions (points)
-  std::vector<std::uint8_t> holds_point;              // vertex still at its input position
+  std::vector<Vec3> original;                         // the points' positions
+  std::vector<std::uint8_t> holds_point;              // vertex still at its input position (its own point)
   std::vector<std::uint32_t> face_head, point_next;   // per-face linked lists of points
   double max_point_distance = 0;                      // largest accepted point-to-fan distance
 

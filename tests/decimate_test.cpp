@@ -157,6 +157,26 @@ TEST(Decimate, MaxErrorIsEnforced) {
   }
 }
 
+// A CAD export's faces are large: with only the input vertices held within the bound, points
+// inside the input faces ended farther from the output (the thin-walled abc8 lid at 6e-3 of the
+// diagonal: 1.02e-2 by the quality report). The bound holds the report's own samples too.
+TEST(Decimate, MaxErrorHoldsInsideLargeCadFaces) {
+  const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / "abc8.stl";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared meshes absent";
+  Context ctx;
+  const Mesh input = build_mesh(io::read_mesh(path));
+  Mesh m = input;
+  DecimateParams p;
+  p.target_ratio = 0.1;
+  p.max_error_rel = 6e-3;
+  const DecimateResult r = decimate(m, p, ctx);
+  EXPECT_GT(r.refused_by_error, 0u);
+  EXPECT_LT(r.faces_out, r.faces_in / 4);
+  const QualityReport q = quality_of(m, input, ctx);
+  EXPECT_LE(q.distance->backward_max, r.max_error_bound);
+  EXPECT_LE(q.distance->forward_max, r.max_error_bound);
+}
+
 TEST(Decimate, RelativeMaxErrorUsesTheBboxDiagonal) {
   Context ctx;
   Mesh m = test::to_mesh(test::sphere({0, 0, 0}, 1, 3));
