@@ -25,21 +25,38 @@ namespace {
 
 constexpr int kMaxGrid = 6;  // finest sample grid per face (28 samples)
 
-bool within(const State& s, const Vec3& x, double radius, double* distance) {
+// Is x within radius of the reference? The reference face of the last hit (`hint`) is tried
+// first: when it is close enough no search runs, and its distance (an upper bound of the true
+// one, all a bound needs) is reported; else the search starts from it. Neighbouring samples of a
+// fan mostly share their nearest reference face, so most samples cost one point-triangle test
+// instead of a point query (torus 1M at 1e-4 of the diagonal: 3/4 of the stage's time went to
+// the queries).
+bool within(const State& s, const Vec3& x, double radius, double* distance, std::uint32_t& hint) {
+  const ReferenceSurface& ref = *s.reference;
+  if (hint != kNone) {
+    const std::uint32_t* t = &ref.triangles()[3 * std::size_t(hint)];
+    const double d = (geom::closest_point_on_triangle(x, ref.vertex(t[0]), ref.vertex(t[1]), ref.vertex(t[2])) - x).norm();
+    if (d <= radius) {
+      if (distance) *distance = d;
+      return true;
+    }
+  }
   ReferenceSurface::QueryOptions o;
   o.max_distance = radius;
-  const ClosestPoint cp = s.reference->closest_point(x, o);
+  o.hint_face = hint;
+  const ClosestPoint cp = ref.closest_point(x, o);
   if (!cp.found || cp.distance > radius) return false;
+  hint = cp.face;
   if (distance) *distance = cp.distance;
   return true;
 }
 
-bool face_within(const State& s, const std::array<Vec3, 3>& q) {
+bool face_within(const State& s, const std::array<Vec3, 3>& q, std::uint32_t& hint) {
   const double E = s.max_error;
   double dmax = 0;
   for (const Vec3& x : q) {
     double d = 0;
-    if (!within(s, x, E, &d)) return false;
+    if (!within(s, x, E, &d, hint)) return false;
     dmax = std::max(dmax, d);
   }
   const double L = std::sqrt(std::max({(q[1] - q[0]).sqrnorm(), (q[2] - q[1]).sqrnorm(), (q[0] - q[2]).sqrnorm()}));
@@ -55,7 +72,7 @@ bool face_within(const State& s, const std::array<Vec3, 3>& q) {
     for (int j = 0; i + j <= k; ++j) {
       if ((i == 0 && j == 0) || (i == k) || (j == k)) continue;  // corners were checked
       const double a = double(i) / k, b = double(j) / k;
-      if (!within(s, q[0] + a * (q[1] - q[0]) + b * (q[2] - q[0]), radius, nullptr)) return false;
+      if (!within(s, q[0] + a * (q[1] - q[0]) + b * (q[2] - q[0]), radius, nullptr, hint)) return false;
     }
   return true;
 }
@@ -91,6 +108,7 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
   const std::uint32_t u = c.from, v = c.to;
   const bool to_moves = c.p != s.pos[v];
   sc.fan_geom.clear();
+  std::uint32_t hint = kNone;  // reference face of the last hit
   for (std::uint32_t f : sc.fan) {
     std::array<Vec3, 3> q;
     bool changed = false;
@@ -99,7 +117,7 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
       changed |= w == u || (w == v && to_moves);
       q[k] = (w == u || w == v) ? c.p : s.pos[w];
     }
-    if (changed && !face_within(s, q)) return Verdict::Error;
+    if (changed && !face_within(s, q, hint)) return Verdict::Error;
     sc.fan_geom.push_back(q);
   }
   sc.points.clear();
