@@ -25,15 +25,14 @@ namespace {
 
 constexpr int kMaxGrid = 6;  // finest sample grid per face (28 samples)
 
-// Is x within radius of the reference? The reference face of the last hit (`hint`) is tried
-// first: when it is close enough no search runs, and its distance (an upper bound of the true
-// one, all a bound needs) is reported; else the search starts from it. Neighbouring samples of a
-// fan mostly share their nearest reference face, so most samples cost one point-triangle test
-// instead of a point query (torus 1M at 1e-4 of the diagonal: 3/4 of the stage's time went to
-// the queries).
-bool within(const State& s, const Vec3& x, double radius, double* distance, std::uint32_t& hint) {
+// Is x within radius of the reference? A reference face believed near x (`hint`) is tried first:
+// when it is close enough no search runs, and its distance (an upper bound of the true one, all
+// a bound needs) is reported; else the search starts from it. A hint only saves time: any face
+// index gives the same verdict (torus 1M at 1e-4 of the diagonal: 3/4 of the stage's time went
+// to the point queries).
+bool within(const State& s, const Vec3& x, double radius, double* distance, std::uint32_t hint) {
   const ReferenceSurface& ref = *s.reference;
-  if (hint != kNone) {
+  if (hint < ref.face_count()) {
     const std::uint32_t* t = &ref.triangles()[3 * std::size_t(hint)];
     const double d = (geom::closest_point_on_triangle(x, ref.vertex(t[0]), ref.vertex(t[1]), ref.vertex(t[2])) - x).norm();
     if (d <= radius) {
@@ -46,17 +45,19 @@ bool within(const State& s, const Vec3& x, double radius, double* distance, std:
   o.hint_face = hint;
   const ClosestPoint cp = ref.closest_point(x, o);
   if (!cp.found || cp.distance > radius) return false;
-  hint = cp.face;
   if (distance) *distance = cp.distance;
   return true;
 }
 
-bool face_within(const State& s, const std::array<Vec3, 3>& q, std::uint32_t& hint) {
+// The hint for a point x of a new fan face: the face the input point nearest to x came from,
+// among the points the backward check assigned to that fan face (`near`; none: no hint).
+template <class Near>
+bool face_within(const State& s, const std::array<Vec3, 3>& q, Near&& near) {
   const double E = s.max_error;
   double dmax = 0;
   for (const Vec3& x : q) {
     double d = 0;
-    if (!within(s, x, E, &d, hint)) return false;
+    if (!within(s, x, E, &d, near(x))) return false;
     dmax = std::max(dmax, d);
   }
   const double L = std::sqrt(std::max({(q[1] - q[0]).sqrnorm(), (q[2] - q[1]).sqrnorm(), (q[0] - q[2]).sqrnorm()}));
@@ -72,7 +73,8 @@ bool face_within(const State& s, const std::array<Vec3, 3>& q, std::uint32_t& hi
     for (int j = 0; i + j <= k; ++j) {
       if ((i == 0 && j == 0) || (i == k) || (j == k)) continue;  // corners were checked
       const double a = double(i) / k, b = double(j) / k;
-      if (!within(s, q[0] + a * (q[1] - q[0]) + b * (q[2] - q[0]), radius, nullptr, hint)) return false;
+      const Vec3 x = q[0] + a * (q[1] - q[0]) + b * (q[2] - q[0]);
+      if (!within(s, x, radius, nullptr, near(x))) return false;
     }
   return true;
 }
@@ -92,10 +94,14 @@ void init_error_bound(State& s) {
   s.holds_point.assign(n, 1);  // points [0, n) are the vertices, the samples follow
   s.face_head.assign(nf, kNone);
   s.point_next.assign(n, kNone);
+  s.point_source.assign(n, kNone);
   for (std::size_t f = 0; f < nf; ++f) {
     if (!s.face_alive[f]) continue;
+    for (int k = 0; k < 3; ++k)
+      if (s.point_source[s.tri[3 * f + k]] == kNone) s.point_source[s.tri[3 * f + k]] = std::uint32_t(f);
     const Vec3 &p0 = s.pos[s.tri[3 * f]], &p1 = s.pos[s.tri[3 * f + 1]], &p2 = s.pos[s.tri[3 * f + 2]];
     for (const auto& b : bary) {
+      s.point_source.push_back(std::uint32_t(f));
       s.point_next.push_back(s.face_head[f]);
       s.face_head[f] = static_cast<std::uint32_t>(s.original.size());
       s.original.push_back(b[0] * p0 + b[1] * p1 + b[2] * p2);
@@ -107,8 +113,9 @@ void init_error_bound(State& s) {
 Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
   const std::uint32_t u = c.from, v = c.to;
   const bool to_moves = c.p != s.pos[v];
+  // The new fan's geometry; which faces change.
   sc.fan_geom.clear();
-  std::uint32_t hint = kNone;  // reference face of the last hit
+  sc.fan_changed.clear();
   for (std::uint32_t f : sc.fan) {
     std::array<Vec3, 3> q;
     bool changed = false;
@@ -117,9 +124,10 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
       changed |= w == u || (w == v && to_moves);
       q[k] = (w == u || w == v) ? c.p : s.pos[w];
     }
-    if (changed && !face_within(s, q, hint)) return Verdict::Error;
     sc.fan_geom.push_back(q);
+    sc.fan_changed.push_back(changed);
   }
+  // Reference → output: every point of the changed fans finds a new fan face within E.
   sc.points.clear();
   s.for_each_face(u, [&](std::uint32_t f) { collect(s, sc, f); });
   if (to_moves)  // faces on the edge were collected with from's fan already
@@ -129,22 +137,47 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
   if (s.holds_point[u]) sc.points.push_back(u);
   if (to_moves && s.holds_point[v]) sc.points.push_back(v);
   sc.point_face.clear();
+  sc.point_slot.clear();
   const double E2 = s.max_error * s.max_error;
   double worst2 = 0;
   for (std::uint32_t pt : sc.points) {
     const Vec3& x = s.original[pt];
-    std::uint32_t found = kNone;
+    std::size_t found = sc.fan.size();
     double d2 = 0;
-    for (std::size_t i = 0; i < sc.fan.size() && found == kNone; ++i) {
+    for (std::size_t i = 0; i < sc.fan.size() && found == sc.fan.size(); ++i) {
       const auto& q = sc.fan_geom[i];
       d2 = (geom::closest_point_on_triangle(x, q[0], q[1], q[2]) - x).sqrnorm();
-      if (d2 <= E2) found = sc.fan[i];
+      if (d2 <= E2) found = i;
     }
-    if (found == kNone) return Verdict::Error;
+    if (found == sc.fan.size()) return Verdict::Error;
     worst2 = std::max(worst2, d2);
-    sc.point_face.push_back(found);
+    sc.point_face.push_back(sc.fan[found]);
+    sc.point_slot.push_back(std::uint32_t(found));
   }
   sc.pending_point_distance = std::sqrt(worst2);
+  // The points by fan face (a counting sort of their slots).
+  sc.slot_begin.assign(sc.fan.size() + 1, 0);
+  for (std::uint32_t slot : sc.point_slot) ++sc.slot_begin[slot + 1];
+  for (std::size_t i = 0; i < sc.fan.size(); ++i) sc.slot_begin[i + 1] += sc.slot_begin[i];
+  sc.slot_points.resize(sc.points.size());
+  sc.slot_fill.assign(sc.slot_begin.begin(), sc.slot_begin.end() - 1);
+  for (std::size_t k = 0; k < sc.points.size(); ++k) sc.slot_points[sc.slot_fill[sc.point_slot[k]]++] = sc.points[k];
+  // Output → reference: every changed fan face within E, each of its sample points first tried
+  // against the source face of the nearest input point assigned to it.
+  for (std::size_t i = 0; i < sc.fan.size(); ++i) {
+    if (!sc.fan_changed[i]) continue;
+    auto near = [&](const Vec3& x) {
+      std::uint32_t hint = kNone;
+      double best = INFINITY;
+      for (std::uint32_t k = sc.slot_begin[i]; k < sc.slot_begin[i + 1]; ++k) {
+        const std::uint32_t pt = sc.slot_points[k];
+        const double d2 = (s.original[pt] - x).sqrnorm();
+        if (d2 < best) best = d2, hint = s.point_source[pt];
+      }
+      return hint;
+    };
+    if (!face_within(s, sc.fan_geom[i], near)) return Verdict::Error;
+  }
   return Verdict::Ok;
 }
 

@@ -127,7 +127,9 @@ struct Scratch {
   // Distance bound: fan faces after the collapse, the points to reassign and their new faces, and
   // the largest point-to-fan distance of the collapse.
   std::vector<std::array<Vec3, 3>> fan_geom;
-  std::vector<std::uint32_t> points, point_face;
+  std::vector<std::uint8_t> fan_changed;
+  std::vector<std::uint32_t> points, point_face, point_slot;  // point_slot: index into fan
+  std::vector<std::uint32_t> slot_begin, slot_fill, slot_points;  // the points grouped by fan face
   double pending_point_distance = 0;
 };
 
@@ -169,6 +171,7 @@ struct State {
   std::vector<Vec3> original;                         // the points' positions
   std::vector<std::uint8_t> holds_point;              // vertex still at its input position (its own point)
   std::vector<std::uint32_t> face_head, point_next;   // per-face linked lists of points
+  std::vector<std::uint32_t> point_source;            // an input face holding each point (a search hint)
   double max_point_distance = 0;                      // largest accepted point-to-fan distance
 
   Scratch serial;                        // of the serial group (and of tests)
