@@ -106,15 +106,16 @@ double quality(const std::array<Vec3, 3>& q) {
   return l2 > 0 ? 4 * std::sqrt(3.0) * geom::triangle_area(q[0], q[1], q[2]) / l2 : 0;
 }
 
-// Smallest angle below `sin_min` (as its sine)? The smallest angle is opposite the shortest edge,
-// and sin(angle) = 2·area / (product of the two edges at it); compared squared, no trigonometry
-// and no square root in the hot loop.
-// sin² of the smallest angle is |n|² / (product of the two longest squared edges).
+// The product of the two longest squared edges: sin² of the smallest angle is |n|² / this (n the
+// unnormalised normal).
 double two_longest_edges2(const std::array<Vec3, 3>& q) {
   const double l0 = (q[1] - q[0]).sqrnorm(), l1 = (q[2] - q[1]).sqrnorm(), l2 = (q[0] - q[2]).sqrnorm();
   return l0 < l1 ? (l0 < l2 ? l1 * l2 : l0 * l1) : (l1 < l2 ? l0 * l2 : l0 * l1);
 }
 
+// Smallest angle below `sin_min` (as its sine)? The smallest angle is opposite the shortest edge,
+// and sin(angle) = 2·area / (product of the two edges at it); compared squared, no trigonometry
+// and no square root in the hot loop.
 bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_normal, double sin_min) {
   return unnormalized_normal.sqrnorm() < sin_min * sin_min * two_longest_edges2(q);
 }
