@@ -79,6 +79,21 @@ bool face_within(const State& s, const std::array<Vec3, 3>& q, Near&& near) {
   return true;
 }
 
+Vec3 point_position(const State& s, std::uint32_t pt) {
+  const std::size_t n = s.original.size();
+  if (pt < n) return s.original[pt];
+  const std::size_t ns = s.sample_bary.size(), f = (pt - n) / ns;
+  const auto& b = s.sample_bary[(pt - n) % ns];
+  const std::uint32_t* t = &s.input_tri[3 * f];
+  return b[0] * s.original[t[0]] + b[1] * s.original[t[1]] + b[2] * s.original[t[2]];
+}
+
+// An input face holding the point (its face for a sample).
+std::uint32_t point_source(const State& s, std::uint32_t pt) {
+  const std::size_t n = s.original.size();
+  return pt < n ? s.vertex_source[pt] : static_cast<std::uint32_t>((pt - n) / s.sample_bary.size());
+}
+
 void collect(const State& s, Scratch& sc, std::uint32_t f) {
   for (std::uint32_t pt = s.face_head[f]; pt != kNone; pt = s.point_next[pt]) sc.points.push_back(pt);
 }
@@ -87,24 +102,22 @@ void collect(const State& s, Scratch& sc, std::uint32_t f) {
 
 void init_error_bound(State& s) {
   const std::size_t n = s.pos.size(), nf = s.tri.size() / 3;
-  const std::vector<std::array<double, 3>> bary = quality_detail::sample_barycentrics(QualityParams{}.samples_per_face);
-  s.original.clear();
-  s.original.reserve(n + bary.size() * nf);
-  s.original.assign(s.pos.begin(), s.pos.end());
-  s.holds_point.assign(n, 1);  // points [0, n) are the vertices, the samples follow
+  s.sample_bary = quality_detail::sample_barycentrics(QualityParams{}.samples_per_face);
+  const std::size_t ns = s.sample_bary.size();
+  s.original = s.pos;
+  s.input_tri = s.tri;
+  s.holds_point.assign(n, 1);
   s.face_head.assign(nf, kNone);
-  s.point_next.assign(n, kNone);
-  s.point_source.assign(n, kNone);
+  s.point_next.assign(n + ns * nf, kNone);
+  s.vertex_source.assign(n, kNone);
   for (std::size_t f = 0; f < nf; ++f) {
     if (!s.face_alive[f]) continue;
     for (int k = 0; k < 3; ++k)
-      if (s.point_source[s.tri[3 * f + k]] == kNone) s.point_source[s.tri[3 * f + k]] = std::uint32_t(f);
-    const Vec3 &p0 = s.pos[s.tri[3 * f]], &p1 = s.pos[s.tri[3 * f + 1]], &p2 = s.pos[s.tri[3 * f + 2]];
-    for (const auto& b : bary) {
-      s.point_source.push_back(std::uint32_t(f));
-      s.point_next.push_back(s.face_head[f]);
-      s.face_head[f] = static_cast<std::uint32_t>(s.original.size());
-      s.original.push_back(b[0] * p0 + b[1] * p1 + b[2] * p2);
+      if (s.vertex_source[s.tri[3 * f + k]] == kNone) s.vertex_source[s.tri[3 * f + k]] = std::uint32_t(f);
+    for (std::size_t k = 0; k < ns; ++k) {
+      const auto pt = static_cast<std::uint32_t>(n + ns * f + k);
+      s.point_next[pt] = s.face_head[f];
+      s.face_head[f] = pt;
     }
   }
   s.max_point_distance = 0;
@@ -138,10 +151,12 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
   if (to_moves && s.holds_point[v]) sc.points.push_back(v);
   sc.point_face.clear();
   sc.point_slot.clear();
+  sc.point_pos.clear();
   const double E2 = s.max_error * s.max_error;
   double worst2 = 0;
   for (std::uint32_t pt : sc.points) {
-    const Vec3& x = s.original[pt];
+    const Vec3 x = point_position(s, pt);
+    sc.point_pos.push_back(x);
     std::size_t found = sc.fan.size();
     double d2 = 0;
     for (std::size_t i = 0; i < sc.fan.size() && found == sc.fan.size(); ++i) {
@@ -161,7 +176,7 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
   for (std::size_t i = 0; i < sc.fan.size(); ++i) sc.slot_begin[i + 1] += sc.slot_begin[i];
   sc.slot_points.resize(sc.points.size());
   sc.slot_fill.assign(sc.slot_begin.begin(), sc.slot_begin.end() - 1);
-  for (std::size_t k = 0; k < sc.points.size(); ++k) sc.slot_points[sc.slot_fill[sc.point_slot[k]]++] = sc.points[k];
+  for (std::size_t k = 0; k < sc.points.size(); ++k) sc.slot_points[sc.slot_fill[sc.point_slot[k]]++] = std::uint32_t(k);
   // Output → reference: every changed fan face within E, each of its sample points first tried
   // against the source face of the nearest input point assigned to it.
   for (std::size_t i = 0; i < sc.fan.size(); ++i) {
@@ -169,10 +184,10 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
     auto near = [&](const Vec3& x) {
       std::uint32_t hint = kNone;
       double best = INFINITY;
-      for (std::uint32_t k = sc.slot_begin[i]; k < sc.slot_begin[i + 1]; ++k) {
-        const std::uint32_t pt = sc.slot_points[k];
-        const double d2 = (s.original[pt] - x).sqrnorm();
-        if (d2 < best) best = d2, hint = s.point_source[pt];
+      for (std::uint32_t j = sc.slot_begin[i]; j < sc.slot_begin[i + 1]; ++j) {
+        const std::uint32_t k = sc.slot_points[j];
+        const double d2 = (sc.point_pos[k] - x).sqrnorm();
+        if (d2 < best) best = d2, hint = point_source(s, sc.points[k]);
       }
       return hint;
     };

@@ -129,7 +129,8 @@ struct Scratch {
   std::vector<std::array<Vec3, 3>> fan_geom;
   std::vector<std::uint8_t> fan_changed;
   std::vector<std::uint32_t> points, point_face, point_slot;  // point_slot: index into fan
-  std::vector<std::uint32_t> slot_begin, slot_fill, slot_points;  // the points grouped by fan face
+  std::vector<Vec3> point_pos;                                // positions of `points`
+  std::vector<std::uint32_t> slot_begin, slot_fill, slot_points;  // indices into points, by fan face
   double pending_point_distance = 0;
 };
 
@@ -168,10 +169,14 @@ struct State {
   double max_error = 0;
   // (max_plane_distance_rel · bbox diagonal)², 0 = off: a collapse with error > this · weight is refused.
   double plane_tol2 = 0;
-  std::vector<Vec3> original;                         // the points' positions
+  // Points [0, n) are the input vertices; point n + ns·f + k is sample k of input face f (its
+  // position is computed from input_tri, not stored: 4 bytes per sample).
+  std::vector<Vec3> original;                         // input vertex positions
+  std::vector<std::uint32_t> input_tri;               // input faces (3 per face)
+  std::vector<std::array<double, 3>> sample_bary;     // barycentrics of the ns samples per face
   std::vector<std::uint8_t> holds_point;              // vertex still at its input position (its own point)
   std::vector<std::uint32_t> face_head, point_next;   // per-face linked lists of points
-  std::vector<std::uint32_t> point_source;            // an input face holding each point (a search hint)
+  std::vector<std::uint32_t> vertex_source;           // an input face at each vertex (a search hint)
   double max_point_distance = 0;                      // largest accepted point-to-fan distance
 
   Scratch serial;                        // of the serial group (and of tests)
