@@ -19,12 +19,21 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <random>
 #include <set>
 
 namespace meshprep {
 namespace {
+
+// A mesh of ../shared/data/meshes, or none when that folder is absent (the test then skips).
+std::optional<Mesh> shared_mesh(const char* file) {
+  const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / file;
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  return build_mesh(io::read_mesh(path));
+}
 
 QualityReport quality_of(const Mesh& m, const Mesh& input, Context& ctx) {
   ReferenceSurface ref(input);
@@ -161,18 +170,17 @@ TEST(Decimate, MaxErrorIsEnforced) {
 // inside the input faces ended farther from the output (the thin-walled abc8 lid at 6e-3 of the
 // diagonal: 1.02e-2 by the quality report). The bound holds the report's own samples too.
 TEST(Decimate, MaxErrorHoldsInsideLargeCadFaces) {
-  const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / "abc8.stl";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared meshes absent";
+  const std::optional<Mesh> input = shared_mesh("abc8.stl");
+  if (!input) GTEST_SKIP() << "shared meshes absent";
   Context ctx;
-  const Mesh input = build_mesh(io::read_mesh(path));
-  Mesh m = input;
+  Mesh m = *input;
   DecimateParams p;
   p.target_ratio = 0.1;
   p.max_error_rel = 6e-3;
   const DecimateResult r = decimate(m, p, ctx);
   EXPECT_GT(r.refused_by_error, 0u);
   EXPECT_LT(r.faces_out, r.faces_in / 4);
-  const QualityReport q = quality_of(m, input, ctx);
+  const QualityReport q = quality_of(m, *input, ctx);
   EXPECT_LE(q.distance->backward_max, r.max_error_bound);
   EXPECT_LE(q.distance->forward_max, r.max_error_bound);
 }
@@ -595,18 +603,17 @@ TEST(Decimate, CadPartsMatchOpenMeshDistance) {
     double openmesh_hausdorff_rel;
   } parts[] = {{"rocker-arm.off", 5.8e-3}, {"091_wheel_assembly_part.stl", 1.06e-3}};
   for (const auto& part : parts) {
-    const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / part.file;
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared meshes absent";
+    const std::optional<Mesh> input = shared_mesh(part.file);
+    if (!input) GTEST_SKIP() << "shared meshes absent";
     Context ctx;
-    const Mesh input = build_mesh(io::read_mesh(path));
-    Mesh m = input;
+    Mesh m = *input;
     DecimateParams p;
     p.target_ratio = 0.1;
     const DecimateResult r = decimate(m, p, ctx);
     EXPECT_TRUE(r.reached_target) << part.file << ": " << r.faces_out << " faces";
-    const QualityReport q = quality_of(m, input, ctx);
+    const QualityReport q = quality_of(m, *input, ctx);
     EXPECT_LE(q.distance->hausdorff_rel, part.openmesh_hausdorff_rel) << part.file;
-    EXPECT_GE(q.triangle_quality.min_angle_deg, 0.99 * std::min(min_angle_deg(input), p.degenerate_angle_deg))
+    EXPECT_GE(q.triangle_quality.min_angle_deg, 0.99 * std::min(min_angle_deg(*input), p.degenerate_angle_deg))
         << part.file;
   }
 }
