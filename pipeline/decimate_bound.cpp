@@ -149,7 +149,6 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
     });
   if (s.holds_point[u]) sc.points.push_back(u);
   if (to_moves && s.holds_point[v]) sc.points.push_back(v);
-  sc.point_face.clear();
   sc.point_slot.clear();
   sc.point_pos.clear();
   const double E2 = s.max_error * s.max_error;
@@ -166,7 +165,6 @@ Verdict check_error_bound(const State& s, Scratch& sc, const Candidate& c) {
     }
     if (found == sc.fan.size()) return Verdict::Error;
     worst2 = std::max(worst2, d2);
-    sc.point_face.push_back(sc.fan[found]);
     sc.point_slot.push_back(std::uint32_t(found));
   }
   sc.pending_point_distance = std::sqrt(worst2);
@@ -201,7 +199,7 @@ void commit_error_bound(State& s, const Scratch& sc, const Candidate& c) {
   s.for_each_face(c.from, [&](std::uint32_t f) { s.face_head[f] = kNone; });
   if (to_moves) s.for_each_face(c.to, [&](std::uint32_t f) { s.face_head[f] = kNone; });
   for (std::size_t i = 0; i < sc.points.size(); ++i) {
-    const std::uint32_t pt = sc.points[i], f = sc.point_face[i];
+    const std::uint32_t pt = sc.points[i], f = sc.fan[sc.point_slot[i]];
     s.point_next[pt] = s.face_head[f];
     s.face_head[f] = pt;
   }

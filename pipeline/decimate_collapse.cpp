@@ -106,18 +106,12 @@ double quality(const std::array<Vec3, 3>& q) {
   return l2 > 0 ? 4 * std::sqrt(3.0) * geom::triangle_area(q[0], q[1], q[2]) / l2 : 0;
 }
 
-// The product of the two longest squared edges: sin² of the smallest angle is |n|² / this (n the
-// unnormalised normal).
+// The product of the two longest squared edges of q. The smallest angle is opposite the shortest
+// edge, and sin(angle) = 2·area / (product of the two edges at it): sin² of the smallest angle is
+// |n|² / this (n the unnormalised normal), no trigonometry and no square root.
 double two_longest_edges2(const std::array<Vec3, 3>& q) {
   const double l0 = (q[1] - q[0]).sqrnorm(), l1 = (q[2] - q[1]).sqrnorm(), l2 = (q[0] - q[2]).sqrnorm();
   return l0 < l1 ? (l0 < l2 ? l1 * l2 : l0 * l1) : (l1 < l2 ? l0 * l2 : l0 * l1);
-}
-
-// Smallest angle below `sin_min` (as its sine)? The smallest angle is opposite the shortest edge,
-// and sin(angle) = 2·area / (product of the two edges at it); compared squared, no trigonometry
-// and no square root in the hot loop.
-bool below_min_angle(const std::array<Vec3, 3>& q, const Vec3& unnormalized_normal, double sin_min) {
-  return unnormalized_normal.sqrnorm() < sin_min * sin_min * two_longest_edges2(q);
 }
 
 // "As thin" with a slack of 0.1% in sin² (0.05% in angle): a sliver between two circles whose
@@ -142,7 +136,7 @@ double thinnest_before(const State& s, const Candidate& c) {
 // sc.fan_corners (for fold_ok).
 Verdict shape_ok(const State& s, Scratch& sc, const Candidate& c) {
   const DecimateParams& prm = *s.params;
-  const double sin_min = std::sin(geom::deg_to_rad(prm.degenerate_angle_deg));
+  const double sin_min = std::sin(geom::deg_to_rad(prm.degenerate_angle_deg)), sin2_min = sin_min * sin_min;
   const double cos_normal = prm.max_normal_deviation_deg > 0 ? std::cos(geom::deg_to_rad(prm.max_normal_deviation_deg)) : 0;
   const bool to_moves = c.p != s.pos[c.to];
   double thinnest_new = 1;  // sin² of the smallest angle of a new face under the degenerate angle
@@ -158,8 +152,9 @@ Verdict shape_ok(const State& s, Scratch& sc, const Candidate& c) {
     }
     const std::array<Vec3, 3> q = moved_face(s, f, c);
     const Vec3 nu = geom::triangle_normal_unnormalized(q[0], q[1], q[2]);
-    if (nu.sqrnorm() == 0) return Verdict::Degenerate;
-    if (below_min_angle(q, nu, sin_min)) thinnest_new = std::min(thinnest_new, nu.sqrnorm() / two_longest_edges2(q));
+    const double n2 = nu.sqrnorm(), l2 = two_longest_edges2(q);
+    if (n2 == 0) return Verdict::Degenerate;
+    if (n2 < sin2_min * l2) thinnest_new = std::min(thinnest_new, n2 / l2);
     sc.fan_corners.push_back({t[at], t[(at + 1) % 3], t[(at + 2) % 3], nu, nou});
     if (nou.sqrnorm() > 0) {
       const double d = OpenMesh::dot(nu, nou);  // the cosine times both lengths

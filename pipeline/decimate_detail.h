@@ -128,7 +128,7 @@ struct Scratch {
   // the largest point-to-fan distance of the collapse.
   std::vector<std::array<Vec3, 3>> fan_geom;
   std::vector<std::uint8_t> fan_changed;
-  std::vector<std::uint32_t> points, point_face, point_slot;  // point_slot: index into fan
+  std::vector<std::uint32_t> points, point_slot;  // point_slot: the index into fan of its new face
   std::vector<Vec3> point_pos;                                // positions of `points`
   std::vector<std::uint32_t> slot_begin, slot_fill, slot_points;  // indices into points, by fan face
   double pending_point_distance = 0;
