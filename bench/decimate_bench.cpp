@@ -211,6 +211,8 @@ void bench(const std::string& name, const TriangleSoup& in, double ratio, bool o
               "interleaved runs, OpenMesh: one run)\n",
               name.c_str(), in.triangle_count(), 100 * ratio, runs);
   const ReferenceSurface ref(in.positions, in.triangles);
+  Mesh input = build_mesh(in);
+  std::printf("  input: %zu fins\n", fin_edges(input));
   const auto [mp, mo] = best_of(in, ratio, runs, ref);
   print(mp);
   print(mo);

@@ -478,19 +478,18 @@ TEST(Decimate, NoFinsBeyondTheFoldAngle) {
 // coarse CAD tessellation's slivers stopped it at 610 faces, 1% of the diagonal off. OpenMesh's
 // Decimater (ModQuadric + ModNormalFlipping) reaches 270 faces at 1.8e-3 (bench/decimate_bench).
 TEST(Decimate, AhmedBodyKeepsItsSlantAndNoFins) {
-  const auto path = std::filesystem::path(MESHPREP_SHARED_MESHES) / "ahmed_body.stl";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared meshes absent";
+  const std::optional<Mesh> input = shared_mesh("ahmed_body.stl");
+  if (!input) GTEST_SKIP() << "shared meshes absent";
   Context ctx;
-  const TriangleSoup soup = io::read_mesh(path);
-  Mesh m = build_mesh(soup);
+  Mesh m = *input;
   ASSERT_LE(max_dihedral_deg(m), 91.0);
   DecimateParams p;
   p.target_ratio = 0.1;
   const DecimateResult r = decimate(m, p, ctx);
   EXPECT_TRUE(r.reached_target);
   EXPECT_LE(max_dihedral_deg(m), 155.0);  // the default limit plus the 5° slack of link edges
-  const ReferenceSurface ref(soup.positions, soup.triangles);
-  const double diagonal = bbox_diagonal(build_mesh(soup));
+  const ReferenceSurface ref(*input);
+  const double diagonal = bbox_diagonal(*input);
   double worst = 0;  // vertices and face centroids against the input
   for (auto f : m.faces()) {
     Vec3 c(0, 0, 0);
@@ -503,17 +502,12 @@ TEST(Decimate, AhmedBodyKeepsItsSlantAndNoFins) {
   EXPECT_LT(worst, 2e-3 * diagonal);
 }
 
-// Smallest interior angle over the faces of m, in degrees.
+// Smallest interior angle over the faces of m, in degrees, as the quality report measures it.
 double min_angle_deg(const Mesh& m) {
-  double worst = 180;
-  for (auto f : m.faces()) {
-    Vec3 q[3];
-    int k = 0;
-    for (auto v : m.fv_range(f)) q[k++] = m.point(v);
-    for (int i = 0; i < 3; ++i)
-      worst = std::min(worst, geom::angle_between(q[(i + 1) % 3] - q[i], q[(i + 2) % 3] - q[i]) * 180 / M_PI);
-  }
-  return worst;
+  Context ctx;
+  QualityParams qp;
+  qp.self_intersections = false;
+  return compute_quality(m, qp, nullptr, ctx).triangle_quality.min_angle_deg;
 }
 
 // A CAD-style cylinder, 100 long and of radius 1 with 64 segments in one ring: every side face
@@ -549,9 +543,9 @@ TEST(Decimate, CadSliversDoNotFreezeTheirNeighbourhood) {
 
 // A line of feature edges ending in the middle of a flat grid (given as "e:feature", as a crease
 // found by the features stage that fades out), decimated as far as it goes: its ends are not
-// corners, so they move in along the line, and every line vertex is an input vertex of the line. Fixed ends pinned the spurious
-// short lines of a curved CAD tessellation (rocker-arm: 987 ends and corners, 1.6% of the diagonal
-// at 10%, against 0.36% with moving ends).
+// corners, so they move in along the line, and every line vertex is an input vertex of the line.
+// Fixed ends pinned the spurious short lines of a curved CAD tessellation (rocker-arm: 987 ends
+// and corners, 1.6% of the diagonal at 10%, against 0.36% with moving ends).
 TEST(Decimate, LineEndsMoveOnlyAlongTheirLine) {
   Context ctx;
   Mesh m = test::to_mesh(test::grid(1, 1, 24, 24));
