@@ -1,8 +1,13 @@
-# meshprep_library(NAME DIR [EXCLUDE regex] LINKS ...): a static library of DIR/*.cpp.
+# meshprep_library(NAME DIR [RECURSE] [EXCLUDE regex] LINKS ...): a static library of DIR/*.cpp
+# (with RECURSE, of every .cpp below DIR: a stage's internals live in DIR/<stage>/).
 # While a module has no sources yet it is an INTERFACE library, so the tree always configures.
 function(meshprep_library name dir)
-  cmake_parse_arguments(ARG "" "EXCLUDE" "PUBLIC_LINKS" ${ARGN})
-  file(GLOB _src CONFIGURE_DEPENDS ${dir}/*.cpp)
+  cmake_parse_arguments(ARG "RECURSE" "EXCLUDE" "PUBLIC_LINKS" ${ARGN})
+  if(ARG_RECURSE)
+    file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${dir}/*.cpp)
+  else()
+    file(GLOB _src CONFIGURE_DEPENDS ${dir}/*.cpp)
+  endif()
   if(ARG_EXCLUDE)
     list(FILTER _src EXCLUDE REGEX "${ARG_EXCLUDE}")
   endif()

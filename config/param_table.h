@@ -1,10 +1,12 @@
-// A table of a Params struct's fields: name, member, range and one-line doc. The same table
-// reads a JSON object into the struct (with JSON Pointer errors and did-you-mean for unknown
-// keys) and writes the JSON Schema of it, so the schema shipped for editors cannot drift from
-// what the parser accepts.
+// JSON over a stage's parameter table (pipeline/core/params.h): reads a JSON object into the
+// Params struct with JSON Pointer errors and did-you-mean for unknown keys, checks the result
+// with the very check the stage runs (ParamTable::violations), and writes the JSON Schema of
+// the table. The table is the only declaration of a parameter, so validate, run and the schema
+// shipped for editors agree.
 #pragma once
 
 #include "config/validation.h"
+#include "pipeline/core/params.h"
 
 #include <nlohmann/json.hpp>
 
@@ -17,172 +19,126 @@
 
 namespace meshprep::config {
 
+namespace param_json_detail {
+
 template <class P>
-class ParamTable {
- public:
-  using Member = std::variant<double P::*, int P::*, std::size_t P::*, bool P::*, std::string P::*>;
+void assign(const ParamField<P>&, double P::*m, const nlohmann::json& v, const std::string& where, P& p,
+            Diagnostics& diag) {
+  if (!v.is_number()) return diag.error(where, "must be a number, not " + type_name(v));
+  p.*m = v.get<double>();
+}
 
-  struct Field {
-    std::string name;
-    Member member;
-    double min = -std::numeric_limits<double>::infinity();
-    double max = std::numeric_limits<double>::infinity();
-    bool exclusive_min = false;
-    std::vector<std::string> choices;  // for strings: allowed values (empty = any)
-    std::string doc;
-  };
+template <class P, class Int>
+void assign_integer(const ParamField<P>& f, Int P::*m, const nlohmann::json& v, const std::string& where, P& p,
+                    Diagnostics& diag) {
+  const bool integral = v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
+                                                  v.get<double>() == std::floor(v.get<double>()));
+  if (!integral) return diag.error(where, "must be an integer, not " + type_name(v));
+  const double d = v.get<double>();
+  // Out of the member type's range: the table's own reason (the range lies inside the type's).
+  if (d < static_cast<double>(std::numeric_limits<Int>::lowest()) || d > static_cast<double>(std::numeric_limits<Int>::max()))
+    return diag.error(where, f.range.describe());
+  p.*m = static_cast<Int>(d);
+}
+template <class P>
+void assign(const ParamField<P>& f, int P::*m, const nlohmann::json& v, const std::string& where, P& p,
+            Diagnostics& diag) {
+  assign_integer(f, m, v, where, p, diag);
+}
+template <class P>
+void assign(const ParamField<P>& f, std::size_t P::*m, const nlohmann::json& v, const std::string& where, P& p,
+            Diagnostics& diag) {
+  assign_integer(f, m, v, where, p, diag);
+}
+template <class P>
+void assign(const ParamField<P>&, bool P::*m, const nlohmann::json& v, const std::string& where, P& p,
+            Diagnostics& diag) {
+  if (!v.is_boolean()) return diag.error(where, "must be true or false, not " + type_name(v));
+  p.*m = v.get<bool>();
+}
+template <class P>
+void assign(const ParamField<P>& f, std::string P::*m, const nlohmann::json& v, const std::string& where, P& p,
+            Diagnostics& diag) {
+  if (!v.is_string()) return diag.error(where, "must be a string, not " + type_name(v));
+  const std::string s = v.get<std::string>();
+  if (!f.choices.empty()) {
+    bool ok = false;
+    for (const auto& c : f.choices) ok = ok || c == s;
+    if (!ok) return diag.unknown_value(where, s, f.choices);
+  }
+  p.*m = s;
+}
 
-  ParamTable& number(std::string name, double P::*m, double min, double max, std::string doc,
-                     bool exclusive_min = false) {
-    fields_.push_back({std::move(name), m, min, max, exclusive_min, {}, std::move(doc)});
-    return *this;
-  }
-  ParamTable& integer(std::string name, int P::*m, double min, double max, std::string doc) {
-    fields_.push_back({std::move(name), m, min, max, false, {}, std::move(doc)});
-    return *this;
-  }
-  ParamTable& count(std::string name, std::size_t P::*m, double min, double max, std::string doc) {
-    fields_.push_back({std::move(name), m, min, max, false, {}, std::move(doc)});
-    return *this;
-  }
-  ParamTable& flag(std::string name, bool P::*m, std::string doc) {
-    fields_.push_back({std::move(name), m, 0, 1, false, {}, std::move(doc)});
-    return *this;
-  }
-  ParamTable& choice(std::string name, std::string P::*m, std::vector<std::string> choices, std::string doc) {
-    fields_.push_back({std::move(name), m, 0, 0, false, std::move(choices), std::move(doc)});
-    return *this;
-  }
+inline void describe_range(const ParamRange& r, nlohmann::json& s) {
+  nlohmann::json range = nlohmann::json::object();
+  if (std::isfinite(r.min)) range[r.exclusive_min ? "exclusiveMinimum" : "minimum"] = r.min;
+  if (std::isfinite(r.max)) range[r.exclusive_max ? "exclusiveMaximum" : "maximum"] = r.max;
+  if (r.or_zero)
+    s["anyOf"] = nlohmann::json::array({{{"const", 0}}, range});
+  else
+    s.update(range);
+}
 
-  const std::vector<Field>& fields() const { return fields_; }
-
-  std::vector<std::string> names() const {
-    std::vector<std::string> out;
-    for (const auto& f : fields_) out.push_back(f.name);
-    return out;
-  }
-
-  // Read the keys of `obj` that this table knows into `params`; keys in `skip` belong to the
-  // caller (e.g. "type"). Every other key is an error with a did-you-mean.
-  void read(const nlohmann::json& obj, const std::string& pointer, P& params, Diagnostics& diag,
-            const std::vector<std::string>& skip = {}) const {
-    std::vector<std::string> known = names();
-    known.insert(known.end(), skip.begin(), skip.end());
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      bool skipped = false;
-      for (const auto& s : skip) skipped = skipped || s == it.key();
-      if (skipped) continue;
-      const Field* field = find(it.key());
-      const std::string where = pointer + "/" + escape_pointer(it.key());
-      if (!field) {
-        diag.unknown_key(where, it.key(), known);
-        continue;
-      }
-      std::visit([&](auto m) { assign(*field, m, it.value(), where, params, diag); }, field->member);
-    }
-  }
-
-  // JSON Schema "properties" for this table, with defaults from a default-constructed P.
-  nlohmann::json schema_properties() const {
-    static const P defaults{};  // static: GCC 12 -O3 otherwise warns maybe-uninitialized through the visit
-    nlohmann::json props = nlohmann::json::object();
-    for (const auto& f : fields_) {
-      nlohmann::json s;
-      s["description"] = f.doc;
-      std::visit([&](auto m) { describe(f, m, defaults, s); }, f.member);
-      props[f.name] = s;
-    }
-    return props;
-  }
-
- private:
-  const Field* find(const std::string& name) const {
-    for (const auto& f : fields_)
-      if (f.name == name) return &f;
-    return nullptr;
-  }
-
-  static bool check_range(const Field& f, double v, const std::string& where, Diagnostics& diag) {
-    if (f.exclusive_min && !(v > f.min)) {
-      diag.error(where, "must be > " + format_number(f.min));
-      return false;
-    }
-    if (v < f.min || v > f.max) {
-      diag.error(where, "must be in [" + format_number(f.min) + ", " + format_number(f.max) + "]");
-      return false;
-    }
-    return true;
-  }
-
-  static void assign(const Field& f, double P::*m, const nlohmann::json& v, const std::string& where, P& p,
-                     Diagnostics& diag) {
-    if (!v.is_number()) return diag.error(where, "must be a number, not " + type_name(v));
-    const double d = v.get<double>();
-    if (check_range(f, d, where, diag)) p.*m = d;
-  }
-  template <class Int>
-  static void assign_integer(const Field& f, Int P::*m, const nlohmann::json& v, const std::string& where, P& p,
-                             Diagnostics& diag) {
-    if (!v.is_number_integer() && !(v.is_number_float() && v.get<double>() == static_cast<double>(static_cast<long long>(v.get<double>()))))
-      return diag.error(where, "must be an integer, not " + type_name(v));
-    const double d = v.get<double>();
-    if (check_range(f, d, where, diag)) p.*m = static_cast<Int>(d);
-  }
-  static void assign(const Field& f, int P::*m, const nlohmann::json& v, const std::string& where, P& p,
-                     Diagnostics& diag) {
-    assign_integer(f, m, v, where, p, diag);
-  }
-  static void assign(const Field& f, std::size_t P::*m, const nlohmann::json& v, const std::string& where, P& p,
-                     Diagnostics& diag) {
-    assign_integer(f, m, v, where, p, diag);
-  }
-  static void assign(const Field&, bool P::*m, const nlohmann::json& v, const std::string& where, P& p,
-                     Diagnostics& diag) {
-    if (!v.is_boolean()) return diag.error(where, "must be true or false, not " + type_name(v));
-    p.*m = v.get<bool>();
-  }
-  static void assign(const Field& f, std::string P::*m, const nlohmann::json& v, const std::string& where, P& p,
-                     Diagnostics& diag) {
-    if (!v.is_string()) return diag.error(where, "must be a string, not " + type_name(v));
-    const std::string s = v.get<std::string>();
-    if (!f.choices.empty()) {
-      bool ok = false;
-      for (const auto& c : f.choices) ok = ok || c == s;
-      if (!ok) return diag.unknown_value(where, s, f.choices);
-    }
-    p.*m = s;
-  }
-
-  static void describe_range(const Field& f, nlohmann::json& s) {
-    if (std::isfinite(f.min)) s[f.exclusive_min ? "exclusiveMinimum" : "minimum"] = f.min;
-    if (std::isfinite(f.max)) s["maximum"] = f.max;
-  }
-  static void describe(const Field& f, double P::*m, const P& d, nlohmann::json& s) {
-    s["type"] = "number";
-    s["default"] = d.*m;
-    describe_range(f, s);
-  }
-  static void describe(const Field& f, int P::*m, const P& d, nlohmann::json& s) {
-    s["type"] = "integer";
-    s["default"] = d.*m;
-    describe_range(f, s);
-  }
-  static void describe(const Field& f, std::size_t P::*m, const P& d, nlohmann::json& s) {
-    s["type"] = "integer";
-    s["default"] = d.*m;
-    describe_range(f, s);
-  }
-  static void describe(const Field&, bool P::*m, const P& d, nlohmann::json& s) {
+template <class P, class T>
+void describe(const ParamField<P>& f, T P::*m, const P& defaults, nlohmann::json& s) {
+  if constexpr (std::is_same_v<T, bool>) {
     s["type"] = "boolean";
-    s["default"] = d.*m;
-  }
-  static void describe(const Field& f, std::string P::*m, const P& d, nlohmann::json& s) {
+  } else if constexpr (std::is_same_v<T, std::string>) {
     s["type"] = "string";
-    s["default"] = d.*m;
     if (!f.choices.empty()) s["enum"] = f.choices;
+  } else {
+    s["type"] = std::is_same_v<T, double> ? "number" : "integer";
+    describe_range(f.range, s);
   }
+  s["default"] = defaults.*m;
+}
 
-  std::vector<Field> fields_;
-};
+}  // namespace param_json_detail
+
+// Reads the keys of `obj` that `table` knows into `params`, then checks `params` with the
+// table's own check; keys in `skip` belong to the caller (e.g. "type"). Every other key is an
+// error with a did-you-mean; every problem carries its JSON Pointer.
+template <class P>
+void read_params(const ParamTable<P>& table, const nlohmann::json& obj, const std::string& pointer, P& params,
+                 Diagnostics& diag, const std::vector<std::string>& skip = {}) {
+  std::vector<std::string> known;
+  for (const auto& f : table.fields()) known.push_back(f.name);
+  known.insert(known.end(), skip.begin(), skip.end());
+  std::vector<std::string> unusable;  // keys already reported (wrong type): not checked again
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    bool skipped = false;
+    for (const auto& s : skip) skipped = skipped || s == it.key();
+    if (skipped) continue;
+    const auto* field = table.find(it.key());
+    const std::string where = pointer + "/" + escape_pointer(it.key());
+    if (!field) {
+      diag.unknown_key(where, it.key(), known);
+      continue;
+    }
+    const std::size_t before = diag.items().size();
+    std::visit([&](auto m) { param_json_detail::assign(*field, m, it.value(), where, params, diag); }, field->member);
+    if (diag.items().size() != before) unusable.push_back(it.key());
+  }
+  for (const auto& [name, reason] : table.violations(params)) {
+    bool reported = false;
+    for (const auto& u : unusable) reported = reported || u == name;
+    if (!reported) diag.error(pointer + "/" + escape_pointer(name), reason);
+  }
+}
+
+// JSON Schema "properties" of the table, with defaults from a default-constructed P and the
+// unit in the description.
+template <class P>
+nlohmann::json schema_properties(const ParamTable<P>& table) {
+  static const P defaults{};  // static: GCC 12 -O3 otherwise warns maybe-uninitialized through the visit
+  nlohmann::json props = nlohmann::json::object();
+  for (const auto& f : table.fields()) {
+    nlohmann::json s;
+    s["description"] = f.unit.empty() ? f.doc : f.doc + " [" + f.unit + "]";
+    std::visit([&](auto m) { param_json_detail::describe(f, m, defaults, s); }, f.member);
+    props[f.name] = s;
+  }
+  return props;
+}
 
 }  // namespace meshprep::config

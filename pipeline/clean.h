@@ -5,6 +5,7 @@
 
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
+#include "pipeline/core/params.h"
 
 #include <cstddef>
 
@@ -33,9 +34,6 @@ struct CleanParams {
   // Passes over all faces in the degenerate repair (stops earlier when a pass changes nothing).
   // Default 10, range [1, 1000].
   int degenerate_max_passes = 10;
-  // Non-manifold edges and vertices are always split when the halfedge mesh is built; this only
-  // controls whether the counts are reported in the log line. Default true.
-  bool split_nonmanifold = true;
   // Orient faces consistently per component (flipping the fewest faces), closed components
   // outward (positive signed volume). Default true.
   bool orient = true;
@@ -49,6 +47,9 @@ struct CleanParams {
   // Largest boundary loop filled, in edges. Default 100, range >= 3.
   std::size_t max_hole_edges = 100;
 };
+
+// Names, units, ranges and docs of CleanParams' fields (clean/params.cpp).
+const ParamTable<CleanParams>& clean_param_table();
 
 struct CleanResult {
   std::size_t faces_in = 0, faces_out = 0;

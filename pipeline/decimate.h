@@ -9,6 +9,7 @@
 
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
+#include "pipeline/core/params.h"
 
 #include <cstddef>
 
@@ -59,8 +60,9 @@ struct DecimateParams {
   // Default 30, range [0, 180].
   double feature_angle_deg = 30;
   // A vertex on two feature edges that turn by more than this is a corner (never moves); used
-  // when the mesh has no "v:class" property, in degrees. Default 50, range [0, 180].
-  double corner_angle_deg = 50;
+  // when the mesh has no "v:class" property, in degrees. Default 60 (as in features and remesh),
+  // range [0, 180].
+  double corner_angle_deg = 60;
   // true: feature edges never collapse; false: they collapse only along their own line (the kept
   // vertex is one of the two endpoints, so the line's vertices stay input line vertices; a line's
   // end may move in along it, a corner never moves). Default false.
@@ -76,6 +78,9 @@ struct DecimateParams {
   // Default true.
   bool write_feature_properties = true;
 };
+
+// Names, units, ranges and docs of DecimateParams' fields (decimate/params.cpp).
+const ParamTable<DecimateParams>& decimate_param_table();
 
 struct DecimateResult {
   std::size_t faces_in = 0, faces_out = 0;

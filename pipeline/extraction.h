@@ -3,6 +3,7 @@
 // Extended Marching Cubes on it (isosurface.h) with these.
 #pragma once
 
+#include "pipeline/core/params.h"
 #include "pipeline/dexel.h"
 #include "pipeline/isosurface.h"
 
@@ -48,5 +49,24 @@ struct ExtractionParams {
     return p;
   }
 };
+
+// The rows every grid extraction shares, for the tables of the isosurface and wrap stages
+// (pipeline/core/params.h); `resolution` is the stage's own range and doc.
+template <class P>
+void extraction_rows(ParamTable<P>& p, ParamRange resolution, const std::string& resolution_doc) {
+  static_assert(std::is_base_of_v<ExtractionParams, P>);
+  p.integer("resolution", &P::resolution, resolution,
+            "cells along the longest side of the padded bounding box; " + resolution_doc)
+      .number("voxel_size", &P::voxel_size, kInputUnits, at_least(0), "cell size, instead of resolution; 0 = off")
+      .integer("padding_cells", &P::padding_cells, in(1, 16), "empty cells around the bounding box")
+      .number("feature_angle_deg", &P::feature_angle_deg, kDegrees, above_to(0, 180),
+              "a cell whose surface normals span a cone wider than this gets a feature point (Extended Marching "
+              "Cubes); 180 = plain Marching Cubes")
+      .number("corner_angle_deg", &P::corner_angle_deg, kDegrees, above_to(0, 90), "a feature point is a corner beyond this")
+      .number("singular_value_threshold", &P::singular_value_threshold, "", in(0, 0.99),
+              "relative singular values dropped in the feature-point solve")
+      .flag("flip_features", &P::flip_features, "flip edges so neighbouring feature points connect")
+      .count("max_faces", &P::max_faces, in(1, 1e10), "cap on the output faces");
+}
 
 }  // namespace meshprep

@@ -8,6 +8,7 @@
 
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
+#include "pipeline/core/params.h"
 #include "pipeline/curvature.h"
 
 #include <cstddef>
@@ -18,7 +19,8 @@ namespace meshprep {
 
 struct FeaturesParams {
   // An interior edge is a feature when the angle between its two face normals exceeds this
-  // (deg, 0 = flat; OpenFOAM's includedAngle is 180 minus this). Default 30, range [0, 180).
+  // (deg, 0 = flat; OpenFOAM's includedAngle is 180 minus this; 180 = boundaries and region
+  // borders only). Default 30, range [0, 180].
   double angle_deg = 30;
   // ... and is at most this (the upper end of the angle band; CGAL #3997). Default 180,
   // range [angle_deg, 180].
@@ -26,10 +28,11 @@ struct FeaturesParams {
   // A vertex with two feature edges is a corner when the line turns by more than this there
   // (deg, 0 = straight). Default 60, range [0, 180].
   double corner_angle_deg = 60;
-  // Drop dihedral feature lines shorter than this (input units). Default 0 (keep all), range >= 0.
+  // Drop dihedral feature lines shorter than this (input units); 0 = min_line_length_rel decides.
+  // Default 0 (keep all), range >= 0.
   double min_line_length = 0;
-  // Drop dihedral feature lines shorter than this fraction of the bbox diagonal; the larger of the
-  // absolute and relative bounds applies. Default 0, range [0, 1].
+  // Drop dihedral feature lines shorter than this fraction of the bbox diagonal, used when
+  // min_line_length is 0 (resolve_length). Default 0, range [0, 1].
   double min_line_length_rel = 0;
   // Drop dihedral feature lines with fewer edges than this. Default 0 (keep all), range >= 0.
   // Lines containing a boundary or region-border edge are never dropped.
@@ -54,6 +57,9 @@ struct FeaturesParams {
   // Bins of the curvature histograms in the result. Default 20, range [1, 1000].
   int curvature_histogram_bins = 20;
 };
+
+// Names, units, ranges and docs of FeaturesParams' fields (features/params.cpp).
+const ParamTable<FeaturesParams>& features_param_table();
 
 struct FeaturesResult {
   std::size_t edges = 0;                // edges of the mesh (not deleted)

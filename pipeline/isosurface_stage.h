@@ -13,4 +13,7 @@ struct IsosurfaceStageParams : ExtractionParams {
   IsosurfaceStageParams() { resolution = 0; }
 };
 
+// Names, units, ranges and docs of IsosurfaceStageParams' fields (extract/params.cpp).
+const ParamTable<IsosurfaceStageParams>& isosurface_stage_param_table();
+
 }  // namespace meshprep

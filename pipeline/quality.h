@@ -5,6 +5,7 @@
 
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
+#include "pipeline/core/params.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -21,9 +22,12 @@ struct QualityParams {
   double flat_angle_deg = 1;       // reference faces where the normal turns less than this over 1% of the bbox diagonal are "flat", else "blend" (deg, default 1, [0, feature_angle_deg])
   int samples_per_face = 7;        // sample points per face for deviation / distance (default 7, [1,64]; above 7 rounded up to a square k², sub-triangle centroids)
   bool self_intersections = true;  // BVH check of face pairs for self-intersection (default on)
-  double histogram_bin_deg = 1;    // bin width of the angle histograms (deg, default 1, (0,180])
-  std::size_t max_examples = 16;   // self-intersecting face pairs listed as examples (default 16, >= 0)
+  double histogram_bin_deg = 1;    // bin width of the angle histograms (deg, default 1, [0.01, 45])
+  std::size_t max_examples = 16;   // self-intersecting face pairs listed as examples (default 16, [0, 10000])
 };
+
+// Names, units, ranges and docs of QualityParams' fields (quality/params.cpp).
+const ParamTable<QualityParams>& quality_param_table();
 
 // Fixed-width histogram over [lo_deg, lo_deg + bin_width_deg · counts.size()).
 struct Histogram {

@@ -23,6 +23,7 @@
 
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
+#include "pipeline/core/params.h"
 
 #include <cstddef>
 
@@ -71,7 +72,7 @@ struct RemeshParams {
   // Split / collapse / flip / relax rounds. Default 10, range [1, 200].
   int iterations = 10;
   // Feature edges by dihedral angle (deg, 0 = flat) when the mesh has no "e:feature" property
-  // (and after a feature recovery). Default 30, range [0, 180).
+  // (and after a feature recovery). Default 30, range [0, 180].
   double feature_angle_deg = 30;
   // A vertex where a feature line turns by more than this is a corner (deg); used with
   // feature_angle_deg. Default 60, range [0, 180].
@@ -100,6 +101,9 @@ struct RemeshParams {
   // Tangential relaxation step (1 = move to the area-weighted centroid). Default 1, range (0, 1].
   double relaxation = 1;
 };
+
+// Names, units, ranges and docs of RemeshParams' fields (remesh/params.cpp).
+const ParamTable<RemeshParams>& remesh_param_table();
 
 struct RemeshResult {
   std::size_t faces_in = 0, faces_out = 0;

@@ -47,6 +47,9 @@ struct WrapParams : ExtractionParams {
   bool keep_regions = true;
 };
 
+// Names, units, ranges and docs of WrapParams' fields (extract/params.cpp).
+const ParamTable<WrapParams>& wrap_param_table();
+
 struct WrapResult {
   std::size_t faces_in = 0, faces_out = 0, vertices_out = 0;
   std::array<int, 3> grid_vertices{0, 0, 0};

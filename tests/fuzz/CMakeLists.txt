@@ -16,6 +16,6 @@ target_link_options(fuzz_job PRIVATE -fsanitize=fuzzer)
 
 # The volume readers (NRRD, legacy VTK) and volume_dexels on what they read; the two pipeline
 # files it needs are compiled in, so the sanitized build does not compile every stage.
-add_executable(fuzz_nrrd fuzz_nrrd.cpp ${PROJECT_SOURCE_DIR}/pipeline/volume.cpp ${PROJECT_SOURCE_DIR}/pipeline/dexel.cpp)
+add_executable(fuzz_nrrd fuzz_nrrd.cpp ${PROJECT_SOURCE_DIR}/pipeline/extract/volume.cpp ${PROJECT_SOURCE_DIR}/pipeline/extract/dexel.cpp)
 target_link_libraries(fuzz_nrrd PRIVATE meshprep_io meshprep_warnings)
 target_link_options(fuzz_nrrd PRIVATE -fsanitize=fuzzer)

@@ -1,0 +1,212 @@
+// Degenerate-face repair after Botsch & Kobbelt, "A robust procedure to eliminate degenerate
+// faces from triangle meshes" (VMV 2001): a needle (one edge much shorter than the others) is
+// removed by collapsing that edge, a cap (one angle near 180 deg) by flipping the edge opposite
+// the obtuse angle. Both keep the surface: a collapse moves a vertex by at most the short edge,
+// a cap flip changes the surface by at most the cap's height. We try first the operation whose
+// change is smaller, guard both (topology: is_collapse_ok / is_flip_ok; no neighbour normal
+// turns over; a flip must raise the pair's smallest angle), and iterate until nothing changes.
+#include "pipeline/clean/passes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace meshprep::clean_detail {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+// A collapse may turn a (non-degenerate) neighbour's normal by at most this much.
+const double kCosMaxNormalTurn = std::cos(30.0 / kRadToDeg);
+
+double angle_deg(const Vec3& u, const Vec3& v) { return std::atan2(OpenMesh::cross(u, v).norm(), OpenMesh::dot(u, v)) * kRadToDeg; }
+
+double min_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::min({angle_deg(b - a, c - a), angle_deg(c - b, a - b), angle_deg(a - c, b - c)});
+}
+
+// Halfedges of a face with their lengths; the angle opposite h[k] is at to_vertex(next(h[k])).
+struct Shape {
+  HalfedgeHandle h[3];
+  double len[3];
+  double min_angle = 0, area2 = 0;  // area2 = twice the area
+};
+
+Shape face_shape(const Mesh& mesh, FaceHandle f) {
+  Shape s;
+  HalfedgeHandle h = mesh.halfedge_handle(f);
+  for (int k = 0; k < 3; ++k, h = mesh.next_halfedge_handle(h)) {
+    s.h[k] = h;
+    s.len[k] = mesh.calc_edge_length(h);
+  }
+  const Vec3& a = mesh.point(mesh.from_vertex_handle(s.h[0]));
+  const Vec3& b = mesh.point(mesh.to_vertex_handle(s.h[0]));
+  const Vec3& c = mesh.point(mesh.to_vertex_handle(s.h[1]));
+  s.area2 = OpenMesh::cross(b - a, c - a).norm();
+  s.min_angle = min_angle_deg(a, b, c);
+  return s;
+}
+
+bool is_degenerate(const Shape& s, double angle_deg_limit) {
+  return s.area2 == 0 || std::min({s.len[0], s.len[1], s.len[2]}) == 0 || s.min_angle < angle_deg_limit;
+}
+
+class Repair {
+ public:
+  Repair(Mesh& mesh, const CleanParams& params, double max_change)
+      : mesh_(mesh), params_(params), max_change_(max_change), region_(region_property(mesh)) {}
+
+  // One attempt on face f; true when the mesh changed.
+  bool fix(FaceHandle f, DegenerateCounts& counts) {
+    const Shape s = face_shape(mesh_, f);
+    if (!is_degenerate(s, params_.degenerate_angle_deg)) return false;
+    const int kmin = static_cast<int>(std::min_element(s.len, s.len + 3) - s.len);
+    const int kmax = static_cast<int>(std::max_element(s.len, s.len + 3) - s.len);
+    const double collapse_change = s.len[kmin];
+    const double flip_change = s.len[kmax] > 0 ? s.area2 / s.len[kmax] : 0;  // cap height over the long edge
+    auto collapse = [&] { return try_collapse(s.h[kmin], counts); };
+    auto flip = [&] { return try_flip(s.h[kmax], s, counts); };
+    return collapse_change <= flip_change ? (collapse() || flip()) : (flip() || collapse());
+  }
+
+ private:
+  bool is_curve_edge(EdgeHandle e) const {
+    if (mesh_.is_boundary(e)) return true;
+    return mesh_.property(region_, mesh_.face_handle(mesh_.halfedge_handle(e, 0))) !=
+           mesh_.property(region_, mesh_.face_handle(mesh_.halfedge_handle(e, 1)));
+  }
+  // Number of boundary or region-border edges at v: 0 = free, 2 = on a curve, else a corner.
+  int curve_edges(VertexHandle v) const {
+    int n = 0;
+    for (auto e : mesh_.ve_range(v)) n += is_curve_edge(e);
+    return n;
+  }
+
+  // Faces around `moved` (except those on the collapsing edge) keep their orientation when
+  // `moved` goes to p.
+  bool normals_kept(VertexHandle moved, HalfedgeHandle edge_he, const Vec3& p) const {
+    const FaceHandle f0 = mesh_.face_handle(edge_he), f1 = mesh_.opposite_face_handle(edge_he);
+    for (auto h : mesh_.voh_range(moved)) {
+      const FaceHandle f = mesh_.face_handle(h);
+      if (!f.is_valid() || f == f0 || f == f1) continue;
+      const Vec3& b = mesh_.point(mesh_.to_vertex_handle(h));
+      const Vec3& c = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+      const Vec3& a = mesh_.point(moved);
+      const Vec3 n0 = OpenMesh::cross(b - a, c - a), n1 = OpenMesh::cross(b - p, c - p);
+      const double l0 = n0.norm(), l1 = n1.norm();
+      if (l0 <= 1e-12 * ((b - a).sqrnorm() + (c - a).sqrnorm())) continue;  // degenerate: no normal to keep
+      if (l1 == 0 || OpenMesh::dot(n0, n1) < kCosMaxNormalTurn * l0 * l1) return false;
+    }
+    return true;
+  }
+
+  // How far p is from the planes of the (non-degenerate) faces around v: the surface change when
+  // v moves to p. Flat neighbourhoods give 0 whatever the edge length.
+  double plane_distance(VertexHandle v, const Vec3& p) const {
+    double d = 0;
+    for (auto f : mesh_.vf_range(v)) {
+      const Shape s = face_shape(mesh_, f);
+      if (is_degenerate(s, params_.degenerate_angle_deg)) continue;
+      const Vec3& a = mesh_.point(mesh_.from_vertex_handle(s.h[0]));
+      const Vec3& b = mesh_.point(mesh_.to_vertex_handle(s.h[0]));
+      const Vec3& c = mesh_.point(mesh_.to_vertex_handle(s.h[1]));
+      const Vec3 nf = OpenMesh::cross(b - a, c - a);
+      d = std::max(d, std::abs(OpenMesh::dot(p - a, nf)) / nf.norm());
+    }
+    return d;
+  }
+
+  bool try_collapse(HalfedgeHandle h, DegenerateCounts& counts) {
+    const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
+    const int ca = curve_edges(a), cb = curve_edges(b);
+    Vec3 p;
+    if (ca == 0 && cb == 0) {
+      p = 0.5 * (mesh_.point(a) + mesh_.point(b));
+    } else if (ca == 0 || cb == 0) {
+      if (cb == 0) h = mesh_.opposite_halfedge_handle(h);  // the free vertex goes into the fixed one
+      p = mesh_.point(mesh_.to_vertex_handle(h));
+    } else {
+      // Both on a boundary or region border: only along that curve, never moving a corner.
+      if (!is_curve_edge(mesh_.edge_handle(h))) return false;
+      const bool corner_a = ca != 2, corner_b = cb != 2;
+      if (corner_a && corner_b) return false;
+      if (corner_a) h = mesh_.opposite_halfedge_handle(h);
+      p = mesh_.point(mesh_.to_vertex_handle(h));
+    }
+    const bool midpoint = ca == 0 && cb == 0;
+    for (int attempt = 0; attempt < (midpoint ? 2 : 1); ++attempt, h = mesh_.opposite_halfedge_handle(h)) {
+      if (!mesh_.is_collapse_ok(h)) continue;
+      const VertexHandle from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
+      const double change = std::max(plane_distance(from, p), midpoint ? plane_distance(to, p) : 0.0);
+      if (std::min(change, mesh_.calc_edge_length(h)) > max_change_) continue;
+      if (!normals_kept(from, h, p) || (midpoint && !normals_kept(to, h, p))) continue;
+      const std::size_t faces = mesh_.face_handle(h).is_valid() + mesh_.opposite_face_handle(h).is_valid();
+      mesh_.collapse(h);
+      mesh_.set_point(to, p);
+      counts.faces_removed += faces;
+      ++counts.collapses;
+      return true;
+    }
+    return false;
+  }
+
+  bool try_flip(HalfedgeHandle h, const Shape& s, DegenerateCounts& counts) {
+    const EdgeHandle e = mesh_.edge_handle(h);
+    if (is_curve_edge(e) || !mesh_.is_flip_ok(e)) return false;
+    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
+    const Vec3& a = mesh_.point(mesh_.from_vertex_handle(h));
+    const Vec3& b = mesh_.point(mesh_.to_vertex_handle(h));
+    const Vec3& c = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+    const Vec3& d = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o)));
+    // The flip moves the surface by the distance of c from the neighbour's plane (a,b,d), which
+    // is at most the cap height; coplanar pairs flip freely.
+    const Vec3 ng = OpenMesh::cross(a - b, d - b);
+    const double cap_height = s.len[0] + s.len[1] + s.len[2] > 0 ? s.area2 / std::max({s.len[0], s.len[1], s.len[2]}) : 0;
+    const double change = ng.sqrnorm() > 0 ? std::abs(OpenMesh::dot(c - a, ng)) / ng.norm() : cap_height;
+    if (std::min(change, cap_height) > max_change_) return false;
+    // Before: (a,b,c) and (b,a,d); after: (a,d,c) and (d,b,c).
+    const double old_min = std::min(s.min_angle, min_angle_deg(b, a, d));
+    const double new_min = std::min(min_angle_deg(a, d, c), min_angle_deg(d, b, c));
+    if (!(new_min > old_min)) return false;
+    const Vec3 n1 = OpenMesh::cross(d - a, c - a), n2 = OpenMesh::cross(b - d, c - d);
+    const Vec3 ref = ng.sqrnorm() > 0 ? ng : n1;
+    if (OpenMesh::dot(n1, ref) <= 0 || OpenMesh::dot(n2, ref) <= 0) return false;
+    mesh_.flip(e);
+    ++counts.flips;
+    return true;
+  }
+
+  Mesh& mesh_;
+  const CleanParams& params_;
+  double max_change_;
+  OpenMesh::FPropHandleT<int> region_;
+};
+
+}  // namespace
+
+std::size_t count_degenerate_faces(const Mesh& mesh, double angle_deg_limit) {
+  std::size_t n = 0;
+  for (auto f : mesh.faces()) n += is_degenerate(face_shape(mesh, f), angle_deg_limit);
+  return n;
+}
+
+DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, double max_change, Context& ctx) {
+  DegenerateCounts counts;
+  counts.found = count_degenerate_faces(mesh, params.degenerate_angle_deg);
+  if (counts.found > 0) {
+    Repair repair(mesh, params, max_change);
+    for (int pass = 0; pass < params.degenerate_max_passes; ++pass) {
+      ctx.check_cancel();
+      std::size_t changed = 0;
+      for (std::size_t i = 0; i < mesh.n_faces(); ++i) {
+        const FaceHandle f(static_cast<int>(i));
+        if (!mesh.status(f).deleted() && repair.fix(f, counts)) ++changed;
+      }
+      if (changed == 0) break;
+    }
+  }
+  counts.remaining = count_degenerate_faces(mesh, params.degenerate_angle_deg);
+  return counts;
+}
+
+}  // namespace meshprep::clean_detail

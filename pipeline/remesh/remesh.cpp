@@ -1,0 +1,392 @@
+// The remesh stage's entry: parameter checks, the reference, feature recovery, features (from the
+// mesh's properties or detected by the features stage's detector), per-vertex sizes (uniform, or
+// curvature-adaptive; capped by the feature lines' lengths; graded), the Botsch-Kobbelt rounds, and the achieved numbers.
+#include "pipeline/remesh.h"
+
+#include "pipeline/core/error.h"
+#include "pipeline/core/geometry.h"
+#include "pipeline/core/parallel.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/curvature.h"
+#include "pipeline/features.h"
+#include "pipeline/remesh/detail.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <utility>
+
+namespace meshprep {
+
+using namespace remesh_detail;
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Sizes of L(b) <= L(a) + (g − 1)|ab| over the edges, relaxed until nothing changes.
+void grade_sizes(State& s) {
+  Mesh& m = s.mesh;
+  const double g = s.params.gradation - 1.0;
+  for (int pass = 0; pass < 1000; ++pass) {
+    bool changed = false;
+    for (auto e : m.edges()) {
+      const HalfedgeHandle h = m.halfedge_handle(e, 0);
+      const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+      const double len = (m.point(a) - m.point(b)).norm();
+      double& la = m.property(s.size, a);
+      double& lb = m.property(s.size, b);
+      if (lb > la + g * len) lb = la + g * len, changed = true;
+      else if (la > lb + g * len) la = lb + g * len, changed = true;
+    }
+    if (!changed) break;
+  }
+}
+
+// Feature size: a feature line between two corners (or line ends) of length l caps the sizes of
+// its vertices at l, a closed line without corners at a third of its length, so short CAD lines
+// and small holes are not spanned by slivers. Returns whether any size was lowered.
+bool cap_sizes_by_feature_lines(State& s) {
+  Mesh& m = s.mesh;
+  bool lowered = false;
+  std::vector<std::uint8_t> visited(m.n_halfedges(), 0);
+  std::vector<VertexHandle> chain;
+  auto next_on_line = [&](HalfedgeHandle in) {  // the feature halfedge leaving to(in), not back
+    const VertexHandle w = m.to_vertex_handle(in);
+    for (auto oh : m.voh_range(w))
+      if (oh != m.opposite_halfedge_handle(in) && s.is_feature(m.edge_handle(oh))) return HalfedgeHandle(oh);
+    return HalfedgeHandle();
+  };
+  auto walk = [&](HalfedgeHandle start, bool closed) {
+    chain.clear();
+    double length = 0;
+    HalfedgeHandle h = start;
+    for (std::size_t step = 0; step < m.n_edges() && h.is_valid(); ++step) {
+      visited[h.idx()] = visited[m.opposite_halfedge_handle(h).idx()] = 1;
+      length += m.calc_edge_length(h);
+      chain.push_back(m.from_vertex_handle(h));
+      const VertexHandle w = m.to_vertex_handle(h);
+      if (s.fixed(w)) break;
+      h = next_on_line(h);
+      if (h == start) break;
+    }
+    if (!closed) chain.push_back(m.to_vertex_handle(h.is_valid() ? h : start));
+    const double cap = closed ? length / 3 : length;
+    for (const VertexHandle v : chain) {
+      double& l = m.property(s.size, v);
+      if (cap < l) l = cap, lowered = true;
+    }
+  };
+  for (auto v : m.vertices()) {
+    if (!s.fixed(v)) continue;
+    for (auto oh : m.voh_range(v))
+      if (s.is_feature(m.edge_handle(oh)) && !visited[oh.idx()]) walk(oh, false);
+  }
+  for (auto v : m.vertices()) {
+    if (s.cls(v) != VertexClass::Line) continue;
+    for (auto oh : m.voh_range(v))
+      if (s.is_feature(m.edge_handle(oh)) && !visited[oh.idx()]) walk(oh, true);
+  }
+  return lowered;
+}
+
+// Adaptive sizes from |kmax| (v:kmax, else fitted here), clamped, then graded by relaxing
+// L(b) <= L(a) + (g − 1)|ab| over the edges until nothing changes.
+void adaptive_sizes(State& s, double lmin, double lmax, double err) {
+  Mesh& m = s.mesh;
+  std::vector<double> kmax(m.n_vertices(), 0);
+  OpenMesh::VPropHandleT<double> hk;
+  if (m.get_property_handle(hk, kVertexKmax)) {
+    for (auto v : m.vertices()) kmax[v.idx()] = m.property(hk, v);
+  } else {
+    std::vector<Vec3> normals;
+    std::vector<double> areas;
+    compute_face_geometry(m, normals, areas);
+    std::vector<std::uint8_t> feat(m.n_edges(), 0);
+    for (auto e : m.edges()) feat[e.idx()] = s.is_feature(e);
+    kmax = compute_curvature(m, normals, areas, feat, 2).kmax;
+  }
+  for (auto v : m.vertices()) {
+    const double k = std::abs(kmax[v.idx()]);
+    double l = lmax;
+    if (k > 0) {
+      const double r = 1.0 / k;
+      l = r > err ? 2.0 * std::sqrt(err * (2.0 * r - err)) : lmin;
+    }
+    m.property(s.size, v) = std::clamp(l, lmin, lmax);
+  }
+}
+
+void mesh_stats(const State& s, RemeshResult& r) {
+  const Mesh& m = s.mesh;
+  // Smallest angle overall and of faces without a fixed vertex (after the final compaction).
+  using MinPair = std::pair<double, double>;
+  const MinPair amin = parallel_reduce_range(
+      m.n_faces(), MinPair(M_PI, M_PI),
+      [&](std::size_t b, std::size_t e) {
+        MinPair acc(M_PI, M_PI);
+        for (std::size_t i = b; i < e; ++i) {
+          Vec3 q[3];
+          bool corner = false;
+          int k = 0;
+          for (auto v : m.fv_range(FaceHandle(static_cast<int>(i)))) {
+            corner |= s.fixed(v);
+            q[k++] = m.point(v);
+          }
+          const double a = geom::triangle_angles(q[0], q[1], q[2]).min();
+          acc.first = std::min(acc.first, a);
+          if (!corner) acc.second = std::min(acc.second, a);
+        }
+        return acc;
+      },
+      [](const MinPair& x, const MinPair& y) { return MinPair(std::min(x.first, y.first), std::min(x.second, y.second)); });
+  r.min_angle_deg = geom::rad_to_deg(amin.first);
+  r.min_angle_non_corner_deg = geom::rad_to_deg(amin.second);
+  std::size_t interior = 0, six = 0;
+  for (auto v : m.vertices()) {
+    if (m.is_boundary(v) || m.is_isolated(v)) continue;
+    ++interior;
+    six += m.valence(v) == 6;
+  }
+  r.valence6_share = interior ? double(six) / double(interior) : 0;
+  r.feature_edges_out = 0;
+  for (auto e : m.edges()) r.feature_edges_out += s.is_feature(e);
+  r.corners = 0;
+  for (auto v : m.vertices()) r.corners += s.fixed(v);
+}
+
+// With `walk` (over `ref`, whose faces the hint_face property indexes: the last projections),
+// each vertex's query is a local walk from its hint and each face centroid's from its first
+// vertex's answer (the same closest points as Embree's unless the reference comes back within
+// a twentieth of a face's altitude, see ReferenceWalk); without, plain Embree queries.
+double max_distance(const Mesh& m, const ReferenceSurface& ref, const ReferenceWalk* walk,
+                    const OpenMesh::VPropHandleT<std::uint32_t>& hint) {
+  const std::size_t nf = m.n_faces(), nv = m.n_vertices();
+  std::vector<std::uint32_t> vface(walk ? nv : 0, ~0u);
+  auto query = [&](const Vec3& p, std::uint32_t start) {
+    return walk ? walk->closest_point(p, start, nullptr) : ref.closest_point(p);
+  };
+  const double dv = parallel_reduce_range(
+      nv, 0.0,
+      [&](std::size_t b, std::size_t e) {
+        double d = 0;
+        for (std::size_t i = b; i < e; ++i) {
+          const VertexHandle v(static_cast<int>(i));
+          const ClosestPoint cp = query(m.point(v), walk ? m.property(hint, v) : ~0u);
+          if (walk) vface[i] = cp.face;
+          d = std::max(d, cp.distance);
+        }
+        return d;
+      },
+      [](double a, double b) { return std::max(a, b); });
+  const double df = parallel_reduce_range(
+      nf, 0.0,
+      [&](std::size_t b, std::size_t e) {
+        double d = 0;
+        for (std::size_t i = b; i < e; ++i) {
+          Vec3 c(0, 0, 0);
+          VertexHandle first;
+          for (auto v : m.fv_range(FaceHandle(static_cast<int>(i)))) {
+            if (!first.is_valid()) first = v;
+            c += m.point(v);
+          }
+          d = std::max(d, query(c / 3.0, walk ? vface[std::size_t(first.idx())] : ~0u).distance);
+        }
+        return d;
+      },
+      [](double a, double b) { return std::max(a, b); });
+  return std::max(dv, df);
+}
+
+}  // namespace
+
+RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
+  const double t0 = now_s();
+  check_params(remesh_param_table(), params, "remesh");
+  RemeshResult r;
+  r.faces_in = mesh.n_faces();
+  r.vertices_in = mesh.n_vertices();
+  if (mesh.n_faces() == 0) {
+    r.time_s = now_s() - t0;
+    return r;
+  }
+  for (auto f : mesh.faces())
+    if (mesh.valence(f) != 3) throw Error(ExitCode::InvalidInput, "remesh", "face " + std::to_string(f.idx()) + " is not a triangle");
+  ctx.check_cancel();
+  mesh.garbage_collection();
+  region_property(mesh);
+  const double diag = bbox_diagonal(mesh);
+  const double L = resolve_length(params.target_edge_length, params.target_edge_length_rel, diag);
+  r.target_edge_length = L;
+
+  // Reference for the distance measure (ctx's, else the input) and for projection.
+  std::shared_ptr<const ReferenceSurface> measure = ctx.reference_ptr();
+  if (!measure) measure = std::make_shared<const ReferenceSurface>(mesh);
+  std::shared_ptr<const ReferenceSurface> projection = measure;
+  bool hints_are_indices = !ctx.reference_ptr();
+
+  State s(mesh, params);
+  s.result = &r;
+  const double t_rec = now_s();
+  std::vector<VertexHandle> recovered_corners;
+  if (params.recover_features && recover_features(mesh, params, r, recovered_corners) > 0) {
+    // The recovered mesh is the shape to keep: project to it, and re-detect its features.
+    projection = std::make_shared<const ReferenceSurface>(mesh);
+    hints_are_indices = true;
+    OpenMesh::EPropHandleT<bool> ef;
+    if (mesh.get_property_handle(ef, kEdgeFeature)) mesh.remove_property(ef);
+  }
+  r.recover_time_s = now_s() - t_rec;
+  ctx.check_cancel();
+  FeatureHandles fh = find_feature_properties(mesh);
+  r.features_from_property = fh.edge_feature.is_valid();
+  if (!fh.edge_feature.is_valid()) {
+    FeaturesParams fp;
+    fp.angle_deg = params.feature_angle_deg;
+    fp.corner_angle_deg = params.corner_angle_deg;
+    fp.curvature = false;
+    detect_features(mesh, fp, ctx);
+    fh = find_feature_properties(mesh);
+  }
+  if (r.recovered_feature_vertices > 0) {
+    r.recovered_feature_edges = 0;
+    for (auto e : mesh.edges()) r.recovered_feature_edges += mesh.property(fh.edge_feature, e);
+    r.features_from_property = false;  // the input's e:feature (if any) described the chamfer
+  }
+  s.feature = fh.edge_feature;
+  s.line = fh.edge_line;
+  if (fh.vertex_class.is_valid()) {
+    s.vclass = fh.vertex_class;
+  } else {
+    mesh.add_property(s.vclass, kVertexClass);
+    classify_vertices(s, params.corner_angle_deg);
+  }
+  // Recovered corner points stay where the planes meet, whatever lines the re-detection found.
+  for (const VertexHandle v : recovered_corners) mesh.property(s.vclass, v) = std::uint8_t(VertexClass::Corner);
+  s.region = region_property(mesh);
+  for (auto e : mesh.edges()) r.feature_edges_in += s.is_feature(e);
+  mesh.add_property(s.size);
+  mesh.add_property(s.hint_face);
+  mesh.add_property(s.hint_segment);
+  s.ref = projection.get();
+  s.walk.build(*s.ref);
+
+  // Sizes.
+  if (params.adaptive) {
+    const double lmin = resolve_length(params.min_edge_length, params.min_edge_length_rel, diag);
+    const double lmax_set = resolve_length(params.max_edge_length, params.max_edge_length_rel, diag);
+    const double lmax = lmax_set > 0 ? lmax_set : L;
+    const double err = resolve_length(params.approximation_error, params.approximation_error_rel, diag);
+    adaptive_sizes(s, std::min(lmin, lmax), lmax, err);
+    r.target_edge_length = lmax;
+  } else {
+    for (auto v : mesh.vertices()) mesh.property(s.size, v) = L;
+  }
+  const double floor_size = std::min(L, resolve_length(params.min_edge_length, params.min_edge_length_rel, diag));
+  if (params.feature_sizing) {
+    if (cap_sizes_by_feature_lines(s))
+      for (auto v : mesh.vertices()) mesh.property(s.size, v) = std::max(mesh.property(s.size, v), floor_size);
+  }
+  if (params.adaptive || params.feature_sizing) grade_sizes(s);
+  r.min_size = INFINITY;
+  r.max_size = 0;
+  for (auto v : mesh.vertices()) {
+    r.min_size = std::min(r.min_size, mesh.property(s.size, v));
+    r.max_size = std::max(r.max_size, mesh.property(s.size, v));
+  }
+  // Projection hints: an incident face when the projection reference is this mesh, else a query.
+  {
+    Mesh& m = mesh;
+    parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
+      const VertexHandle v(static_cast<int>(i));
+      std::uint32_t hint = ~0u;
+      if (hints_are_indices) {
+        for (auto f : m.vf_range(v)) { hint = std::uint32_t(f.idx()); break; }
+      } else {
+        const ClosestPoint cp = s.ref->closest_point(m.point(v));
+        if (cp.found) hint = cp.face;
+      }
+      m.property(s.hint_face, v) = hint;
+    });
+  }
+  build_segments(s);
+  r.setup_time_s = now_s() - t0 - r.recover_time_s;
+
+  std::size_t deleted_vertices = 0;
+  // A needle tessellation (CAD strips of long slivers side by side, closer than L) would be
+  // split into many times the target's vertices, most collapsed again: its short edges go first,
+  // where a new edge may be long when the edge it replaces already was (wheel part: 34k edges
+  // split to 1M before, 4.6 -> 1.6 s, same quality).
+  if (split_excess(s) > 2.0) {
+    const double t = now_s();
+    const std::size_t collapsed = collapse_short_edges(s, 0.8, true);
+    r.collapses += collapsed;
+    deleted_vertices += collapsed;
+    r.collapse_time_s += now_s() - t;
+  }
+  for (int it = 0; it < params.iterations; ++it) {
+    ctx.check_cancel();
+    double t = now_s();
+    r.splits += split_long_edges(s);
+    // After the splits, as they cut the strips' long CAD edges to size.
+    const StripResult strips = resolve_narrow_strips(s, params.feature_gap_ratio, params.corner_angle_deg, floor_size);
+    r.released_feature_edges += strips.released_edges;
+    r.strip_sized_vertices += strips.capped_vertices;
+    if (strips.released_edges > 0)
+      for (const VertexHandle v : recovered_corners) mesh.property(s.vclass, v) = std::uint8_t(VertexClass::Corner);
+    if (strips.capped_vertices > 0) grade_sizes(s);
+    r.split_time_s += now_s() - t;
+    t = now_s();
+    const std::size_t collapsed = collapse_short_edges(s);
+    r.collapses += collapsed;
+    const std::size_t merged = merge_close_fixed_vertices(s, params.feature_gap_ratio, params.corner_angle_deg);
+    r.merged_fixed_vertices += merged;
+    // Every phase skips deleted elements; compacting costs a pass over all elements and their
+    // properties, worth it only when many went (the first rounds), and once at the end.
+    deleted_vertices += collapsed + merged;
+    if (deleted_vertices > mesh.n_vertices() / 50) {
+      mesh.garbage_collection();
+      deleted_vertices = 0;
+    }
+    r.collapse_time_s += now_s() - t;
+    t = now_s();
+    r.flips += flip_to_valence(s);
+    r.flips += flip_slivers(s);
+    r.flip_time_s += now_s() - t;
+    t = now_s();
+    r.relax_reverted += relax_and_project(s);
+    r.relax_time_s += now_s() - t;
+    r.iterations = it + 1;
+    ctx.progress("remesh", double(it + 1) / params.iterations);
+  }
+
+  if (deleted_vertices > 0) mesh.garbage_collection();
+  {
+    const double t = now_s();
+    if (params.polish_angle_deg > 0) r.polish_operations = polish_angles(s, params.polish_angle_deg, 5);
+    r.polish_time_s = now_s() - t;
+  }
+  mesh_stats(s, r);
+  r.faces_out = mesh.n_faces();
+  r.vertices_out = mesh.n_vertices();
+  r.max_distance = max_distance(mesh, *measure, measure == projection ? &s.walk : nullptr, s.hint_face);
+  mesh.remove_property(s.size);
+  mesh.remove_property(s.hint_face);
+  mesh.remove_property(s.hint_segment);
+  if (fh.kmin.is_valid()) mesh.remove_property(fh.kmin);
+  if (fh.kmax.is_valid()) mesh.remove_property(fh.kmax);
+  if (fh.dmin.is_valid()) mesh.remove_property(fh.dmin);
+  if (fh.dmax.is_valid()) mesh.remove_property(fh.dmax);
+  mesh.update_face_normals();
+  r.time_s = now_s() - t0;
+  ctx.log().info("remesh: {} -> {} faces in {} iterations (L {:.4g}), {} splits, {} collapses, {} flips, min angle {:.2f} deg, "
+                 "valence-6 {:.1f}%, max distance {:.3g}, {:.3f} s",
+                 r.faces_in, r.faces_out, r.iterations, L, r.splits, r.collapses, r.flips, r.min_angle_deg,
+                 100 * r.valence6_share, r.max_distance, r.time_s);
+  return r;
+}
+
+}  // namespace meshprep
