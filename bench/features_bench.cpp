@@ -27,7 +27,7 @@
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/curvature.h"
 #include "pipeline/features.h"
-#include "pipeline/features_detail.h"
+#include "pipeline/features/detail.h"
 
 using namespace meshprep;
 

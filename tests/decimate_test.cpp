@@ -9,7 +9,7 @@
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
-#include "pipeline/decimate_detail.h"
+#include "pipeline/decimate/detail.h"
 #include "pipeline/quality.h"
 #include "tests/support/shapes.h"
 

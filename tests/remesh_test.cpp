@@ -13,7 +13,7 @@
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/features.h"
 #include "pipeline/quality.h"
-#include "pipeline/remesh_detail.h"
+#include "pipeline/remesh/detail.h"
 #include "tests/support/remesh_shapes.h"
 #include "tests/support/shapes.h"
 
