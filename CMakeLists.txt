@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.22)
 project(meshprep VERSION 0.1.0 LANGUAGES CXX)
 
-# Dependencies come from Debian packages only; nothing is downloaded or vendored.
+# Dependencies come from Debian packages only; nothing is downloaded or vendored. The service's own
+# (CLI11, cpp-httplib, SQLite) are found in service/CMakeLists.txt.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -12,7 +13,8 @@ endif()
 
 option(MESHPREP_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(MESHPREP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-option(MESHPREP_TESTS "Build the test suite" ON)
+option(MESHPREP_SERVICE "Build the meshprep CLI and HTTP service (needs CLI11, cpp-httplib, SQLite); OFF builds only the libraries" ON)
+option(MESHPREP_TESTS "Build the test suite (the service's tests only with MESHPREP_SERVICE)" ON)
 option(MESHPREP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(MESHPREP_BENCH "Build benchmarks (needs libmeshoptimizer-dev)" OFF)
 
@@ -22,7 +24,6 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -58,7 +59,10 @@ include(cmake/MeshprepLibrary.cmake)
 add_subdirectory(pipeline)
 add_subdirectory(io)
 add_subdirectory(config)
-add_subdirectory(service)
+if(MESHPREP_SERVICE)
+  add_subdirectory(service)
+endif()
+include(cmake/MeshprepInstall.cmake)
 
 if(MESHPREP_TESTS OR MESHPREP_BENCH)
   add_subdirectory(tests/support)

@@ -86,5 +86,7 @@ struct CleanResult {
 // an adjacent face); other mesh properties are not carried over (clean is a first stage).
 // Throws Error(InvalidJob) for out-of-range params, Cancelled when ctx is cancelled.
 CleanResult clean(Mesh& mesh, const CleanParams& params, Context& ctx);
+// The same with a default Context (no log, progress, cancellation or reference; default_context.cpp).
+CleanResult clean(Mesh& mesh, const CleanParams& params = {});
 
 }  // namespace meshprep

@@ -117,5 +117,7 @@ struct DecimateResult {
 // Error(InvalidInput) on a mesh that is not a triangle mesh, Cancelled when ctx is cancelled
 // (the mesh is then unchanged).
 DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx);
+// The same with a default Context (no log, progress, cancellation or reference; default_context.cpp).
+DecimateResult decimate(Mesh& mesh, const DecimateParams& params = {});
 
 }  // namespace meshprep

@@ -88,6 +88,8 @@ struct FeaturesResult {
 // when params.curvature) on `mesh`, replacing earlier values. Geometry and connectivity are not
 // changed. Throws Error(InvalidJob) for out-of-range params, Cancelled when ctx is cancelled.
 FeaturesResult detect_features(Mesh& mesh, const FeaturesParams& params, Context& ctx);
+// The same with a default Context (no log, progress, cancellation or reference; default_context.cpp).
+FeaturesResult detect_features(Mesh& mesh, const FeaturesParams& params = {});
 
 // A feature line as a polyline: the vertex positions in walking order. A closed line does not
 // repeat its first point; the segment back from the last point to the first is implied.

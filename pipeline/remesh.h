@@ -140,5 +140,7 @@ struct RemeshResult {
 // are removed (they describe the input's vertices). Throws Error(InvalidJob) on out-of-range
 // params, Error(InvalidInput) on a non-triangle mesh, Cancelled when ctx is cancelled.
 RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx);
+// The same with a default Context (no log, progress, cancellation or reference; default_context.cpp).
+RemeshResult remesh(Mesh& mesh, const RemeshParams& params = {});
 
 }  // namespace meshprep

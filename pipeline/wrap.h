@@ -63,5 +63,7 @@ struct WrapResult {
 // irrational fraction of a cell per axis so flat faces at the bbox do not lie on grid planes. Throws Error(InvalidJob) on bad params, Error(InvalidInput) on an
 // empty mesh, Error(ResourceLimit) past the grid or face caps, Cancelled.
 WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx);
+// The same with a default Context (no log, progress, cancellation or reference; default_context.cpp).
+WrapResult wrap(Mesh& mesh, const WrapParams& params = {});
 
 }  // namespace meshprep

@@ -1,3 +1,4 @@
+find_package(CLI11 REQUIRED)
 meshprep_library(meshprep_service ${CMAKE_CURRENT_SOURCE_DIR} EXCLUDE ".*/main\\.cpp$"
   PUBLIC_LINKS meshprep_config meshprep_io meshprep_pipeline nlohmann_json::nlohmann_json CLI11::CLI11)
 

@@ -6,6 +6,7 @@
 
 #include "config/job_spec.h"
 #include "io/atomic_file.h"
+#include "pipeline/core/version.h"
 #include "service/batch_plan.h"
 #include "service/batch_summary.h"
 #include "service/batch_worker.h"

@@ -1,6 +1,7 @@
 #include "service/cli.h"
 
 #include "config/job_spec.h"
+#include "pipeline/core/version.h"
 #include "service/batch.h"
 #include "service/job_runner.h"
 #include "service/report_command.h"

@@ -5,6 +5,7 @@
 #include "io/mesh_io.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/core/version.h"
 #include "pipeline/csg.h"
 #include "pipeline/features.h"
 #include "pipeline/quality.h"

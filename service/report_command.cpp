@@ -2,6 +2,7 @@
 
 #include "io/atomic_file.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/core/version.h"
 #include "pipeline/quality.h"
 #include "service/job_runner.h"
 #include "service/mesh_loading.h"

@@ -7,17 +7,23 @@ set(MESHPREP_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes" CACHE P
     "Folder of real test meshes; tests that need it skip when it is absent")
 
 # One executable per tests/<module>_test.cpp; each links only what its module needs, so a
-# module under construction does not stop the others' tests from building.
+# module under construction does not stop the others' tests from building. Without
+# MESHPREP_SERVICE the tests that need the service (or run the meshprep binary) are skipped.
 function(meshprep_add_test name)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+    return()
+  endif()
+  if(NOT MESHPREP_SERVICE AND "meshprep_service" IN_LIST ARGN)
     return()
   endif()
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} meshprep_test_support GTest::gtest_main meshprep_warnings)
   target_compile_definitions(${name} PRIVATE
     MESHPREP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    MESHPREP_SHARED_MESHES="${MESHPREP_SHARED_MESHES}"
-    MESHPREP_BINARY="$<TARGET_FILE:meshprep>")
+    MESHPREP_SHARED_MESHES="${MESHPREP_SHARED_MESHES}")
+  if(TARGET meshprep)
+    target_compile_definitions(${name} PRIVATE MESHPREP_BINARY="$<TARGET_FILE:meshprep>")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
@@ -44,7 +50,9 @@ meshprep_add_test(wrap_test meshprep_pipeline meshprep_io)
 meshprep_add_test(volume_test meshprep_pipeline meshprep_io)
 meshprep_add_test(csg_parse_test meshprep_config meshprep_pipeline)
 meshprep_add_test(jobs_test meshprep_service)
-add_subdirectory(slurm)  # the Slurm array test; skipped unless MESHPREP_SLURM_TEST=1
+if(MESHPREP_SERVICE)
+  add_subdirectory(slurm)  # the Slurm array test; skipped unless MESHPREP_SLURM_TEST=1
+endif()
 
 if(MESHPREP_FUZZ)
   add_subdirectory(fuzz)
