@@ -18,7 +18,6 @@
 
 #include "pipeline/core/timer.h"
 
-#include <chrono>
 #include <new>
 #include <optional>
 
@@ -151,7 +150,7 @@ json JobOutcome::summary() const {
 JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
   JobOutcome outcome;
   OutputSet outputs;
-  const auto t_job = std::chrono::steady_clock::now();
+  const Timer job_timer;
   try {
     json& report = outcome.report;
     report["schema"] = kReportSchema;
@@ -197,10 +196,10 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       leading_clean = leading_clean && leading;
       ctx.set_reference(reference);
       ctx.check_cancel();
-      const auto t0 = std::chrono::steady_clock::now();
+      const Timer stage_timer;
       const std::size_t faces_in = mesh.n_faces();
       json details = run_stage(stage, mesh, ctx, solid ? &*solid : nullptr);
-      const double dt = seconds_since(t0);
+      const double dt = stage_timer.elapsed_s();
       ctx.log().info("stage {} ({}): {} -> {} faces in {:.3f} s", stage.type, stage.pointer, faces_in, mesh.n_faces(), dt);
       stages.push_back(stage_entry(stage.type, dt, faces_in, mesh.n_faces(), std::move(details)));
     }
@@ -209,13 +208,13 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     ctx.set_reference(reference);
 
     report["regions"] = region_summary(mesh);
-    const auto t_q = std::chrono::steady_clock::now();
+    const Timer quality_timer;
     const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx);
     report.update(quality_to_json(quality));
     if (solid && solid->csg) {  // against the exact analytic surface
       report["exact_deviation"] = exact_deviation_to_json(measure_against_csg(mesh, *solid->csg));
     }
-    ctx.log().info("quality report in {:.3f} s", seconds_since(t_q));
+    ctx.log().info("quality report in {:.3f} s", quality_timer.elapsed_s());
 
     outcome.gates = evaluate_gates(spec.gates, report);
     json gates = json::array();
@@ -231,7 +230,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     outcome.code = all_passed ? ExitCode::Ok : ExitCode::GatesFailed;
     report["status"] = all_passed ? "succeeded" : "gates_failed";
     report["exit_code"] = static_cast<int>(outcome.code);
-    report["time_s"] = seconds_since(t_job);
+    report["time_s"] = job_timer.elapsed_s();
 
     outputs.mesh(mesh, spec.output);
     outputs.text(spec.output.report, report.dump(2) + "\n");

@@ -5,12 +5,10 @@
 #include "pipeline/core/timer.h"
 #include "service/sha256.h"
 
-#include <chrono>
-
 namespace meshprep::service {
 
 LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Timer timer;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw Error(ExitCode::InvalidInput, path.string(), "no such file (or not a regular file)");
@@ -19,7 +17,7 @@ LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
   const std::string sha = sha256_file(path);
   BuildStats build;
   LoadedMesh out{build_mesh(soup, &build), {}};
-  const double dt = seconds_since(t0);
+  const double dt = timer.elapsed_s();
   out.info = {{"path", path.string()},
               {"format", read.format},
               {"binary", read.binary},

@@ -56,7 +56,7 @@ std::string input_sha256(const config::JobSpec& spec) {
 }
 
 SolidInput load_solid(const config::JobSpec& spec, Context& ctx) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Timer timer;
   SolidInput out;
   if (spec.csg) {
     auto tree = std::make_shared<CsgTree>(*spec.csg);
@@ -112,7 +112,7 @@ SolidInput load_solid(const config::JobSpec& spec, Context& ctx) {
   } else {
     throw Error(ExitCode::Processing, "input", "the job has no CSG or volume input");
   }
-  out.info["time_s"] = seconds_since(t0);
+  out.info["time_s"] = timer.elapsed_s();
   ctx.log().info("read {} input in {:.3f} s", out.info["kind"].get<std::string>(), out.info["time_s"].get<double>());
   return out;
 }

@@ -8,8 +8,8 @@
 #include "pipeline/clean/passes.h"
 #include "pipeline/core/error.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/core/timer.h"
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -135,7 +135,7 @@ void log_result(const CleanResult& r, Context& ctx) {
 
 CleanResult clean(Mesh& mesh, const CleanParams& params, Context& ctx) {
   check_params(clean_param_table(), params, "clean");
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   CleanResult r;
   ctx.progress("clean", 0);
   TriangleSoup soup = to_soup(mesh);
@@ -187,7 +187,7 @@ CleanResult clean(Mesh& mesh, const CleanParams& params, Context& ctx) {
   r.faces_out = out.n_faces();
   r.vertices_out = out.n_vertices();
   mesh = std::move(out);
-  r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.time_s = timer.elapsed_s();
   ctx.progress("clean", 1);
   log_result(r, ctx);
   return r;

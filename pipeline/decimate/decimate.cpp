@@ -18,11 +18,11 @@
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/core/timer.h"
 #include "pipeline/core/vertex_faces.h"
 #include "pipeline/decimate/detail.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -139,7 +139,7 @@ bool prepare_state(State& s, const Mesh& mesh) {
 }  // namespace decimate_detail
 
 DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) {
-  const auto t0 = std::chrono::steady_clock::now();
+  Timer timer;
   check_params(decimate_param_table(), params, "decimate");
   DecimateResult r;
   State s;
@@ -171,25 +171,21 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   }
   if (s.max_error > 0) init_error_bound(s);
 
-  auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
-  const double setup_s = since(t0);
+  const double setup_s = timer.lap_s();
   double plan_s = 0, commit_s = 0;
   std::vector<std::uint64_t> first_edge;
   std::vector<Candidate> cand;
   Ranking ranking;
   while (s.live_faces > r.target_faces && r.passes < std::size_t(params.max_passes)) {
     ctx.check_cancel();
-    const auto tp = std::chrono::steady_clock::now();
+    timer.lap_s();
     if (r.passes > 0) build_adjacency(s);
     mark_slab_cuts(s, r.passes, r.target_faces);
     plan_pass(s, first_edge, cand);
     rank(cand, (s.live_faces - r.target_faces + 1) / 2, ranking);
-    plan_s += since(tp);
-    const auto tc = std::chrono::steady_clock::now();
+    plan_s += timer.lap_s();
     const std::size_t done = run_pass(s, cand, ranking, r.target_faces, r);
-    commit_s += since(tc);
+    commit_s += timer.lap_s();
     ++r.passes;
     r.collapses += done;
     ctx.progress("decimate", double(r.faces_in - s.live_faces) / double(std::max<std::size_t>(1, r.faces_in - r.target_faces)));
@@ -197,16 +193,16 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   }
   ctx.check_cancel();
 
-  const auto to = std::chrono::steady_clock::now();
+  timer.lap_s();
   Mesh out = rebuild_decimated(s, mesh, params.write_feature_properties, ctx);
-  const double output_s = since(to);
+  const double output_s = timer.lap_s();
   r.faces_out = out.n_faces();
   r.vertices_out = out.n_vertices();
   r.reached_target = r.faces_out <= r.target_faces;
   r.feature_edges_out = s.features.size();
   if (s.reference) r.achieved_max_error = std::max(measure_forward_error(out, *s.reference), s.max_point_distance);
   mesh = std::move(out);
-  r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.time_s = timer.elapsed_s();
   ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses ({} concurrent), {:.3f} s (setup {:.3f}, "
                  "plan {:.3f}, commit {:.3f}, output {:.3f}); refused flip {} fold {} link {} "
                  "degenerate {} normal {} error {} quality {} feature {} self-intersection {}",

@@ -8,7 +8,6 @@
 #include "pipeline/core/timer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 
 namespace meshprep {
@@ -55,7 +54,7 @@ TriangleSoup input_soup(const Mesh& mesh) {
 }  // namespace
 
 WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Timer timer;
   WrapResult res;
   IsosurfaceParams ip = params.isosurface();
   ip.consistent_dexels = true;  // mesh_dexels rebuilds every line to the voted signs
@@ -90,7 +89,7 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   if (params.keep_regions) region_names(mesh) = names;
   res.faces_out = mesh.n_faces();
   res.vertices_out = mesh.n_vertices();
-  res.time_s = seconds_since(t0);
+  res.time_s = timer.elapsed_s();
   ctx.log().info("wrap: {} faces -> {} faces on a {}x{}x{} grid (h = {:.4g}), {} lines rebuilt, {} synthesized crossings, {:.3f} s",
                  res.faces_in, res.faces_out, grid.n[0], grid.n[1], grid.n[2], grid.h, res.dexels.lines_rebuilt,
                  res.dexels.synthesized, res.time_s);

@@ -8,10 +8,10 @@
 
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/timer.h"
 #include "pipeline/features/detail.h"
 #include "pipeline/features/normal_filter.h"
 
-#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -20,10 +20,6 @@ namespace meshprep {
 using namespace features_detail;
 
 namespace {
-
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // Un-marks dihedral lines under the thresholds; returns true when any was dropped.
 bool trim_lines(const LineSet& lines, double min_length, std::size_t min_edges,
@@ -88,7 +84,7 @@ const int* region_array(const Mesh& mesh) {
 
 FeaturesResult detect_features(Mesh& mesh, const FeaturesParams& params, Context& ctx) {
   check_params(features_param_table(), params, "features");
-  const double t0 = now_s();
+  const Timer timer;
   FeaturesResult r;
   r.edges = mesh.n_edges();
   if (mesh.has_edge_status())
@@ -98,20 +94,20 @@ FeaturesResult detect_features(Mesh& mesh, const FeaturesParams& params, Context
   compute_face_geometry(mesh, normals, areas);
   ctx.check_cancel();
   if (params.robust) {
-    const double tf = now_s();
+    const Timer filter_timer;
     const BilateralNormalResult fr = bilateral_filter_normals(
         mesh, areas, normals,
         {params.robust_iterations, params.robust_sigma_normal, params.robust_sigma_spatial_rel}, ctx);
     r.robust = true;
     r.robust_mean_normal_change_deg = fr.mean_change_deg;
-    r.filter_time_s = now_s() - tf;
+    r.filter_time_s = filter_timer.elapsed_s();
   }
   ctx.progress("features", 0.3);
-  const double td = now_s();
+  const Timer dihedral_timer;
   std::vector<std::uint8_t> kind = classify_edges(mesh, normals, region_array(mesh), params.angle_deg, params.max_angle_deg);
-  r.dihedral_time_s = now_s() - td;
+  r.dihedral_time_s = dihedral_timer.elapsed_s();
 
-  const double tl = now_s();
+  const Timer lines_timer;
   std::vector<std::uint8_t> cls = classify_vertices(mesh, kind, params.corner_angle_deg);
   LineSet lines = chain_lines(mesh, kind, cls);
   r.min_line_length_used = resolve_length(params.min_line_length, params.min_line_length_rel, bbox_diagonal(mesh));
@@ -122,22 +118,22 @@ FeaturesResult detect_features(Mesh& mesh, const FeaturesParams& params, Context
   }
   store_features(mesh, kind, cls, lines);
   count(mesh, kind, cls, lines, r);
-  r.lines_time_s = now_s() - tl;
+  r.lines_time_s = lines_timer.elapsed_s();
   ctx.check_cancel();
   ctx.progress("features", 0.6);
 
   if (params.curvature) {
-    const double tc = now_s();
+    const Timer curvature_timer;
     std::vector<std::uint8_t> feature(kind.size());
     for (std::size_t i = 0; i < kind.size(); ++i) feature[i] = kind[i] != kNone;
     const CurvatureField field = compute_curvature(mesh, normals, areas, feature, params.curvature_rings);
     store_curvature(mesh, field);
     r.curvature = curvature_stats(field, params.curvature_histogram_bins);
     r.curvature_computed = true;
-    r.curvature_time_s = now_s() - tc;
+    r.curvature_time_s = curvature_timer.elapsed_s();
   }
   ctx.progress("features", 1.0);
-  r.time_s = now_s() - t0;
+  r.time_s = timer.elapsed_s();
   ctx.log().info("features: {} feature edges ({} dihedral, {} boundary, {} region border), {} lines ({} closed), "
                  "{} corners, {} ends, length {:.6g}; dropped {} lines / {} edges{}; {:.3f} s",
                  r.feature_edges, r.dihedral_edges, r.boundary_edges, r.region_border_edges, r.lines,

@@ -7,9 +7,9 @@
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/core/timer.h"
 #include "pipeline/quality/detail.h"
 
-#include <chrono>
 #include <limits>
 #include <cmath>
 #include <string>
@@ -49,16 +49,14 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
                               Context& ctx) {
   using namespace quality_detail;
   check_params(quality_param_table(), params, "quality");
-  const auto t0 = std::chrono::steady_clock::now();
+  Timer timer;
   constexpr const char* kStage = "quality";
   QualityReport report;
   if (mesh.n_vertices() >= std::numeric_limits<std::uint32_t>::max() || mesh.n_faces() >= std::numeric_limits<std::uint32_t>::max())
     throw Error(ExitCode::ResourceLimit, kStage, "mesh has 2^32 or more vertices or faces");
-  auto lap = std::chrono::steady_clock::now();
+  timer.lap_s();
   auto pass_done = [&](const char* pass, double fraction) {
-    const auto now = std::chrono::steady_clock::now();
-    ctx.log().debug("quality: {} in {:.3f} s", pass, std::chrono::duration<double>(now - lap).count());
-    lap = now;
+    ctx.log().debug("quality: {} in {:.3f} s", pass, timer.lap_s());
     ctx.check_cancel();
     ctx.progress(kStage, fraction);
   };
@@ -83,7 +81,7 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
     report.normal_deviation = normal_deviation(forward, params);
     pass_done("deviation statistics", 0.95);
   }
-  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report.time_s = timer.elapsed_s();
   ctx.progress(kStage, 1.0);
   ctx.log().info("quality: {} faces, {} self-intersecting pairs, {:.3f} s", report.topology.faces,
                  report.topology.self_intersecting_pairs, report.time_s);
