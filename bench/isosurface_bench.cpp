@@ -7,6 +7,7 @@
 #include "io/mesh_io.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/extract/mesh_dexel.h"
 #include "pipeline/wrap.h"
 #include "tests/support/shapes.h"
 #include "tests/support/surface_checks.h"

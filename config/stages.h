@@ -7,7 +7,7 @@
 #include "pipeline/clean.h"
 #include "pipeline/decimate.h"
 #include "pipeline/features.h"
-#include "pipeline/isosurface_stage.h"
+#include "pipeline/isosurface.h"
 #include "pipeline/remesh.h"
 #include "pipeline/wrap.h"
 #include "pipeline/quality.h"

@@ -1,6 +1,7 @@
 // The CSG solid of a job (`input.csg`): a plain data tree of primitives and operations, read by
-// config/csg_parse.h and evaluated by pipeline/csg.h (exact tri-dexels, point membership,
-// measurement against the exact surface). Header-only on purpose: config/ links only the core.
+// config/csg_parse.h, extracted by the `isosurface` stage (isosurface.h) and evaluated by
+// pipeline/csg.h (bounds, point membership, measurement against the exact surface).
+// Header-only on purpose: config/ links only the core.
 //
 // Conventions (all lengths in input units, all angles in degrees):
 //   transform: p_parent = translate + R · (S ⊙ p_child), with S the per-axis scale (> 0) and

@@ -1,82 +1,51 @@
-// The `isosurface` extractor: Extended Marching Cubes (Kobbelt, Botsch, Schwanecke, Seidel 2001,
-// "Feature Sensitive Surface Extraction from Volume Data") on tri-dexel Hermite data (dexel.h).
-//
-// Vertex signs come from the dexels (majority of the three lines through a vertex, grid-boundary
-// vertices outside), every sign-change edge gets exactly one vertex (the dexel crossing in it, or
-// a synthesized midpoint when the axes disagree), every cell face is resolved by one rule shared
-// by both cells (asymptotic decider on the crossing positions), and each cell's patch is the set
-// of closed loops of its face segments: the output is always closed, manifold and consistently
-// oriented (outward). A loop whose crossing normals span a cone wider than feature_angle_deg is
-// replaced by a fan around a feature point (least-squares intersection of the tangent planes,
-// truncated-SVD pseudo-inverse, rank 2 = edge, rank 3 = corner); afterwards edges between two fans
-// are flipped so that neighbouring feature points are connected along the feature.
-// Only cells touched by crossings are visited (memory and time ∝ surface, not grid volume).
+// The `isosurface` stage: a solid (a CSG tree, csg_tree.h, whose surface crossings on the grid
+// lines are computed exactly; or a sampled volume, volume.h, whose trilinear interpolant is
+// linear along them) into a closed, manifold, outward-oriented mesh with sharp features: exact
+// tri-dexel Hermite data of the solid on a padded cubic grid, then Extended Marching Cubes
+// (Kobbelt et al. 2001), with the parameters every grid extraction shares (extraction.h).
 #pragma once
 
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
-#include "pipeline/dexel.h"
+#include "pipeline/csg_tree.h"
+#include "pipeline/extraction.h"
+#include "pipeline/volume.h"
 
 #include <cstddef>
+#include <memory>
 
 namespace meshprep {
 
-struct IsosurfaceParams {
-  // A loop of a cell is a feature loop when the angle between two of its crossing normals exceeds
-  // this, in degrees; 180 turns feature points off (plain Marching Cubes). Default 30, range (0, 180].
-  double feature_angle_deg = 30;
-  // A feature point is a corner when one of the loop's normals leaves the plane normal to the
-  // feature edge direction by more than this angle, in degrees. Default 30, range (0, 90].
-  double corner_angle_deg = 30;
-  // Singular values of the tangent-plane system below this fraction of the largest are dropped
-  // (the paper's 0.1 on unit normals: keeps the solve stable for two nearly parallel planes, so a
-  // corner of nearly coplanar faces falls back to an edge point). Default 0.1, range [0, 1).
-  double singular_value_threshold = 0.1;
-  // A feature fan with a face of doubled area below 1e-3 cell² or turned against the normals at
-  // its loop points is rejected (the loop keeps its plain triangulation).
-  // Feature points are clamped into their cell enlarged by this many cells on every side (the
-  // least-squares point of noisy normals can leave the cell and fold the fan). Default 0, range [0, 1].
-  double feature_clamp_margin = 0;
-  // Flip edges between fans so neighbouring feature points are connected. Default true.
-  bool flip_features = true;
-  // Crossings closer than this (grid units) to a grid vertex are moved to this distance, so the
-  // corner-clipping triangles of a surface passing near a vertex keep an area of at least
-  // ~clearance²/2 cell² and stay proper triangles when written as float (binary STL).
-  // Default 0.01 (moves a point by at most 1% of a cell), range [0, 0.1].
-  double vertex_clearance = 0.01;
-  // Cap on output faces; past it Error(ResourceLimit). Default 50'000'000, range >= 1.
-  std::size_t max_faces = 50'000'000;
-  // The producer guarantees the three axes agree at every vertex and every sign-change edge has
-  // its crossing (mesh_dexels does): vertex signs are then read off one line and the band needs
-  // no closure pass. Default false (majority of three lines, closure), as for any TriDexel.
-  bool consistent_dexels = false;
-  // Write "e:feature" on edges between feature points and "v:class" (Line / Corner) on feature
-  // points. Default true.
-  bool write_feature_properties = true;
+// The solid to extract: a CSG tree or a sampled volume (exactly one set).
+struct Solid {
+  std::shared_ptr<const CsgTree> csg;    // every mesh primitive's soup loaded
+  std::shared_ptr<const Volume> volume;
+  double iso = 0;                        // volume: the iso value
+  bool inside_above = true;              // volume: the solid is {f > iso} (else {f < iso})
 };
 
-struct IsosurfaceResult {
-  std::size_t band_cells = 0;        // cells visited (touched by a crossing, plus band closure)
-  std::size_t closure_cells = 0;     // of those, added because a neighbour's face had a sign change
-  std::size_t surface_cells = 0;     // cells with a sign change (a patch)
-  std::size_t loops = 0;             // patch components
-  std::size_t feature_loops = 0;     // loops replaced by a feature fan
-  std::size_t edge_points = 0;       // rank-2 feature points
-  std::size_t corner_points = 0;     // rank-3 feature points
-  std::size_t rejected_feature_points = 0;  // feature fans that would fold or degenerate (plain triangulation kept)
-  std::size_t center_points = 0;     // extra vertices for long non-feature loops
-  std::size_t synthesized_crossings = 0;  // sign-change edges without a crossing (axes disagreed)
-  std::size_t flips = 0;             // edge flips done between fans
-  std::size_t feature_edges = 0;     // edges marked e:feature
-  std::size_t faces = 0, vertices = 0;
-  bool closed = false;               // every edge has two faces
-  bool manifold = false;             // no edge with > 2 faces, faces walk each edge in opposite directions, single vertex fans
-  std::size_t memory_peak_bytes = 0; // estimate: band arrays + output arrays + the dexel
-  double time_band_s = 0, time_cells_s = 0, time_flip_s = 0, time_mesh_s = 0, time_s = 0;
+struct IsosurfaceStageParams : ExtractionParams {
+  // `resolution` defaults to 0 here: automatic, 64 cells for a CSG input and the volume's own
+  // sample spacing for a volume. Range 0 or [4, 2048].
+  IsosurfaceStageParams() { resolution = 0; }
 };
 
-// Extracts the surface of `dexels` into `out` (replaced). Throws Error(InvalidJob) on
-// out-of-range params, Error(ResourceLimit) past max_faces, Cancelled when ctx is cancelled.
-IsosurfaceResult extract_isosurface(const TriDexel& dexels, const IsosurfaceParams& params, Mesh& out, Context& ctx);
+// Names, units, ranges and docs of IsosurfaceStageParams' fields (extract/params.cpp).
+const ParamTable<IsosurfaceStageParams>& isosurface_stage_param_table();
+
+struct IsosurfaceStageResult {
+  Grid grid;
+  std::size_t crossings = 0;    // tri-dexel crossings (Hermite samples)
+  std::size_t dexel_bytes = 0;  // memory of the tri-dexels
+  double dexel_time_s = 0;
+  IsosurfaceResult surface;
+  double time_s = 0;
+};
+
+// Replaces `mesh` by the surface of `solid`. The grid's cubic cells cover the solid's bounding box
+// (the CSG tree's, or the volume's sample box) centred, padding_cells more on every side. Throws
+// Error(InvalidJob) on bad params or a solid with neither CSG nor volume, Error(InvalidInput) on
+// an invalid volume, Error(ResourceLimit) past the grid, crossing or face caps, Cancelled.
+IsosurfaceStageResult isosurface(Mesh& mesh, const IsosurfaceStageParams& params, const Solid& solid, Context& ctx);
 
 }  // namespace meshprep

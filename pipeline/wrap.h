@@ -1,20 +1,20 @@
 // The `wrap` stage: any triangle mesh, however dirty (holes, self-intersections, overlapping
 // parts, inner faces, flipped faces), becomes one closed, manifold, outward-oriented surface with
-// sharp features: tri-dexels of the mesh on a grid around it (mesh_dexels, made consistent by a
-// three-axis vote), then Extended Marching Cubes (isosurface.h).
+// sharp features: tri-dexels of the mesh on a grid around it (triangles projected onto the grid
+// lines, made consistent by a three-axis inside vote), then Extended Marching Cubes (Kobbelt et
+// al. 2001), with the parameters every grid extraction shares (extraction.h).
 #pragma once
 
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
-#include "pipeline/core/soup.h"
-#include "pipeline/dexel.h"
 #include "pipeline/extraction.h"
-#include "pipeline/isosurface.h"
 
+#include <array>
 #include <cstddef>
 
 namespace meshprep {
 
+// What the projection of the mesh onto the grid lines did (WrapResult::dexels).
 struct MeshDexelStats {
   std::size_t triangles = 0;          // triangles projected (degenerate ones skipped)
   std::size_t raw_hits = 0;           // triangle / grid line intersections
@@ -26,19 +26,6 @@ struct MeshDexelStats {
   std::size_t memory_peak_bytes = 0;  // estimate: raw hits + vote bitsets + output
   double time_s = 0;
 };
-
-// Tri-dexels of a triangle soup on `grid`: each triangle is projected along every axis onto the
-// grid lines it covers (exact edge tie rule: a line through a shared edge or vertex is counted by
-// exactly one triangle of a consistent fan), s from the barycentric coordinates, the unit face
-// normal. Inside rule per line: nonzero signed crossing count (the winding number along the
-// line; overlapping parts are unions, inverted parts count), then the majority of the three
-// lines through every grid vertex (holes and stray faces disturb only one axis locally), grid
-// boundary outside. Every line is rebuilt to one crossing per voted sign-change edge: the hit
-// that makes that transition on its own line (entering: the first, leaving: the last, so
-// overlapping parts unite), else a hit oriented that way, else any hit in the edge (normal
-// flipped), else the edge midpoint with the axis normal. Crossing tags are face regions.
-// Throws Error(InvalidInput) on indices out of range, Error(ResourceLimit) past the dexel cap.
-TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats* stats = nullptr);
 
 // Grid and extraction parameters: see ExtractionParams (resolution 128 by default).
 struct WrapParams : ExtractionParams {
@@ -59,9 +46,10 @@ struct WrapResult {
   double time_dexels_s = 0, time_s = 0;
 };
 
-// Replaces `mesh` by its wrap. The grid is make_grid's around the bbox, shifted by a fixed
-// irrational fraction of a cell per axis so flat faces at the bbox do not lie on grid planes. Throws Error(InvalidJob) on bad params, Error(InvalidInput) on an
-// empty mesh, Error(ResourceLimit) past the grid or face caps, Cancelled.
+// Replaces `mesh` by its wrap. The grid's cubic cells cover the bbox centred, padding_cells more
+// on every side, shifted by a fixed irrational fraction of a cell per axis so flat faces at the
+// bbox do not lie on grid planes. Throws Error(InvalidJob) on bad params, Error(InvalidInput) on
+// an empty mesh, Error(ResourceLimit) past the grid or face caps, Cancelled.
 WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx);
 // The same with a default Context (no log, progress, cancellation or reference; default_context.cpp).
 WrapResult wrap(Mesh& mesh, const WrapParams& params = {});

@@ -3,13 +3,9 @@
 #include "io/mesh_io.h"
 #include "io/volume_io.h"
 #include "pipeline/csg.h"
-#include "pipeline/dexel.h"
-#include "pipeline/isosurface.h"
 #include "service/sha256.h"
 
 #include "pipeline/core/timer.h"
-
-#include <chrono>
 
 namespace meshprep::service {
 
@@ -115,38 +111,6 @@ SolidInput load_solid(const config::JobSpec& spec, Context& ctx) {
   out.info["time_s"] = timer.elapsed_s();
   ctx.log().info("read {} input in {:.3f} s", out.info["kind"].get<std::string>(), out.info["time_s"].get<double>());
   return out;
-}
-
-IsosurfaceStageResult run_isosurface(const IsosurfaceStageParams& params, const SolidInput& solid, Mesh& mesh,
-                                     Context& ctx) {
-  const auto t0 = std::chrono::steady_clock::now();
-  IsosurfaceStageResult r;
-  TriDexel dexels;
-  // resolution 0 = automatic: 64 cells for CSG, the volume's own sample spacing for a volume.
-  GridParams gp = params.grid();
-  const bool automatic = params.resolution == 0 && params.voxel_size == 0;
-  if (solid.csg) {
-    if (automatic) gp.resolution = 64;
-    const auto [lo, hi] = csg_bounds(*solid.csg);
-    r.grid = make_grid(lo, hi, gp);
-    dexels = csg_dexels(*solid.csg, r.grid);
-  } else if (solid.volume) {
-    if (automatic) gp.voxel_size = volume_grid_params(*solid.volume).voxel_size;
-    const auto [lo, hi] = volume_bounds(*solid.volume);
-    r.grid = make_grid(lo, hi, gp);
-    dexels = volume_dexels(*solid.volume, solid.iso, r.grid, solid.inside_above);
-  } else {
-    throw Error(ExitCode::InvalidJob, "isosurface", "needs a CSG or volume input");
-  }
-  r.crossings = dexels.crossing_count();
-  r.dexel_bytes = dexels.memory_bytes();
-  r.dexel_time_s = seconds_since(t0);
-  ctx.log().info("isosurface: {} on a {}x{}x{} grid (cell {:g}): {} crossings in {:.3f} s", solid.csg ? "CSG" : "volume",
-                 r.grid.n[0] - 1, r.grid.n[1] - 1, r.grid.n[2] - 1, r.grid.h, r.crossings, r.dexel_time_s);
-  ctx.check_cancel();
-  r.surface = extract_isosurface(dexels, params.isosurface(), mesh, ctx);
-  r.time_s = seconds_since(t0);
-  return r;
 }
 
 }  // namespace meshprep::service

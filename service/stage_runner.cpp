@@ -3,6 +3,7 @@
 #include "pipeline/clean.h"
 #include "pipeline/decimate.h"
 #include "pipeline/features.h"
+#include "pipeline/isosurface.h"
 #include "pipeline/remesh.h"
 #include "pipeline/wrap.h"
 #include "service/report_json.h"
@@ -231,7 +232,7 @@ json run_stage(const config::StageSpec& stage, Mesh& mesh, Context& ctx, const S
                                [&](const WrapParams& p) { return to_json(wrap(mesh, p, ctx)); },
                                [&](const IsosurfaceStageParams& p) {
                                  if (!solid) throw Error(ExitCode::InvalidJob, stage.pointer, "'isosurface' needs a CSG or volume input");
-                                 return to_json(run_isosurface(p, *solid, mesh, ctx));
+                                 return to_json(isosurface(mesh, p, *solid, ctx));
                                }},
                     stage.params);
 }

@@ -6,6 +6,7 @@
 
 #include "pipeline/core/error.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/extract/csg_dexel.h"
 #include "tests/support/shapes.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // Extended Marching Cubes on exact analytic tri-dexels: closed manifold outward output, exact
 // box corners / edges / face normals with features, chamfers without, topology of spheres,
 // through holes, ambiguous configurations and random sign fields.
-#include "pipeline/isosurface.h"
+#include "pipeline/extract/emc.h"
 
 #include "pipeline/core/error.h"
 #include "tests/support/dexel_shapes.h"

@@ -18,7 +18,7 @@
 #include "io/formats.h"
 #include "io/volume_io.h"
 #include "pipeline/core/error.h"
-#include "pipeline/volume.h"
+#include "pipeline/extract/volume_dexel.h"
 
 namespace fs = std::filesystem;
 using namespace meshprep;

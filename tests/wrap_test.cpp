@@ -5,6 +5,7 @@
 #include "io/mesh_io.h"
 #include "pipeline/core/error.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/extract/mesh_dexel.h"
 #include "tests/support/shapes.h"
 #include "tests/support/surface_checks.h"
 

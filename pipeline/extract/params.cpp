@@ -1,6 +1,6 @@
 // The tables of the grid-extraction stages' Params (pipeline/core/params.h): the one
 // declaration of each parameter's JSON name, unit, range and doc.
-#include "pipeline/isosurface_stage.h"
+#include "pipeline/isosurface.h"
 #include "pipeline/wrap.h"
 
 namespace meshprep {

@@ -6,6 +6,8 @@
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/timer.h"
+#include "pipeline/extract/emc.h"
+#include "pipeline/extract/mesh_dexel.h"
 
 #include <algorithm>
 #include <limits>
@@ -56,7 +58,7 @@ TriangleSoup input_soup(const Mesh& mesh) {
 WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   const Timer timer;
   WrapResult res;
-  IsosurfaceParams ip = params.isosurface();
+  IsosurfaceParams ip = emc_params(params);
   ip.consistent_dexels = true;  // mesh_dexels rebuilds every line to the voted signs
 
   TriangleSoup soup = input_soup(mesh);
@@ -66,7 +68,7 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
   for (std::size_t v = 0; v < soup.vertex_count(); ++v)
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], soup.positions[3 * v + a]), hi[a] = std::max(hi[a], soup.positions[3 * v + a]);
-  Grid grid = make_grid(lo, hi, params.grid());
+  Grid grid = make_grid(lo, hi, grid_params(params));
   // make_grid puts the bbox faces of the longest axis on grid planes; flat faces there (a print
   // bed, a CAD block) would put crossings on grid vertices (clamped edge points, slivers). Shift
   // by fractions of a cell no dyadic or decimal coordinate hits (within the padding).

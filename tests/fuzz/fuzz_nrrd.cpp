@@ -11,7 +11,7 @@
 
 #include "io/volume_io.h"
 #include "pipeline/core/error.h"
-#include "pipeline/volume.h"
+#include "pipeline/extract/volume_dexel.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "pipeline/core/mesh.h"
-#include "pipeline/dexel.h"
+#include "pipeline/extract/dexel.h"
 
 #include <functional>
 #include <vector>

@@ -1,6 +1,7 @@
 // Compiling the CSG tree to flat arrays, boolean interval evaluation along grid lines, exact
 // tri-dexels and point membership.
 #include "pipeline/csg.h"
+#include "pipeline/extract/csg_dexel.h"
 
 #include "pipeline/core/error.h"
 #include "pipeline/extract/csg/detail.h"

@@ -1,4 +1,4 @@
-// Internal to pipeline/csg*.cpp: the CSG tree compiled into flat arrays (primitives with their
+// Internal to pipeline/extract/csg/: the CSG tree compiled into flat arrays (primitives with their
 // accumulated child-frame map and world box, a boolean operation tree over them), and the
 // per-primitive exact kernels (line intervals, membership, closest surface point).
 #pragma once

@@ -1,5 +1,5 @@
 // Exact kernels of the CSG primitives in their own frame: inside intervals along a line with
-// outward normals, and closest surface points. See pipeline/csg.h for the exactness notes.
+// outward normals, and closest surface points. See extract/csg_dexel.h for the exactness notes.
 #include "pipeline/extract/csg/detail.h"
 
 #include <algorithm>

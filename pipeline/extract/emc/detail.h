@@ -6,7 +6,7 @@
 #pragma once
 
 #include "pipeline/core/mesh.h"
-#include "pipeline/dexel.h"
+#include "pipeline/extract/dexel.h"
 
 #include <array>
 #include <cstdint>

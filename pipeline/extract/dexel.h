@@ -2,7 +2,7 @@
 // distances"): every grid line parallel to an axis carries the exact, sorted crossings of the
 // solid's surface along it, each with the unit outward normal there. Inside/outside of any grid
 // vertex and the intersection point and normal of any grid edge follow from it, so it is the
-// one input of the Extended Marching Cubes extractor (isosurface.h), whoever produced it: CSG
+// one input of the Extended Marching Cubes extractor (emc.h), whoever produced it: CSG
 // (exact ray/primitive intervals), a sampled volume (the trilinear interpolant is linear along
 // grid lines), or a triangle mesh (projection of each triangle onto the lines it covers).
 // Memory is proportional to the surface (crossings) plus one offset per grid line, never to the
@@ -11,6 +11,7 @@
 
 #include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/mesh.h"
+#include "pipeline/extraction.h"
 
 #include <array>
 #include <cstddef>
@@ -20,19 +21,6 @@
 #include <vector>
 
 namespace meshprep {
-
-// A regular grid of n[0] x n[1] x n[2] vertices (n-1 cells per axis) with spacing h.
-struct Grid {
-  Vec3 origin{0, 0, 0};        // position of vertex (0, 0, 0)
-  double h = 1;                // cell size (cubic cells)
-  std::array<int, 3> n{0, 0, 0};  // vertices per axis
-
-  Vec3 vertex(int i, int j, int k) const { return origin + h * Vec3(i, j, k); }
-  std::size_t cell_count() const {
-    return n[0] < 2 || n[1] < 2 || n[2] < 2 ? 0
-                                            : std::size_t(n[0] - 1) * std::size_t(n[1] - 1) * std::size_t(n[2] - 1);
-  }
-};
 
 // Sizing of a grid around a bounding box.
 struct GridParams {
@@ -52,6 +40,16 @@ struct GridParams {
 // side. Throws Error(InvalidJob) on bad params or an empty/non-finite box, Error(ResourceLimit)
 // when an axis would need more than max_resolution cells.
 Grid make_grid(const Vec3& lo, const Vec3& hi, const GridParams& params);
+
+// The grid sizing of a stage's extraction parameters.
+inline GridParams grid_params(const ExtractionParams& p) {
+  GridParams g;
+  g.resolution = p.resolution;
+  g.voxel_size = p.voxel_size;
+  g.padding_cells = p.padding_cells;
+  g.max_resolution = p.max_resolution;
+  return g;
+}
 
 // One surface crossing on a grid line.
 struct Crossing {
