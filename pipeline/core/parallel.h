@@ -1,8 +1,10 @@
 // The one parallel helper (as manifold's parallel.h): serial below a size threshold, TBB above.
-// Hot loops over flat arrays go through here so grain size and the serial cut-off live in one place.
+// Hot loops over flat arrays go through here so grain size and the serial cut-off live in one place;
+// no other file of pipeline/ or io/ includes TBB.
 #pragma once
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
@@ -40,5 +42,34 @@ T parallel_reduce_range(std::size_t n, T identity, Chunk&& chunk, Join&& join, s
       [&](const tbb::blocked_range<std::size_t>& r, T acc) { return join(acc, chunk(r.begin(), r.end())); },
       join);
 }
+
+// fn(i) for every i in [0, n), where each i is a large piece of work (a slab, a grid row, a
+// chunk of a thousand cells): no serial cut-off, and TBB may run every index as its own task
+// (grain 1, its default partitioner).
+template <class Index, class Fn>
+void parallel_for_each_task(Index n, Fn&& fn) {
+  tbb::parallel_for(Index(0), n, fn);
+}
+
+// Scratch per worker thread (tbb::enumerable_thread_specific): local() is the calling thread's
+// T, default-constructed on its first call and reused by every later chunk that thread runs.
+// for_each visits the instances made so far, in no particular order: combine them with an
+// order-independent operation (sums, or sort afterwards).
+template <class T>
+class PerThread {
+ public:
+  T& local() { return slots_.local(); }
+  template <class Fn>
+  void for_each(Fn&& fn) {
+    for (T& t : slots_) fn(t);
+  }
+  template <class Fn>
+  void for_each(Fn&& fn) const {
+    for (const T& t : slots_) fn(t);
+  }
+
+ private:
+  tbb::enumerable_thread_specific<T> slots_;
+};
 
 }  // namespace meshprep

@@ -27,8 +27,6 @@
 #include "pipeline/core/parallel.h"
 #include "pipeline/decimate/detail.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -207,7 +205,7 @@ std::size_t run_pass(State& s, const std::vector<Candidate>& cand, const Ranking
     for (std::thread& t : threads) t.join();
   }
 #else
-  tbb::parallel_for(0, kSlabs, slab);
+  parallel_for_each_task(kSlabs, slab);
 #endif
   for (int g = 0; g < kSlabs; ++g) {
     removed += tally[g].faces_removed;

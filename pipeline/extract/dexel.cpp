@@ -1,8 +1,7 @@
-#include "pipeline/extract/dexel.h"
+#include "pipeline/dexel.h"
 
 #include "pipeline/core/error.h"
-
-#include <tbb/parallel_for.h>
+#include "pipeline/core/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -80,7 +79,7 @@ void TriDexel::build_axis(int a, const FillFn& fill, std::size_t max_crossings) 
   off.assign(line_count(a) + 1, 0);
   // One buffer per ic slab, concatenated afterwards in order.
   std::vector<std::vector<Crossing>> slabs(static_cast<std::size_t>(std::max(nc, 0)));
-  tbb::parallel_for(0, nc, [&](int ic) {
+  parallel_for_each_task(nc, [&](int ic) {
     auto& out = slabs[ic];
     for (int ib = 0; ib < nb; ++ib) {
       fill(ib, ic, out);
@@ -98,7 +97,7 @@ void TriDexel::build_axis(int a, const FillFn& fill, std::size_t max_crossings) 
   crossings_[a] = make_buffer<Crossing>(total);
   count_[a] = total;
   Crossing* cr = crossings_[a].get();
-  tbb::parallel_for(0, nc, [&](int ic) {
+  parallel_for_each_task(nc, [&](int ic) {
     std::copy(slabs[ic].begin(), slabs[ic].end(), cr + first[ic]);
     for (int ib = 0; ib < nb; ++ib) off[line_index(a, ib, ic) + 1] += first[ic];
     std::vector<Crossing>().swap(slabs[ic]);

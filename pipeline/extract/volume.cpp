@@ -5,12 +5,10 @@
 // vertices take their value from one canonical trilinear evaluation, and a crossing that would
 // land exactly on a grid vertex is placed so TriDexel's "odd count of crossings before s" test
 // reproduces that vertex's sign on every axis.
-#include "pipeline/extract/volume_dexel.h"
+#include "pipeline/volume.h"
 
 #include "pipeline/core/error.h"
 #include "pipeline/core/parallel.h"
-
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -118,7 +116,7 @@ class VolumeDexels {
     line_extreme_[0].assign(std::size_t(ny) * nz, start);  // x lines: j + ny·k
     line_extreme_[1].assign(std::size_t(nz) * nx, start);  // y lines: k + nz·i
     line_extreme_[2].assign(std::size_t(nx) * ny, start);  // z lines: i + nx·j
-    tbb::parallel_for(0, nz, [&](int k) {
+    parallel_for_each_task(nz, [&](int k) {
       for (int j = 0; j < ny; ++j) {
         const float* row = v_.values.data() + v_.index(0, j, k);
         float& ex = line_extreme_[0][std::size_t(j) + std::size_t(ny) * k];
@@ -129,7 +127,7 @@ class VolumeDexels {
         }
       }
     });
-    tbb::parallel_for(0, ny, [&](int j) {
+    parallel_for_each_task(ny, [&](int j) {
       for (int k = 0; k < nz; ++k) {
         const float* row = v_.values.data() + v_.index(0, j, k);
         for (int i = 0; i < nx; ++i) {

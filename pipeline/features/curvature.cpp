@@ -19,8 +19,6 @@
 #include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/parallel.h"
 
-#include <tbb/enumerable_thread_specific.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -581,7 +579,7 @@ CurvatureField compute_curvature(const Mesh& mesh, const std::vector<Vec3>& face
   const Inputs in{rg, &mesh.point(VertexHandle(0)), face_normals, face_areas, std::clamp(rings, 1, 4), nv};
   // Scratch per worker thread, reused across chunks (constructing it per chunk cost as much as a
   // hundred vertex fits).
-  tbb::enumerable_thread_specific<Workspace> scratch;
+  PerThread<Workspace> scratch;
   parallel_for_range(nv, [&](std::size_t b, std::size_t e) {
     Workspace& ws = scratch.local();
     for (std::size_t i = b; i < e; ++i) {
