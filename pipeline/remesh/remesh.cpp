@@ -7,12 +7,12 @@
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/core/timer.h"
 #include "pipeline/curvature.h"
 #include "pipeline/features.h"
 #include "pipeline/remesh/detail.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -22,10 +22,6 @@ namespace meshprep {
 using namespace remesh_detail;
 
 namespace {
-
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // Sizes of L(b) <= L(a) + (g − 1)|ab| over the edges, relaxed until nothing changes.
 void grade_sizes(State& s) {
@@ -201,46 +197,27 @@ double max_distance(const Mesh& m, const ReferenceSurface& ref, const ReferenceW
   return std::max(dv, df);
 }
 
-}  // namespace
-
-RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
-  const double t0 = now_s();
-  check_params(remesh_param_table(), params, "remesh");
-  RemeshResult r;
-  r.faces_in = mesh.n_faces();
-  r.vertices_in = mesh.n_vertices();
-  if (mesh.n_faces() == 0) {
-    r.time_s = now_s() - t0;
-    return r;
-  }
-  for (auto f : mesh.faces())
-    if (mesh.valence(f) != 3) throw Error(ExitCode::InvalidInput, "remesh", "face " + std::to_string(f.idx()) + " is not a triangle");
-  ctx.check_cancel();
-  mesh.garbage_collection();
-  region_property(mesh);
-  const double diag = bbox_diagonal(mesh);
-  const double L = resolve_length(params.target_edge_length, params.target_edge_length_rel, diag);
-  r.target_edge_length = L;
-
-  // Reference for the distance measure (ctx's, else the input) and for projection.
-  std::shared_ptr<const ReferenceSurface> measure = ctx.reference_ptr();
-  if (!measure) measure = std::make_shared<const ReferenceSurface>(mesh);
-  std::shared_ptr<const ReferenceSurface> projection = measure;
-  bool hints_are_indices = !ctx.reference_ptr();
-
-  State s(mesh, params);
-  s.result = &r;
-  const double t_rec = now_s();
+// Chamfered (aliased) sharp edges recovered when asked: the recovered mesh is then the shape to
+// keep, so it becomes the projection reference (hints are its face indices) and its features are
+// re-detected. Returns the recovered corner points.
+std::vector<VertexHandle> recover_sharp_edges(Mesh& mesh, const RemeshParams& params, RemeshResult& r,
+                                              std::shared_ptr<const ReferenceSurface>& projection, bool& hints_are_indices) {
   std::vector<VertexHandle> recovered_corners;
   if (params.recover_features && recover_features(mesh, params, r, recovered_corners) > 0) {
-    // The recovered mesh is the shape to keep: project to it, and re-detect its features.
     projection = std::make_shared<const ReferenceSurface>(mesh);
     hints_are_indices = true;
     OpenMesh::EPropHandleT<bool> ef;
     if (mesh.get_property_handle(ef, kEdgeFeature)) mesh.remove_property(ef);
   }
-  r.recover_time_s = now_s() - t_rec;
-  ctx.check_cancel();
+  return recovered_corners;
+}
+
+// Features from the mesh's properties, else detected by the features stage's detector; vertex
+// classes (recovered corner points stay corners, whatever lines the re-detection found) and
+// regions into `s`. Returns the handles, for the curvature properties removed at the end.
+FeatureHandles setup_features(State& s, const std::vector<VertexHandle>& recovered_corners, RemeshResult& r, Context& ctx) {
+  Mesh& mesh = s.mesh;
+  const RemeshParams& params = s.params;
   FeatureHandles fh = find_feature_properties(mesh);
   r.features_from_property = fh.edge_feature.is_valid();
   if (!fh.edge_feature.is_valid()) {
@@ -264,17 +241,17 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     mesh.add_property(s.vclass, kVertexClass);
     classify_vertices(s, params.corner_angle_deg);
   }
-  // Recovered corner points stay where the planes meet, whatever lines the re-detection found.
   for (const VertexHandle v : recovered_corners) mesh.property(s.vclass, v) = std::uint8_t(VertexClass::Corner);
   s.region = region_property(mesh);
   for (auto e : mesh.edges()) r.feature_edges_in += s.is_feature(e);
-  mesh.add_property(s.size);
-  mesh.add_property(s.hint_face);
-  mesh.add_property(s.hint_segment);
-  s.ref = projection.get();
-  s.walk.build(*s.ref);
+  return fh;
+}
 
-  // Sizes.
+// Per-vertex sizes: uniform L, or curvature-adaptive; capped by the feature lines' lengths (never
+// under the floor); graded. Returns the floor, min(L, min_edge_length).
+double set_sizes(State& s, double L, double diag, RemeshResult& r) {
+  Mesh& mesh = s.mesh;
+  const RemeshParams& params = s.params;
   if (params.adaptive) {
     const double lmin = resolve_length(params.min_edge_length, params.min_edge_length_rel, diag);
     const double lmax_set = resolve_length(params.max_edge_length, params.max_edge_length_rel, diag);
@@ -297,82 +274,127 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
     r.min_size = std::min(r.min_size, mesh.property(s.size, v));
     r.max_size = std::max(r.max_size, mesh.property(s.size, v));
   }
-  // Projection hints: an incident face when the projection reference is this mesh, else a query.
-  {
-    Mesh& m = mesh;
-    parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
-      const VertexHandle v(static_cast<int>(i));
-      std::uint32_t hint = ~0u;
-      if (hints_are_indices) {
-        for (auto f : m.vf_range(v)) { hint = std::uint32_t(f.idx()); break; }
-      } else {
-        const ClosestPoint cp = s.ref->closest_point(m.point(v));
-        if (cp.found) hint = cp.face;
-      }
-      m.property(s.hint_face, v) = hint;
-    });
-  }
-  build_segments(s);
-  r.setup_time_s = now_s() - t0 - r.recover_time_s;
+  return floor_size;
+}
 
-  std::size_t deleted_vertices = 0;
+// Projection hints: an incident face when the projection reference is this mesh, else a query.
+void set_projection_hints(State& s, bool hints_are_indices) {
+  Mesh& m = s.mesh;
+  parallel_for_each_index(m.n_vertices(), [&](std::size_t i) {
+    const VertexHandle v(static_cast<int>(i));
+    std::uint32_t hint = ~0u;
+    if (hints_are_indices) {
+      for (auto f : m.vf_range(v)) { hint = std::uint32_t(f.idx()); break; }
+    } else {
+      const ClosestPoint cp = s.ref->closest_point(m.point(v));
+      if (cp.found) hint = cp.face;
+    }
+    m.property(s.hint_face, v) = hint;
+  });
+}
+
+// The Botsch-Kobbelt rounds on the set-up state, read as pmp's uniform_remeshing: split long
+// edges, collapse short ones, flip toward valence 6, relax and project; then the final polish.
+// Each phase's time is added to the result.
+class Rounds {
+ public:
+  Rounds(State& s, const std::vector<VertexHandle>& recovered_corners, double floor_size)
+      : s_(s), m_(s.mesh), p_(s.params), r_(*s.result), recovered_corners_(recovered_corners), floor_size_(floor_size) {}
+
   // A needle tessellation (CAD strips of long slivers side by side, closer than L) would be
   // split into many times the target's vertices, most collapsed again: its short edges go first,
   // where a new edge may be long when the edge it replaces already was (wheel part: 34k edges
   // split to 1M before, 4.6 -> 1.6 s, same quality).
-  if (split_excess(s) > 2.0) {
-    const double t = now_s();
-    const std::size_t collapsed = collapse_short_edges(s, 0.8, true);
-    r.collapses += collapsed;
-    deleted_vertices += collapsed;
-    r.collapse_time_s += now_s() - t;
-  }
-  for (int it = 0; it < params.iterations; ++it) {
-    ctx.check_cancel();
-    double t = now_s();
-    r.splits += split_long_edges(s);
-    // After the splits, as they cut the strips' long CAD edges to size.
-    const StripResult strips = resolve_narrow_strips(s, params.feature_gap_ratio, params.corner_angle_deg, floor_size);
-    r.released_feature_edges += strips.released_edges;
-    r.strip_sized_vertices += strips.capped_vertices;
-    if (strips.released_edges > 0)
-      for (const VertexHandle v : recovered_corners) mesh.property(s.vclass, v) = std::uint8_t(VertexClass::Corner);
-    if (strips.capped_vertices > 0) grade_sizes(s);
-    r.split_time_s += now_s() - t;
-    t = now_s();
-    const std::size_t collapsed = collapse_short_edges(s);
-    r.collapses += collapsed;
-    const std::size_t merged = merge_close_fixed_vertices(s, params.feature_gap_ratio, params.corner_angle_deg);
-    r.merged_fixed_vertices += merged;
-    // Every phase skips deleted elements; compacting costs a pass over all elements and their
-    // properties, worth it only when many went (the first rounds), and once at the end.
-    deleted_vertices += collapsed + merged;
-    if (deleted_vertices > mesh.n_vertices() / 50) {
-      mesh.garbage_collection();
-      deleted_vertices = 0;
+  void collapse_needles() {
+    if (split_excess(s_) > 2.0) {
+      const Timer t;
+      const std::size_t collapsed = collapse_short_edges(s_, 0.8, true);
+      r_.collapses += collapsed;
+      deleted_vertices_ += collapsed;
+      r_.collapse_time_s += t.elapsed_s();
     }
-    r.collapse_time_s += now_s() - t;
-    t = now_s();
-    r.flips += flip_to_valence(s);
-    r.flips += flip_slivers(s);
-    r.flip_time_s += now_s() - t;
-    t = now_s();
-    r.relax_reverted += relax_and_project(s);
-    r.relax_time_s += now_s() - t;
-    r.iterations = it + 1;
-    ctx.progress("remesh", double(it + 1) / params.iterations);
   }
 
-  if (deleted_vertices > 0) mesh.garbage_collection();
-  {
-    const double t = now_s();
-    if (params.polish_angle_deg > 0) r.polish_operations = polish_angles(s, params.polish_angle_deg, 5);
-    r.polish_time_s = now_s() - t;
+  void run(Context& ctx) {
+    for (int it = 0; it < p_.iterations; ++it) {
+      ctx.check_cancel();
+      split();
+      collapse();
+      flip();
+      relax();
+      r_.iterations = it + 1;
+      ctx.progress("remesh", double(it + 1) / p_.iterations);
+    }
+    if (deleted_vertices_ > 0) m_.garbage_collection();
   }
+
+  void polish() {
+    const Timer t;
+    if (p_.polish_angle_deg > 0) r_.polish_operations = polish_angles(s_, p_.polish_angle_deg, 5);
+    r_.polish_time_s = t.elapsed_s();
+  }
+
+ private:
+  void split() {
+    const Timer t;
+    r_.splits += split_long_edges(s_);
+    // After the splits, as they cut the strips' long CAD edges to size.
+    const StripResult strips = resolve_narrow_strips(s_, p_.feature_gap_ratio, p_.corner_angle_deg, floor_size_);
+    r_.released_feature_edges += strips.released_edges;
+    r_.strip_sized_vertices += strips.capped_vertices;
+    if (strips.released_edges > 0)
+      for (const VertexHandle v : recovered_corners_) m_.property(s_.vclass, v) = std::uint8_t(VertexClass::Corner);
+    if (strips.capped_vertices > 0) grade_sizes(s_);
+    r_.split_time_s += t.elapsed_s();
+  }
+
+  void collapse() {
+    const Timer t;
+    const std::size_t collapsed = collapse_short_edges(s_);
+    r_.collapses += collapsed;
+    const std::size_t merged = merge_close_fixed_vertices(s_, p_.feature_gap_ratio, p_.corner_angle_deg);
+    r_.merged_fixed_vertices += merged;
+    // Every phase skips deleted elements; compacting costs a pass over all elements and their
+    // properties, worth it only when many went (the first rounds), and once at the end.
+    deleted_vertices_ += collapsed + merged;
+    if (deleted_vertices_ > m_.n_vertices() / 50) {
+      m_.garbage_collection();
+      deleted_vertices_ = 0;
+    }
+    r_.collapse_time_s += t.elapsed_s();
+  }
+
+  void flip() {
+    const Timer t;
+    r_.flips += flip_to_valence(s_);
+    r_.flips += flip_slivers(s_);
+    r_.flip_time_s += t.elapsed_s();
+  }
+
+  void relax() {
+    const Timer t;
+    r_.relax_reverted += relax_and_project(s_);
+    r_.relax_time_s += t.elapsed_s();
+  }
+
+  State& s_;
+  Mesh& m_;
+  const RemeshParams& p_;
+  RemeshResult& r_;
+  const std::vector<VertexHandle>& recovered_corners_;
+  const double floor_size_;
+  std::size_t deleted_vertices_ = 0;
+};
+
+// The achieved numbers (the distance with the projection's walk when it is over the measure's
+// reference), and the mesh without the rounds' and the curvature properties.
+void finish(State& s, FeatureHandles& fh, const ReferenceSurface& measure, bool measure_is_projection,
+            RemeshResult& r) {
+  Mesh& mesh = s.mesh;
   mesh_stats(s, r);
   r.faces_out = mesh.n_faces();
   r.vertices_out = mesh.n_vertices();
-  r.max_distance = max_distance(mesh, *measure, measure == projection ? &s.walk : nullptr, s.hint_face);
+  r.max_distance = max_distance(mesh, measure, measure_is_projection ? &s.walk : nullptr, s.hint_face);
   mesh.remove_property(s.size);
   mesh.remove_property(s.hint_face);
   mesh.remove_property(s.hint_segment);
@@ -381,7 +403,58 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   if (fh.dmin.is_valid()) mesh.remove_property(fh.dmin);
   if (fh.dmax.is_valid()) mesh.remove_property(fh.dmax);
   mesh.update_face_normals();
-  r.time_s = now_s() - t0;
+}
+
+}  // namespace
+
+RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
+  const Timer timer;
+  check_params(remesh_param_table(), params, "remesh");
+  RemeshResult r;
+  r.faces_in = mesh.n_faces();
+  r.vertices_in = mesh.n_vertices();
+  if (mesh.n_faces() == 0) {
+    r.time_s = timer.elapsed_s();
+    return r;
+  }
+  for (auto f : mesh.faces())
+    if (mesh.valence(f) != 3) throw Error(ExitCode::InvalidInput, "remesh", "face " + std::to_string(f.idx()) + " is not a triangle");
+  ctx.check_cancel();
+  mesh.garbage_collection();
+  region_property(mesh);
+  const double diag = bbox_diagonal(mesh);
+  const double L = resolve_length(params.target_edge_length, params.target_edge_length_rel, diag);
+  r.target_edge_length = L;
+
+  // Reference for the distance measure (ctx's, else the input) and for projection.
+  std::shared_ptr<const ReferenceSurface> measure = ctx.reference_ptr();
+  if (!measure) measure = std::make_shared<const ReferenceSurface>(mesh);
+  std::shared_ptr<const ReferenceSurface> projection = measure;
+  bool hints_are_indices = !ctx.reference_ptr();
+
+  State s(mesh, params);
+  s.result = &r;
+  const Timer recover_timer;
+  const std::vector<VertexHandle> recovered_corners = recover_sharp_edges(mesh, params, r, projection, hints_are_indices);
+  r.recover_time_s = recover_timer.elapsed_s();
+  ctx.check_cancel();
+  FeatureHandles fh = setup_features(s, recovered_corners, r, ctx);
+  mesh.add_property(s.size);
+  mesh.add_property(s.hint_face);
+  mesh.add_property(s.hint_segment);
+  s.ref = projection.get();
+  s.walk.build(*s.ref);
+  const double floor_size = set_sizes(s, L, diag, r);
+  set_projection_hints(s, hints_are_indices);
+  build_segments(s);
+  r.setup_time_s = timer.elapsed_s() - r.recover_time_s;
+
+  Rounds rounds(s, recovered_corners, floor_size);
+  rounds.collapse_needles();
+  rounds.run(ctx);
+  rounds.polish();
+  finish(s, fh, *measure, measure == projection, r);
+  r.time_s = timer.elapsed_s();
   ctx.log().info("remesh: {} -> {} faces in {} iterations (L {:.4g}), {} splits, {} collapses, {} flips, min angle {:.2f} deg, "
                  "valence-6 {:.1f}%, max distance {:.3g}, {:.3f} s",
                  r.faces_in, r.faces_out, r.iterations, L, r.splits, r.collapses, r.flips, r.min_angle_deg,
