@@ -2,11 +2,12 @@
 
 #include "config/job_spec.h"
 #include "pipeline/core/version.h"
-#include "service/batch.h"
+#include "report/report_json.h"
+#include "service/batch/batch.h"
 #include "service/job_runner.h"
 #include "service/report_command.h"
-#include "service/serve.h"
-#include "service/submit.h"
+#include "service/serve/serve.h"
+#include "service/serve/submit.h"
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -189,7 +190,7 @@ int run_cli(int argc, char** argv) {
   }
   if (*batch) return batch_options.log_level = o.log_level, run_batch(batch_options, logger);
   if (*schema) {
-    print_json(o.schema == "job" ? config::job_schema() : report_schema());
+    print_json(o.schema == "job" ? config::job_schema() : report::report_schema());
     return 0;
   }
   return static_cast<int>(ExitCode::InvalidJob);

@@ -9,9 +9,10 @@
 #include "pipeline/csg.h"
 #include "pipeline/features.h"
 #include "pipeline/quality.h"
+#include "report/job_report.h"
+#include "report/report_html.h"
+#include "report/report_json.h"
 #include "service/mesh_loading.h"
-#include "service/report_html.h"
-#include "service/report_json.h"
 #include "service/sha256.h"
 #include "service/solid_input.h"
 #include "service/stage_runner.h"
@@ -61,27 +62,6 @@ class OutputSet {
   }
   std::vector<fs::path> written_;
 };
-
-json stage_entry(const std::string& type, double time_s, std::size_t faces_in, std::size_t faces_out, json details) {
-  return {{"type", type}, {"time_s", time_s}, {"faces_in", faces_in}, {"faces_out", faces_out},
-          {"details", std::move(details)}};
-}
-
-// Faces per region (CFD patch): a region that lost all its faces is visible here.
-json region_summary(const Mesh& mesh) {
-  const std::vector<std::string> names = region_names(mesh);
-  std::vector<std::size_t> faces(names.size(), 0);
-  for (auto f : mesh.faces()) {
-    const int r = face_region(mesh, f);
-    if (r < 0) continue;
-    if (static_cast<std::size_t>(r) >= faces.size()) faces.resize(r + 1, 0);
-    ++faces[r];
-  }
-  json out = json::array();
-  for (std::size_t i = 0; i < faces.size(); ++i)
-    out.push_back({{"id", i}, {"name", i < names.size() ? names[i] : "region" + std::to_string(i)}, {"faces", faces[i]}});
-  return out;
-}
 
 }  // namespace
 
@@ -153,7 +133,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
   const Timer job_timer;
   try {
     json& report = outcome.report;
-    report["schema"] = kReportSchema;
+    report["schema"] = report::kReportSchema;
     report["tool"] = {{"name", "meshprep"}, {"version", MESHPREP_VERSION}};
 
     Mesh mesh;
@@ -201,18 +181,18 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       json details = run_stage(stage, mesh, ctx, solid ? &*solid : nullptr);
       const double dt = stage_timer.elapsed_s();
       ctx.log().info("stage {} ({}): {} -> {} faces in {:.3f} s", stage.type, stage.pointer, faces_in, mesh.n_faces(), dt);
-      stages.push_back(stage_entry(stage.type, dt, faces_in, mesh.n_faces(), std::move(details)));
+      stages.push_back(report::stage_entry(stage.type, dt, faces_in, mesh.n_faces(), std::move(details)));
     }
     report["stages"] = stages;
     if (!reference) reference_from_mesh();
     ctx.set_reference(reference);
 
-    report["regions"] = region_summary(mesh);
+    report["regions"] = report::region_summary(mesh);
     const Timer quality_timer;
     const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx);
-    report.update(quality_to_json(quality));
+    report.update(report::quality_to_json(quality));
     if (solid && solid->csg) {  // against the exact analytic surface
-      report["exact_deviation"] = exact_deviation_to_json(measure_against_csg(mesh, *solid->csg));
+      report["exact_deviation"] = report::exact_deviation_to_json(measure_against_csg(mesh, *solid->csg));
     }
     ctx.log().info("quality report in {:.3f} s", quality_timer.elapsed_s());
 
@@ -234,7 +214,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
 
     outputs.mesh(mesh, spec.output);
     outputs.text(spec.output.report, report.dump(2) + "\n");
-    if (spec.output.html) outputs.text(*spec.output.html, render_report_html(report));
+    if (spec.output.html) outputs.text(*spec.output.html, report::render_report_html(report));
     if (spec.output.features) outputs.features(mesh, *spec.output.features);
     outcome.outputs = outputs.written();
   } catch (const std::exception& e) {

@@ -14,8 +14,6 @@
 
 namespace meshprep::service {
 
-inline constexpr const char* kReportSchema = "meshprep.report/1";
-
 struct GateResult {
   std::string name;
   std::string pointer;      // into the report

@@ -4,17 +4,16 @@
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/core/version.h"
 #include "pipeline/quality.h"
+#include "report/report_html.h"
+#include "report/report_json.h"
 #include "service/job_runner.h"
 #include "service/mesh_loading.h"
-#include "service/report_html.h"
-#include "service/report_json.h"
-#include "service/report_schema_data.h"
 
 namespace meshprep::service {
 
 nlohmann::json make_report(const ReportRequest& request, Context& ctx) {
   nlohmann::json report;
-  report["schema"] = kReportSchema;
+  report["schema"] = report::kReportSchema;
   report["tool"] = {{"name", "meshprep"}, {"version", MESHPREP_VERSION}};
   LoadedMesh input = load_mesh(request.mesh, ctx);
   report["input"] = input.info;
@@ -25,14 +24,12 @@ nlohmann::json make_report(const ReportRequest& request, Context& ctx) {
     report["reference"] = ref.info;
   }
   const QualityReport quality = compute_quality(input.mesh, QualityParams{}, reference.get(), ctx);
-  report.update(quality_to_json(quality));
+  report.update(report::quality_to_json(quality));
   // Render everything before writing anything, so a failure leaves no file behind.
-  const std::string html = request.html_out.empty() ? std::string() : render_report_html(report);
+  const std::string html = request.html_out.empty() ? std::string() : report::render_report_html(report);
   if (!request.json_out.empty()) io::write_file_atomic(request.json_out, report.dump(2) + "\n");
   if (!request.html_out.empty()) io::write_file_atomic(request.html_out, html);
   return report;
 }
-
-nlohmann::json report_schema() { return nlohmann::json::parse(kReportSchemaText); }
 
 }  // namespace meshprep::service

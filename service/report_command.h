@@ -19,7 +19,4 @@ struct ReportRequest {
 // Computes the report; writes json_out/html_out atomically when given. Throws meshprep::Error.
 nlohmann::json make_report(const ReportRequest& request, Context& ctx);
 
-// The JSON Schema of the report (config/report.schema.json, compiled in).
-nlohmann::json report_schema();
-
 }  // namespace meshprep::service

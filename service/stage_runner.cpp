@@ -6,7 +6,7 @@
 #include "pipeline/isosurface.h"
 #include "pipeline/remesh.h"
 #include "pipeline/wrap.h"
-#include "service/report_json.h"
+#include "report/report_json.h"
 
 namespace meshprep::service {
 

@@ -5,9 +5,9 @@
 // job once, same input + spec give byte-identical outputs, the dashboard shows every job.
 #include "io/mesh_io.h"
 #include "pipeline/core/error.h"
-#include "service/batch_plan.h"
-#include "service/batch_summary.h"
-#include "service/batch_worker.h"
+#include "service/batch/plan.h"
+#include "service/batch/summary.h"
+#include "service/batch/worker.h"
 #include "tests/support/process.h"
 #include "tests/support/shapes.h"
 

@@ -2,8 +2,8 @@
 // numbers, and the HTML page (inline SVG histograms, every report string escaped).
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/quality.h"
-#include "service/report_html.h"
-#include "service/report_json.h"
+#include "report/report_html.h"
+#include "report/report_json.h"
 #include "tests/support/shapes.h"
 
 #include <gtest/gtest.h>
@@ -22,7 +22,7 @@ json box_report(bool with_reference) {
   const Mesh mesh = test::to_mesh(test::box({0, 0, 0}, {1, 1, 1}, 2));
   const ReferenceSurface ref(mesh);
   Context ctx;
-  return service::quality_to_json(compute_quality(mesh, QualityParams{}, with_reference ? &ref : nullptr, ctx));
+  return report::quality_to_json(compute_quality(mesh, QualityParams{}, with_reference ? &ref : nullptr, ctx));
 }
 
 }  // namespace
@@ -55,11 +55,11 @@ TEST(ReportJson, NoReferenceAndNonFiniteBecomeNull) {
   const json j = box_report(false);
   EXPECT_TRUE(j["normal_deviation"].is_null());
   EXPECT_TRUE(j["distance"].is_null());
-  EXPECT_TRUE(service::finite_or_null(NAN).is_null());
-  EXPECT_TRUE(service::finite_or_null(INFINITY).is_null());
+  EXPECT_TRUE(report::finite_or_null(NAN).is_null());
+  EXPECT_TRUE(report::finite_or_null(INFINITY).is_null());
   // An open mesh has no volume; an empty one yields no NaN anywhere.
   Context ctx;
-  const json e = service::quality_to_json(compute_quality(Mesh(), QualityParams{}, nullptr, ctx));
+  const json e = report::quality_to_json(compute_quality(Mesh(), QualityParams{}, nullptr, ctx));
   EXPECT_TRUE(e["topology"]["volume"].is_null());
   EXPECT_EQ(e.dump().find("nan"), std::string::npos);
 }
@@ -74,7 +74,7 @@ TEST(ReportHtml, HistogramsAndEscaping) {
                                    {"details", {{"region", "<script>"}, {"<img src=x onerror=alert(1)>", 3}}}}});
   report["gates"] = json::array({{{"name", "closed"}, {"value", true}, {"limit", true}, {"passed", true}},
                                  {{"name", "min_angle_deg"}, {"value", 45}, {"limit", 50}, {"passed", false}}});
-  const std::string html = service::render_report_html(report);
+  const std::string html = report::render_report_html(report);
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("<img"), std::string::npos);
   EXPECT_NE(html.find("&lt;script&gt;"), std::string::npos);
@@ -87,7 +87,7 @@ TEST(ReportHtml, HistogramsAndEscaping) {
   EXPECT_NE(html.find("1 of 2 gates failed"), std::string::npos);
   EXPECT_NE(html.find("<td>clean</td>"), std::string::npos);
   // Missing sections are tolerated.
-  const std::string bare = service::render_report_html(json::object());
+  const std::string bare = report::render_report_html(json::object());
   EXPECT_NE(bare.find("</html>"), std::string::npos);
-  EXPECT_EQ(service::render_report_html(json("not an object")).find("<svg"), std::string::npos);
+  EXPECT_EQ(report::render_report_html(json("not an object")).find("<svg"), std::string::npos);
 }

@@ -2,7 +2,7 @@
 // to disk through AtomicFile, never held in memory), validates it, then moves the folder into
 // <state>/jobs/<id> inside the same SQLite transaction that queues it: a crash at any point
 // leaves either a queued job with all its files or nothing (startup sweeps the leftovers).
-#include "service/http_api.h"
+#include "service/serve/http_api.h"
 
 #include "io/atomic_file.h"
 

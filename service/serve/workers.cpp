@@ -1,4 +1,4 @@
-#include "service/serve_workers.h"
+#include "service/serve/workers.h"
 
 #include "service/job_runner.h"
 

@@ -7,8 +7,8 @@
 // what `meshprep batch` offers; run the service under a supervisor (systemd, Docker restart).
 #pragma once
 
-#include "service/queue.h"
-#include "service/serve_jobs.h"
+#include "service/serve/queue.h"
+#include "service/serve/jobs.h"
 
 #include <spdlog/spdlog.h>
 

@@ -1,12 +1,12 @@
-#include "service/submit.h"
+#include "service/serve/submit.h"
 
 #include "pipeline/csg_tree.h"
 
 #include "config/job_spec.h"
 #include "io/atomic_file.h"
-#include "service/http_auth.h"
+#include "service/serve/http_auth.h"
 #include "service/job_runner.h"
-#include "service/queue.h"
+#include "service/serve/queue.h"
 
 #include <httplib.h>
 

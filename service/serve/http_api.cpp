@@ -1,6 +1,6 @@
-#include "service/http_api.h"
+#include "service/serve/http_api.h"
 
-#include "service/http_auth.h"
+#include "service/serve/http_auth.h"
 
 #include <fstream>
 #include <optional>

@@ -2,10 +2,10 @@
 // body byte is read, the job routes, /healthz and /metrics.
 #pragma once
 
-#include "service/queue.h"
-#include "service/serve.h"
-#include "service/serve_jobs.h"
-#include "service/serve_workers.h"
+#include "service/serve/queue.h"
+#include "service/serve/serve.h"
+#include "service/serve/jobs.h"
+#include "service/serve/workers.h"
 
 #include <httplib.h>
 #include <spdlog/spdlog.h>

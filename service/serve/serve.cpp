@@ -1,7 +1,7 @@
-#include "service/serve.h"
+#include "service/serve/serve.h"
 
-#include "service/http_api.h"
-#include "service/http_auth.h"
+#include "service/serve/http_api.h"
+#include "service/serve/http_auth.h"
 #include "service/job_runner.h"
 
 #include <fcntl.h>

@@ -1,7 +1,7 @@
 // HTML rendering of the report: tables of the scalar values and inline SVG bar charts of the
 // histograms (normal jump, normal deviation, triangle angles, valence). Pure string building;
 // all report strings pass through html_escape, numbers through one formatter.
-#include "service/report_html.h"
+#include "report/report_html.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace meshprep::service {
+namespace meshprep::report {
 
 using nlohmann::json;
 
@@ -262,4 +262,4 @@ std::string render_report_html(const json& report) {
          std::string(kStyle) + "</style></head><body>" + body + "</body></html>\n";
 }
 
-}  // namespace meshprep::service
+}  // namespace meshprep::report

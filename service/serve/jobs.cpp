@@ -1,4 +1,4 @@
-#include "service/serve_jobs.h"
+#include "service/serve/jobs.h"
 
 #include "pipeline/csg_tree.h"
 

@@ -1,6 +1,6 @@
 // Batch summary rows: JSON Lines (the machine format, also the record merged across shards and
 // compared across nights) and CSV (for spreadsheets), and the night-to-night comparison.
-#include "service/batch_summary.h"
+#include "service/batch/summary.h"
 
 #include "pipeline/core/error.h"
 

@@ -1,8 +1,8 @@
 // The `batch` subcommand's options (parsed apart from running, like the other subcommands).
-#include "service/batch.h"
+#include "service/batch/batch.h"
 
 #include "pipeline/core/error.h"
-#include "service/batch_plan.h"
+#include "service/batch/plan.h"
 
 #include <CLI/CLI.hpp>
 

@@ -1,10 +1,12 @@
 // QualityReport → JSON. Key names follow the report schema; units are in the names.
-#include "service/report_json.h"
+#include "report/report_json.h"
+
+#include "report/report_schema_data.h"
 
 #include <cmath>
 #include <string>
 
-namespace meshprep::service {
+namespace meshprep::report {
 
 using nlohmann::json;
 
@@ -164,4 +166,6 @@ json exact_deviation_to_json(const CsgDeviation& d) {
           {"exact", d.exact}};
 }
 
-}  // namespace meshprep::service
+nlohmann::json report_schema() { return nlohmann::json::parse(kReportSchemaText); }
+
+}  // namespace meshprep::report

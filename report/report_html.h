@@ -8,11 +8,11 @@
 #include <string>
 #include <string_view>
 
-namespace meshprep::service {
+namespace meshprep::report {
 
 std::string render_report_html(const nlohmann::json& report);
 
 // &, <, >, ", ' escaped for use in HTML text and attribute values.
 std::string html_escape(std::string_view text);
 
-}  // namespace meshprep::service
+}  // namespace meshprep::report

@@ -2,8 +2,8 @@
 // lines of inline script to sort the table) that an engineer opens in the morning: what failed,
 // which bodies got worse than last night, and how the metrics spread across the dataset. The
 // table is rendered in HTML, so the page shows every job even with scripts off.
-#include "service/batch_summary.h"
-#include "service/report_html.h"
+#include "report/report_html.h"
+#include "service/batch/summary.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +11,8 @@
 #include <map>
 
 namespace meshprep::service::batch {
+
+using report::html_escape;
 
 namespace {
 

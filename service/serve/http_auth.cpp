@@ -1,4 +1,4 @@
-#include "service/http_auth.h"
+#include "service/serve/http_auth.h"
 
 #include "pipeline/core/error.h"
 #include "service/sha256.h"

@@ -1,7 +1,7 @@
 // Batch planning: every job source becomes a self-contained spec (input and reference paths made
 // absolute against the folder the spec came from, so the spec can be written anywhere), named
 // stably, sorted by name. Shards hash the name, so adding a body never moves the others.
-#include "service/batch_plan.h"
+#include "service/batch/plan.h"
 
 #include "service/job_runner.h"
 

@@ -2,14 +2,14 @@
 // (same resume key) or run it in a child process → record result.json atomically → summary,
 // CSV and dashboard. One thread polls the children; crash-safety comes from result.json being
 // written last and atomically: a job without one is simply run again.
-#include "service/batch.h"
+#include "service/batch/batch.h"
 
 #include "config/job_spec.h"
 #include "io/atomic_file.h"
 #include "pipeline/core/version.h"
-#include "service/batch_plan.h"
-#include "service/batch_summary.h"
-#include "service/batch_worker.h"
+#include "service/batch/plan.h"
+#include "service/batch/summary.h"
+#include "service/batch/worker.h"
 #include "service/sha256.h"
 #include "service/solid_input.h"
 

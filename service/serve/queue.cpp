@@ -1,4 +1,4 @@
-#include "service/queue.h"
+#include "service/serve/queue.h"
 
 #include "pipeline/core/error.h"
 

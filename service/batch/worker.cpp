@@ -2,7 +2,7 @@
 // anything it spawns), RLIMIT_AS (allocation fails with ENOMEM → std::bad_alloc → exit 5 through
 // the job runner) and PR_SET_PDEATHSIG (a killed batch leaves no orphan writing into a job
 // folder that the rerun is about to clear). Only async-signal-safe calls run between fork and exec.
-#include "service/batch_worker.h"
+#include "service/batch/worker.h"
 
 #include "pipeline/core/error.h"
 
