@@ -2,7 +2,7 @@
 // (clean_param_table(), ...); reading, checking and the schema all go through that table.
 #include "config/stages.h"
 
-#include "config/param_table.h"
+#include "config/detail/param_table.h"
 
 #include <limits>
 

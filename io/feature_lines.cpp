@@ -4,7 +4,7 @@
 #include "io/feature_lines.h"
 
 #include "io/atomic_file.h"
-#include "io/formats.h"
+#include "io/detail/formats.h"
 #include "pipeline/core/error.h"
 
 #include <algorithm>

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <string>
 
-#include "io/formats.h"
+#include "io/detail/formats.h"
 
 namespace meshprep::io {
 

@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "io/atomic_file.h"
-#include "io/formats.h"
+#include "io/detail/formats.h"
 
 namespace meshprep::io {
 

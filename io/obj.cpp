@@ -3,8 +3,8 @@
 // coordinates, normals, materials, smoothing groups, lines and points are ignored.
 #include <string>
 
-#include "io/formats.h"
-#include "io/text_scanner.h"
+#include "io/detail/formats.h"
+#include "io/detail/text_scanner.h"
 
 namespace meshprep::io {
 

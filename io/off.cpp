@@ -3,8 +3,8 @@
 // colours are skipped; polygons are triangulated. No regions.
 #include <string>
 
-#include "io/formats.h"
-#include "io/text_scanner.h"
+#include "io/detail/formats.h"
+#include "io/detail/text_scanner.h"
 
 namespace meshprep::io {
 

@@ -9,9 +9,9 @@
 #include <cstring>
 #include <unordered_map>
 
-#include "io/formats.h"
-#include "io/ply_body.h"
-#include "io/text_scanner.h"
+#include "io/detail/formats.h"
+#include "io/detail/ply_body.h"
+#include "io/detail/text_scanner.h"
 
 namespace meshprep::io {
 

@@ -3,7 +3,7 @@
 // (self-intersecting or degenerate) falls back to the fan so no face is lost.
 #include <cmath>
 
-#include "io/formats.h"
+#include "io/detail/formats.h"
 
 namespace meshprep::io {
 

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "io/formats.h"
-#include "io/text_scanner.h"
+#include "io/detail/formats.h"
+#include "io/detail/text_scanner.h"
 
 namespace meshprep::io {
 

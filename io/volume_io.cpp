@@ -11,7 +11,7 @@
 #include <cstring>
 #include <memory>
 
-#include "io/volume_detail.h"
+#include "io/detail/volume.h"
 
 namespace meshprep::io {
 

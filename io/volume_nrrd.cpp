@@ -9,8 +9,8 @@
 #include <cctype>
 #include <cmath>
 
-#include "io/formats.h"
-#include "io/volume_detail.h"
+#include "io/detail/formats.h"
+#include "io/detail/volume.h"
 
 namespace meshprep::io::volume_detail {
 

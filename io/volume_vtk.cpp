@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cctype>
 
-#include "io/volume_detail.h"
+#include "io/detail/volume.h"
 
 namespace meshprep::io::volume_detail {
 

@@ -12,7 +12,7 @@
 #include <set>
 
 #include "io/atomic_file.h"
-#include "io/formats.h"
+#include "io/detail/formats.h"
 #include "io/mesh_io.h"
 #include "pipeline/core/error.h"
 #include "tests/support/shapes.h"

@@ -15,7 +15,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "io/formats.h"
+#include "io/detail/formats.h"
 #include "io/volume_io.h"
 #include "pipeline/core/error.h"
 #include "pipeline/extract/volume_dexel.h"

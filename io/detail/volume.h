@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "io/text_scanner.h"
+#include "io/detail/text_scanner.h"
 #include "io/volume_io.h"
 #include "pipeline/core/error.h"
 

@@ -11,8 +11,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "io/formats.h"
-#include "io/text_scanner.h"
+#include "io/detail/formats.h"
+#include "io/detail/text_scanner.h"
 
 namespace meshprep::io::ply {
 
