@@ -1,4 +1,4 @@
-#include "pipeline/dexel.h"
+#include "pipeline/extract/dexel.h"
 
 #include "pipeline/core/error.h"
 #include "pipeline/core/parallel.h"

@@ -1,8 +1,8 @@
-// Extended Marching Cubes driver (isosurface.h): the band of cells near the surface, two passes
+// Extended Marching Cubes driver (emc.h): the band of cells near the surface, two passes
 // over it (count, then emit with global vertex ids), the feature flips and the output mesh.
 // Cells are keyed in 8³ blocks, so a sorted band is spatially coherent and neighbour lookups
 // stay inside a short block range.
-#include "pipeline/isosurface.h"
+#include "pipeline/extract/emc.h"
 
 #include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/mesh_build.h"

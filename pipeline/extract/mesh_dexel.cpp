@@ -1,11 +1,11 @@
-// Triangle mesh -> tri-dexels (wrap.h): projection of every triangle onto the grid lines it
+// Triangle mesh -> tri-dexels (mesh_dexel.h): projection of every triangle onto the grid lines it
 // covers, a winding-number inside rule per line, a three-axis vote per grid vertex on bitsets,
 // and the rebuild of every line to one crossing per voted sign-change edge.
 #include "pipeline/core/error.h"
 #include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/timer.h"
-#include "pipeline/wrap.h"
+#include "pipeline/extract/mesh_dexel.h"
 
 #include <algorithm>
 #include <atomic>

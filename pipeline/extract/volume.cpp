@@ -5,7 +5,7 @@
 // vertices take their value from one canonical trilinear evaluation, and a crossing that would
 // land exactly on a grid vertex is placed so TriDexel's "odd count of crossings before s" test
 // reproduces that vertex's sign on every axis.
-#include "pipeline/volume.h"
+#include "pipeline/extract/volume_dexel.h"
 
 #include "pipeline/core/error.h"
 #include "pipeline/core/parallel.h"
