@@ -1,5 +1,6 @@
 #include "service/serve/workers.h"
 
+#include "pipeline/core/timer.h"
 #include "service/job_runner.h"
 
 #include <algorithm>
@@ -142,7 +143,7 @@ JobError spec_error(const config::JobSpecError& e) {
 }  // namespace
 
 void WorkerPool::run_one(const JobRecord& job) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Timer timer;
   auto log = std::make_shared<spdlog::logger>("job " + job.id.substr(0, 8), logger_->sinks().begin(), logger_->sinks().end());
   log->set_level(logger_->level());
   const fs::path out_dir = layout_.outputs(job.id);
@@ -180,7 +181,7 @@ void WorkerPool::run_one(const JobRecord& job) {
     std::lock_guard lock(mutex_);
     running_.erase(job.id);
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds = timer.elapsed_s();
   const bool cancelled = outcome.error && running && running->ctx.cancel_requested();
   try {
     if (cancelled && !running->user_cancel) {  // server shutdown: run it again after the restart
