@@ -26,9 +26,4 @@ class Timer {
   Clock::time_point start_, lap_;
 };
 
-// Older form of Timer::elapsed_s for a steady_clock time point; new code uses Timer.
-inline double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 }  // namespace meshprep
