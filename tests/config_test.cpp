@@ -80,7 +80,7 @@ TEST(JobSpec, EveryErrorIsReportedWithItsPointer) {
       R"({"version": 1, "input": {"path": "a.stl"}, "output": {"mesh": "m.stl", "report": "r.json"},
           "stages": [{"type": "clean"}, {"type": "clean", "weld_tolerance": -1},
                      {"type": "clean", "fill_holes": "yes"}, {"type": "cleen"}, {"weld_tolerance": 1}]})");
-  EXPECT_TRUE(has(d, "/stages/1/weld_tolerance", "must be in")) << d.summary();
+  EXPECT_TRUE(has(d, "/stages/1/weld_tolerance", "must be >= 0")) << d.summary();
   EXPECT_TRUE(has(d, "/stages/2/fill_holes", "must be true or false")) << d.summary();
   EXPECT_TRUE(has(d, "/stages/3/type", "did you mean 'clean'")) << d.summary();
   EXPECT_TRUE(has(d, "/stages/4", "missing required key 'type'")) << d.summary();

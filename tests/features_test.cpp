@@ -228,7 +228,7 @@ TEST(Features, CornerAngleSplitsTurningLines) {
 TEST(Features, InvalidParamsAreRejected) {
   Mesh mesh = test::to_mesh(test::box());
   Context ctx;
-  auto bad = [&](auto edit) {
+  auto bad = [&](const char* field, auto edit) {
     FeaturesParams p;
     edit(p);
     try {
@@ -236,15 +236,15 @@ TEST(Features, InvalidParamsAreRejected) {
       ADD_FAILURE() << "no error";
     } catch (const Error& e) {
       EXPECT_EQ(e.code(), ExitCode::InvalidJob);
-      EXPECT_EQ(e.where(), "features");
+      EXPECT_EQ(e.where(), std::string("features.") + field);
     }
   };
-  bad([](FeaturesParams& p) { p.angle_deg = -1; });
-  bad([](FeaturesParams& p) { p.angle_deg = std::nan(""); });
-  bad([](FeaturesParams& p) { p.max_angle_deg = 10; });
-  bad([](FeaturesParams& p) { p.robust_iterations = 0; });
-  bad([](FeaturesParams& p) { p.curvature_rings = 9; });
-  bad([](FeaturesParams& p) { p.min_line_length_rel = 2; });
+  bad("angle_deg", [](FeaturesParams& p) { p.angle_deg = -1; });
+  bad("angle_deg", [](FeaturesParams& p) { p.angle_deg = std::nan(""); });
+  bad("max_angle_deg", [](FeaturesParams& p) { p.max_angle_deg = 10; });
+  bad("robust_iterations", [](FeaturesParams& p) { p.robust_iterations = 0; });
+  bad("curvature_rings", [](FeaturesParams& p) { p.curvature_rings = 9; });
+  bad("min_line_length_rel", [](FeaturesParams& p) { p.min_line_length_rel = 2; });
 }
 
 TEST(Features, EmptyMeshGivesZeroCounts) {

@@ -135,6 +135,7 @@ void log_result(const CleanResult& r, Context& ctx) {
 
 CleanResult clean(Mesh& mesh, const CleanParams& params, Context& ctx) {
   check_params(clean_param_table(), params, "clean");
+  ctx.check_cancel();
   const Timer timer;
   CleanResult r;
   ctx.progress("clean", 0);

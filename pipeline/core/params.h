@@ -138,17 +138,15 @@ class ParamTable {
     return nullptr;
   }
 
-  // Every problem of `p`: (field name, reason), fields in table order, then the rules whose
-  // fields are themselves admissible.
+  // Every problem of `p`: (field name, reason), fields in table order; the rules between fields
+  // only when every field is admissible by itself.
   std::vector<std::pair<std::string, std::string>> violations(const P& p) const {
     std::vector<std::pair<std::string, std::string>> out;
     for (const auto& f : fields_)
       if (auto why = f.violation(p); !why.empty()) out.emplace_back(f.name, std::move(why));
-    for (const auto& r : rules_) {
-      bool field_bad = false;
-      for (const auto& o : out) field_bad = field_bad || o.first == r.field;
-      if (!field_bad && !r.holds(p)) out.emplace_back(r.field, r.reason);
-    }
+    if (out.empty())
+      for (const auto& r : rules_)
+        if (!r.holds(p)) out.emplace_back(r.field, r.reason);
     return out;
   }
 

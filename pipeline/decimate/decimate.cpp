@@ -141,6 +141,7 @@ bool prepare_state(State& s, const Mesh& mesh) {
 DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) {
   Timer timer;
   check_params(decimate_param_table(), params, "decimate");
+  ctx.check_cancel();
   DecimateResult r;
   State s;
   s.params = &params;

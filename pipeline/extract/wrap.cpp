@@ -56,6 +56,8 @@ TriangleSoup input_soup(const Mesh& mesh) {
 }  // namespace
 
 WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
+  check_params(wrap_param_table(), params, "wrap");
+  ctx.check_cancel();
   const Timer timer;
   WrapResult res;
   IsosurfaceParams ip = emc_params(params);

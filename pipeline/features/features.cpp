@@ -84,6 +84,7 @@ const int* region_array(const Mesh& mesh) {
 
 FeaturesResult detect_features(Mesh& mesh, const FeaturesParams& params, Context& ctx) {
   check_params(features_param_table(), params, "features");
+  ctx.check_cancel();
   const Timer timer;
   FeaturesResult r;
   r.edges = mesh.n_edges();

@@ -410,6 +410,7 @@ void finish(State& s, FeatureHandles& fh, const ReferenceSurface& measure, bool 
 RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   const Timer timer;
   check_params(remesh_param_table(), params, "remesh");
+  ctx.check_cancel();
   RemeshResult r;
   r.faces_in = mesh.n_faces();
   r.vertices_in = mesh.n_vertices();
