@@ -6,6 +6,7 @@
 #pragma once
 
 #include "pipeline/core/mesh.h"
+#include "pipeline/core/results.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -18,17 +19,42 @@ struct ValueHistogram {
   double lo = 0;
   double bin_width = 0;
   std::vector<std::uint64_t> counts;
+
+  // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("lo", lo, "", "lower end of the first bin");
+    v("bin_width", bin_width, "", "width of every bin");
+    v("counts", counts, "", "values per bin; values outside go to the end bins");
+  }
 };
 
 struct CurvatureStats {
-  std::size_t vertices = 0;            // vertices with an estimate
-  std::size_t undefined_vertices = 0;  // isolated or fully degenerate neighbourhoods: κ = 0, directions zero
-  double kmax_min = 0, kmax_max = 0;   // signed κmax range (1/length)
-  double kmin_min = 0, kmin_max = 0;   // signed κmin range (1/length)
-  double abs_kmax_p50 = 0, abs_kmax_p95 = 0, abs_kmax_p99 = 0;  // percentiles of |κmax| (1/length)
-  double ratio_p50 = 0;                // median of κmin/κmax (1 sphere, 0 cylinder, -1 saddle)
-  ValueHistogram kmax;                 // signed κmax over [-K, K], K = abs_kmax_p99 (1/length)
-  ValueHistogram ratio;                // κmin/κmax over [-1, 1], vertices with κmax == 0 left out
+  std::size_t vertices = 0;
+  std::size_t undefined_vertices = 0;
+  double kmax_min = 0, kmax_max = 0;
+  double kmin_min = 0, kmin_max = 0;
+  double abs_kmax_p50 = 0, abs_kmax_p95 = 0, abs_kmax_p99 = 0;
+  double ratio_p50 = 0;
+  ValueHistogram kmax;
+  ValueHistogram ratio;
+
+  // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("vertices", vertices, "", "vertices with an estimate");
+    v("undefined_vertices", undefined_vertices, "", "isolated or fully degenerate neighbourhoods: κ = 0, directions zero");
+    v("kmax_min", kmax_min, "1/length", "smallest signed κmax");
+    v("kmax_max", kmax_max, "1/length", "largest signed κmax");
+    v("kmin_min", kmin_min, "1/length", "smallest signed κmin");
+    v("kmin_max", kmin_max, "1/length", "largest signed κmin");
+    v("abs_kmax_p50", abs_kmax_p50, "1/length", "median of |κmax|");
+    v("abs_kmax_p95", abs_kmax_p95, "1/length", "95th percentile of |κmax|");
+    v("abs_kmax_p99", abs_kmax_p99, "1/length", "99th percentile of |κmax|");
+    v("ratio_p50", ratio_p50, "", "median of κmin/κmax (1 sphere, 0 cylinder, -1 saddle)");
+    v("kmax_histogram", kmax, "1/length", "histogram of signed κmax over [-K, K], K = abs_kmax_p99");
+    v("ratio_histogram", ratio, "", "histogram of κmin/κmax over [-1, 1], vertices with κmax == 0 left out");
+  }
 };
 
 // Per vertex (index = vertex idx): signed principal curvatures, |kmax| >= |kmin|, positive =

@@ -6,6 +6,7 @@
 
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/params.h"
+#include "pipeline/core/results.h"
 
 #include <array>
 #include <cstddef>
@@ -24,6 +25,14 @@ struct Grid {
   std::size_t cell_count() const {
     return n[0] < 2 || n[1] < 2 || n[2] < 2 ? 0
                                             : std::size_t(n[0] - 1) * std::size_t(n[1] - 1) * std::size_t(n[2] - 1);
+  }
+
+  // The report's fields (pipeline/core/results.h), one per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("origin", std::array<double, 3>{origin[0], origin[1], origin[2]}, "input units", "position of grid vertex (0, 0, 0)");
+    v("cell_size", h, "input units", "edge length of the cubic cells");
+    v("cells", std::array<int, 3>{n[0] - 1, n[1] - 1, n[2] - 1}, "", "cells per axis");
   }
 };
 
@@ -50,23 +59,50 @@ struct ExtractionParams {
 
 // What Extended Marching Cubes achieved (the `surface` of both stages' results).
 struct IsosurfaceResult {
-  std::size_t band_cells = 0;        // cells visited (touched by a crossing, plus band closure)
-  std::size_t closure_cells = 0;     // of those, added because a neighbour's face had a sign change
-  std::size_t surface_cells = 0;     // cells with a sign change (a patch)
-  std::size_t loops = 0;             // patch components
-  std::size_t feature_loops = 0;     // loops replaced by a feature fan
-  std::size_t edge_points = 0;       // rank-2 feature points
-  std::size_t corner_points = 0;     // rank-3 feature points
-  std::size_t rejected_feature_points = 0;  // feature fans that would fold or degenerate (plain triangulation kept)
-  std::size_t center_points = 0;     // extra vertices for long non-feature loops
-  std::size_t synthesized_crossings = 0;  // sign-change edges without a crossing (axes disagreed)
-  std::size_t flips = 0;             // edge flips done between fans
-  std::size_t feature_edges = 0;     // edges marked e:feature
+  std::size_t band_cells = 0;
+  std::size_t closure_cells = 0;
+  std::size_t surface_cells = 0;
+  std::size_t loops = 0;
+  std::size_t feature_loops = 0;
+  std::size_t edge_points = 0;
+  std::size_t corner_points = 0;
+  std::size_t rejected_feature_points = 0;
+  std::size_t center_points = 0;
+  std::size_t synthesized_crossings = 0;
+  std::size_t flips = 0;
+  std::size_t feature_edges = 0;
   std::size_t faces = 0, vertices = 0;
-  bool closed = false;               // every edge has two faces
-  bool manifold = false;             // no edge with > 2 faces, faces walk each edge in opposite directions, single vertex fans
-  std::size_t memory_peak_bytes = 0; // estimate: band arrays + output arrays + the dexel
+  bool closed = false;
+  bool manifold = false;
+  std::size_t memory_peak_bytes = 0;
   double time_band_s = 0, time_cells_s = 0, time_flip_s = 0, time_mesh_s = 0, time_s = 0;
+
+  // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("band_cells", band_cells, "", "cells visited (touched by a crossing, plus band closure)");
+    v("closure_cells", closure_cells, "", "of those, added because a neighbour's face had a sign change");
+    v("surface_cells", surface_cells, "", "cells with a sign change (a patch)");
+    v("loops", loops, "", "patch components");
+    v("feature_loops", feature_loops, "", "loops replaced by a feature fan");
+    v("edge_points", edge_points, "", "rank-2 feature points");
+    v("corner_points", corner_points, "", "rank-3 feature points");
+    v("rejected_feature_points", rejected_feature_points, "", "feature fans that would fold or degenerate (plain triangulation kept)");
+    v("center_points", center_points, "", "extra vertices for long non-feature loops");
+    v("synthesized_crossings", synthesized_crossings, "", "sign-change edges without a crossing (axes disagreed)");
+    v("flips", flips, "", "edge flips done between fans");
+    v("feature_edges", feature_edges, "", "edges marked e:feature");
+    v("faces", faces, "", "faces of the output");
+    v("vertices", vertices, "", "vertices of the output");
+    v("closed", closed, "", "every edge has two faces");
+    v("manifold", manifold, "", "no edge with > 2 faces, faces walk each edge in opposite directions, single vertex fans");
+    v("memory_peak_bytes", memory_peak_bytes, "bytes", "estimate: band arrays + output arrays + the dexel");
+    v("time_band_s", time_band_s, "s", "band cells");
+    v("time_cells_s", time_cells_s, "s", "cell patches and feature points");
+    v("time_flip_s", time_flip_s, "s", "feature edge flips");
+    v("time_mesh_s", time_mesh_s, "s", "mesh building");
+    v("time_s", time_s, "s", "whole extraction");
+  }
 };
 
 // The rows every grid extraction shares, for the tables of the isosurface and wrap stages

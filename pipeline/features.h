@@ -9,6 +9,7 @@
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/params.h"
+#include "pipeline/core/results.h"
 #include "pipeline/curvature.h"
 
 #include <cstddef>
@@ -17,44 +18,40 @@
 
 namespace meshprep {
 
+// Ranges, units and docs: features_param_table() (the one declaration; defaults are the initialisers).
 struct FeaturesParams {
-  // An interior edge is a feature when the angle between its two face normals exceeds this
-  // (deg, 0 = flat; OpenFOAM's includedAngle is 180 minus this; 180 = boundaries and region
-  // borders only). Default 30, range [0, 180].
+  // An interior edge is a feature when the angle between its two face normals exceeds this (deg, 0
+  // = flat; OpenFOAM's includedAngle is 180 minus this; 180 = boundaries and region borders only).
   double angle_deg = 30;
-  // ... and is at most this (the upper end of the angle band; CGAL #3997). Default 180,
-  // range [angle_deg, 180].
+  // ... and is at most this (the upper end of the angle band; CGAL #3997).
   double max_angle_deg = 180;
-  // A vertex with two feature edges is a corner when the line turns by more than this there
-  // (deg, 0 = straight). Default 60, range [0, 180].
+  // A vertex with two feature edges is a corner when the line turns by more than this there (deg, 0
+  // = straight).
   double corner_angle_deg = 60;
   // Drop dihedral feature lines shorter than this (input units); 0 = min_line_length_rel decides.
-  // Default 0 (keep all), range >= 0.
   double min_line_length = 0;
   // Drop dihedral feature lines shorter than this fraction of the bbox diagonal, used when
-  // min_line_length is 0 (resolve_length). Default 0, range [0, 1].
+  // min_line_length is 0 (resolve_length).
   double min_line_length_rel = 0;
-  // Drop dihedral feature lines with fewer edges than this. Default 0 (keep all), range >= 0.
-  // Lines containing a boundary or region-border edge are never dropped.
+  // Drop dihedral feature lines with fewer edges than this. Lines containing a boundary or
+  // region-border edge are never dropped.
   std::size_t min_line_edges = 0;
   // Filter the face normals first (bilateral normal filtering) so scanner noise does not create
-  // spurious features; the positions are not changed. Default false.
+  // spurious features; the positions are not changed.
   bool robust = false;
-  // Bilateral filter iterations in robust mode. Default 10, range [1, 200].
+  // Bilateral filter iterations in robust mode.
   int robust_iterations = 10;
-  // Range (normal-difference) sigma of the bilateral filter, in units of |n_i - n_j| (unit
-  // normals: 2 sin(angle/2)). Default 0.4 (tuned on the noisy fandisk), range [0.01, 2].
+  // Range (normal-difference) sigma of the bilateral filter, in units of |n_i - n_j| (unit normals:
+  // 2 sin(angle/2)).
   double robust_sigma_normal = 0.4;
   // Spatial sigma of the bilateral filter as a multiple of the mean distance between the centroids
-  // of edge-adjacent faces (scale free). Default 0.5, range (0, 10].
+  // of edge-adjacent faces (scale free).
   double robust_sigma_spatial_rel = 0.5;
   // Compute principal curvatures and directions per vertex (v:kmin, v:kmax, v:dmin, v:dmax).
-  // Default true.
   bool curvature = true;
-  // Neighbourhood of the curvature fit in edge rings, never crossing a feature. Default 2,
-  // range [1, 4].
+  // Neighbourhood of the curvature fit in edge rings, never crossing a feature.
   int curvature_rings = 2;
-  // Bins of the curvature histograms in the result. Default 20, range [1, 1000].
+  // Bins of the curvature histograms in the result.
   int curvature_histogram_bins = 20;
 };
 
@@ -62,26 +59,54 @@ struct FeaturesParams {
 const ParamTable<FeaturesParams>& features_param_table();
 
 struct FeaturesResult {
-  std::size_t edges = 0;                // edges of the mesh (not deleted)
-  std::size_t feature_edges = 0;        // edges flagged e:feature after trimming
-  std::size_t boundary_edges = 0;       // of those: boundary edges (always features)
-  std::size_t region_border_edges = 0;  // of those: interior edges between two regions (always features)
-  std::size_t dihedral_edges = 0;       // of those: interior same-region edges in the angle band
-  std::size_t lines = 0;                // feature lines after trimming
-  std::size_t closed_lines = 0;         // of those: closed loops (no corner or end on them)
-  std::size_t corners = 0;              // vertices of class Corner
-  std::size_t line_vertices = 0;        // vertices of class Line
-  std::size_t line_ends = 0;            // vertices of class LineEnd
-  double total_length = 0;              // summed length of the feature edges (input units)
-  std::size_t lines_dropped = 0;        // lines removed by min_line_length(_rel) / min_line_edges
-  std::size_t edges_dropped = 0;        // feature edges un-marked with them
-  double min_line_length_used = 0;      // absolute length bound applied (input units)
-  bool robust = false;                  // the normal field was filtered
-  double robust_mean_normal_change_deg = 0;  // mean angle between raw and filtered face normals
+  std::size_t edges = 0;
+  std::size_t feature_edges = 0;
+  std::size_t boundary_edges = 0;
+  std::size_t region_border_edges = 0;
+  std::size_t dihedral_edges = 0;
+  std::size_t lines = 0;
+  std::size_t closed_lines = 0;
+  std::size_t corners = 0;
+  std::size_t line_vertices = 0;
+  std::size_t line_ends = 0;
+  double total_length = 0;
+  std::size_t lines_dropped = 0;
+  std::size_t edges_dropped = 0;
+  double min_line_length_used = 0;
+  bool robust = false;
+  double robust_mean_normal_change_deg = 0;
   bool curvature_computed = false;
-  CurvatureStats curvature;             // summary of v:kmin / v:kmax (when curvature_computed)
+  CurvatureStats curvature;
   double filter_time_s = 0, dihedral_time_s = 0, lines_time_s = 0, curvature_time_s = 0;
-  double time_s = 0;                    // whole stage
+  double time_s = 0;
+
+  // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("edges", edges, "", "edges of the mesh (not deleted)");
+    v("feature_edges", feature_edges, "", "edges flagged e:feature after trimming");
+    v("boundary_edges", boundary_edges, "", "of those: boundary edges (always features)");
+    v("region_border_edges", region_border_edges, "", "of those: interior edges between two regions (always features)");
+    v("dihedral_edges", dihedral_edges, "", "of those: interior same-region edges in the angle band");
+    v("lines", lines, "", "feature lines after trimming");
+    v("closed_lines", closed_lines, "", "of those: closed loops (no corner or end on them)");
+    v("corners", corners, "", "vertices of class Corner");
+    v("line_vertices", line_vertices, "", "vertices of class Line");
+    v("line_ends", line_ends, "", "vertices of class LineEnd");
+    v("total_length", total_length, "input units", "summed length of the feature edges");
+    v("lines_dropped", lines_dropped, "", "lines removed by min_line_length(_rel) / min_line_edges");
+    v("edges_dropped", edges_dropped, "", "feature edges un-marked with them");
+    v("min_line_length_used", min_line_length_used, "input units", "absolute length bound applied");
+    v("robust", robust, "", "the normal field was filtered");
+    v("robust_mean_normal_change_deg", robust_mean_normal_change_deg, "deg", "mean angle between raw and filtered face normals");
+    v("curvature_computed", curvature_computed, "", "principal curvatures were computed");
+    v("curvature", null_unless(curvature_computed, curvature), "", "summary of v:kmin / v:kmax (null unless curvature_computed)");
+    v("filter_time_s", filter_time_s, "s", "robust-mode normal filtering");
+    v("dihedral_time_s", dihedral_time_s, "s", "edge classification");
+    v("lines_time_s", lines_time_s, "s", "line chaining and trimming");
+    v("curvature_time_s", curvature_time_s, "s", "curvature fit");
+    v("time_s", time_s, "s", "whole stage");
+  }
 };
 
 // Detects features and writes e:feature, e:feature_line, v:class (and the curvature properties

@@ -35,17 +35,28 @@ const ParamTable<IsosurfaceStageParams>& isosurface_stage_param_table();
 
 struct IsosurfaceStageResult {
   Grid grid;
-  std::size_t crossings = 0;    // tri-dexel crossings (Hermite samples)
-  std::size_t dexel_bytes = 0;  // memory of the tri-dexels
+  std::size_t crossings = 0;
+  std::size_t dexel_bytes = 0;
   double dexel_time_s = 0;
   IsosurfaceResult surface;
   double time_s = 0;
+
+  // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("grid", grid, "", "the grid");
+    v("crossings", crossings, "", "tri-dexel crossings (Hermite samples)");
+    v("dexel_bytes", dexel_bytes, "bytes", "memory of the tri-dexels");
+    v("dexel_time_s", dexel_time_s, "s", "tri-dexels of the solid");
+    v("surface", surface, "", "the Extended Marching Cubes extraction");
+    v("time_s", time_s, "s", "wall time of the stage");
+  }
 };
 
 // Replaces `mesh` by the surface of `solid`. The grid's cubic cells cover the solid's bounding box
-// (the CSG tree's, or the volume's sample box) centred, padding_cells more on every side. Throws
-// Error(InvalidJob) on bad params or a solid with neither CSG nor volume, Error(InvalidInput) on
-// an invalid volume, Error(ResourceLimit) past the grid, crossing or face caps, Cancelled.
+// (the CSG tree's, or the volume's sample box) centred, padding_cells more on every side. Throws Error(InvalidJob) on bad params or a solid
+// with neither CSG nor volume, Error(InvalidInput) on an invalid volume, Error(ResourceLimit)
+// past the grid, crossing or face caps, Cancelled.
 IsosurfaceStageResult isosurface(Mesh& mesh, const IsosurfaceStageParams& params, const Solid& solid, Context& ctx);
 
 }  // namespace meshprep

@@ -24,81 +24,79 @@
 #include "pipeline/core/context.h"
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/params.h"
+#include "pipeline/core/results.h"
 
 #include <cstddef>
 
 namespace meshprep {
 
+// Ranges, units and docs: remesh_param_table() (the one declaration; defaults are the initialisers).
 struct RemeshParams {
-  // Target edge length in input units; 0 = use target_edge_length_rel. In adaptive mode this is
-  // the upper size bound unless max_edge_length(_rel) is given. Default 0, range >= 0.
+  // Target edge length in input units; 0 = use target_edge_length_rel. In adaptive mode this is the
+  // upper size bound unless max_edge_length(_rel) is given.
   double target_edge_length = 0;
-  // Target edge length as a fraction of the input's bbox diagonal, used when
-  // target_edge_length == 0. Default 0.01, range (0, 1].
+  // Target edge length as a fraction of the input's bbox diagonal, used when target_edge_length ==
+  // 0.
   double target_edge_length_rel = 0.01;
   // Curvature-adaptive sizes: L = 2·sqrt(2·err·r − err²) per vertex (the chord of a circle of
-  // radius r = 1/|kmax| whose sagitta is err), clamped to [min, max] and graded. Default false.
+  // radius r = 1/|kmax| whose sagitta is err), clamped to [min, max] and graded.
   bool adaptive = false;
   // Smallest adaptive (or feature-sized) edge length (input units); 0 = use min_edge_length_rel.
-  // Default 0, range >= 0.
   double min_edge_length = 0;
-  // Same as a fraction of the bbox diagonal. Default 0.002, range (0, 1].
+  // Same as a fraction of the bbox diagonal.
   double min_edge_length_rel = 0.002;
   // Largest adaptive edge length (input units); 0 = use max_edge_length_rel, and when that is 0
-  // too, the target edge length. Default 0, range >= 0.
+  // too, the target edge length.
   double max_edge_length = 0;
-  // Same as a fraction of the bbox diagonal; 0 = the target edge length. Default 0, range [0, 1].
+  // Same as a fraction of the bbox diagonal; 0 = the target edge length.
   double max_edge_length_rel = 0;
   // Chordal deviation bound err of the adaptive sizes (input units); 0 = use
-  // approximation_error_rel. Default 0, range >= 0.
+  // approximation_error_rel.
   double approximation_error = 0;
-  // Same as a fraction of the bbox diagonal. Default 0.001, range (0, 1].
+  // Same as a fraction of the bbox diagonal.
   double approximation_error_rel = 0.001;
-  // Size gradation (as MMG's hgrad): the sizes of neighbouring vertices a, b satisfy
-  // L(b) <= L(a) + (gradation − 1)·|ab|. Adaptive mode and feature sizing. Default 1.5, range [1, 10].
+  // Size gradation (as MMG's hgrad): the sizes of neighbouring vertices a, b satisfy L(b) <= L(a) +
+  // (gradation − 1)·|ab|. Adaptive mode and feature sizing.
   double gradation = 1.5;
-  // Cap the sizes on a feature line by its length (between corners / line ends; a third of it for
-  // a closed line), floored at the min edge length, and grade them (gradation) into the
-  // surroundings, so short CAD lines and small holes are not spanned by slivers. Default false.
+  // Cap the sizes on a feature line by its length (between corners / line ends; a third of it for a
+  // closed line), floored at the min edge length, and grade them (gradation) into the surroundings,
+  // so short CAD lines and small holes are not spanned by slivers.
   bool feature_sizing = false;
   // Narrow strips: two near-parallel dihedral feature lines closer than the local size (a chamfer
   // or a fillet run-out) give slivers of about atan(2·gap/size) across. Closer than this × the
-  // size, the weaker line (smaller dihedral angle) is released and the strip folds onto the
-  // other, moving the surface by at most the gap; wider strips get sizes of 1.5 × the gap
-  // (graded, not under the min edge length). Two fixed vertices (corners, line ends) closer
-  // than this × the size are merged (a line end into a corner). 0 leaves strips and fixed
-  // vertices alone. Default 0.25, range [0, 0.5].
+  // size, the weaker line (smaller dihedral angle) is released and the strip folds onto the other,
+  // moving the surface by at most the gap; wider strips get sizes of 1.5 × the gap (graded, not
+  // under the min edge length). Two fixed vertices (corners, line ends) closer than this × the size
+  // are merged (a line end into a corner). 0 leaves strips and fixed vertices alone.
   double feature_gap_ratio = 0.25;
-  // Split / collapse / flip / relax rounds. Default 10, range [1, 200].
+  // Split / collapse / flip / relax rounds.
   int iterations = 10;
-  // Feature edges by dihedral angle (deg, 0 = flat) when the mesh has no "e:feature" property
-  // (and after a feature recovery). Default 30, range [0, 180].
+  // Feature edges by dihedral angle (deg, 0 = flat) when the mesh has no "e:feature" property (and
+  // after a feature recovery).
   double feature_angle_deg = 30;
   // A vertex where a feature line turns by more than this is a corner (deg); used with
-  // feature_angle_deg. Default 60, range [0, 180].
+  // feature_angle_deg.
   double corner_angle_deg = 60;
-  // Recover chamfered sharp edges before remeshing (see the header comment). Default true.
+  // Recover chamfered sharp edges before remeshing (see the header comment).
   bool recover_features = true;
   // Two flat normal clusters in a face's 2-ring form a chamfered sharp edge when they differ by at
-  // least this (deg). Default 40, range (0, 180).
+  // least this (deg).
   double recovery_edge_angle_deg = 40;
   // Face normals within this of a cluster's seed join the cluster (deg); a cluster counts as a
   // plane only when flat: all its normals within 2° of their mean, its centroids within 1% of the
-  // mean edge length of the mean plane. Default 8, range (0, 45].
+  // mean edge length of the mean plane.
   double recovery_cluster_angle_deg = 8;
-  // A band face gets its feature point only when that is within this many local mean edge
-  // lengths of its centroid (a chamfer of a sampled sharp edge is about one sample wide: 0.25-0.6
-  // on marching-tetrahedra boxes; a CAD face between three planes on fandisk is 0.9 away).
-  // Default 0.75, range (0, 10].
+  // A band face gets its feature point only when that is within this many local mean edge lengths
+  // of its centroid (a chamfer of a sampled sharp edge is about one sample wide: 0.25-0.6 on
+  // marching-tetrahedra boxes; a CAD face between three planes on fandisk is 0.9 away).
   double recovery_max_move = 0.75;
   // After the rounds, faces with an angle under this (deg) that touch no corner or line end are
-  // polished: edge flips and moves of their smooth vertices to the angle-optimal point of the
-  // fan (projected), each only when it raises the smallest angle. 0 = no polish. Default 30,
-  // range [0, 60].
+  // polished: edge flips and moves of their smooth vertices to the angle-optimal point of the fan
+  // (projected), each only when it raises the smallest angle. 0 = no polish.
   double polish_angle_deg = 30;
-  // Project the vertices back to the reference surface after each relaxation. Default true.
+  // Project the vertices back to the reference surface after each relaxation.
   bool project = true;
-  // Tangential relaxation step (1 = move to the area-weighted centroid). Default 1, range (0, 1].
+  // Tangential relaxation step (1 = move to the area-weighted centroid).
   double relaxation = 1;
 };
 
@@ -108,31 +106,70 @@ const ParamTable<RemeshParams>& remesh_param_table();
 struct RemeshResult {
   std::size_t faces_in = 0, faces_out = 0;
   std::size_t vertices_in = 0, vertices_out = 0;
-  double target_edge_length = 0;            // absolute L used (uniform mode; the max in adaptive mode)
-  double min_size = 0, max_size = 0;        // range of the per-vertex sizes used
+  double target_edge_length = 0;
+  double min_size = 0, max_size = 0;
   std::size_t splits = 0, collapses = 0, flips = 0;
-  std::size_t relax_reverted = 0;           // vertex moves undone because a face would flip
+  std::size_t relax_reverted = 0;
   int iterations = 0;
-  bool features_from_property = false;      // the mesh's "e:feature" decided
+  bool features_from_property = false;
   std::size_t feature_edges_in = 0, feature_edges_out = 0;
-  std::size_t corners = 0;                  // corner + line-end vertices (never moved)
-  std::size_t recovered_feature_vertices = 0;  // band vertices moved onto a plane intersection
-  std::size_t recovered_corners = 0;           // of those: rank-3 (corner) points
-  std::size_t recovery_flips = 0;              // edges flipped to align with the recovered lines
-  std::size_t recovered_feature_edges = 0;     // feature edges after recovery (re-detected)
-  bool recovery_rejected = false;              // recovery left a fold and was undone
-  std::size_t released_feature_edges = 0;   // feature edges of narrow strips released (feature_gap_ratio)
-  std::size_t merged_fixed_vertices = 0;    // corners / line ends closer than feature_gap_ratio × size merged
-  std::size_t strip_sized_vertices = 0;     // size caps at 1.5 × a strip's gap (strips narrower than the size)
-  std::size_t polish_operations = 0;        // flips and vertex moves of the final angle polish
-  double min_angle_deg = 0;                 // smallest interior angle of the output
-  double min_angle_non_corner_deg = 0;      // smallest angle of faces without a corner / line end
-  double valence6_share = 0;                // interior vertices of valence 6 / interior vertices
-  // Largest distance from the output (vertices and face centroids) to the reference (ctx's, else
-  // the input before recovery), input units.
+  std::size_t corners = 0;
+  std::size_t recovered_feature_vertices = 0;
+  std::size_t recovered_corners = 0;
+  std::size_t recovery_flips = 0;
+  std::size_t recovered_feature_edges = 0;
+  bool recovery_rejected = false;
+  std::size_t released_feature_edges = 0;
+  std::size_t merged_fixed_vertices = 0;
+  std::size_t strip_sized_vertices = 0;
+  std::size_t polish_operations = 0;
+  double min_angle_deg = 0;
+  double min_angle_non_corner_deg = 0;
+  double valence6_share = 0;
   double max_distance = 0;
-  double setup_time_s = 0, recover_time_s = 0, split_time_s = 0, collapse_time_s = 0, flip_time_s = 0,
-         relax_time_s = 0, polish_time_s = 0, time_s = 0;
+  double setup_time_s = 0, recover_time_s = 0, split_time_s = 0, collapse_time_s = 0, flip_time_s = 0, relax_time_s = 0, polish_time_s = 0, time_s = 0;
+
+  // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("faces_in", faces_in, "", "faces before the stage");
+    v("faces_out", faces_out, "", "faces after the stage");
+    v("vertices_in", vertices_in, "", "vertices before the stage");
+    v("vertices_out", vertices_out, "", "vertices after the stage");
+    v("target_edge_length", target_edge_length, "input units", "absolute L used (uniform mode; the max in adaptive mode)");
+    v("min_size", min_size, "input units", "smallest per-vertex size used");
+    v("max_size", max_size, "input units", "largest per-vertex size used");
+    v("splits", splits, "", "edge splits done");
+    v("collapses", collapses, "", "edge collapses done");
+    v("flips", flips, "", "edge flips done");
+    v("relax_reverted", relax_reverted, "", "vertex moves undone because a face would flip");
+    v("iterations", iterations, "", "rounds run");
+    v("features_from_property", features_from_property, "", "the mesh's \"e:feature\" decided");
+    v("feature_edges_in", feature_edges_in, "", "feature edges of the input");
+    v("feature_edges_out", feature_edges_out, "", "feature edges of the output");
+    v("corners", corners, "", "corner + line-end vertices (never moved)");
+    v("recovered_feature_vertices", recovered_feature_vertices, "", "band vertices moved onto a plane intersection");
+    v("recovered_corners", recovered_corners, "", "of those: rank-3 (corner) points");
+    v("recovery_flips", recovery_flips, "", "edges flipped to align with the recovered lines");
+    v("recovered_feature_edges", recovered_feature_edges, "", "feature edges after recovery (re-detected)");
+    v("recovery_rejected", recovery_rejected, "", "recovery left a fold and was undone");
+    v("released_feature_edges", released_feature_edges, "", "feature edges of narrow strips released (feature_gap_ratio)");
+    v("merged_fixed_vertices", merged_fixed_vertices, "", "corners / line ends closer than feature_gap_ratio × size merged");
+    v("strip_sized_vertices", strip_sized_vertices, "", "size caps at 1.5 × a strip's gap (strips narrower than the size)");
+    v("polish_operations", polish_operations, "", "flips and vertex moves of the final angle polish");
+    v("min_angle_deg", min_angle_deg, "deg", "smallest interior angle of the output");
+    v("min_angle_non_corner_deg", min_angle_non_corner_deg, "deg", "smallest angle of faces without a corner / line end");
+    v("valence6_share", valence6_share, "", "interior vertices of valence 6 / interior vertices");
+    v("max_distance", max_distance, "input units", "largest distance from the output (vertices and face centroids) to the reference (the job's, else the input before recovery)");
+    v("setup_time_s", setup_time_s, "s", "feature detection, sizes and the projection target");
+    v("recover_time_s", recover_time_s, "s", "feature recovery");
+    v("split_time_s", split_time_s, "s", "edge splits");
+    v("collapse_time_s", collapse_time_s, "s", "edge collapses");
+    v("flip_time_s", flip_time_s, "s", "edge flips");
+    v("relax_time_s", relax_time_s, "s", "tangential relaxation and projection");
+    v("polish_time_s", polish_time_s, "s", "final angle polish");
+    v("time_s", time_s, "s", "wall time of the stage");
+  }
 };
 
 // Remeshes `mesh` in place; keeps f:region and writes e:feature (and e:feature_line, ids carried

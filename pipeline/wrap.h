@@ -16,15 +16,29 @@ namespace meshprep {
 
 // What the projection of the mesh onto the grid lines did (WrapResult::dexels).
 struct MeshDexelStats {
-  std::size_t triangles = 0;          // triangles projected (degenerate ones skipped)
-  std::size_t raw_hits = 0;           // triangle / grid line intersections
-  std::size_t crossings = 0;          // crossings kept (one per sign-change edge)
-  std::size_t disagreeing_vertices = 0;  // grid vertices where one axis was outvoted
-  std::size_t lines_rebuilt = 0;      // lines whose crossings did not already match the vote
-  std::size_t synthesized = 0;        // sign-change edges without a hit (midpoint, axis normal)
-  std::size_t dropped = 0;            // hits removed (no sign change on their edge, or not chosen)
-  std::size_t memory_peak_bytes = 0;  // estimate: raw hits + vote bitsets + output
+  std::size_t triangles = 0;
+  std::size_t raw_hits = 0;
+  std::size_t crossings = 0;
+  std::size_t disagreeing_vertices = 0;
+  std::size_t lines_rebuilt = 0;
+  std::size_t synthesized = 0;
+  std::size_t dropped = 0;
+  std::size_t memory_peak_bytes = 0;
   double time_s = 0;
+
+  // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("triangles", triangles, "", "triangles projected (degenerate ones skipped)");
+    v("raw_hits", raw_hits, "", "triangle / grid line intersections");
+    v("crossings", crossings, "", "crossings kept (one per sign-change edge)");
+    v("disagreeing_vertices", disagreeing_vertices, "", "grid vertices where one axis was outvoted");
+    v("lines_rebuilt", lines_rebuilt, "", "lines whose crossings did not already match the vote");
+    v("synthesized", synthesized, "", "sign-change edges without a hit (midpoint, axis normal)");
+    v("dropped", dropped, "", "hits removed (no sign change on their edge, or not chosen)");
+    v("memory_peak_bytes", memory_peak_bytes, "bytes", "estimate: raw hits + vote bitsets + output");
+    v("time_s", time_s, "s", "tri-dexel construction");
+  }
 };
 
 // Grid and extraction parameters: see ExtractionParams (resolution 128 by default).
@@ -44,6 +58,20 @@ struct WrapResult {
   MeshDexelStats dexels;
   IsosurfaceResult surface;
   double time_dexels_s = 0, time_s = 0;
+
+  // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
+  template <class V>
+  void fields(V&& v) const {
+    v("faces_in", faces_in, "", "faces before the stage");
+    v("faces_out", faces_out, "", "faces after the stage");
+    v("vertices_out", vertices_out, "", "vertices after the stage");
+    v("grid_vertices", grid_vertices, "", "grid vertices per axis");
+    v("voxel_size", voxel_size, "input units", "cell size");
+    v("dexels", dexels, "", "tri-dexels of the input");
+    v("surface", surface, "", "the Extended Marching Cubes extraction");
+    v("time_dexels_s", time_dexels_s, "s", "tri-dexels");
+    v("time_s", time_s, "s", "wall time of the stage");
+  }
 };
 
 // Replaces `mesh` by its wrap. The grid's cubic cells cover the bbox centred, padding_cells more

@@ -1,7 +1,14 @@
 // QualityReport → JSON. Key names follow the report schema; units are in the names.
 #include "report/report_json.h"
 
+#include "pipeline/clean.h"
+#include "pipeline/decimate.h"
+#include "pipeline/features.h"
+#include "pipeline/isosurface.h"
+#include "pipeline/remesh.h"
+#include "pipeline/wrap.h"
 #include "report/report_schema_data.h"
+#include "report/result_json.h"
 
 #include <cmath>
 #include <string>
@@ -166,6 +173,27 @@ json exact_deviation_to_json(const CsgDeviation& d) {
           {"exact", d.exact}};
 }
 
-nlohmann::json report_schema() { return nlohmann::json::parse(kReportSchemaText); }
+json stage_details_schemas() {
+  return {{"clean", result_schema<CleanResult>("what clean changed")},
+          {"features", result_schema<FeaturesResult>("what features found")},
+          {"decimate", result_schema<DecimateResult>("what decimate achieved")},
+          {"remesh", result_schema<RemeshResult>("what remesh achieved")},
+          {"isosurface", result_schema<IsosurfaceStageResult>("what the extraction built")},
+          {"wrap", result_schema<WrapResult>("what the wrap built")}};
+}
+
+// The shipped schema with the stage details generated from the Result tables (the shipped file
+// is this function's output, so regenerating it is idempotent).
+nlohmann::json report_schema() {
+  json schema = json::parse(kReportSchemaText);
+  const json details = stage_details_schemas();
+  schema["$defs"]["stage_details"] = details;
+  json cases = json::array();
+  for (const auto& [type, _] : details.items())
+    cases.push_back({{"if", {{"properties", {{"type", {{"const", type}}}}}}},
+                     {"then", {{"properties", {{"details", {{"$ref", "#/$defs/stage_details/" + type}}}}}}}});
+  schema["properties"]["stages"]["items"]["allOf"] = cases;
+  return schema;
+}
 
 }  // namespace meshprep::report
