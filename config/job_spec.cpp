@@ -257,6 +257,10 @@ class JobParser {
       StageSpec stage;
       if (parse_stage(v[i], at + "/" + std::to_string(i), stage, diag_)) spec_.stages.push_back(std::move(stage));
     }
+    // The first stage's type as written, even when its parameters are invalid (those errors are
+    // reported already; the stage order is still judged by its type).
+    if (!v.empty() && v[0].is_object() && v[0].contains("type") && v[0]["type"].is_string())
+      first_stage_type_ = v[0]["type"].get<std::string>();
   }
 
   void quality(const json& v, const std::string& at) {
@@ -346,7 +350,7 @@ class JobParser {
       if (!solid) diag_.error(s.pointer, "'isosurface' needs a CSG or volume input (input.csg / input.volume); use 'wrap' for a mesh");
       else if (i != 0) diag_.error(s.pointer, "'isosurface' must be the first stage");
     }
-    if (solid && (spec_.stages.empty() || spec_.stages.front().type != "isosurface"))
+    if (solid && first_stage_type_ != "isosurface")
       diag_.error("/stages", "a CSG or volume input needs an 'isosurface' stage first");
   }
 
@@ -390,6 +394,7 @@ class JobParser {
   JobSpec spec_;
   fs::path job_dir_;
   Diagnostics diag_;
+  std::string first_stage_type_;  // /stages/0/type as written
 };
 
 }  // namespace

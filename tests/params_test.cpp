@@ -7,11 +7,13 @@
 #include "pipeline/clean.h"
 #include "pipeline/decimate.h"
 #include "pipeline/features.h"
+#include "pipeline/quality.h"
 #include "pipeline/remesh.h"
 #include "pipeline/wrap.h"
 #include "pipeline/isosurface.h"
 #include "report/report_json.h"
 #include "report/result_json.h"
+#include "service/solid_input.h"
 #include "service/stage_runner.h"
 #include "support/shapes.h"
 
@@ -41,10 +43,17 @@ std::vector<double> probes(const ParamRange& r, bool integer) {
   return v;
 }
 
-// The verdict of `meshprep validate`: the JSON Pointers of its problems.
+// The verdict of `meshprep validate`: the JSON Pointers of its problems. Stage "quality" means
+// the job's `quality` section (the report's parameters); "isosurface" runs on a CSG input.
 std::vector<std::string> validate_pointers(const std::string& type, const std::string& field, const json& value) {
-  json stage = {{"type", type}, {field, value}};
-  json job = {{"version", 1}, {"input", {{"path", "in.stl"}}}, {"stages", {stage}}, {"output", {{"mesh", "out.stl"}, {"report", "out.json"}}}};
+  json job = {{"version", 1}, {"input", {{"path", "in.stl"}}}, {"output", {{"mesh", "out.stl"}, {"report", "out.json"}}}};
+  if (type == "quality") {
+    job["stages"] = json::array();
+    job["quality"] = {{field, value}};
+  } else {
+    job["stages"] = {{{"type", type}, {field, value}}};
+  }
+  if (type == "isosurface") job["input"] = {{"csg", {{"sphere", {{"center", {0, 0, 0}}, {"radius", 1}}}}}};
   try {
     config::parse_job(job.dump(), "/tmp/params_test/job.json");
     return {};
@@ -62,14 +71,24 @@ template <class P>
 std::optional<std::string> stage_pointer(const std::string& type, const P& params) {
   Mesh mesh = test::to_mesh(test::box({0, 0, 0}, {1, 1, 1}, 2));
   Context ctx;
-  ctx.request_cancel();
-  config::StageSpec spec{type, params, "/stages/0"};
   try {
-    service::run_stage(spec, mesh, ctx, nullptr);
+    if constexpr (std::is_same_v<P, QualityParams>) {
+      // The report has no cancellation point before its work, but it is quick on 48 faces.
+      compute_quality(mesh, params, nullptr, ctx);
+      return std::nullopt;
+    } else {
+      ctx.request_cancel();
+      service::SolidInput solid;  // for the isosurface stage
+      solid.csg = std::make_shared<CsgTree>(CsgTree{csg::Node{csg::Sphere{}}});
+      service::run_stage(config::StageSpec{type, params, "/stages/0"}, mesh, ctx, &solid);
+    }
   } catch (const Cancelled&) {
     return std::nullopt;
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::InvalidJob) << type << ": " << e.what();
+    // compute_quality names "quality.<field>"; the job's section is /quality.
+    const std::string prefix = "quality.";
+    if (type == "quality" && e.where().rfind(prefix, 0) == 0) return "/quality/" + e.where().substr(prefix.size());
     return e.where();
   }
   ADD_FAILURE() << type << ": the stage ran to the end on a cancelled context";
@@ -91,11 +110,17 @@ void sweep(const std::string& type, const ParamTable<P>& table) {
       }, f.member);
       const json value = integer ? json(static_cast<long long>(x)) : json(x);
       const auto pointers = validate_pointers(type, f.name, value);
-      const std::string expected = "/stages/0/" + f.name;
+      const std::string expected = (type == "quality" ? "/quality/" : "/stages/0/") + f.name;
       const auto violations = table.violations(p);
       // What the parser and the table say agree.
       EXPECT_EQ(pointers.empty(), violations.empty()) << type << "." << f.name << " = " << x;
-      for (const auto& ptr : pointers) EXPECT_EQ(ptr, expected) << type << "." << f.name << " = " << x;
+      // Each problem is named at the probed field, or at the field of a rule it broke.
+      for (const auto& ptr : pointers) {
+        bool at_rule = false;
+        for (const auto& r : table.rules())
+          at_rule = at_rule || ptr == expected.substr(0, expected.size() - f.name.size()) + r.field;
+        EXPECT_TRUE(ptr == expected || at_rule) << ptr << " for " << type << "." << f.name << " = " << x;
+      }
       // What the stage says agrees, with the same pointer. (A rule may name another field.)
       const auto where = stage_pointer(type, p);
       EXPECT_EQ(where.has_value(), !pointers.empty()) << type << "." << f.name << " = " << x;
@@ -113,6 +138,8 @@ TEST(ParamTables, FeaturesAgreesAtEveryBound) { sweep("features", features_param
 TEST(ParamTables, DecimateAgreesAtEveryBound) { sweep("decimate", decimate_param_table()); }
 TEST(ParamTables, RemeshAgreesAtEveryBound) { sweep("remesh", remesh_param_table()); }
 TEST(ParamTables, WrapAgreesAtEveryBound) { sweep("wrap", wrap_param_table()); }
+TEST(ParamTables, IsosurfaceAgreesAtEveryBound) { sweep("isosurface", isosurface_stage_param_table()); }
+TEST(ParamTables, QualityAgreesAtEveryBound) { sweep("quality", quality_param_table()); }
 
 // The bug that started this: 180 passed validate and failed run.
 TEST(ParamTables, FeatureAngle180IsOneVerdict) {

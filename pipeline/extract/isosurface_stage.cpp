@@ -13,6 +13,8 @@
 namespace meshprep {
 
 IsosurfaceStageResult isosurface(Mesh& mesh, const IsosurfaceStageParams& params, const Solid& solid, Context& ctx) {
+  check_params(isosurface_stage_param_table(), params, "isosurface");
+  ctx.check_cancel();
   const Timer timer;
   IsosurfaceStageResult r;
   TriDexel dexels;
