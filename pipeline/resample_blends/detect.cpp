@@ -1,0 +1,402 @@
+// Blend detection (Botsch & Kobbelt 2001a; Kobbelt & Botsch 2003 §4, made automatic): anisotropic
+// vertices → strips of faces connected across non-feature edges → boundary loops split into rims
+// and ends → a spine walked along κmin from a seed, each rib a slab of the strip's vertices
+// normal to the spine with its circle fitted from points and normals (fit.h).
+#include "pipeline/resample_blends/detect.h"
+
+#include "pipeline/core/error.h"
+#include "pipeline/core/parallel.h"
+#include "pipeline/features.h"
+#include "pipeline/resample_blends/fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <string>
+#include <utility>
+
+namespace meshprep::blends {
+namespace {
+
+constexpr double kTwoPi = 2 * std::numbers::pi;
+
+// Everything the walk reads, by vertex index, plus scratch reused from blend to blend.
+struct Field {
+  const Mesh& mesh;
+  std::vector<Vec3> pos, nrm, dmin;
+  std::vector<double> kmax;
+  std::vector<int> interior_of;  // blend whose interior the vertex is in (all faces in it, smooth), -1
+};
+
+class SpineWalker {
+ public:
+  explicit SpineWalker(const Field& f) : f_(f) {}
+
+  void walk(int blend_id, Blend& b) {
+    build(blend_id, b);
+    if (seed_ < 0) return;
+    const Vec3 p = f_.pos[static_cast<std::size_t>(seed_)];
+    const double k = f_.kmax[static_cast<std::size_t>(seed_)];
+    const Vec3 c0 = p - f_.nrm[static_cast<std::size_t>(seed_)] / k;
+    Vec3 t0 = f_.dmin[static_cast<std::size_t>(seed_)];
+    if (!(t0.norm() > 0)) return;
+    t0.normalize();
+    BlendProfile first;
+    if (!rib(c0, t0, first)) return;
+    std::vector<BlendProfile> fwd{first}, bwd;
+    b.closed_spine = run(fwd, first, step_);
+    if (!b.closed_spine) {
+      BlendProfile back = first;
+      back.tangent = -first.tangent;
+      bwd.push_back(back);
+      run(bwd, back, step_);
+      bwd.erase(bwd.begin());
+    }
+    b.spine.clear();
+    for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) {
+      b.spine.push_back(*it);
+      b.spine.back().tangent = -it->tangent;
+    }
+    b.spine.insert(b.spine.end(), fwd.begin(), fwd.end());
+  }
+
+ private:
+  // Ribs one step apart until the strip ends, a fit fails, or the spine meets its first rib.
+  bool run(std::vector<BlendProfile>& ribs, const BlendProfile& first, double s) {
+    const std::size_t guard = vertices_ + 16;
+    while (ribs.size() < guard) {
+      const BlendProfile& last = ribs.back();
+      const Vec3 d = first.centre - last.centre;
+      const double along = OpenMesh::dot(d, last.tangent);
+      if (ribs.size() >= 3 && along > 0 && along <= 1.5 * s && (d - along * last.tangent).norm() < 0.5 * s) return true;
+      BlendProfile next;
+      if (!rib(last.centre + s * last.tangent, last.tangent, next)) return false;
+      if (OpenMesh::dot(next.centre - last.centre, last.tangent) < 0.25 * s) return false;  // stalled
+      ribs.push_back(next);
+    }
+    return false;
+  }
+
+  // The rib through c with spine direction t: gather, fit, re-aim t along the mean κmin
+  // direction, and fit again in the corrected plane.
+  bool rib(Vec3 c, Vec3 t, BlendProfile& out) {
+    CircleFit fit;
+    for (int iter = 0; iter < 3; ++iter) {
+      gather(c, t);
+      if (in_.size() < 3) return false;
+      fit = fit_rib_circle(f_.pos, f_.nrm, in_.data(), in_.size(), c, t);
+      if (!fit.ok || std::abs(fit.radius) > 4 * r_est_ || (fit.centre - c).norm() > 2 * r_est_ + step_) return false;
+      c = fit.centre;
+      if (iter == 2) break;
+      Vec3 sum(0, 0, 0);
+      for (int v : in_) {
+        const Vec3& d = f_.dmin[static_cast<std::size_t>(v)];
+        sum += OpenMesh::dot(d, t) >= 0 ? d : -d;
+      }
+      if (sum.norm() > 0) t = sum.normalized();
+    }
+    out.centre = fit.centre;
+    out.tangent = t;
+    out.radius = fit.radius;
+    out.fit_rms = fit.rms;
+    out.points = in_.size();
+    out.opening_angle = opening(fit.centre, t);
+    return true;
+  }
+
+  // The profile's angular extent: 2π minus the largest gap between the slab's points seen from
+  // the centre; a gap under 45° means the cross-section closes.
+  double opening(const Vec3& c, const Vec3& t) {
+    Vec3 u, v;
+    plane_basis(t, u, v);
+    angles_.clear();
+    for (int i : all_) {
+      const Vec3 d = f_.pos[static_cast<std::size_t>(i)] - c;
+      angles_.push_back(std::atan2(OpenMesh::dot(d, v), OpenMesh::dot(d, u)));
+    }
+    if (angles_.size() < 2) return 0;
+    std::sort(angles_.begin(), angles_.end());
+    double gap = angles_.front() + kTwoPi - angles_.back();
+    for (std::size_t i = 1; i < angles_.size(); ++i) gap = std::max(gap, angles_[i] - angles_[i - 1]);
+    return gap < std::numbers::pi / 4 ? kTwoPi : kTwoPi - gap;
+  }
+
+  // The blend's vertices within the slab |(p - c)·t| <= half_width_ near c.
+  void gather(const Vec3& c, const Vec3& t) {
+    all_.clear();
+    in_.clear();
+    const double reach = 2 * r_est_ + 2 * step_;
+    std::int64_t lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = cell(c[k] - reach);
+      hi[k] = cell(c[k] + reach);
+    }
+    for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+      for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+        for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+          const std::uint64_t key = pack(x, y, z);
+          auto it = std::lower_bound(grid_.begin(), grid_.end(), std::pair<std::uint64_t, int>(key, -1));
+          for (; it != grid_.end() && it->first == key; ++it) {
+            const Vec3 d = f_.pos[static_cast<std::size_t>(it->second)] - c;
+            if (std::abs(OpenMesh::dot(d, t)) > half_width_ || d.norm() > reach) continue;
+            all_.push_back(it->second);
+            if (f_.interior_of[static_cast<std::size_t>(it->second)] == blend_) in_.push_back(it->second);
+          }
+        }
+  }
+
+  void build(int blend_id, const Blend& b) {
+    blend_ = blend_id;
+    vertices_ = b.vertices.size();
+    radii_.clear();
+    for (int v : b.vertices)
+      if (f_.interior_of[static_cast<std::size_t>(v)] == blend_id) radii_.push_back(1 / std::abs(f_.kmax[static_cast<std::size_t>(v)]));
+    seed_ = -1;
+    if (radii_.empty()) return;
+    auto mid = radii_.begin() + static_cast<std::ptrdiff_t>(radii_.size() / 2);
+    std::nth_element(radii_.begin(), mid, radii_.end());
+    r_est_ = *mid;
+    for (int v : b.vertices)
+      if (f_.interior_of[static_cast<std::size_t>(v)] == blend_id && 1 / std::abs(f_.kmax[static_cast<std::size_t>(v)]) == r_est_) {
+        seed_ = v;
+        break;
+      }
+    double longest = 0;
+    for (int fi : b.faces)
+      for (auto h : f_.mesh.fh_range(FaceHandle(fi))) longest = std::max(longest, f_.mesh.calc_edge_length(h));
+    half_width_ = 0.5 * longest;
+    step_ = half_width_;
+    cell_ = std::max(r_est_, step_);
+    grid_.clear();
+    for (int v : b.vertices) {
+      const Vec3& p = f_.pos[static_cast<std::size_t>(v)];
+      grid_.emplace_back(pack(cell(p[0]), cell(p[1]), cell(p[2])), v);
+    }
+    std::sort(grid_.begin(), grid_.end());
+  }
+
+  std::int64_t cell(double x) const { return static_cast<std::int64_t>(std::floor(x / cell_)); }
+  static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    constexpr std::int64_t off = std::int64_t{1} << 20, mask = (std::int64_t{1} << 21) - 1;
+    return (static_cast<std::uint64_t>((x + off) & mask) << 42) | (static_cast<std::uint64_t>((y + off) & mask) << 21) |
+           static_cast<std::uint64_t>((z + off) & mask);
+  }
+
+  const Field& f_;
+  int blend_ = -1, seed_ = -1;
+  std::size_t vertices_ = 0;
+  double r_est_ = 0, half_width_ = 0, step_ = 0, cell_ = 1;
+  std::vector<std::pair<std::uint64_t, int>> grid_;
+  std::vector<int> all_, in_;
+  std::vector<double> angles_, radii_;
+};
+
+// Boundary loops of the strip (halfedges of its faces whose opposite face is elsewhere), then
+// runs of loop edges along κmin are rims, the rest ends.
+void boundary(const Mesh& mesh, const Field& f, const std::vector<int>& face_blend, int id, std::vector<std::uint8_t>& seen,
+              Blend& b) {
+  auto is_border = [&](HalfedgeHandle h) {
+    const FaceHandle o = mesh.opposite_face_handle(h);
+    return !o.is_valid() || face_blend[static_cast<std::size_t>(o.idx())] != id;
+  };
+  for (int fi : b.faces)
+    for (auto h0 : mesh.fh_range(FaceHandle(fi))) {
+      if (seen[static_cast<std::size_t>(h0.idx())] || !is_border(h0)) continue;
+      std::vector<int> loop;
+      HalfedgeHandle h = h0;
+      do {
+        seen[static_cast<std::size_t>(h.idx())] = 1;
+        loop.push_back(mesh.from_vertex_handle(h).idx());
+        HalfedgeHandle n = mesh.next_halfedge_handle(h);
+        for (std::size_t guard = 0; !is_border(n) && guard < 1024; ++guard) n = mesh.next_halfedge_handle(mesh.opposite_halfedge_handle(n));
+        h = n;
+      } while (h != h0 && !seen[static_cast<std::size_t>(h.idx())] && loop.size() <= 4 * b.faces.size());
+      b.boundary_loops.push_back(std::move(loop));
+    }
+  for (const auto& loop : b.boundary_loops) {
+    const std::size_t n = loop.size();
+    std::vector<std::uint8_t> along(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto a = static_cast<std::size_t>(loop[i]), c = static_cast<std::size_t>(loop[(i + 1) % n]);
+      const Vec3 e = (f.pos[c] - f.pos[a]).normalized();
+      Vec3 d = f.dmin[a] + (OpenMesh::dot(f.dmin[a], f.dmin[c]) >= 0 ? f.dmin[c] : -f.dmin[c]);
+      along[i] = d.norm() > 0 && std::abs(OpenMesh::dot(e, d.normalized())) > std::sqrt(0.5);
+      b.end_edges += !along[i];
+    }
+    std::size_t start = 0;
+    while (start < n && along[start]) ++start;
+    if (start == n) {  // all along: the loop is one rim
+      b.rims.push_back(loop);
+      continue;
+    }
+    std::vector<int> run;
+    for (std::size_t k = 1; k <= n; ++k) {
+      const std::size_t i = (start + k) % n;
+      if (along[i]) {
+        if (run.empty()) run.push_back(loop[i]);
+        run.push_back(loop[(i + 1) % n]);
+      } else if (!run.empty()) {
+        b.rims.push_back(std::move(run));
+        run.clear();
+      }
+    }
+    if (!run.empty()) b.rims.push_back(std::move(run));
+  }
+}
+
+// Interior vertices: smooth, every face in the blend (their normals are the strip's own).
+void mark_interior(const Mesh& mesh, const std::vector<std::uint8_t>& cls, const std::vector<int>& face_blend, int id,
+                   Field& f, const Blend& b) {
+  for (int v : b.vertices) {
+    const VertexHandle vh(v);
+    if (cls[static_cast<std::size_t>(v)] != static_cast<std::uint8_t>(VertexClass::Smooth) || mesh.is_boundary(vh)) continue;
+    bool all = true;
+    for (auto fh : mesh.vf_range(vh)) all = all && face_blend[static_cast<std::size_t>(fh.idx())] == id;
+    if (all) f.interior_of[static_cast<std::size_t>(v)] = id;
+  }
+}
+
+void summarise(Blend& b) {
+  b.radius = b.radius_min = b.radius_max = b.fit_rms_max = 0;
+  b.closed_profile = false;
+  if (b.spine.empty()) return;
+  std::vector<double> r;
+  std::size_t closed = 0;
+  for (const auto& p : b.spine) {
+    r.push_back(std::abs(p.radius));
+    closed += p.opening_angle == kTwoPi;
+    b.fit_rms_max = std::max(b.fit_rms_max, p.fit_rms);
+  }
+  std::sort(r.begin(), r.end());
+  b.radius = r[r.size() / 2];
+  b.radius_min = r.front();
+  b.radius_max = r.back();
+  b.closed_profile = 2 * closed > b.spine.size();
+}
+
+// Tangent rims: the curvature fit smears κ over the rim's 2-ring, so the strip found from
+// anisotropic vertices stops a ring short of where the fillet meets its plane. Faces next to the
+// strip (not across a feature, in no other blend) join while all their vertices lie on the
+// nearest rib's fitted circle; returns whether any joined.
+bool grow_rims(const Mesh& mesh, const Field& f, const OpenMesh::EPropHandleT<bool>& feature, std::vector<int>& face_blend,
+               int id, Blend& b) {
+  if (b.spine.empty()) return false;
+  auto on_profile = [&](const Vec3& p) {
+    double best = INFINITY, dev = INFINITY;
+    for (const BlendProfile& rib : b.spine) {
+      const Vec3 d = p - rib.centre;
+      const double along = std::abs(OpenMesh::dot(d, rib.tangent));
+      if (along >= best) continue;
+      best = along;
+      dev = std::abs((d - OpenMesh::dot(d, rib.tangent) * rib.tangent).norm() - std::abs(rib.radius));
+    }
+    return dev <= 1e-3 * b.radius + 3 * b.fit_rms_max;
+  };
+  bool grew = false;
+  const std::size_t n = b.faces.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (auto hh : mesh.fh_range(FaceHandle(b.faces[i]))) {
+      const FaceHandle o = mesh.opposite_face_handle(hh);
+      if (!o.is_valid() || mesh.property(feature, mesh.edge_handle(hh)) || face_blend[static_cast<std::size_t>(o.idx())] != -1) continue;
+      bool ok = true;
+      for (auto v : mesh.fv_range(o)) ok = ok && on_profile(f.pos[static_cast<std::size_t>(v.idx())]);
+      if (!ok) continue;
+      face_blend[static_cast<std::size_t>(o.idx())] = id;
+      b.faces.push_back(o.idx());
+      grew = true;
+    }
+  return grew;
+}
+
+}  // namespace
+
+std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params) {
+  const FeatureHandles h = find_feature_properties(mesh);
+  std::string missing;
+  if (!h.edge_feature.is_valid()) missing += " e:feature";
+  if (!h.vertex_class.is_valid()) missing += " v:class";
+  if (!h.kmin.is_valid() || !h.kmax.is_valid() || !h.dmin.is_valid() || !h.dmax.is_valid()) missing += " v:kmin/v:kmax/v:dmin/v:dmax";
+  if (!missing.empty())
+    throw Error(ExitCode::InvalidInput, "resample_blends",
+                "blend detection needs the features stage with curvature first; missing mesh properties:" + missing);
+  const double max_r = params.max_radius > 0 ? params.max_radius : params.max_radius_rel * bbox_diagonal(mesh);
+  const std::size_t nv = mesh.n_vertices(), nf = mesh.n_faces();
+
+  Field f{mesh, {}, angle_weighted_normals(mesh), mesh.property(h.dmin).data_vector(), mesh.property(h.kmax).data_vector(),
+          std::vector<int>(nv, -1)};
+  f.pos.resize(nv);
+  const auto& kmin = mesh.property(h.kmin).data_vector();
+  const auto& cls = mesh.property(h.vertex_class).data_vector();
+  std::vector<std::uint8_t> cand(nv);
+  parallel_for_each_index(nv, [&](std::size_t i) {
+    f.pos[i] = mesh.point(VertexHandle(static_cast<int>(i)));
+    const double a = std::abs(f.kmax[i]);
+    cand[i] = cls[i] != static_cast<std::uint8_t>(VertexClass::Corner) && a > 0 && 1 / a <= max_r &&
+              std::abs(kmin[i]) <= params.anisotropy * a && !mesh.status(VertexHandle(static_cast<int>(i))).deleted();
+  });
+  // A face joins when every smooth vertex of it is a candidate and one is; feature vertices are
+  // neutral (their curvature belongs to one sector only), corners end strips.
+  std::vector<int> face_blend(nf, -1);
+  std::vector<std::uint8_t> in(nf);
+  parallel_for_each_index(nf, [&](std::size_t i) {
+    const FaceHandle fh(static_cast<int>(i));
+    if (mesh.status(fh).deleted()) return;
+    bool any = false, ok = true;
+    for (auto v : mesh.fv_range(fh)) {
+      const auto vi = static_cast<std::size_t>(v.idx());
+      if (cls[vi] == static_cast<std::uint8_t>(VertexClass::Corner)) ok = false;
+      else if (cls[vi] == static_cast<std::uint8_t>(VertexClass::Smooth)) ok = ok && cand[vi], any = any || cand[vi];
+    }
+    in[i] = ok && any;
+  });
+
+  std::vector<Blend> blends;
+  std::vector<int> stack;
+  std::vector<int> vmark(nv, -1);
+  for (std::size_t s = 0; s < nf; ++s) {
+    if (!in[s] || face_blend[s] >= 0) continue;
+    const int id = static_cast<int>(blends.size());
+    Blend b;
+    stack.assign(1, static_cast<int>(s));
+    face_blend[s] = id;
+    while (!stack.empty()) {
+      const int fi = stack.back();
+      stack.pop_back();
+      b.faces.push_back(fi);
+      for (auto hh : mesh.fh_range(FaceHandle(fi))) {
+        const FaceHandle o = mesh.opposite_face_handle(hh);
+        if (!o.is_valid() || mesh.property(h.edge_feature, mesh.edge_handle(hh))) continue;
+        const auto oi = static_cast<std::size_t>(o.idx());
+        if (in[oi] && face_blend[oi] < 0) face_blend[oi] = id, stack.push_back(o.idx());
+      }
+    }
+    if (b.faces.size() < params.min_faces) {
+      for (int fi : b.faces) face_blend[static_cast<std::size_t>(fi)] = -2, in[static_cast<std::size_t>(fi)] = 0;
+      continue;
+    }
+    for (int fi : b.faces)
+      for (auto v : mesh.fv_range(FaceHandle(fi)))
+        if (vmark[static_cast<std::size_t>(v.idx())] != id) vmark[static_cast<std::size_t>(v.idx())] = id, b.vertices.push_back(v.idx());
+    blends.push_back(std::move(b));
+  }
+  std::vector<std::uint8_t> seen(mesh.n_halfedges(), 0);
+  SpineWalker walker(f);
+  for (std::size_t bi = 0; bi < blends.size(); ++bi) {
+    Blend& b = blends[bi];
+    const int id = static_cast<int>(bi);
+    for (int pass = 0; pass < 6; ++pass) {
+      mark_interior(mesh, cls, face_blend, id, f, b);
+      walker.walk(id, b);
+      summarise(b);
+      if (pass == 5 || !grow_rims(mesh, f, h.edge_feature, face_blend, id, b)) break;
+      for (int fi : b.faces)
+        for (auto v : mesh.fv_range(FaceHandle(fi)))
+          if (vmark[static_cast<std::size_t>(v.idx())] != id) vmark[static_cast<std::size_t>(v.idx())] = id, b.vertices.push_back(v.idx());
+    }
+    boundary(mesh, f, face_blend, id, seen, b);
+  }
+  return blends;
+}
+
+}  // namespace meshprep::blends
