@@ -88,6 +88,88 @@ TriangleSoup rounded_box(double a, double r, int k, int m) {
   return s;
 }
 
+// A closed tube: ring q of `rings` has np vertices grid[q * np + j], periodic in j; the first and
+// last rings are fanned to `start` and `end`. Oriented outward by the sign of its volume.
+TriangleSoup closed_tube(const std::vector<Vec3>& grid, int np, const Vec3& start, const Vec3& end) {
+  const int rings = static_cast<int>(grid.size()) / np;
+  TriangleSoup s;
+  for (const Vec3& p : grid) s.positions.insert(s.positions.end(), {p[0], p[1], p[2]});
+  for (const Vec3& p : {start, end}) s.positions.insert(s.positions.end(), {p[0], p[1], p[2]});
+  auto id = [&](int q, int j) { return static_cast<std::uint32_t>(q * np + (j % np)); };
+  const auto cs = static_cast<std::uint32_t>(grid.size()), ce = cs + 1;
+  for (int j = 0; j < np; ++j) {
+    for (int q = 0; q + 1 < rings; ++q)
+      s.triangles.insert(s.triangles.end(), {id(q, j), id(q, j + 1), id(q + 1, j + 1), id(q, j), id(q + 1, j + 1), id(q + 1, j)});
+    s.triangles.insert(s.triangles.end(), {cs, id(0, j + 1), id(0, j), ce, id(rings - 1, j), id(rings - 1, j + 1)});
+  }
+  double vol = 0;
+  for (std::size_t t = 0; t < s.triangle_count(); ++t) {
+    auto v = [&](int k) { const auto i = s.triangles[3 * t + static_cast<std::size_t>(k)]; return Vec3(s.positions[3 * i], s.positions[3 * i + 1], s.positions[3 * i + 2]); };
+    vol += OpenMesh::dot(v(0), OpenMesh::cross(v(1), v(2)));
+  }
+  if (vol < 0)
+    for (std::size_t t = 0; t < s.triangle_count(); ++t) std::swap(s.triangles[3 * t + 1], s.triangles[3 * t + 2]);
+  return s;
+}
+
+// A cylinder of radius R and height h standing on a plate (radius R + 4r, thickness r), with an
+// exact concave fillet of radius r at its foot: a surface of revolution around z whose profile
+// is a regular polygon on the fillet (k segments per quarter), `n` segments around.
+TriangleSoup filleted_foot(double big_r, double r, int n, int k) {
+  const double plate = big_r + 4 * r, thick = r, h = big_r + 4 * r, seg = r * kPi / 2 / k;
+  std::vector<std::pair<double, double>> prof;  // (ρ, z) from the bottom pole to the top pole
+  auto run = [&](double r0, double z0, double r1, double z1) {  // (r0, z0) is already in
+    const int m = std::max(2, static_cast<int>(std::ceil(std::hypot(r1 - r0, z1 - z0) / (4 * seg))));
+    for (int j = 1; j <= m; ++j) prof.emplace_back(r0 + (r1 - r0) * j / m, z0 + (z1 - z0) * j / m);
+  };
+  run(0, -thick, plate, -thick);
+  run(plate, -thick, plate, 0);
+  run(plate, 0, big_r + r, 0);
+  for (int j = 1; j <= k; ++j) {
+    const double th = kPi / 2 * j / k;
+    prof.emplace_back(big_r + r - r * std::sin(th), r - r * std::cos(th));
+  }
+  run(big_r, r, big_r, h);
+  run(big_r, h, 0, h);
+  prof.pop_back();  // the top pole
+  std::vector<Vec3> grid;
+  for (const auto& [rho, z] : prof)
+    for (int j = 0; j < n; ++j) {
+      const double phi = 2 * kPi * j / n;
+      grid.emplace_back(rho * std::cos(phi), rho * std::sin(phi), z);
+    }
+  return closed_tube(grid, n, Vec3(0, 0, -thick), Vec3(0, 0, h));
+}
+
+// The radius of the fillet at x: r0 up to x = L/8, linear to r1 at x = 7L/8, r1 beyond.
+double fillet_radius(double x, double len, double r0, double r1) {
+  const double u = std::clamp((x - len / 8) / (0.75 * len), 0.0, 1.0);
+  return r0 + (r1 - r0) * u;
+}
+
+// A bar [0, L] x [-w, 0] x [-w, 0] whose edge along x at y = z = 0 is rounded with a fillet of
+// radius fillet_radius(x): in every plane x = const the profile is an exact quarter circle of k
+// segments tangent to both faces; nx slices along x.
+TriangleSoup variable_fillet_bar(double len, double w, double r0, double r1, int nx, int k) {
+  std::vector<Vec3> grid;
+  const int mb = 8, ms = 8;
+  int np = 0;
+  for (int i = 0; i <= nx; ++i) {
+    const double x = len * i / nx, r = fillet_radius(x, len, r0, r1);
+    const std::size_t before = grid.size();
+    for (int j = 0; j < mb; ++j) grid.emplace_back(x, -w + w * j / mb, -w);
+    for (int j = 0; j < ms; ++j) grid.emplace_back(x, 0, -w + (w - r) * j / ms);
+    for (int j = 0; j < k; ++j) {
+      const double th = kPi / 2 * (1 - static_cast<double>(j) / k);
+      grid.emplace_back(x, r * (std::sin(th) - 1), r * (std::cos(th) - 1));
+    }
+    for (int j = 0; j < ms; ++j) grid.emplace_back(x, -r - (w - r) * j / ms, 0);
+    for (int j = 0; j < mb; ++j) grid.emplace_back(x, -w, -w * j / mb);
+    np = static_cast<int>(grid.size() - before);
+  }
+  return closed_tube(grid, np, Vec3(0, -w / 2, -w / 2), Vec3(len, -w / 2, -w / 2));
+}
+
 std::vector<Blend> detect(Mesh& mesh, const BlendDetectParams& p) {
   FeaturesParams fp;
   detect_features(mesh, fp);
@@ -195,8 +277,63 @@ TEST(Blends, RoundedBoxHasTwelveQuarterFillets) {
       EXPECT_NEAR(x.radius_max, c.r, 0.01 * c.r);
       EXPECT_LT(open_err, 2e-3);  // end ribs next to the sphere corners: ~1e-3 rad
       EXPECT_EQ(x.boundary_loops.size(), 1u);
-      EXPECT_GE(x.rims.size(), 2u);  // known defect: a few fillets split a rim into 3 near a corner
+      EXPECT_EQ(x.rims.size(), 2u);
     }
+  }
+}
+
+TEST(Blends, FilletAtACylindersFootIsOneClosedSpine) {
+  struct Case { double big_r, r; int n, k; };
+  for (const Case c : {Case{2, 0.3, 128, 8}, Case{5, 1, 256, 16}}) {
+    Mesh mesh = test::to_mesh(filleted_foot(c.big_r, c.r, c.n, c.k));
+    BlendDetectParams p;
+    p.max_radius = 2.5 * c.r;  // the wall (radius R) and the plate's rim are no blends here
+    const std::vector<Blend> b = detect(mesh, p);
+    ASSERT_EQ(b.size(), 1u) << "R " << c.big_r << " r " << c.r;
+    const Blend& x = b[0];
+    double spine_err = 0, height_err = 0, rib_err = 0;
+    for (const auto& rib : x.spine) {
+      spine_err = std::max(spine_err, std::abs(std::hypot(rib.centre[0], rib.centre[1]) - (c.big_r + c.r)));
+      height_err = std::max(height_err, std::abs(rib.centre[2] - c.r));
+      rib_err = std::max(rib_err, std::abs(std::abs(rib.radius) - c.r));
+    }
+    std::printf("foot R %g r %g (%d around, %d per quarter): ribs %zu radius %.6g [%.6g, %.6g] worst rib %.2e r, spine radius err %.2e (R+r), height err %.2e r, rims %zu\n",
+                c.big_r, c.r, c.n, c.k, x.spine.size(), x.radius, x.radius_min, x.radius_max, rib_err / c.r,
+                spine_err / (c.big_r + c.r), height_err / c.r, x.rims.size());
+    EXPECT_TRUE(x.closed_spine);
+    EXPECT_FALSE(x.closed_profile);
+    EXPECT_GE(x.spine.size(), 8u);
+    EXPECT_LT(x.spine.front().radius, 0);  // concave
+    EXPECT_LT(rib_err, 0.01 * c.r);
+    EXPECT_LT(spine_err, 0.01 * (c.big_r + c.r));
+    EXPECT_LT(height_err, 0.01 * c.r);
+    EXPECT_EQ(x.rims.size(), 2u);
+  }
+}
+
+TEST(Blends, VariableRadiusFilletFollowsItsRadius) {
+  struct Case { double len, w, r0, r1; int nx, k; };
+  for (const Case c : {Case{4, 1, 0.2, 0.3, 80, 8}, Case{10, 2.5, 0.5, 1.0, 120, 16}}) {
+    Mesh mesh = test::to_mesh(variable_fillet_bar(c.len, c.w, c.r0, c.r1, c.nx, c.k));
+    BlendDetectParams p;
+    p.max_radius = 1.5 * c.r1;
+    const std::vector<Blend> b = detect(mesh, p);
+    ASSERT_EQ(b.size(), 1u) << "r0 " << c.r0 << " r1 " << c.r1;
+    const Blend& x = b[0];
+    double rib_err = 0;
+    for (const auto& rib : x.spine) {
+      const double truth = fillet_radius(rib.centre[0], c.len, c.r0, c.r1);
+      rib_err = std::max(rib_err, std::abs(std::abs(rib.radius) - truth) / truth);
+    }
+    std::printf("variable fillet r %g..%g (L %g, %d slices, %d per quarter): ribs %zu radius [%.6g, %.6g] (err %.2e, %.2e rel) worst rib %.2e rel, rims %zu\n",
+                c.r0, c.r1, c.len, c.nx, c.k, x.spine.size(), x.radius_min, x.radius_max, std::abs(x.radius_min - c.r0) / c.r0,
+                std::abs(x.radius_max - c.r1) / c.r1, rib_err, x.rims.size());
+    EXPECT_FALSE(x.closed_spine);
+    EXPECT_GE(x.spine.size(), 8u);
+    EXPECT_NEAR(x.radius_min, c.r0, 0.01 * c.r0);
+    EXPECT_NEAR(x.radius_max, c.r1, 0.01 * c.r1);
+    EXPECT_LT(rib_err, 0.01);
+    EXPECT_EQ(x.rims.size(), 2u);
   }
 }
 

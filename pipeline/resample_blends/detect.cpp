@@ -1,7 +1,8 @@
 // Blend detection (Botsch & Kobbelt 2001a; Kobbelt & Botsch 2003 §4, made automatic): anisotropic
-// vertices → strips of faces connected across non-feature edges → boundary loops split into rims
-// and ends → a spine walked along κmin from a seed, each rib a slab of the strip's vertices
-// normal to the spine with its circle fitted from points and normals (fit.h).
+// vertices → strips of faces connected across non-feature edges where radius and κmin line agree
+// → a spine walked along κmin from a seed, each rib a slab of the strip's vertices normal to the
+// spine with its circle fitted from points and normals (fit.h) → boundary loops split into rims
+// and ends by the spine's direction.
 #include "pipeline/resample_blends/detect.h"
 
 #include "pipeline/core/error.h"
@@ -83,10 +84,10 @@ class SpineWalker {
   bool rib(Vec3 c, Vec3 t, BlendProfile& out) {
     CircleFit fit;
     for (int iter = 0; iter < 3; ++iter) {
-      gather(c, t);
-      if (in_.size() < 3) return false;
+      gather_adaptive(c, t);
+      if (in_.size() < 3 || (half_width_ > step_ && !ahead(c, t))) return false;
       fit = fit_rib_circle(f_.pos, f_.nrm, in_.data(), in_.size(), c, t);
-      if (!fit.ok || std::abs(fit.radius) > 4 * r_est_ || (fit.centre - c).norm() > 2 * r_est_ + step_) return false;
+      if (!fit.ok || std::abs(fit.radius) > 4 * r_est_ || (fit.centre - c).norm() > 2 * r_est_ + half_width_) return false;
       c = fit.centre;
       if (iter == 2) break;
       Vec3 sum(0, 0, 0);
@@ -122,27 +123,60 @@ class SpineWalker {
     return gap < std::numbers::pi / 4 ? kTwoPi : kTwoPi - gap;
   }
 
+  // A widened slab past the strip's end still reaches back to its last ring: the walk is over
+  // when no point of the slab lies ahead of (or level with) c.
+  bool ahead(const Vec3& c, const Vec3& t) const {
+    for (int v : in_)
+      if (OpenMesh::dot(f_.pos[static_cast<std::size_t>(v)] - c, t) >= -0.5 * step_) return true;
+    return false;
+  }
+
+  // The slab from step_ wide, doubled until it holds kMinRibPoints interior points (once widened:
+  // some of them ahead) or reaches half the longest edge.
+  void gather_adaptive(const Vec3& c, const Vec3& t) {
+    for (half_width_ = step_;; half_width_ = std::min(2 * half_width_, max_half_width_)) {
+      gather(c, t);
+      if ((in_.size() >= kMinRibPoints && (half_width_ == step_ || ahead(c, t))) || half_width_ >= max_half_width_) break;
+    }
+    if (half_width_ == step_ || in_.empty()) return;
+    // Widened: a spine direction off by δ shifts a point at distance s along it by s·δ in the rib
+    // plane, so only the nearest ring (within one step of the closest point) is fitted.
+    double nearest = INFINITY;
+    for (int v : in_) nearest = std::min(nearest, std::abs(OpenMesh::dot(f_.pos[static_cast<std::size_t>(v)] - c, t)));
+    std::size_t kept = 0;
+    for (int v : in_)
+      if (std::abs(OpenMesh::dot(f_.pos[static_cast<std::size_t>(v)] - c, t)) <= nearest + step_) in_[kept++] = v;
+    in_.resize(kept);
+  }
+
   // The blend's vertices within the slab |(p - c)·t| <= half_width_ near c.
   void gather(const Vec3& c, const Vec3& t) {
     all_.clear();
     in_.clear();
-    const double reach = 2 * r_est_ + 2 * step_;
+    const double reach = 2 * r_est_ + 2 * half_width_;
     std::int64_t lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
       lo[k] = cell(c[k] - reach);
       hi[k] = cell(c[k] + reach);
+    }
+    auto test = [&](int v) {
+      const Vec3 d = f_.pos[static_cast<std::size_t>(v)] - c;
+      if (std::abs(OpenMesh::dot(d, t)) > half_width_ || d.norm() > reach) return;
+      all_.push_back(v);
+      if (f_.interior_of[static_cast<std::size_t>(v)] == blend_) in_.push_back(v);
+    };
+    const double cells = static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) *
+                         static_cast<double>(hi[2] - lo[2] + 1);
+    if (cells > static_cast<double>(grid_.size())) {  // a widened slab: scanning beats probing cells
+      for (const auto& g : grid_) test(g.second);
+      return;
     }
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
         for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
           const std::uint64_t key = pack(x, y, z);
           auto it = std::lower_bound(grid_.begin(), grid_.end(), std::pair<std::uint64_t, int>(key, -1));
-          for (; it != grid_.end() && it->first == key; ++it) {
-            const Vec3 d = f_.pos[static_cast<std::size_t>(it->second)] - c;
-            if (std::abs(OpenMesh::dot(d, t)) > half_width_ || d.norm() > reach) continue;
-            all_.push_back(it->second);
-            if (f_.interior_of[static_cast<std::size_t>(it->second)] == blend_) in_.push_back(it->second);
-          }
+          for (; it != grid_.end() && it->first == key; ++it) test(it->second);
         }
   }
 
@@ -162,11 +196,18 @@ class SpineWalker {
         seed_ = v;
         break;
       }
-    double longest = 0;
+    // CAD tessellations mix 50r slivers with short edges: a slab half as wide as the longest edge
+    // swallows whole fillets, so there ribs start at half the median edge (at least r/4) and widen
+    // only where a slab holds too few points (gather_adaptive). Regular meshes keep the
+    // longest-edge slab, which always holds a full ring.
+    lengths_.clear();
     for (int fi : b.faces)
-      for (auto h : f_.mesh.fh_range(FaceHandle(fi))) longest = std::max(longest, f_.mesh.calc_edge_length(h));
-    half_width_ = 0.5 * longest;
-    step_ = half_width_;
+      for (auto h : f_.mesh.fh_range(FaceHandle(fi))) lengths_.push_back(f_.mesh.calc_edge_length(h));
+    auto med = lengths_.begin() + static_cast<std::ptrdiff_t>(lengths_.size() / 2);
+    std::nth_element(lengths_.begin(), med, lengths_.end());
+    max_half_width_ = 0.5 * *std::max_element(lengths_.begin(), lengths_.end());
+    const double short_half = std::max(0.5 * *med, 0.25 * r_est_);
+    step_ = max_half_width_ <= 4 * short_half ? max_half_width_ : short_half;
     cell_ = std::max(r_est_, step_);
     grid_.clear();
     for (int v : b.vertices) {
@@ -186,14 +227,54 @@ class SpineWalker {
   const Field& f_;
   int blend_ = -1, seed_ = -1;
   std::size_t vertices_ = 0;
-  double r_est_ = 0, half_width_ = 0, step_ = 0, cell_ = 1;
+  static constexpr std::size_t kMinRibPoints = 3;
+  double r_est_ = 0, half_width_ = 0, max_half_width_ = 0, step_ = 0, cell_ = 1;
   std::vector<std::pair<std::uint64_t, int>> grid_;
   std::vector<int> all_, in_;
-  std::vector<double> angles_, radii_;
+  std::vector<double> angles_, radii_, lengths_;
 };
 
+// The tangent of the rib nearest to p, or zero without a spine. Near a blend's end (a fillet
+// running into a sphere corner) dmin turns with the corner; the fitted spine does not.
+Vec3 spine_direction(const Blend& b, const Vec3& p) {
+  double best = INFINITY;
+  Vec3 t(0, 0, 0);
+  for (const BlendProfile& rib : b.spine) {
+    const double d = (p - rib.centre).sqrnorm();
+    if (d < best) best = d, t = rib.tangent;
+  }
+  return t;
+}
+
+// A run of across edges that does not span the profile (its chord under half the profile's
+// chord 2|r| sin(opening/2) at the nearest rib) is a jog in a rim where the strip's rows step,
+// not an end: it joins the rims on either side.
+void bridge_jogs(const Field& f, const Blend& b, const std::vector<int>& loop, std::vector<std::uint8_t>& along) {
+  const std::size_t n = loop.size();
+  if (b.spine.empty() || n == 0) return;
+  std::size_t start = 0;
+  while (start < n && !along[start]) ++start;
+  if (start == n) return;
+  for (std::size_t k = 1; k <= n; ++k) {
+    const std::size_t i = (start + k) % n;
+    if (along[i]) continue;
+    std::size_t len = 0;
+    while (len < n && !along[(i + len) % n]) ++len;
+    const Vec3& p = f.pos[static_cast<std::size_t>(loop[i])];
+    const Vec3& q = f.pos[static_cast<std::size_t>(loop[(i + len) % n])];
+    double best = INFINITY, chord = 0;
+    for (const BlendProfile& rib : b.spine) {
+      const double d = (0.5 * (p + q) - rib.centre).sqrnorm();
+      if (d < best) best = d, chord = 2 * std::abs(rib.radius) * std::sin(0.5 * std::min(rib.opening_angle, std::numbers::pi));
+    }
+    if ((q - p).norm() < 0.5 * chord)
+      for (std::size_t j = 0; j < len; ++j) along[(i + j) % n] = 1;
+    k += len;
+  }
+}
+
 // Boundary loops of the strip (halfedges of its faces whose opposite face is elsewhere), then
-// runs of loop edges along κmin are rims, the rest ends.
+// runs of loop edges along the spine (κmin without one) are rims, the rest ends.
 void boundary(const Mesh& mesh, const Field& f, const std::vector<int>& face_blend, int id, std::vector<std::uint8_t>& seen,
               Blend& b) {
   auto is_border = [&](HalfedgeHandle h) {
@@ -220,10 +301,12 @@ void boundary(const Mesh& mesh, const Field& f, const std::vector<int>& face_ble
     for (std::size_t i = 0; i < n; ++i) {
       const auto a = static_cast<std::size_t>(loop[i]), c = static_cast<std::size_t>(loop[(i + 1) % n]);
       const Vec3 e = (f.pos[c] - f.pos[a]).normalized();
-      Vec3 d = f.dmin[a] + (OpenMesh::dot(f.dmin[a], f.dmin[c]) >= 0 ? f.dmin[c] : -f.dmin[c]);
+      Vec3 d = spine_direction(b, 0.5 * (f.pos[a] + f.pos[c]));
+      if (!(d.norm() > 0)) d = f.dmin[a] + (OpenMesh::dot(f.dmin[a], f.dmin[c]) >= 0 ? f.dmin[c] : -f.dmin[c]);
       along[i] = d.norm() > 0 && std::abs(OpenMesh::dot(e, d.normalized())) > std::sqrt(0.5);
-      b.end_edges += !along[i];
     }
+    bridge_jogs(f, b, loop, along);
+    for (std::size_t i = 0; i < n; ++i) b.end_edges += !along[i];
     std::size_t start = 0;
     while (start < n && along[start]) ++start;
     if (start == n) {  // all along: the loop is one rim
@@ -351,6 +434,30 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
     in[i] = ok && any;
   });
 
+  // Fillets that touch (a fillet running into a wider one, a chain of rounds) are separate
+  // blends: an edge is crossed only while its smooth end vertices agree in radius and in the
+  // κmin line (dmin's sign is arbitrary). Feature vertices are neutral, as above.
+  // Only deep vertices (smooth, every neighbour a smooth candidate) judge radii: next to the
+  // tangent rims the curvature fit smears κ (1/|κmax| up to 2r there), which would fray the strip.
+  std::vector<std::uint8_t> deep(nv);
+  parallel_for_each_index(nv, [&](std::size_t i) {
+    if (!cand[i] || cls[i] != static_cast<std::uint8_t>(VertexClass::Smooth)) return;
+    bool all = true;
+    for (auto w : mesh.vv_range(VertexHandle(static_cast<int>(i)))) {
+      const auto wi = static_cast<std::size_t>(w.idx());
+      all = all && cand[wi] && cls[wi] == static_cast<std::uint8_t>(VertexClass::Smooth);
+    }
+    deep[i] = all;
+  });
+  const double cos_dir = std::cos(params.split_angle_deg * std::numbers::pi / 180);
+  auto coherent = [&](int a, int c) {
+    const auto ia = static_cast<std::size_t>(a), ic = static_cast<std::size_t>(c);
+    if (cls[ia] != static_cast<std::uint8_t>(VertexClass::Smooth) || cls[ic] != static_cast<std::uint8_t>(VertexClass::Smooth)) return true;
+    const double ra = 1 / std::abs(f.kmax[ia]), rc = 1 / std::abs(f.kmax[ic]);
+    if (deep[ia] && deep[ic] && std::abs(ra - rc) > params.split_radius_rel * std::max(ra, rc)) return false;
+    const double la = f.dmin[ia].norm(), lc = f.dmin[ic].norm();
+    return !(la > 0 && lc > 0) || std::abs(OpenMesh::dot(f.dmin[ia], f.dmin[ic])) >= cos_dir * la * lc;
+  };
   std::vector<Blend> blends;
   std::vector<int> stack;
   std::vector<int> vmark(nv, -1);
@@ -367,6 +474,7 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
       for (auto hh : mesh.fh_range(FaceHandle(fi))) {
         const FaceHandle o = mesh.opposite_face_handle(hh);
         if (!o.is_valid() || mesh.property(h.edge_feature, mesh.edge_handle(hh))) continue;
+        if (!coherent(mesh.from_vertex_handle(hh).idx(), mesh.to_vertex_handle(hh).idx())) continue;
         const auto oi = static_cast<std::size_t>(o.idx());
         if (in[oi] && face_blend[oi] < 0) face_blend[oi] = id, stack.push_back(o.idx());
       }

@@ -22,6 +22,11 @@ struct BlendDetectParams {
   // major/minor >= 3.5 whole (its inner equator has |κmin/κmax| = r/(R-r)) and cuts the rounded
   // box's spherical corners (ratio 1) off its fillets.
   double anisotropy = 0.4;
+  // Growing a strip crosses an edge only when its two smooth vertices' radii 1/|κmax| differ by
+  // at most this fraction of the larger (0..1) ...
+  double split_radius_rel = 0.25;
+  // ... and their κmin directions by at most this angle (degrees, 0..90; dmin's sign ignored).
+  double split_angle_deg = 30;
   // Strips with fewer faces are dropped.
   std::size_t min_faces = 10;
 };
