@@ -1,5 +1,7 @@
 #include "config/validation.h"
 
+#include "pipeline/core/params.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -87,12 +89,7 @@ std::string type_name(const nlohmann::json& v) {
   }
 }
 
-std::string format_number(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string format_number(double v) { return format_param_number(v); }
 
 bool read_number3(const nlohmann::json& v, const std::string& pointer, Diagnostics& diag, std::array<double, 3>& out) {
   if (!v.is_array() || v.size() != 3) {

@@ -1,14 +1,14 @@
 #include "pipeline/core/params.h"
 
-#include <cstdio>
+#include <charconv>
 
 namespace meshprep {
 
 std::string format_param_number(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::string ParamRange::describe() const {

@@ -47,6 +47,7 @@ struct ParamRange {
   std::string describe() const;
 };
 
+// Shortest round-trip form, "inf" / "-inf" for infinities (the one number format of messages).
 std::string format_param_number(double v);
 
 template <class P>
@@ -117,19 +118,6 @@ class ParamTable {
     rules_.push_back({std::move(field), std::move(reason), std::move(holds)});
     return *this;
   }
-  // Every row of `other` (a table of a base struct of P), in its order.
-  template <class Base>
-  ParamTable& rows_of(const ParamTable<Base>& other) {
-    static_assert(std::is_base_of_v<Base, P>);
-    for (const auto& f : other.fields())
-      std::visit([&](auto m) { add({f.name, upcast(m), f.unit, f.range, f.choices, f.doc}); }, f.member);
-    for (const auto& r : other.rules()) {
-      auto holds = r.holds;
-      rules_.push_back({r.field, r.reason, [holds](const P& p) { return holds(static_cast<const Base&>(p)); }});
-    }
-    return *this;
-  }
-
   const std::vector<Field>& fields() const { return fields_; }
   const std::vector<ParamRule<P>>& rules() const { return rules_; }
   const Field* find(const std::string& name) const {
@@ -155,11 +143,6 @@ class ParamTable {
     fields_.push_back(std::move(f));
     return *this;
   }
-  template <class T, class Base>
-  static auto upcast(T Base::*m) {
-    return static_cast<T P::*>(m);
-  }
-
   std::vector<Field> fields_;
   std::vector<ParamRule<P>> rules_;
 };
