@@ -4,6 +4,7 @@
 #include "pipeline/decimate.h"
 #include "pipeline/features.h"
 #include "pipeline/remesh.h"
+#include "pipeline/resample_blends.h"
 #include "pipeline/wrap.h"
 
 namespace meshprep {
@@ -26,6 +27,11 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params) {
 RemeshResult remesh(Mesh& mesh, const RemeshParams& params) {
   Context ctx;
   return remesh(mesh, params, ctx);
+}
+
+ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& params) {
+  Context ctx;
+  return resample_blends(mesh, params, ctx);
 }
 
 WrapResult wrap(Mesh& mesh, const WrapParams& params) {

@@ -1,0 +1,151 @@
+// The `resample_blends` stage (Kobbelt & Botsch 2003 §4; Botsch & Kobbelt 2001a, made
+// automatic): blends — strips where |κmin| ≪ |κmax| — are found (resample_blends/detect.h), each
+// gets a fishbone (a spine along κmin, ribs in the planes normal to it, a circle fitted to every
+// rib's points and normals), and its faces are replaced by the fishbone's tensor-product grid:
+// every rib sampled as the same regular n-gon arc between the two rims, neighbouring ribs joined
+// by quads split along one diagonal direction. Interior samples lie exactly on the fitted circles,
+// the rims keep the input's rim vertices (long rim edges are split first, so the rim spacing
+// follows the ribs), and the strip is stitched to its rims and ends by zig-zag strips. Where
+// three blends meet (vertex blends) the fishbones end and the patch between them is left to
+// `remesh`. A blend is resampled only when the new patch passes every check (same boundary, same
+// Euler characteristic, no face turned more than 60° from the fitted surface's normal);
+// otherwise it is kept and reported as skipped with the reason.
+// The output marks the resampled faces (f:blend, kFaceBlend) and the profile step of each blend
+// (m:blend_steps); a later `remesh` keeps marked faces and their vertices as they are and grades
+// its sizes to the rims. Curvature properties are removed (they describe the input's vertices).
+#pragma once
+
+#include "pipeline/core/context.h"
+#include "pipeline/core/mesh.h"
+#include "pipeline/core/params.h"
+#include "pipeline/core/results.h"
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace meshprep {
+
+// Face property: 0 = not in a resampled blend, k = in the blend reported as blends[k - 1].
+inline constexpr const char* kFaceBlend = "f:blend";  // int32
+// Mesh property: profile step of each resampled blend in degrees (index = f:blend - 1).
+inline constexpr const char* kBlendSteps = "m:blend_steps";  // std::vector<double>
+
+// Ranges, units and docs: resample_blends_param_table() (the one declaration; defaults are the
+// initialisers).
+struct ResampleBlendsParams {
+  // Largest blend radius 1/|κmax| (input units); 0 = max_radius_rel decides.
+  double max_radius = 0;
+  // Largest blend radius as a fraction of the bbox diagonal, used when max_radius is 0.
+  double max_radius_rel = 0.1;
+  // Blends with a smaller fitted radius are kept as they are (input units; 0 = none).
+  double min_radius = 0;
+  // A vertex is anisotropic when |κmin| <= anisotropy · |κmax|.
+  double anisotropy = 0.4;
+  // Strips with fewer faces are not blends.
+  std::size_t min_faces = 10;
+  // A strip is split where its radii differ by more than this fraction ...
+  double split_radius_rel = 0.25;
+  // ... or its κmin directions by more than this angle (deg).
+  double split_angle_deg = 30;
+  // The size of the mesh around the blends (the following remesh's target edge length, input
+  // units); 0 = size_rel decides. At this size, the fishbone has no more faces than isotropic
+  // triangles of edge `size` would have on the same area.
+  double size = 0;
+  // The same as a fraction of the bbox diagonal.
+  double size_rel = 0.01;
+  // Largest angle between the normals of two neighbouring profile samples (deg): a rib's arc of
+  // opening angle φ gets n >= φ / this segments.
+  double max_normal_jump_deg = 10;
+  // Largest ratio of rib spacing to profile step (the quads' aspect ratio).
+  double max_aspect_ratio = 3;
+};
+
+// Names, units, ranges and docs of ResampleBlendsParams' fields (resample_blends/params.cpp).
+const ParamTable<ResampleBlendsParams>& resample_blends_param_table();
+
+// One detected blend.
+struct BlendReport {
+  std::string kind;             // "fillet", "closed_fillet" (spine is a loop), "cylinder", "torus"
+  bool resampled = false;
+  std::string skipped_because;  // empty when resampled
+  std::size_t faces_in = 0, faces_out = 0;
+  std::size_t strip_faces = 0;  // of faces_out: the grid and its rim stitches (kept by remesh)
+  double radius = 0, radius_min = 0, radius_max = 0;  // fitted |r|: median, min, max along the spine
+  double fit_rms_max = 0;
+  double length = 0;            // spine length
+  std::size_t ribs = 0;         // ribs of the fishbone (detected ribs when not resampled)
+  std::size_t segments = 0;     // n: profile segments
+  double profile_step_deg = 0;  // largest angle between neighbouring samples' normals
+  double max_normal_jump_deg = 0;  // largest normal jump over the blend's interior edges (output)
+  double two_spike_share = 0;   // interior edges within 0.25° of 0 or of the profile step
+
+  template <class V>
+  void fields(V&& v) const {
+    v("kind", kind, "", "fillet (open spine), closed_fillet (spine is a loop), cylinder (closed profile), torus (both closed)");
+    v("resampled", resampled, "", "the blend's faces were replaced by its fishbone");
+    v("skipped_because", skipped_because, "", "why it was kept as it was (empty when resampled)");
+    v("faces_in", faces_in, "", "faces of the detected strip");
+    v("faces_out", faces_out, "", "faces of the fishbone (faces_in when skipped)");
+    v("strip_faces", strip_faces, "", "of faces_out: the grid and its rim stitches, which a later remesh keeps (the end stitches are remeshed)");
+    v("radius", radius, "input units", "median fitted radius over the ribs");
+    v("radius_min", radius_min, "input units", "smallest fitted radius along the spine");
+    v("radius_max", radius_max, "input units", "largest fitted radius along the spine");
+    v("fit_rms_max", fit_rms_max, "input units", "largest RMS residual of a rib's circle fit");
+    v("length", length, "input units", "spine length");
+    v("ribs", ribs, "", "ribs of the fishbone (the detected ribs when skipped)");
+    v("segments", segments, "", "profile segments n of every rib");
+    v("profile_step_deg", profile_step_deg, "deg", "largest angle between neighbouring profile samples' normals");
+    v("max_normal_jump_deg", max_normal_jump_deg, "deg", "largest normal jump over the blend's interior edges in the output");
+    v("two_spike_share", two_spike_share, "", "share of the blend's interior edges whose normal jump is within 0.25° of 0 or of its profile step");
+  }
+};
+
+struct ResampleBlendsResult {
+  std::size_t faces_in = 0, faces_out = 0;
+  std::size_t vertices_in = 0, vertices_out = 0;
+  std::size_t blends_detected = 0, blends_resampled = 0, blends_skipped = 0;
+  std::size_t rim_splits = 0;
+  double size = 0;
+  double two_spike_share = 0;  // over the interior edges of all resampled blends
+  double detect_time_s = 0, resample_time_s = 0, time_s = 0;
+  std::vector<BlendReport> blends;
+
+  template <class V>
+  void fields(V&& v) const {
+    v("faces_in", faces_in, "", "faces before the stage");
+    v("faces_out", faces_out, "", "faces after the stage");
+    v("vertices_in", vertices_in, "", "vertices before the stage");
+    v("vertices_out", vertices_out, "", "vertices after the stage");
+    v("blends_detected", blends_detected, "", "blend strips found");
+    v("blends_resampled", blends_resampled, "", "blends replaced by their fishbone");
+    v("blends_skipped", blends_skipped, "", "blends kept as they were (see blends[].skipped_because)");
+    v("rim_splits", rim_splits, "", "rim edges split so the rim spacing follows the ribs");
+    v("size", size, "input units", "the size used (size, else size_rel x bbox diagonal)");
+    v("two_spike_share", two_spike_share, "", "share of the resampled blends' interior edges within 0.25° of 0 or of their profile step");
+    v("detect_time_s", detect_time_s, "s", "blend detection");
+    v("resample_time_s", resample_time_s, "s", "fishbones, checks and the mesh update");
+    v("time_s", time_s, "s", "wall time of the stage");
+    v("blends", blends, "", "every detected blend");
+  }
+};
+
+// Needs the features stage with curvature first (e:feature, v:class, v:kmin/kmax/dmin/dmax);
+// throws Error(InvalidInput, "resample_blends") naming what is missing, Error(InvalidJob,
+// "resample_blends.<field>") on out-of-range params, Cancelled when ctx is cancelled. Keeps
+// f:region, e:feature, e:feature_line and v:class.
+ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& params, Context& ctx);
+// The same with a default Context (default_context.cpp).
+ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& params = {});
+
+// The normal-jump figure of the resampled blends on `mesh` (f:blend, m:blend_steps): per blend
+// (index = f:blend - 1) the largest jump and the two-spike share over its interior edges, and
+// the share over all of them. Empty when the mesh has no f:blend.
+struct BlendJumpFigure {
+  std::vector<double> max_jump_deg, two_spike_share;
+  std::size_t interior_edges = 0;
+  double share = 0;
+};
+BlendJumpFigure blend_jump_figure(const Mesh& mesh, double tolerance_deg = 0.25);
+
+}  // namespace meshprep

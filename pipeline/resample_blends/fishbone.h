@@ -1,0 +1,60 @@
+// The fishbone of one detected blend (Botsch & Kobbelt 2001a; Kobbelt & Botsch 2003 §4, Fig. 8):
+// ribs along the spine, each profile sampled as the same regular n-gon arc between the rims,
+// joined into a tensor-product grid of quads with one diagonal direction, and zig-zag strips to
+// the blend's own boundary (the input's rim and end vertices, which stay). Private to the
+// resample_blends stage.
+#pragma once
+
+#include "pipeline/resample_blends/detect.h"
+#include "pipeline/resample_blends/spine.h"
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace meshprep::blends {
+
+struct FishboneParams {
+  double size = 0;          // the surrounding mesh's edge length (input units)
+  double max_jump_rad = 0;  // largest angle between neighbouring samples' normals
+  double max_aspect = 3;    // largest rib spacing / profile step
+};
+
+// The blend's boundary arranged for the grid: rows 0 and n (rims, oriented along the spine) and
+// the two ends (from the rim-0 side to the rim-n side), as input vertex indices.
+struct BlendFrame {
+  enum class Kind { Fillet, ClosedFillet, Cylinder, Torus } kind = Kind::Fillet;
+  std::vector<int> rim0, rim1;       // Fillet: open chains; ClosedFillet: loops; else empty
+  std::vector<int> end0, end1;       // Fillet: open chains; Cylinder: loops; else empty
+  std::string failure;               // why the blend's boundary does not fit a fishbone
+};
+const char* kind_name(BlendFrame::Kind k);
+BlendFrame frame_blend(const Blend& b, const Spine& spine, const std::vector<Vec3>& pos);
+
+// The new patch: `points` are new vertices (their fitted-surface normals in `normals`); a
+// triangle's id >= 0 is an input vertex, id < 0 the new vertex -1 - id.
+struct BlendPatch {
+  std::vector<Vec3> points, normals;
+  std::vector<std::array<int, 3>> tris;
+  // tris[0, strip_tris): the grid and its rim stitches (the strip a later remesh keeps); the rest
+  // stitch the grid to the ends (to vertex blends and caps: remeshed with the surroundings).
+  std::size_t strip_tris = 0;
+  std::size_t ribs = 0, segments = 0;
+  double spacing = 0;   // rib spacing along the spine
+  double step_rad = 0;  // largest angle between neighbouring samples' normals
+  std::string failure;  // empty = built
+};
+
+// Rib spacing and profile segments for the blend (before its rims are split to the spacing).
+void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
+                   const FishboneParams& params, BlendPatch& out);
+// Moves the vertices at a fillet rim's ends that climb the profile (where the detected strip's
+// end is jagged) from the rim to the end they lead to, so the rim stitch stays on its rim.
+void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& frame, const std::vector<Vec3>& pos, const BlendPatch& plan);
+// The grid and its stitches, with the spacing and segments of `plan`; `normals` are the input's
+// vertex normals (for the orientation and the 60° check of stitch triangles).
+BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
+                          const std::vector<Vec3>& normals, const BlendPatch& plan);
+
+}  // namespace meshprep::blends

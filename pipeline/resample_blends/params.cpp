@@ -1,0 +1,36 @@
+// The table of ResampleBlendsParams (pipeline/core/params.h): the one declaration of each
+// parameter's JSON name, unit, range and doc.
+#include "pipeline/resample_blends.h"
+
+namespace meshprep {
+
+const ParamTable<ResampleBlendsParams>& resample_blends_param_table() {
+  using P = ResampleBlendsParams;
+  static const ParamTable<P> t = [] {
+    ParamTable<P> p;
+    p.number("max_radius", &P::max_radius, kInputUnits, at_least(0),
+             "largest blend radius 1/|kmax|; 0 = use max_radius_rel")
+        .number("max_radius_rel", &P::max_radius_rel, kDiagonalFraction, above_to(0, 1),
+                "the same bound when max_radius is 0")
+        .number("min_radius", &P::min_radius, kInputUnits, at_least(0),
+                "blends with a smaller fitted radius are kept as they are (0 = none)")
+        .number("anisotropy", &P::anisotropy, "|kmin|/|kmax|", above_to(0, 1),
+                "a vertex belongs to a blend when |kmin| <= this x |kmax|")
+        .count("min_faces", &P::min_faces, at_least(1), "strips with fewer faces are not blends")
+        .number("split_radius_rel", &P::split_radius_rel, "", above_to(0, 1),
+                "a strip is split where the radii of neighbouring vertices differ by more than this fraction")
+        .number("split_angle_deg", &P::split_angle_deg, kDegrees, above_to(0, 90),
+                "... or their kmin directions by more than this angle")
+        .number("size", &P::size, kInputUnits, at_least(0),
+                "size of the mesh around the blends (the following remesh's edge length); 0 = use size_rel")
+        .number("size_rel", &P::size_rel, kDiagonalFraction, above_to(0, 1), "the same when size is 0")
+        .number("max_normal_jump_deg", &P::max_normal_jump_deg, kDegrees, in(0.5, 90),
+                "largest angle between the normals of neighbouring profile samples (n >= opening angle / this)")
+        .number("max_aspect_ratio", &P::max_aspect_ratio, "", in(1, 20),
+                "largest ratio of rib spacing to profile step");
+    return p;
+  }();
+  return t;
+}
+
+}  // namespace meshprep

@@ -1,0 +1,348 @@
+// The resample_blends stage (pipeline/resample_blends.h): detect → per blend a spine, a frame
+// (rims and ends) and a plan → long rim edges split to the rib spacing → fishbone built and
+// checked against the blend's own boundary → the checked patches replace their blends.
+#include "pipeline/resample_blends.h"
+
+#include "pipeline/core/error.h"
+#include "pipeline/core/timer.h"
+#include "pipeline/features.h"
+#include "pipeline/resample_blends/detect.h"
+#include "pipeline/resample_blends/fishbone.h"
+#include "pipeline/resample_blends/fit.h"
+#include "pipeline/resample_blends/spine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace meshprep {
+namespace {
+
+using blends::Blend;
+using blends::BlendFrame;
+using blends::BlendPatch;
+
+constexpr double kDeg = 180 / std::numbers::pi;
+
+struct Work {
+  Blend blend;
+  BlendFrame frame;
+  BlendPatch patch;
+  std::size_t report = 0;  // index into result.blends
+  bool active = false;     // still headed for resampling
+};
+
+std::uint64_t edge_key(int a, int b) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+// Splits the rim edges of `chain` longer than 1.5 × spacing into equal pieces no longer than
+// the spacing (on the chord), keeping the chain's vertex list, the faces' blend marks (split_copy
+// copies face properties) and the feature flags: only the two halves of a feature edge stay
+// features. Edges shared with another blend are left alone.
+std::size_t split_rim(Mesh& mesh, std::vector<int>& chain, bool closed, double spacing, const OpenMesh::FPropHandleT<int>& work,
+                      const FeatureHandles& fh) {
+  std::size_t splits = 0;
+  std::vector<int> out;
+  const std::size_t n = chain.size(), segs = closed ? n : n - 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    out.push_back(chain[i]);
+    if (i >= segs) continue;
+    const VertexHandle u(chain[i]), v(chain[(i + 1) % n]);
+    const HalfedgeHandle h = mesh.find_halfedge(u, v);
+    if (!h.is_valid()) continue;
+    const FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+    if (f0.is_valid() && f1.is_valid() && mesh.property(work, f0) >= 0 && mesh.property(work, f1) >= 0) continue;
+    const Vec3 a = mesh.point(u), b = mesh.point(v);
+    const double len = (b - a).norm();
+    if (len <= 1.5 * spacing) continue;
+    const int pieces = static_cast<int>(std::ceil(len / spacing));
+    const bool feature = fh.edge_feature.is_valid() && mesh.property(fh.edge_feature, mesh.edge_handle(h));
+    VertexHandle last = u;
+    for (int k = 1; k < pieces; ++k) {
+      const HalfedgeHandle hk = mesh.find_halfedge(last, v);
+      const VertexHandle w = mesh.add_vertex(a + (b - a) * (static_cast<double>(k) / pieces));
+      mesh.split_copy(mesh.edge_handle(hk), w);
+      if (fh.vertex_class.is_valid())
+        mesh.property(fh.vertex_class, w) = static_cast<std::uint8_t>(feature ? VertexClass::Line : VertexClass::Smooth);
+      for (auto e : mesh.ve_range(w)) {
+        const HalfedgeHandle eh = mesh.halfedge_handle(e, 0);
+        const VertexHandle o = mesh.to_vertex_handle(eh) == w ? mesh.from_vertex_handle(eh) : mesh.to_vertex_handle(eh);
+        if (o == last || o == v) continue;  // a half of the split edge keeps its flags
+        if (fh.edge_feature.is_valid()) mesh.property(fh.edge_feature, e) = false;
+        if (fh.edge_line.is_valid()) mesh.property(fh.edge_line, e) = -1;
+      }
+      out.push_back(w.idx());
+      last = w;
+      ++splits;
+    }
+  }
+  chain = std::move(out);
+  return splits;
+}
+
+// Why the patch cannot replace the blend's faces, or empty: the same boundary halfedges, every
+// other edge used once each way, no interior vertex kept, the same Euler characteristic.
+std::string check_topology(const Mesh& mesh, const std::vector<int>& faces, const OpenMesh::FPropHandleT<int>& work, int id,
+                           const BlendPatch& p, std::vector<int>& interior) {
+  std::unordered_set<std::uint64_t> hole, old_edges;
+  std::unordered_set<int> old_vertices;
+  for (int fi : faces)
+    for (auto h : mesh.fh_range(FaceHandle(fi))) {
+      const int a = mesh.from_vertex_handle(h).idx(), b = mesh.to_vertex_handle(h).idx();
+      old_vertices.insert(a);
+      old_edges.insert(edge_key(std::min(a, b), std::max(a, b)));
+      const FaceHandle o = mesh.opposite_face_handle(h);
+      if (!o.is_valid() || mesh.property(work, o) != id) hole.insert(edge_key(a, b));
+    }
+  std::unordered_map<std::uint64_t, int> directed;
+  std::unordered_set<std::uint64_t> new_edges;
+  std::unordered_set<int> new_vertices;
+  for (const auto& t : p.tris)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
+      if (++directed[edge_key(a, b)] > 1) return "the fishbone uses an edge twice in one direction";
+      new_edges.insert(edge_key(std::min(a, b), std::max(a, b)));
+      new_vertices.insert(a);
+      if (a >= 0 && !old_vertices.count(a)) return "the fishbone uses a vertex outside the blend";
+    }
+  for (const auto& [key, count] : directed) {
+    const int a = static_cast<int>(static_cast<std::uint32_t>(key >> 32)), b = static_cast<int>(static_cast<std::uint32_t>(key));
+    if (directed.count(edge_key(b, a))) continue;
+    if (!hole.count(key)) return "the fishbone has an open edge inside the blend";
+  }
+  for (std::uint64_t key : hole)
+    if (!directed.count(key)) return "the fishbone does not close the blend's boundary";
+  const long chi_old = static_cast<long>(old_vertices.size()) - static_cast<long>(old_edges.size()) + static_cast<long>(faces.size());
+  const long chi_new = static_cast<long>(new_vertices.size()) - static_cast<long>(new_edges.size()) + static_cast<long>(p.tris.size());
+  if (chi_old != chi_new) return "the fishbone changes the blend's topology";
+  interior.clear();
+  for (int v : old_vertices)
+    if (!new_vertices.count(v)) interior.push_back(v);
+  return {};
+}
+
+void sync_positions(const Mesh& mesh, std::vector<Vec3>& pos, std::vector<Vec3>& nrm) {
+  const std::size_t before = pos.size();
+  pos.resize(mesh.n_vertices());
+  nrm.resize(mesh.n_vertices());
+  for (std::size_t i = before; i < pos.size(); ++i) {
+    const VertexHandle v(static_cast<int>(i));
+    pos[i] = mesh.point(v);
+    Vec3 n(0, 0, 0);  // a rim split vertex: the mean of its rim neighbours' normals
+    for (auto w : mesh.vv_range(v))
+      if (static_cast<std::size_t>(w.idx()) < before) n += nrm[static_cast<std::size_t>(w.idx())];
+    nrm[i] = n.norm() > 0 ? n.normalized() : n;
+  }
+}
+
+}  // namespace
+
+ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& params, Context& ctx) {
+  check_params(resample_blends_param_table(), params, "resample_blends");
+  ctx.check_cancel();
+  Timer timer;
+  ResampleBlendsResult r;
+  r.faces_in = mesh.n_faces();
+  r.vertices_in = mesh.n_vertices();
+  blends::BlendDetectParams dp;
+  dp.max_radius = params.max_radius;
+  dp.max_radius_rel = params.max_radius_rel;
+  dp.anisotropy = params.anisotropy;
+  dp.min_faces = params.min_faces;
+  dp.split_radius_rel = params.split_radius_rel;
+  dp.split_angle_deg = params.split_angle_deg;
+  std::vector<Blend> found = blends::detect_blends(mesh, dp);  // throws without features + curvature
+  FeatureHandles fh = feature_properties(mesh);
+  r.detect_time_s = timer.lap_s();
+  r.blends_detected = found.size();
+  r.size = resolve_length(params.size, params.size_rel, bbox_diagonal(mesh));
+  ctx.check_cancel();
+
+  std::vector<Vec3> pos(mesh.n_vertices()), nrm = blends::angle_weighted_normals(mesh);
+  for (auto v : mesh.vertices()) pos[static_cast<std::size_t>(v.idx())] = mesh.point(v);
+  OpenMesh::FPropHandleT<int> work;
+  mesh.add_property(work);
+  for (auto f : mesh.faces()) mesh.property(work, f) = -1;
+  const blends::FishboneParams fp{r.size, params.max_normal_jump_deg / kDeg, params.max_aspect_ratio};
+
+  std::vector<Work> works(found.size());
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    Work& w = works[i];
+    w.blend = std::move(found[i]);
+    for (int f : w.blend.faces) mesh.property(work, FaceHandle(f)) = static_cast<int>(i);
+    BlendReport rep;
+    rep.faces_in = rep.faces_out = w.blend.faces.size();
+    rep.radius = w.blend.radius;
+    rep.radius_min = w.blend.radius_min;
+    rep.radius_max = w.blend.radius_max;
+    rep.fit_rms_max = w.blend.fit_rms_max;
+    rep.ribs = w.blend.spine.size();
+    const blends::Spine spine(w.blend);
+    w.frame = blends::frame_blend(w.blend, spine, pos);
+    rep.kind = blends::kind_name(w.frame.kind);
+    rep.length = w.blend.spine.empty() ? 0 : spine.length();
+    if (!w.frame.failure.empty()) rep.skipped_because = w.frame.failure;
+    else if (w.blend.radius < params.min_radius) rep.skipped_because = "radius under min_radius";
+    else {
+      blends::plan_fishbone(w.blend, spine, w.frame, pos, fp, w.patch);
+      if (!w.patch.failure.empty()) rep.skipped_because = w.patch.failure;
+      else blends::trim_rim_jogs(w.blend, spine, w.frame, pos, w.patch);
+    }
+    w.active = rep.skipped_because.empty();
+    w.report = r.blends.size();
+    r.blends.push_back(rep);
+  }
+  // Rims follow the ribs: long rim edges split first (the faces on both sides, kept marked).
+  for (Work& w : works) {
+    if (!w.active) continue;
+    const bool closed = w.frame.kind == BlendFrame::Kind::ClosedFillet;
+    for (auto* rim : {&w.frame.rim0, &w.frame.rim1})
+      if (!rim->empty()) r.rim_splits += split_rim(mesh, *rim, closed, w.patch.spacing, work, fh);
+  }
+  if (r.rim_splits > 0) {
+    sync_positions(mesh, pos, nrm);
+    for (Work& w : works) w.blend.faces.clear();
+    for (auto f : mesh.faces()) {
+      const int id = mesh.property(work, f);
+      if (id >= 0) works[static_cast<std::size_t>(id)].blend.faces.push_back(f.idx());
+    }
+  }
+  ctx.check_cancel();
+
+  // Build and check every patch against the mesh before any is applied.
+  std::vector<std::vector<int>> interior(works.size());
+  for (std::size_t i = 0; i < works.size(); ++i) {
+    Work& w = works[i];
+    if (!w.active) continue;
+    const blends::Spine spine(w.blend);
+    BlendPatch built = blends::build_fishbone(w.blend, spine, w.frame, pos, nrm, w.patch);
+    std::string why = built.failure;
+    if (why.empty()) why = check_topology(mesh, w.blend.faces, work, static_cast<int>(i), built, interior[i]);
+    w.patch = std::move(built);
+    if (!why.empty()) {
+      r.blends[w.report].skipped_because = why;
+      w.active = false;
+    }
+  }
+
+  // Apply: the blends' faces and interior vertices go, the patches come in marked.
+  OpenMesh::FPropHandleT<int> blend_id;
+  if (!mesh.get_property_handle(blend_id, kFaceBlend)) {
+    mesh.add_property(blend_id, kFaceBlend);
+    for (auto f : mesh.faces()) mesh.property(blend_id, f) = 0;
+  }
+  OpenMesh::MPropHandleT<std::vector<double>> steps;
+  if (!mesh.get_property_handle(steps, kBlendSteps)) mesh.add_property(steps, kBlendSteps);
+  const OpenMesh::FPropHandleT<int> region = region_property(mesh);
+  std::vector<int> report_of_mark;  // f:blend - 1 → report index
+  std::vector<FaceHandle> added_faces;
+  for (std::size_t i = 0; i < works.size(); ++i) {
+    Work& w = works[i];
+    BlendReport& rep = r.blends[w.report];
+    if (!w.active) continue;
+    const int reg = w.blend.faces.empty() ? 0 : mesh.property(region, FaceHandle(w.blend.faces[0]));
+    for (int f : w.blend.faces) mesh.delete_face(FaceHandle(f), false);
+    for (int v : interior[i]) mesh.delete_vertex(VertexHandle(v), false);
+    std::vector<VertexHandle> added;
+    added.reserve(w.patch.points.size());
+    for (const Vec3& p : w.patch.points) added.push_back(mesh.add_vertex(p));
+    auto handle = [&](int id) { return id >= 0 ? VertexHandle(id) : added[static_cast<std::size_t>(-1 - id)]; };
+    mesh.property(steps).push_back(w.patch.step_rad * kDeg);
+    const int mark = static_cast<int>(mesh.property(steps).size());
+    for (std::size_t k = 0; k < w.patch.tris.size(); ++k) {
+      const auto& t = w.patch.tris[k];
+      const FaceHandle f = mesh.add_face(handle(t[0]), handle(t[1]), handle(t[2]));
+      if (!f.is_valid())
+        throw Error(ExitCode::Processing, "resample_blends", "a checked fishbone patch could not be added to the mesh (blend " +
+                                                                 std::to_string(w.report) + ")");
+      mesh.property(region, f) = reg;
+      mesh.property(blend_id, f) = k < w.patch.strip_tris ? mark : 0;
+      mesh.property(work, f) = -2;
+      added_faces.push_back(f);
+    }
+    // Edges inside the patch are new: not features, on no line (the boundary keeps its flags).
+    for (FaceHandle f : added_faces) {
+      for (auto h : mesh.fh_range(f)) {
+        const FaceHandle o = mesh.opposite_face_handle(h);
+        if (!o.is_valid() || mesh.property(work, o) != -2) continue;
+        mesh.property(fh.edge_feature, mesh.edge_handle(h)) = false;
+        mesh.property(fh.edge_line, mesh.edge_handle(h)) = -1;
+      }
+    }
+    for (FaceHandle f : added_faces) mesh.property(work, f) = -1;
+    added_faces.clear();
+    for (VertexHandle v : added) mesh.property(fh.vertex_class, v) = static_cast<std::uint8_t>(VertexClass::Smooth);
+    rep.resampled = true;
+    rep.faces_out = w.patch.tris.size();
+    rep.strip_faces = w.patch.strip_tris;
+    rep.ribs = w.patch.ribs;
+    rep.segments = w.patch.segments;
+    rep.profile_step_deg = w.patch.step_rad * kDeg;
+    report_of_mark.resize(static_cast<std::size_t>(mark), 0);
+    report_of_mark[static_cast<std::size_t>(mark - 1)] = static_cast<int>(w.report);
+    ++r.blends_resampled;
+  }
+  mesh.remove_property(work);
+  if (fh.kmin.is_valid()) mesh.remove_property(fh.kmin);
+  if (fh.kmax.is_valid()) mesh.remove_property(fh.kmax);
+  if (fh.dmin.is_valid()) mesh.remove_property(fh.dmin);
+  if (fh.dmax.is_valid()) mesh.remove_property(fh.dmax);
+  mesh.garbage_collection();
+  mesh.update_face_normals();
+  r.blends_skipped = r.blends_detected - r.blends_resampled;
+
+  const BlendJumpFigure fig = blend_jump_figure(mesh);
+  for (std::size_t m = 0; m < report_of_mark.size() && m < fig.max_jump_deg.size(); ++m) {
+    BlendReport& rep = r.blends[static_cast<std::size_t>(report_of_mark[m])];
+    rep.max_normal_jump_deg = fig.max_jump_deg[m];
+    rep.two_spike_share = fig.two_spike_share[m];
+  }
+  r.two_spike_share = fig.share;
+  r.faces_out = mesh.n_faces();
+  r.vertices_out = mesh.n_vertices();
+  r.resample_time_s = timer.lap_s();
+  r.time_s = timer.elapsed_s();
+  return r;
+}
+
+BlendJumpFigure blend_jump_figure(const Mesh& mesh, double tolerance_deg) {
+  BlendJumpFigure fig;
+  OpenMesh::FPropHandleT<int> blend_id;
+  OpenMesh::MPropHandleT<std::vector<double>> steps;
+  if (!mesh.get_property_handle(blend_id, kFaceBlend) || !mesh.get_property_handle(steps, kBlendSteps)) return fig;
+  const std::vector<double>& step = mesh.property(steps);
+  fig.max_jump_deg.assign(step.size(), 0);
+  fig.two_spike_share.assign(step.size(), 0);
+  std::vector<std::size_t> edges(step.size(), 0), spiked(step.size(), 0);
+  auto normal = [&](FaceHandle f) {
+    auto it = mesh.cfv_iter(f);
+    const Vec3 a = mesh.point(*it), b = mesh.point(*++it), c = mesh.point(*++it);
+    const Vec3 n = OpenMesh::cross(b - a, c - a);
+    return n.norm() > 0 ? n.normalized() : n;
+  };
+  std::size_t all_spiked = 0;
+  for (auto e : mesh.edges()) {
+    if (mesh.is_boundary(e) || mesh.status(e).deleted()) continue;
+    const FaceHandle f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)), f1 = mesh.face_handle(mesh.halfedge_handle(e, 1));
+    const int m = mesh.property(blend_id, f0);
+    if (m <= 0 || m != mesh.property(blend_id, f1) || static_cast<std::size_t>(m) > step.size()) continue;
+    const auto k = static_cast<std::size_t>(m - 1);
+    const double jump = std::acos(std::clamp(OpenMesh::dot(normal(f0), normal(f1)), -1.0, 1.0)) * kDeg;
+    fig.max_jump_deg[k] = std::max(fig.max_jump_deg[k], jump);
+    const bool spike = jump <= tolerance_deg || std::abs(jump - step[k]) <= tolerance_deg;
+    ++edges[k];
+    spiked[k] += spike;
+    ++fig.interior_edges;
+    all_spiked += spike;
+  }
+  for (std::size_t k = 0; k < step.size(); ++k)
+    fig.two_spike_share[k] = edges[k] ? static_cast<double>(spiked[k]) / static_cast<double>(edges[k]) : 0;
+  fig.share = fig.interior_edges ? static_cast<double>(all_spiked) / static_cast<double>(fig.interior_edges) : 0;
+  return fig;
+}
+
+}  // namespace meshprep

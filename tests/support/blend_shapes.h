@@ -1,0 +1,33 @@
+// Filleted shapes with exact blends, for the blend detection and resampling tests and benches:
+// rounded boxes (exact quarter-cylinder fillets, sphere-octant corners), a fillet at a
+// cylinder's foot (a closed spine), a variable-radius fillet, and rigid motions to sweep poses.
+#pragma once
+
+#include "pipeline/core/mesh.h"
+#include "pipeline/core/soup.h"
+
+#include <vector>
+
+namespace meshprep::test {
+
+// Rotation by `angle` about unit `axis` (Rodrigues), then a shift.
+Vec3 rigid(const Vec3& p, const Vec3& axis, double angle, const Vec3& shift);
+void transform(TriangleSoup& s, const Vec3& axis, double angle, const Vec3& shift);
+
+// A box [-a, a]^3 grown by r (Minkowski sum with a ball): exact quarter-cylinder fillets of radius
+// r on the 12 edges (2k segments per quarter... see blend_shapes.cpp) and sphere-octant corners;
+// `m` segments across the flat part.
+TriangleSoup rounded_box(double a, double r, int k, int m);
+// A closed tube: ring q of `rings` has np vertices grid[q * np + j], periodic in j; the first and
+// last rings are fanned to `start` and `end`. Oriented outward.
+TriangleSoup closed_tube(const std::vector<Vec3>& grid, int np, const Vec3& start, const Vec3& end);
+// A cylinder of radius R on a plate with an exact concave fillet of radius r at its foot (k
+// segments per quarter, n around).
+TriangleSoup filleted_foot(double big_r, double r, int n, int k);
+// The radius of variable_fillet_bar's fillet at x: r0 up to L/8, linear to r1 at 7L/8, r1 beyond.
+double fillet_radius(double x, double len, double r0, double r1);
+// A bar [0, L] x [-w, 0] x [-w, 0] whose edge along x at y = z = 0 is rounded with radius
+// fillet_radius(x) (an exact quarter circle of k segments per slice), nx slices.
+TriangleSoup variable_fillet_bar(double len, double w, double r0, double r1, int nx, int k);
+
+}  // namespace meshprep::test
