@@ -43,6 +43,12 @@ const std::vector<StageType>& stage_types() {
         "collapsed only along their line, corners fixed; distance, normal and quality bounds enforced; never flips"},
        [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(decimate_param_table(), o, at, out, d); },
        [] { return schema_properties(decimate_param_table()); }},
+      {{"resample_blends",
+        "blends (strips where |kmin| << |kmax|) found automatically and resampled along their principal directions "
+        "(Botsch & Kobbelt 2001a): a fishbone of ribs with the same n-gon profile each, quads with one diagonal "
+        "direction, stitched to the rims; needs features with curvature first; a later remesh keeps the strips"},
+       [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(resample_blends_param_table(), o, at, out, d); },
+       [] { return schema_properties(resample_blends_param_table()); }},
       {{"remesh",
         "feature-sensitive isotropic or curvature-adaptive remeshing (Botsch & Kobbelt 2004): split, collapse, "
         "flip to valence 6, tangential relaxation, projection; features slide along their lines, corners fixed; "

@@ -9,6 +9,7 @@
 #include "pipeline/features.h"
 #include "pipeline/isosurface.h"
 #include "pipeline/remesh.h"
+#include "pipeline/resample_blends.h"
 #include "pipeline/wrap.h"
 #include "pipeline/quality.h"
 
@@ -20,7 +21,8 @@
 
 namespace meshprep::config {
 
-using StageParams = std::variant<CleanParams, FeaturesParams, DecimateParams, RemeshParams, IsosurfaceStageParams, WrapParams>;
+using StageParams = std::variant<CleanParams, FeaturesParams, DecimateParams, ResampleBlendsParams, RemeshParams, IsosurfaceStageParams,
+                                 WrapParams>;
 
 struct StageSpec {
   std::string type;     // the JSON `type`

@@ -9,7 +9,9 @@
 // al. 2001's extended marching cubes feature point): band vertices move to the intersection of the
 // adjacent tangent planes, edges are flipped along the new line, and the features are re-detected
 // on the recovered mesh, which becomes the projection target (a recovery that leaves a fold is
-// undone). Guarantees: manifold output with the input's topology (link condition on every
+// undone). Resampled blends (f:blend > 0, from resample_blends) are kept exactly: their faces are
+// never split, flipped or collapsed, their vertices never move, and the sizes next to them are
+// their strip's own edge lengths, graded (gradation) into the surroundings. Guarantees: manifold output with the input's topology (link condition on every
 // collapse), no flipped faces (every operation checks the normals of the faces it changes, and a
 // relaxation step that would flip a face is undone for that face's vertices); no operation
 // creates a face under 1° (collapses, flips) or 0.05° (relaxation) unless it replaces a worse one.
@@ -123,6 +125,7 @@ struct RemeshResult {
   std::size_t merged_fixed_vertices = 0;
   std::size_t strip_sized_vertices = 0;
   std::size_t polish_operations = 0;
+  std::size_t locked_faces = 0;
   double min_angle_deg = 0;
   double min_angle_non_corner_deg = 0;
   double valence6_share = 0;
@@ -157,6 +160,7 @@ struct RemeshResult {
     v("merged_fixed_vertices", merged_fixed_vertices, "", "corners / line ends closer than feature_gap_ratio × size merged");
     v("strip_sized_vertices", strip_sized_vertices, "", "size caps at 1.5 × a strip's gap (strips narrower than the size)");
     v("polish_operations", polish_operations, "", "flips and vertex moves of the final angle polish");
+    v("locked_faces", locked_faces, "", "faces of resampled blends (f:blend), kept as they are");
     v("min_angle_deg", min_angle_deg, "deg", "smallest interior angle of the output");
     v("min_angle_non_corner_deg", min_angle_non_corner_deg, "deg", "smallest angle of faces without a corner / line end");
     v("valence6_share", valence6_share, "", "interior vertices of valence 6 / interior vertices");

@@ -26,11 +26,6 @@
 
 namespace meshprep {
 
-// Face property: 0 = not in a resampled blend, k = in the blend reported as blends[k - 1].
-inline constexpr const char* kFaceBlend = "f:blend";  // int32
-// Mesh property: profile step of each resampled blend in degrees (index = f:blend - 1).
-inline constexpr const char* kBlendSteps = "m:blend_steps";  // std::vector<double>
-
 // Ranges, units and docs: resample_blends_param_table() (the one declaration; defaults are the
 // initialisers).
 struct ResampleBlendsParams {

@@ -6,6 +6,7 @@
 #include "pipeline/features.h"
 #include "pipeline/isosurface.h"
 #include "pipeline/remesh.h"
+#include "pipeline/resample_blends.h"
 #include "pipeline/wrap.h"
 #include "report/report_schema_data.h"
 #include "report/result_json.h"
@@ -177,6 +178,7 @@ json stage_details_schemas() {
   return {{"clean", result_schema<CleanResult>("what clean changed")},
           {"features", result_schema<FeaturesResult>("what features found")},
           {"decimate", result_schema<DecimateResult>("what decimate achieved")},
+          {"resample_blends", result_schema<ResampleBlendsResult>("what resample_blends found and resampled")},
           {"remesh", result_schema<RemeshResult>("what remesh achieved")},
           {"isosurface", result_schema<IsosurfaceStageResult>("what the extraction built")},
           {"wrap", result_schema<WrapResult>("what the wrap built")}};

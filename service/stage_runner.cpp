@@ -5,6 +5,7 @@
 #include "pipeline/features.h"
 #include "pipeline/isosurface.h"
 #include "pipeline/remesh.h"
+#include "pipeline/resample_blends.h"
 #include "pipeline/wrap.h"
 #include "report/result_json.h"
 #include "report/report_json.h"
@@ -34,6 +35,7 @@ json run_stage_of(const config::StageSpec& stage, Mesh& mesh, Context& ctx, cons
   return std::visit(Overloaded{[&](const CleanParams& p) { return report::result_json(clean(mesh, p, ctx)); },
                                [&](const FeaturesParams& p) { return report::result_json(detect_features(mesh, p, ctx)); },
                                [&](const DecimateParams& p) { return report::result_json(decimate(mesh, p, ctx)); },
+                               [&](const ResampleBlendsParams& p) { return report::result_json(resample_blends(mesh, p, ctx)); },
                                [&](const RemeshParams& p) { return report::result_json(remesh(mesh, p, ctx)); },
                                [&](const WrapParams& p) { return report::result_json(wrap(mesh, p, ctx)); },
                                [&](const IsosurfaceStageParams& p) {

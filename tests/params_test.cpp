@@ -9,6 +9,7 @@
 #include "pipeline/features.h"
 #include "pipeline/quality.h"
 #include "pipeline/remesh.h"
+#include "pipeline/resample_blends.h"
 #include "pipeline/wrap.h"
 #include "pipeline/isosurface.h"
 #include "report/report_json.h"
@@ -137,6 +138,7 @@ TEST(ParamTables, CleanAgreesAtEveryBound) { sweep("clean", clean_param_table())
 TEST(ParamTables, FeaturesAgreesAtEveryBound) { sweep("features", features_param_table()); }
 TEST(ParamTables, DecimateAgreesAtEveryBound) { sweep("decimate", decimate_param_table()); }
 TEST(ParamTables, RemeshAgreesAtEveryBound) { sweep("remesh", remesh_param_table()); }
+TEST(ParamTables, ResampleBlendsAgreesAtEveryBound) { sweep("resample_blends", resample_blends_param_table()); }
 TEST(ParamTables, WrapAgreesAtEveryBound) { sweep("wrap", wrap_param_table()); }
 TEST(ParamTables, IsosurfaceAgreesAtEveryBound) { sweep("isosurface", isosurface_stage_param_table()); }
 TEST(ParamTables, QualityAgreesAtEveryBound) { sweep("quality", quality_param_table()); }
@@ -234,6 +236,8 @@ TEST(ResultTables, EveryMemberIsReported) {
   expect_every_member_reported<FeaturesResult>();
   expect_every_member_reported<DecimateResult>();
   expect_every_member_reported<RemeshResult>();
+  expect_every_member_reported<ResampleBlendsResult>();
+  expect_every_member_reported<BlendReport>();
   expect_every_member_reported<CurvatureStats>();
   expect_every_member_reported<ValueHistogram>();
 }

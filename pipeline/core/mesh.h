@@ -33,6 +33,10 @@ inline constexpr const char* kRegionNames = "m:region_names";  // std::vector<st
 inline constexpr const char* kEdgeFeature = "e:feature";      // bool
 inline constexpr const char* kEdgeFeatureLine = "e:feature_line";  // int32, -1 when none
 inline constexpr const char* kVertexClass = "v:class";        // VertexClass as uint8
+// Resampled blends (written by resample_blends, kept by remesh): per face 0 = none, k = the k-th
+// resampled blend; per mesh the profile step of each (degrees, index k - 1).
+inline constexpr const char* kFaceBlend = "f:blend";              // int32
+inline constexpr const char* kBlendSteps = "m:blend_steps";       // std::vector<double>
 
 enum class VertexClass : std::uint8_t { Smooth = 0, Line = 1, Corner = 2, LineEnd = 3 };
 

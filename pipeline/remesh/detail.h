@@ -68,6 +68,10 @@ struct State {
   OpenMesh::EPropHandleT<int> line;     // valid when the input had e:feature_line
   OpenMesh::VPropHandleT<std::uint8_t> vclass;
   OpenMesh::FPropHandleT<int> region;
+  // Resampled blends (resample_blends' f:blend > 0) are kept as they are: their faces are never
+  // split, flipped or collapsed and their vertices never move (valid only when the mesh has any).
+  OpenMesh::FPropHandleT<int> blend;
+  OpenMesh::VPropHandleT<std::uint8_t> locked_vertex;
   OpenMesh::VPropHandleT<double> size;  // target edge length per vertex
   OpenMesh::VPropHandleT<std::uint32_t> hint_face;
   OpenMesh::VPropHandleT<int> hint_segment;
@@ -82,6 +86,11 @@ struct State {
   bool is_feature(EdgeHandle e) const { return mesh.property(feature, e); }
   VertexClass cls(VertexHandle v) const { return VertexClass(mesh.property(vclass, v)); }
   bool fixed(VertexHandle v) const { return cls(v) == VertexClass::Corner || cls(v) == VertexClass::LineEnd; }
+  bool locked(VertexHandle v) const { return locked_vertex.is_valid() && mesh.property(locked_vertex, v); }
+  bool locked(FaceHandle f) const { return blend.is_valid() && f.is_valid() && mesh.property(blend, f) > 0; }
+  bool locked(EdgeHandle e) const {
+    return blend.is_valid() && (locked(mesh.face_handle(mesh.halfedge_handle(e, 0))) || locked(mesh.face_handle(mesh.halfedge_handle(e, 1))));
+  }
   double edge_target(HalfedgeHandle h) const {
     return 0.5 * (mesh.property(size, mesh.from_vertex_handle(h)) + mesh.property(size, mesh.to_vertex_handle(h)));
   }

@@ -241,7 +241,7 @@ std::size_t merge_close_fixed_vertices(State& s, double ratio, double corner_ang
     if (m.status(e).deleted()) continue;
     const HalfedgeHandle h0 = m.halfedge_handle(e, 0);
     const VertexHandle a = m.from_vertex_handle(h0), b = m.to_vertex_handle(h0);
-    if (!s.fixed(a) || !s.fixed(b)) continue;
+    if (!s.fixed(a) || !s.fixed(b) || s.locked(a) || s.locked(b)) continue;
     const double len = (m.point(a) - m.point(b)).norm();
     if (!(len < ratio * std::min(m.property(s.size, a), m.property(s.size, b)))) continue;
     // Remove the weaker: a line end before a corner, then the one with fewer feature edges.

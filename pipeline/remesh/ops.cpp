@@ -35,7 +35,7 @@ std::size_t split_long_edges(State& s) {
   // edges (tested in parallel) in the first pass, then only the halves of the edges split in the
   // previous pass and the edges it created. Same order, same result as testing every edge.
   auto is_long = [&](EdgeHandle e) {
-    if (m.status(e).deleted()) return false;
+    if (m.status(e).deleted() || s.locked(e)) return false;
     const HalfedgeHandle h = m.halfedge_handle(e, 0);
     const double len = (m.point(m.from_vertex_handle(h)) - m.point(m.to_vertex_handle(h))).norm();
     return len > 4.0 / 3.0 * s.edge_target(h);
@@ -140,7 +140,7 @@ bool collapse_ok(State& s, HalfedgeHandle h, double hi, bool long_ok) {
   const VertexHandle v0 = m.from_vertex_handle(h), v1 = m.to_vertex_handle(h);
   const EdgeHandle e = m.edge_handle(h);
   const VertexClass c0 = s.cls(v0), c1 = s.cls(v1);
-  if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd) return false;
+  if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd || s.locked(v0)) return false;
   if (c0 == VertexClass::Line && (!s.is_feature(e) || c1 == VertexClass::Smooth)) return false;
   if (m.is_boundary(v0) && !m.is_boundary(e)) return false;
   // Cheap geometric test first: no new edge longer than hi (long_ok: unless the edge it replaces
@@ -180,7 +180,7 @@ std::vector<std::uint8_t> collapse_prefilter(const State& s, double short_ratio,
     const VertexHandle v0(static_cast<int>(i));
     if (m.status(v0).deleted() || m.is_isolated(v0)) return;
     const VertexClass c0 = s.cls(v0);
-    if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd) return;
+    if (c0 == VertexClass::Corner || c0 == VertexClass::LineEnd || s.locked(v0)) return;
     constexpr int kRing = 48;
     VertexHandle ring[kRing];
     int n = 0;
@@ -386,7 +386,7 @@ std::size_t flip_to_valence(State& s) {
   });
   auto target = [&](VertexHandle v) { return tgt[std::size_t(v.idx())]; };
   auto wanted = [&](EdgeHandle e) {
-    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) return false;
+    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e) || s.locked(e)) return false;
     const auto [h, o, a, b, c, d] = edge_quad(m, e);
     const int va = valence[a.idx()], vb = valence[b.idx()], vc = valence[c.idx()], vd = valence[d.idx()];
     const int before = std::abs(va - target(a)) + std::abs(vb - target(b)) + std::abs(vc - target(c)) +
@@ -418,7 +418,7 @@ std::size_t flip_slivers(State& s) {
   Mesh& m = s.mesh;
   const double bad = geom::deg_to_rad(10.0);
   auto wanted = [&](EdgeHandle e) {
-    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e)) return false;
+    if (m.status(e).deleted() || s.is_feature(e) || m.is_boundary(e) || s.locked(e)) return false;
     const auto [h, o, a, b, c, d] = edge_quad(m, e);
     const Vec3 pa = m.point(a), pb = m.point(b), pc = m.point(c), pd = m.point(d);
     // Delaunay test first (cheap, no trigonometry): the angles opposite the edge sum to more than

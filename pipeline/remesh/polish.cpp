@@ -31,7 +31,7 @@ bool touches_fixed(const State& s, FaceHandle f) {
 
 // Flip e when it raises the pair's smallest angle (and breaks nothing).
 bool flip_if_better(State& s, EdgeHandle e) {
-  if (s.is_feature(e) || s.mesh.is_boundary(e) || !flip_raises_min_angle(s.mesh, e, INFINITY, 1e-9)) return false;
+  if (s.is_feature(e) || s.mesh.is_boundary(e) || s.locked(e) || !flip_raises_min_angle(s.mesh, e, INFINITY, 1e-9)) return false;
   s.mesh.flip(e);
   return true;
 }
@@ -146,7 +146,7 @@ std::size_t polish_angles(State& s, double target_deg, int rounds) {
     auto h = m.halfedge_handle(f);
     const Vec3 a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h)),
                c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
-    return min_angle(a, b, c) < target && !touches_fixed(s, f);
+    return min_angle(a, b, c) < target && !touches_fixed(s, f) && !s.locked(f);
   };
   // Round 0 scans every face (in parallel); later rounds only the faces around what changed.
   std::vector<std::uint8_t> flag(m.n_faces(), 0);
@@ -176,7 +176,7 @@ std::size_t polish_angles(State& s, double target_deg, int rounds) {
       k = 0;
       for (auto v : m.fv_range(f)) vs[k++] = v;
       for (const VertexHandle v : vs)
-        if (move_if_better(s, v, target) || slide_if_better(s, v, target)) touched.push_back(v);
+        if (!s.locked(v) && (move_if_better(s, v, target) || slide_if_better(s, v, target))) touched.push_back(v);
     }
     done += touched.size();
     bad.clear();

@@ -268,6 +268,17 @@ std::size_t recover_once(Mesh& m, const RemeshParams& p, RemeshResult& r, std::v
     std::vector<int> nb, order, member;
     for (std::size_t i = b; i < e; ++i) fp[i] = feature_point(m, i, normal, area, centroid, p, nb, order, member);
   }, 256);
+  // Resampled blends (f:blend) are no chamfers: no face touching one gets a feature point.
+  OpenMesh::FPropHandleT<int> blend;
+  if (m.get_property_handle(blend, kFaceBlend)) {
+    std::vector<std::uint8_t> locked(m.n_vertices(), 0);
+    for (auto f : m.faces())
+      if (m.property(blend, f) > 0)
+        for (auto v : m.fv_range(f)) locked[std::size_t(v.idx())] = 1;
+    for (std::size_t i = 0; i < nf; ++i)
+      for (auto v : m.fv_range(FaceHandle(static_cast<int>(i))))
+        if (locked[std::size_t(v.idx())]) fp[i].rank = 0;
+  }
   bool any = false;
   for (const FacePoint& f : fp) any |= f.rank > 0;
   if (!any) return 0;

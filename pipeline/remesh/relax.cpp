@@ -139,7 +139,7 @@ std::size_t relax_and_project(State& s) {
     const Vec3 p = pts[i];
     pos[i] = p;
     const VertexClass c = s.cls(v);
-    if (c == VertexClass::Corner || c == VertexClass::LineEnd || m.status(v).deleted() || m.is_isolated(v)) return;
+    if (c == VertexClass::Corner || c == VertexClass::LineEnd || s.locked(v) || m.status(v).deleted() || m.is_isolated(v)) return;
     if (c == VertexClass::Line) {
       Vec3 sum(0, 0, 0);
       int k = 0;

@@ -247,6 +247,37 @@ FeatureHandles setup_features(State& s, const std::vector<VertexHandle>& recover
   return fh;
 }
 
+// Resampled blends stay as they are (State::locked); their vertices' sizes are their strip's own
+// edge lengths, so the sizes around grade to the rims.
+bool setup_locks(State& s) {
+  Mesh& m = s.mesh;
+  if (!m.get_property_handle(s.blend, kFaceBlend)) return false;
+  bool any = false;
+  for (auto f : m.faces()) any = any || m.property(s.blend, f) > 0;
+  if (!any) {
+    s.blend.reset();
+    return false;
+  }
+  m.add_property(s.locked_vertex);
+  for (auto v : m.vertices()) m.property(s.locked_vertex, v) = 0;
+  for (auto f : m.faces())
+    if (m.property(s.blend, f) > 0)
+      for (auto v : m.fv_range(f)) m.property(s.locked_vertex, v) = 1;
+  return true;
+}
+
+void size_locked_vertices(State& s) {
+  Mesh& m = s.mesh;
+  for (auto v : m.vertices()) {
+    if (!s.locked(v)) continue;
+    double sum = 0;
+    int k = 0;
+    for (auto oh : m.voh_range(v))
+      if (s.locked(m.edge_handle(oh))) sum += m.calc_edge_length(oh), ++k;
+    if (k > 0) m.property(s.size, v) = sum / k;
+  }
+}
+
 // Per-vertex sizes: uniform L, or curvature-adaptive; capped by the feature lines' lengths (never
 // under the floor); graded. Returns the floor, min(L, min_edge_length).
 double set_sizes(State& s, double L, double diag, RemeshResult& r) {
@@ -267,7 +298,8 @@ double set_sizes(State& s, double L, double diag, RemeshResult& r) {
     if (cap_sizes_by_feature_lines(s))
       for (auto v : mesh.vertices()) mesh.property(s.size, v) = std::max(mesh.property(s.size, v), floor_size);
   }
-  if (params.adaptive || params.feature_sizing) grade_sizes(s);
+  if (s.locked_vertex.is_valid()) size_locked_vertices(s);
+  if (params.adaptive || params.feature_sizing || s.locked_vertex.is_valid()) grade_sizes(s);
   r.min_size = INFINITY;
   r.max_size = 0;
   for (auto v : mesh.vertices()) {
@@ -398,6 +430,7 @@ void finish(State& s, FeatureHandles& fh, const ReferenceSurface& measure, bool 
   mesh.remove_property(s.size);
   mesh.remove_property(s.hint_face);
   mesh.remove_property(s.hint_segment);
+  if (s.locked_vertex.is_valid()) mesh.remove_property(s.locked_vertex);
   if (fh.kmin.is_valid()) mesh.remove_property(fh.kmin);
   if (fh.kmax.is_valid()) mesh.remove_property(fh.kmax);
   if (fh.dmin.is_valid()) mesh.remove_property(fh.dmin);
@@ -440,6 +473,9 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   r.recover_time_s = recover_timer.elapsed_s();
   ctx.check_cancel();
   FeatureHandles fh = setup_features(s, recovered_corners, r, ctx);
+  r.locked_faces = 0;
+  if (setup_locks(s))
+    for (auto f : mesh.faces()) r.locked_faces += s.locked(f);
   mesh.add_property(s.size);
   mesh.add_property(s.hint_face);
   mesh.add_property(s.hint_segment);

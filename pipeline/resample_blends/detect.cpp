@@ -493,11 +493,11 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
   for (std::size_t bi = 0; bi < blends.size(); ++bi) {
     Blend& b = blends[bi];
     const int id = static_cast<int>(bi);
-    for (int pass = 0; pass < 6; ++pass) {
+    for (int pass = 0; pass < 12; ++pass) {
       mark_interior(mesh, cls, face_blend, id, f, b);
       walker.walk(id, b);
       summarise(b);
-      if (pass == 5 || !grow_rims(mesh, f, h.edge_feature, face_blend, id, b)) break;
+      if (pass == 11 || !grow_rims(mesh, f, h.edge_feature, face_blend, id, b)) break;
       for (int fi : b.faces)
         for (auto v : mesh.fv_range(FaceHandle(fi)))
           if (vmark[static_cast<std::size_t>(v.idx())] != id) vmark[static_cast<std::size_t>(v.idx())] = id, b.vertices.push_back(v.idx());

@@ -99,14 +99,18 @@ bool rib_arc(const Spine& spine, const BlendFrame& f, const std::vector<Vec3>& p
 bool is_open_profile(BlendFrame::Kind k) { return k == BlendFrame::Kind::Fillet || k == BlendFrame::Kind::ClosedFillet; }
 bool is_closed_spine(BlendFrame::Kind k) { return k == BlendFrame::Kind::ClosedFillet || k == BlendFrame::Kind::Torus; }
 
-// The spine interval the fishbone covers: between the ends' mean positions, or all of a loop.
+// The spine interval the fishbone covers: between the ends, or all of a loop.
 bool spine_range(const Spine& spine, const BlendFrame& f, const std::vector<Vec3>& pos, double& s0, double& s1) {
   if (is_closed_spine(f.kind)) {
     s0 = 0;
     s1 = spine.length();
   } else {
-    s0 = mean_param(spine, f.end0, pos);
-    s1 = mean_param(spine, f.end1, pos);
+    // The innermost point of each end: a jagged end (the strip grown a ring into a vertex blend)
+    // stays beyond the first and last ribs.
+    s0 = -INFINITY;
+    s1 = INFINITY;
+    for (int v : f.end0) s0 = std::max(s0, spine.param(pos[static_cast<std::size_t>(v)]));
+    for (int v : f.end1) s1 = std::min(s1, spine.param(pos[static_cast<std::size_t>(v)]));
   }
   return s1 - s0 > 0;
 }
@@ -128,22 +132,100 @@ class Stitcher {
   }
 
   // Triangulates between chains P and Q (the polygon P forward, Q backward), shorter diagonal
-  // first.
-  void zigzag(const std::vector<int>& P, const std::vector<int>& Q) {
+  // first, unless its triangle turns from the surface where the other does not (a jagged end or
+  // rim). Where both turn by more than 60°, an ear of three consecutive input vertices of one
+  // chain is cut off instead when it agrees (a jagged end stepping along the spine). Agreement is
+  // judged in the orientation the shortest-diagonal strip has in the majority (orient_from turns
+  // the unit afterwards).
+  void zigzag(std::vector<int> P, std::vector<int> Q) {
+    const std::size_t first = p_.tris.size();
+    strip(P, Q, 0);
+    double sum = 0;
+    for (std::size_t k = first; k < p_.tris.size(); ++k) sum += agreement(p_.tris[k]);
+    p_.tris.resize(first);
+    strip(P, Q, sum >= 0 ? 1 : -1);
+  }
+
+  // The strip itself; sign 0: shortest diagonals only.
+  void strip(std::vector<int> P, std::vector<int> Q, int sign) {
     std::size_t i = 0, j = 0;
+    bool cut = false;  // an ear was cut at this step: no fan of ears from one vertex
     while (i + 1 < P.size() || j + 1 < Q.size()) {
       bool advance_p;
       if (i + 1 == P.size()) advance_p = false;
       else if (j + 1 == Q.size()) advance_p = true;
       else {
-        // The shorter diagonal, unless its triangle turns from the surface where the other does not
-        // (a jagged end or rim).
-        const double fp = agreement({P[i], P[i + 1], Q[j]}), fq = agreement({P[i], Q[j + 1], Q[j]});
-        if (std::min(fp, fq) < 0.9 && std::abs(fp - fq) > 0.05) advance_p = fp > fq;
+        const double fp = sign * agreement({P[i], P[i + 1], Q[j]}), fq = sign * agreement({P[i], Q[j + 1], Q[j]});
+        if (sign != 0 && !cut && std::max(fp, fq) < 0.5 && cut_ear(P, Q, i, j, sign)) {
+          cut = true;
+          continue;
+        }
+        cut = false;
+        if (sign != 0 && std::min(fp, fq) < 0.9 && std::abs(fp - fq) > 0.05) advance_p = fp > fq;
         else advance_p = (point(P[i + 1]) - point(Q[j])).sqrnorm() <= (point(P[i]) - point(Q[j + 1])).sqrnorm();
       }
       if (advance_p) p_.tris.push_back({P[i], P[i + 1], Q[j]}), ++i;
       else p_.tris.push_back({P[i], Q[j + 1], Q[j]}), ++j;
+    }
+  }
+
+  // The better agreeing ear (P_i, P_i+1, P_i+2) or (Q_j+2, Q_j+1, Q_j) of input vertices, when it
+  // agrees (cosine >= 0.7): emitted, its middle vertex dropped from its chain.
+  bool cut_ear(std::vector<int>& P, std::vector<int>& Q, std::size_t i, std::size_t j, int sign) {
+    auto old = [](int a, int b, int c) { return a >= 0 && b >= 0 && c >= 0; };
+    const double ep = i + 2 < P.size() && old(P[i], P[i + 1], P[i + 2]) ? sign * agreement({P[i], P[i + 1], P[i + 2]}) : -2;
+    const double eq = j + 2 < Q.size() && old(Q[j], Q[j + 1], Q[j + 2]) ? sign * agreement({Q[j + 2], Q[j + 1], Q[j]}) : -2;
+    if (std::max(ep, eq) < 0.7) return false;
+    if (ep >= eq) {
+      p_.tris.push_back({P[i], P[i + 1], P[i + 2]});
+      P.erase(P.begin() + static_cast<std::ptrdiff_t>(i + 1));
+    } else {
+      p_.tris.push_back({Q[j + 2], Q[j + 1], Q[j]});
+      Q.erase(Q.begin() + static_cast<std::ptrdiff_t>(j + 1));
+    }
+    return true;
+  }
+
+  // Triangulates between chains P and Q by their parameters along the strip (made
+  // non-decreasing; `scale` turns a parameter step into a length): the chain whose next vertex
+  // comes first advances, ties by the shorter diagonal. Jogs of an input chain (steps mostly
+  // across the strip, where a jagged end or rim steps) are cut off as ears first.
+  void merge(std::vector<int> P, std::vector<int> Q, std::vector<double> tp, std::vector<double> tq, double scale) {
+    dejog(P, tp, scale, true);
+    dejog(Q, tq, scale, false);
+    for (std::size_t k = 1; k < tp.size(); ++k) tp[k] = std::max(tp[k], tp[k - 1]);
+    for (std::size_t k = 1; k < tq.size(); ++k) tq[k] = std::max(tq[k], tq[k - 1]);
+    std::size_t i = 0, j = 0;
+    while (i + 1 < P.size() || j + 1 < Q.size()) {
+      bool advance_p;
+      if (i + 1 == P.size()) advance_p = false;
+      else if (j + 1 == Q.size()) advance_p = true;
+      else if (tp[i + 1] != tq[j + 1]) advance_p = tp[i + 1] < tq[j + 1];
+      else advance_p = (point(P[i + 1]) - point(Q[j])).sqrnorm() <= (point(P[i]) - point(Q[j + 1])).sqrnorm();
+      if (advance_p) p_.tris.push_back({P[i], P[i + 1], Q[j]}), ++i;
+      else p_.tris.push_back({P[i], Q[j + 1], Q[j]}), ++j;
+    }
+  }
+
+  // Cuts ears off a chain of input vertices (forward: the polygon runs along it) at each step whose
+  // parameter advance (× scale) is under half its length, never at the chain's ends.
+  void dejog(std::vector<int>& C, std::vector<double>& t, double scale, bool forward) {
+    for (std::size_t k = 0; k + 1 < C.size() && C.size() > 2;) {
+      const double len = (point(C[k + 1]) - point(C[k])).norm();
+      if (C[k] < 0 || C[k + 1] < 0 || std::abs(t[k + 1] - t[k]) * scale >= 0.5 * len) {
+        ++k;
+        continue;
+      }
+      const std::size_t mid = k >= 1 ? k : k + 1;  // the vertex to drop, with its two neighbours
+      if (mid == 0 || mid + 1 >= C.size() || C[mid - 1] < 0 || C[mid + 1] < 0) {
+        ++k;
+        continue;
+      }
+      if (forward) p_.tris.push_back({C[mid - 1], C[mid], C[mid + 1]});
+      else p_.tris.push_back({C[mid + 1], C[mid], C[mid - 1]});
+      C.erase(C.begin() + static_cast<std::ptrdiff_t>(mid));
+      t.erase(t.begin() + static_cast<std::ptrdiff_t>(mid));
+      k = mid > 1 ? mid - 2 : 0;
     }
   }
 
@@ -170,13 +252,35 @@ class Stitcher {
       for (std::size_t k = first; k < p_.tris.size(); ++k) std::swap(p_.tris[k][1], p_.tris[k][2]);
   }
 
-  // Why a triangle is unusable, or empty.
-  std::string check() const {
-    for (const auto& t : p_.tris) {
+  // Builds one stitch by the first of `ways` whose triangles, once oriented, all agree with the
+  // expected normals to min_cos; when none does, the last way's triangles stay (check() reports).
+  template <class... Way>
+  void first_that_holds(double min_cos, Way&&... ways) {
+    const std::size_t start = p_.tris.size();
+    bool held = false;
+    auto attempt = [&](auto& way) {
+      if (held) return;
+      p_.tris.resize(start);
+      way();
+      orient_from(start);
+      held = true;
+      for (std::size_t k = start; k < p_.tris.size() && held; ++k) held = agreement(p_.tris[k]) >= min_cos;
+    };
+    (attempt(ways), ...);
+  }
+
+  // Why a triangle is unusable (and which: `bad`), or empty. Call after strip_tris is set.
+  std::string check(std::size_t& bad) const {
+    for (std::size_t k = 0; k < p_.tris.size(); ++k) {
+      const auto& t = p_.tris[k];
+      bad = k;
       if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return "a stitch triangle repeats a vertex";
       const Vec3 n = face_normal(t);
       if (!(n.norm() > 0)) return "a degenerate triangle";
-      if (OpenMesh::dot(n.normalized(), expected(t)) < 0.5) return "a triangle turned more than 60 degrees from the fitted surface";
+      // End stitches are remeshed with the vertex blends they lead to: only no fold there.
+      if (OpenMesh::dot(n.normalized(), expected(t)) < (k < p_.strip_tris ? 0.5 : 0.0))
+        return k < p_.strip_tris ? "a strip triangle turned more than 60 degrees from the fitted surface"
+                                 : "an end stitch folds (a triangle turned more than 90 degrees from the surface)";
     }
     return {};
   }
@@ -260,36 +364,30 @@ BlendFrame frame_blend(const Blend& b, const Spine& spine, const std::vector<Vec
       if (!runs_forward(spine, f.rim1, pos)) std::reverse(f.rim1.begin(), f.rim1.end());
       break;
     case K::Fillet: {
-      if (loops != 1 || b.rims.size() != 2) {
-        f.failure = std::to_string(loops) + " boundary loops and " + std::to_string(b.rims.size()) + " rims (a fillet has 1 and 2)";
+      // The loop's two paths between its vertices farthest down and up the spine are the rims
+      // with the ends as single vertices; trim_rim_jogs then hands each rim's jagged ends over
+      // to the ends (the run direction of the boundary edges is unreliable there).
+      if (loops != 1) {
+        f.failure = std::to_string(loops) + " boundary loops (a fillet has 1)";
         break;
       }
       const auto& loop = b.boundary_loops[0];
-      std::unordered_map<int, std::size_t> at;
-      for (std::size_t i = 0; i < loop.size(); ++i) at[loop[i]] = i;
-      const auto& A = b.rims[0];
-      const auto& B = b.rims[1];
-      if (A.size() < 2 || B.size() < 2) {
-        f.failure = "a rim without an edge";
+      std::size_t lo = 0, hi = 0;
+      double s_lo = INFINITY, s_hi = -INFINITY;
+      for (std::size_t i = 0; i < loop.size(); ++i) {
+        const double si = spine.param(pos[static_cast<std::size_t>(loop[i])]);
+        if (si < s_lo) s_lo = si, lo = i;
+        if (si > s_hi) s_hi = si, hi = i;
+      }
+      if (lo == hi) {
+        f.failure = "its boundary does not run along the spine";
         break;
       }
-      std::vector<int> e1 = cyclic_run(loop, at[A.back()], at[B.front()]);
-      std::vector<int> e2 = cyclic_run(loop, at[B.back()], at[A.front()]);
-      const bool a_up = spine.param(pos[static_cast<std::size_t>(A.front())]) < spine.param(pos[static_cast<std::size_t>(A.back())]);
-      f.rim0 = A;
-      f.rim1 = B;
-      if (a_up) {
-        std::reverse(f.rim1.begin(), f.rim1.end());
-        f.end1 = e1;
-        f.end0.assign(e2.rbegin(), e2.rend());
-      } else {
-        std::reverse(f.rim0.begin(), f.rim0.end());
-        f.end0 = e1;
-        f.end1.assign(e2.rbegin(), e2.rend());
-      }
-      const double r1a = spine.param(pos[static_cast<std::size_t>(f.rim1.front())]);
-      const double r1b = spine.param(pos[static_cast<std::size_t>(f.rim1.back())]);
-      if (!(r1a < r1b)) f.failure = "its rims do not run along the spine";
+      f.rim0 = cyclic_run(loop, lo, hi);
+      f.rim1 = cyclic_run(loop, hi, lo);
+      std::reverse(f.rim1.begin(), f.rim1.end());
+      f.end0 = {loop[lo]};
+      f.end1 = {loop[hi]};
       break;
     }
   }
@@ -342,23 +440,22 @@ void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, 
   out.ribs = is_closed_spine(frame.kind) ? m : m - 1;
 }
 
-void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& f, const std::vector<Vec3>& pos, const BlendPatch& plan) {
-  if (f.kind != BlendFrame::Kind::Fillet || plan.segments == 0) return;
+void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& f, const std::vector<Vec3>& pos, double max_angle) {
+  if (f.kind != BlendFrame::Kind::Fillet) return;
   double s0 = 0, s1 = 0;
   if (!spine_range(spine, f, pos, s0, s1)) return;
   const bool long_arc = wants_long_arc(b);
-  // A rim vertex is a jog when, seen in the nearest interior rib's plane, it is more than a quarter
-  // of a profile step up the arc from its rim.
+  const double lo = s0 + 0.1 * (s1 - s0), hi = s1 - 0.1 * (s1 - s0);
+  // A rim vertex is a jog when, seen in the nearest inner rib's plane, it is more than max_angle
+  // up the arc from its rim.
   auto jog = [&](int v, bool side1) {
     const Vec3& p = pos[static_cast<std::size_t>(v)];
-    const double s = std::clamp(spine.param(p), s0 + plan.spacing, std::max(s0 + plan.spacing, s1 - plan.spacing));
     Arc a;
-    if (!rib_arc(spine, f, pos, s, long_arc, a)) return false;
+    if (!rib_arc(spine, f, pos, std::clamp(spine.param(p), lo, hi), long_arc, a)) return false;
     Vec3 d = p - a.centre;
     d -= OpenMesh::dot(d, a.tangent) * a.tangent;
     const double theta = std::atan2(OpenMesh::dot(OpenMesh::cross(a.e0, d), a.tangent), OpenMesh::dot(a.e0, d));
-    const double off = side1 ? std::abs(theta - a.angle) : std::abs(theta);
-    return off > 0.25 * std::abs(a.angle) / static_cast<double>(plan.segments);
+    return (side1 ? std::abs(theta - a.angle) : std::abs(theta)) > max_angle;
   };
   while (f.rim0.size() > 2 && jog(f.rim0[0], false)) {
     f.rim0.erase(f.rim0.begin());
@@ -378,11 +475,14 @@ void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& f, const std:
   }
 }
 
-BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
-                          const std::vector<Vec3>& normals, const BlendPatch& plan) {
+namespace {
+
+BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
+                      const std::vector<Vec3>& normals, const BlendPatch& plan, std::size_t drop0, std::size_t drop1) {
   BlendPatch p;
   p.segments = plan.segments;
-  p.ribs = plan.ribs;
+  const bool dropping = !is_closed_spine(frame.kind);
+  p.ribs = dropping ? plan.ribs - drop0 - drop1 : plan.ribs;
   p.spacing = plan.spacing;
   double s0 = 0, s1 = 0;
   if (!spine_range(spine, frame, pos, s0, s1)) {
@@ -394,7 +494,7 @@ BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& 
   const bool long_arc = wants_long_arc(b);
   const std::size_t rows = open_profile ? n - 1 : n;  // new samples per rib
   auto rib_s = [&](std::size_t j) { return closed_spine ? s0 + (s1 - s0) * static_cast<double>(j) / static_cast<double>(J)
-                                                        : s0 + p.spacing * static_cast<double>(j + 1); };
+                                                        : s0 + p.spacing * static_cast<double>(j + 1 + drop0); };
   // Closed profiles: a reference direction carried from rib to rib (parallel transport), its
   // turn around a closed spine spread evenly so the last rib meets the first.
   std::vector<Vec3> ref(J);
@@ -416,10 +516,11 @@ BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& 
     }
   }
   p.points.reserve(J * rows);
+  std::vector<Arc> arcs(J);
   for (std::size_t j = 0; j < J; ++j) {
     const double sign = radii[j] >= 0 ? 1 : -1;
     if (open_profile) {
-      Arc a;
+      Arc& a = arcs[j];
       if (!rib_arc(spine, frame, pos, rib_s(j), long_arc, a)) {
         p.failure = "a rib does not reach both rims on the fitted circle";
         return p;
@@ -453,7 +554,7 @@ BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& 
     return v;
   };
   Stitcher st(p, pos, normals);
-  std::size_t unit = 0;
+  std::size_t unit = 0, end1_from = 0;
   auto next_unit = [&] {
     st.orient_from(unit);
     unit = p.tris.size();
@@ -474,26 +575,79 @@ BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& 
       st.zigzag_loops(row(rows - 1), frame.rim1);
       next_unit();
     } else {
-      st.zigzag(frame.rim0, row(0));
+      // Rim stitches merge by spine position, end stitches by the angle up the end rib's arc.
+      std::vector<double> row_s(J);
+      for (std::size_t j = 0; j < J; ++j) row_s[j] = rib_s(j);
+      auto spine_params = [&](const std::vector<int>& chain) {
+        std::vector<double> t;
+        for (int v : chain) t.push_back(spine.param(pos[static_cast<std::size_t>(v)]));
+        return t;
+      };
+      auto column_params = [&] {
+        std::vector<double> t;
+        for (std::size_t r = 0; r < rows; ++r) t.push_back(static_cast<double>(r + 1) / static_cast<double>(n));
+        return t;
+      };
+      auto arc_params = [&](const std::vector<int>& chain, const Arc& a) {
+        std::vector<double> t;
+        for (int v : chain) {
+          Vec3 d = pos[static_cast<std::size_t>(v)] - a.centre;
+          d -= OpenMesh::dot(d, a.tangent) * a.tangent;
+          double theta = std::atan2(OpenMesh::dot(OpenMesh::cross(a.e0, d), a.tangent), OpenMesh::dot(a.e0, d));
+          if (a.angle < 0) theta = -theta;
+          t.push_back(std::clamp(theta / std::abs(a.angle), 0.0, 1.0));
+        }
+        t.front() = 0;
+        t.back() = 1;
+        return t;
+      };
+      const double strip_cos = 0.5, end_cos = 0.0;
+      st.first_that_holds(strip_cos, [&] { st.merge(frame.rim0, row(0), spine_params(frame.rim0), row_s, 1); },
+                          [&] { st.zigzag(frame.rim0, row(0)); });
       next_unit();
-      st.zigzag(row(rows - 1), frame.rim1);
+      st.first_that_holds(strip_cos, [&] { st.merge(row(rows - 1), frame.rim1, row_s, spine_params(frame.rim1), 1); },
+                          [&] { st.zigzag(row(rows - 1), frame.rim1); });
       next_unit();
       p.strip_tris = p.tris.size();
-      st.zigzag(column(0), frame.end0);
+      auto arc_length = [](const Arc& a) { return 0.5 * (a.r0 + a.r1) * std::abs(a.angle); };
+      const std::vector<double> t0 = arc_params(frame.end0, arcs[0]), t1 = arc_params(frame.end1, arcs[J - 1]);
+      st.first_that_holds(end_cos, [&] { st.zigzag(column(0), frame.end0); },
+                          [&] { st.merge(column(0), frame.end0, column_params(), t0, arc_length(arcs[0])); },
+                          [&] { st.merge(column(0), frame.end0, column_params(), t0, 0); });
       next_unit();
-      st.zigzag(frame.end1, column(J - 1));
+      end1_from = p.tris.size();
+      st.first_that_holds(end_cos, [&] { st.zigzag(frame.end1, column(J - 1)); },
+                          [&] { st.merge(frame.end1, column(J - 1), t1, column_params(), arc_length(arcs[J - 1])); },
+                          [&] { st.merge(frame.end1, column(J - 1), t1, column_params(), 0); });
       next_unit();
     }
   } else if (!closed_spine) {
     p.strip_tris = p.tris.size();
     st.zigzag_loops(column(0), frame.end0);
     next_unit();
+    end1_from = p.tris.size();
     st.zigzag_loops(frame.end1, column(J - 1));
     next_unit();
   }
   if (closed_spine) p.strip_tris = p.tris.size();
-  p.failure = st.check();
+  std::size_t bad = 0;
+  p.failure = st.check(bad);
+  if (!p.failure.empty() && !closed_spine && bad >= p.strip_tris) p.bad_end = bad >= end1_from ? 1 : 0;
   return p;
+}
+
+}  // namespace
+
+BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
+                          const std::vector<Vec3>& normals, const BlendPatch& plan) {
+  // A fold in an end stitch (a jagged end close to the first or last rib): that rib goes, and
+  // the stitch gets the room (at most three times per end).
+  std::size_t drop[2] = {0, 0};
+  for (;;) {
+    BlendPatch p = build_once(b, spine, frame, pos, normals, plan, drop[0], drop[1]);
+    if (p.failure.empty() || p.bad_end < 0 || drop[p.bad_end] == 3 || p.ribs < 3) return p;
+    ++drop[p.bad_end];
+  }
 }
 
 }  // namespace meshprep::blends

@@ -44,6 +44,7 @@ struct BlendPatch {
   double spacing = 0;   // rib spacing along the spine
   double step_rad = 0;  // largest angle between neighbouring samples' normals
   std::string failure;  // empty = built
+  int bad_end = -1;     // the end whose stitch failed (0, 1), else -1
 };
 
 // Rib spacing and profile segments for the blend (before its rims are split to the spacing).
@@ -51,7 +52,8 @@ void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, 
                    const FishboneParams& params, BlendPatch& out);
 // Moves the vertices at a fillet rim's ends that climb the profile (where the detected strip's
 // end is jagged) from the rim to the end they lead to, so the rim stitch stays on its rim.
-void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& frame, const std::vector<Vec3>& pos, const BlendPatch& plan);
+// max_angle: the largest angle up the profile a rim vertex may be (radians).
+void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& frame, const std::vector<Vec3>& pos, double max_angle);
 // The grid and its stitches, with the spacing and segments of `plan`; `normals` are the input's
 // vertex normals (for the orientation and the 60° check of stitch triangles).
 BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,

@@ -188,9 +188,9 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     if (!w.frame.failure.empty()) rep.skipped_because = w.frame.failure;
     else if (w.blend.radius < params.min_radius) rep.skipped_because = "radius under min_radius";
     else {
+      blends::trim_rim_jogs(w.blend, spine, w.frame, pos, 0.25 * fp.max_jump_rad);
       blends::plan_fishbone(w.blend, spine, w.frame, pos, fp, w.patch);
       if (!w.patch.failure.empty()) rep.skipped_because = w.patch.failure;
-      else blends::trim_rim_jogs(w.blend, spine, w.frame, pos, w.patch);
     }
     w.active = rep.skipped_because.empty();
     w.report = r.blends.size();
