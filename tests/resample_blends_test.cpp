@@ -91,6 +91,70 @@ TEST(ResampleBlends, RoundedBoxesBecomeFishbones) {
   }
 }
 
+// Every detected blend of a shape with exact blends is resampled, the result is closed and
+// manifold with the input's volume, and the strips show the two spikes. Capped cylinders (radii,
+// $fn, rotated and shifted), tori, a fillet at a cylinder's foot (a closed spine), a
+// variable-radius fillet.
+struct Shape {
+  const char* name;
+  TriangleSoup soup;
+  double size;
+  std::size_t blends;
+  double max_radius_rel = 0.5;
+  bool straight_spines = true;  // the two spikes need straight spines (a torus' jumps along its
+                                // spine vary with the angle around the tube)
+  double max_radius = 0;
+};
+
+void expect_resampled(const Shape& sh, ResampleBlendsParams p = {}) {
+  Mesh mesh = test::to_mesh(sh.soup);
+  const double vol_in = signed_volume(mesh);
+  p.size = sh.size;
+  p.max_radius_rel = sh.max_radius_rel;
+  p.max_radius = sh.max_radius;
+  const ResampleBlendsResult r = run(mesh, p);
+  std::printf("%s: %zu blends, %zu resampled, faces %zu -> %zu, two-spike %.4f\n", sh.name, r.blends_detected, r.blends_resampled,
+              r.faces_in, r.faces_out, r.two_spike_share);
+  for (const BlendReport& b : r.blends)
+    std::printf("  %s r %.5g n %zu ribs %zu step %.2f max jump %.2f two-spike %.3f %s\n", b.kind.c_str(), b.radius, b.segments,
+                b.ribs, b.profile_step_deg, b.max_normal_jump_deg, b.two_spike_share, b.skipped_because.c_str());
+  EXPECT_EQ(r.blends_detected, sh.blends) << sh.name;
+  EXPECT_EQ(r.blends_resampled, r.blends_detected) << sh.name;
+  const test::SurfaceCheck c = test::check_surface(mesh);
+  EXPECT_TRUE(c.closed_manifold()) << sh.name;
+  EXPECT_EQ(c.degenerate_faces, 0u) << sh.name;
+  EXPECT_NEAR(signed_volume(mesh), vol_in, 0.01 * std::abs(vol_in)) << sh.name;
+  if (sh.straight_spines) {
+    EXPECT_GE(r.two_spike_share, 0.95) << sh.name;
+  }
+  for (const BlendReport& b : r.blends) EXPECT_LE(b.profile_step_deg, p.max_normal_jump_deg + 1e-9) << sh.name;
+}
+
+TEST(ResampleBlends, CappedCylinders) {
+  for (double r : {0.5, 2.0})
+    for (int fn : {32, 96}) {
+      TriangleSoup s = test::cylinder(r, 0, 6 * r, fn, 12);
+      test::transform(s, Vec3(1, 2, -0.5).normalized(), 0.7, Vec3(3, -1, 2));
+      expect_resampled({"cylinder", s, 0.3 * r, 1});
+    }
+}
+
+TEST(ResampleBlends, Tori) {
+  expect_resampled({"torus 4/1", test::torus(4, 1, 128, 48), 0.2, 1, 0.5, false});
+  expect_resampled({"torus 10/2", test::torus(10, 2, 256, 64), 0.5, 1, 0.5, false});
+}
+
+TEST(ResampleBlends, FilletAtACylindersFoot) {
+  expect_resampled({"foot 2/0.5", test::filleted_foot(2, 0.5, 96, 8), 0.15, 3, 0.5, false});
+  expect_resampled({"foot 3/0.4", test::filleted_foot(3, 0.4, 128, 6), 0.2, 3, 0.5, false});
+}
+
+TEST(ResampleBlends, VariableRadiusFillet) {
+  // Blend detection's own cases (blends_test): r 0.2..0.3 and 0.5..1.0 along the bar.
+  expect_resampled({"variable fillet 0.2..0.3", test::variable_fillet_bar(4, 1, 0.2, 0.3, 80, 8), 0.05, 1, 0.1, true, 0.45});
+  expect_resampled({"variable fillet 0.5..1", test::variable_fillet_bar(10, 2.5, 0.5, 1.0, 120, 16), 0.15, 1, 0.1, true, 1.5});
+}
+
 // Area-weighted p95 and max of the normal deviation against the exact rounded box over the faces
 // whose samples lie on its curved part (fillets and corner spheres: two or three coordinates
 // outside the inner box), sampled at the centroid and halfway to each corner.

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <numbers>
 #include <string>
+#include <unordered_set>
 #include <utility>
 
 namespace meshprep::blends {
@@ -275,26 +276,8 @@ void bridge_jogs(const Field& f, const Blend& b, const std::vector<int>& loop, s
 
 // Boundary loops of the strip (halfedges of its faces whose opposite face is elsewhere), then
 // runs of loop edges along the spine (κmin without one) are rims, the rest ends.
-void boundary(const Mesh& mesh, const Field& f, const std::vector<int>& face_blend, int id, std::vector<std::uint8_t>& seen,
-              Blend& b) {
-  auto is_border = [&](HalfedgeHandle h) {
-    const FaceHandle o = mesh.opposite_face_handle(h);
-    return !o.is_valid() || face_blend[static_cast<std::size_t>(o.idx())] != id;
-  };
-  for (int fi : b.faces)
-    for (auto h0 : mesh.fh_range(FaceHandle(fi))) {
-      if (seen[static_cast<std::size_t>(h0.idx())] || !is_border(h0)) continue;
-      std::vector<int> loop;
-      HalfedgeHandle h = h0;
-      do {
-        seen[static_cast<std::size_t>(h.idx())] = 1;
-        loop.push_back(mesh.from_vertex_handle(h).idx());
-        HalfedgeHandle n = mesh.next_halfedge_handle(h);
-        for (std::size_t guard = 0; !is_border(n) && guard < 1024; ++guard) n = mesh.next_halfedge_handle(mesh.opposite_halfedge_handle(n));
-        h = n;
-      } while (h != h0 && !seen[static_cast<std::size_t>(h.idx())] && loop.size() <= 4 * b.faces.size());
-      b.boundary_loops.push_back(std::move(loop));
-    }
+void boundary(const Mesh& mesh, const Field& f, const std::vector<int>& face_blend, int id, Blend& b) {
+  b.boundary_loops = boundary_loops(mesh, b.faces, [&](FaceHandle o) { return face_blend[static_cast<std::size_t>(o.idx())] == id; });
   for (const auto& loop : b.boundary_loops) {
     const std::size_t n = loop.size();
     std::vector<std::uint8_t> along(n);
@@ -381,7 +364,7 @@ bool grow_rims(const Mesh& mesh, const Field& f, const OpenMesh::EPropHandleT<bo
   for (std::size_t i = 0; i < n; ++i)
     for (auto hh : mesh.fh_range(FaceHandle(b.faces[i]))) {
       const FaceHandle o = mesh.opposite_face_handle(hh);
-      if (!o.is_valid() || mesh.property(feature, mesh.edge_handle(hh)) || face_blend[static_cast<std::size_t>(o.idx())] != -1) continue;
+      if (!o.is_valid() || mesh.property(feature, mesh.edge_handle(hh)) || face_blend[static_cast<std::size_t>(o.idx())] >= 0) continue;  // free or in a dropped strip (-2)
       bool ok = true;
       for (auto v : mesh.fv_range(o)) ok = ok && on_profile(f.pos[static_cast<std::size_t>(v.idx())]);
       if (!ok) continue;
@@ -393,6 +376,31 @@ bool grow_rims(const Mesh& mesh, const Field& f, const OpenMesh::EPropHandleT<bo
 }
 
 }  // namespace
+
+std::vector<std::vector<int>> boundary_loops(const Mesh& mesh, const std::vector<int>& faces,
+                                             const std::function<bool(FaceHandle)>& inside) {
+  auto is_border = [&](HalfedgeHandle h) {
+    const FaceHandle o = mesh.opposite_face_handle(h);
+    return !o.is_valid() || !inside(o);
+  };
+  std::vector<std::vector<int>> loops;
+  std::unordered_set<int> seen;
+  for (int fi : faces)
+    for (auto h0 : mesh.fh_range(FaceHandle(fi))) {
+      if (seen.count(h0.idx()) || !is_border(h0)) continue;
+      std::vector<int> loop;
+      HalfedgeHandle h = h0;
+      do {
+        seen.insert(h.idx());
+        loop.push_back(mesh.from_vertex_handle(h).idx());
+        HalfedgeHandle n = mesh.next_halfedge_handle(h);
+        for (std::size_t guard = 0; !is_border(n) && guard < 1024; ++guard) n = mesh.next_halfedge_handle(mesh.opposite_halfedge_handle(n));
+        h = n;
+      } while (h != h0 && !seen.count(h.idx()) && loop.size() <= 4 * faces.size());
+      loops.push_back(std::move(loop));
+    }
+  return loops;
+}
 
 std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params) {
   const FeatureHandles h = find_feature_properties(mesh);
@@ -488,7 +496,6 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
         if (vmark[static_cast<std::size_t>(v.idx())] != id) vmark[static_cast<std::size_t>(v.idx())] = id, b.vertices.push_back(v.idx());
     blends.push_back(std::move(b));
   }
-  std::vector<std::uint8_t> seen(mesh.n_halfedges(), 0);
   SpineWalker walker(f);
   for (std::size_t bi = 0; bi < blends.size(); ++bi) {
     Blend& b = blends[bi];
@@ -502,7 +509,7 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
         for (auto v : mesh.fv_range(FaceHandle(fi)))
           if (vmark[static_cast<std::size_t>(v.idx())] != id) vmark[static_cast<std::size_t>(v.idx())] = id, b.vertices.push_back(v.idx());
     }
-    boundary(mesh, f, face_blend, id, seen, b);
+    boundary(mesh, f, face_blend, id, b);
   }
   return blends;
 }

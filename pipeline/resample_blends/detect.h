@@ -9,6 +9,7 @@
 #include "pipeline/core/mesh.h"
 
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 namespace meshprep::blends {
@@ -60,5 +61,10 @@ struct Blend {
 // Needs e:feature, v:class and v:kmin/kmax/dmin/dmax (detect_features with curvature); throws
 // Error(InvalidInput, "resample_blends", ...) naming what is missing. The mesh is not changed.
 std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params = {});
+
+// The boundary of a face set as closed vertex loops, each in its faces' orientation (edges to a
+// face outside `inside` or to no face).
+std::vector<std::vector<int>> boundary_loops(const Mesh& mesh, const std::vector<int>& faces,
+                                             const std::function<bool(FaceHandle)>& inside);
 
 }  // namespace meshprep::blends

@@ -123,8 +123,11 @@ bool wants_long_arc(const Blend& b) {
 
 class Stitcher {
  public:
-  Stitcher(BlendPatch& p, const std::vector<Vec3>& pos, const std::vector<Vec3>& normals)
-      : p_(p), pos_(pos), normals_(normals) {}
+  // The expected normal of a triangle is the fitted surface's (the nearest rib's circle, carried
+  // on past the spine's ends) at its centroid: the input's vertex normals are skewed on rims and
+  // feature lines (a cap circle's vertices average the cap and the side).
+  Stitcher(BlendPatch& p, const std::vector<Vec3>& pos, const std::vector<Vec3>& normals, const Spine& spine)
+      : p_(p), pos_(pos), normals_(normals), spine_(spine) {}
 
   const Vec3& point(int id) const { return id >= 0 ? pos_[static_cast<std::size_t>(id)] : p_.points[static_cast<std::size_t>(-1 - id)]; }
   const Vec3& normal(int id) const {
@@ -210,6 +213,7 @@ class Stitcher {
   // Cuts ears off a chain of input vertices (forward: the polygon runs along it) at each step whose
   // parameter advance (× scale) is under half its length, never at the chain's ends.
   void dejog(std::vector<int>& C, std::vector<double>& t, double scale, bool forward) {
+    if (!(scale > 0)) return;
     for (std::size_t k = 0; k + 1 < C.size() && C.size() > 2;) {
       const double len = (point(C[k + 1]) - point(C[k])).norm();
       if (C[k] < 0 || C[k + 1] < 0 || std::abs(t[k + 1] - t[k]) * scale >= 0.5 * len) {
@@ -231,6 +235,13 @@ class Stitcher {
 
   // The same between two loops: Q starts at the vertex nearest P's first, both run the same way.
   void zigzag_loops(std::vector<int> P, std::vector<int> Q) {
+    align_loops(P, Q);
+    zigzag(P, Q);
+  }
+
+  // Q rotated to start at the vertex nearest P's first and turned to run the same way; both
+  // closed by repeating their first vertex.
+  void align_loops(std::vector<int>& P, std::vector<int>& Q) const {
     std::size_t best = 0;
     double d = INFINITY;
     for (std::size_t k = 0; k < Q.size(); ++k) {
@@ -241,7 +252,35 @@ class Stitcher {
     if (OpenMesh::dot(turning(P), turning(Q)) < 0) std::reverse(Q.begin() + 1, Q.end());
     P.push_back(P[0]);
     Q.push_back(Q[0]);
-    zigzag(P, Q);
+  }
+
+  // The same between two loops aligned as zigzag_loops aligns them, by arc length, or (by_spine:
+  // rims along a closed spine) by the spine position, unwrapped around the loop, which also cuts
+  // a rim's jogs off (dejog).
+  void merge_loops(std::vector<int> P, std::vector<int> Q, bool by_spine) {
+    align_loops(P, Q);
+    const double L = spine_.length();
+    auto params = [&](const std::vector<int>& C) {
+      std::vector<double> t(C.size(), 0);
+      if (by_spine && spine_.closed() && L > 0) {
+        double prev = spine_.param(point(C[0])), acc = 0;
+        for (std::size_t k = 1; k < C.size(); ++k) {
+          const double here = spine_.param(point(C[k]));
+          double d = here - prev;
+          if (d > 0.5 * L) d -= L;
+          if (d < -0.5 * L) d += L;
+          acc += d;
+          t[k] = acc;
+          prev = here;
+        }
+        for (double& x : t) x = t.back() != 0 ? x / t.back() : 0;
+      } else {
+        for (std::size_t k = 1; k < C.size(); ++k) t[k] = t[k - 1] + (point(C[k]) - point(C[k - 1])).norm();
+        for (double& x : t) x /= t.back() > 0 ? t.back() : 1;
+      }
+      return t;
+    };
+    merge(P, Q, params(P), params(Q), by_spine && spine_.closed() ? L : 0);
   }
 
   // Turns the triangles from `first` on to agree (in the majority) with the expected normals.
@@ -295,7 +334,14 @@ class Stitcher {
     return OpenMesh::cross(point(t[1]) - point(t[0]), point(t[2]) - point(t[0]));
   }
   Vec3 expected(const std::array<int, 3>& t) const {
-    const Vec3 n = normal(t[0]) + normal(t[1]) + normal(t[2]);
+    const Vec3 q = (point(t[0]) + point(t[1]) + point(t[2])) / 3.0;
+    Vec3 c, tan;
+    double r;
+    spine_.at(spine_.param(q), c, tan, r);
+    Vec3 d = q - c;
+    d -= OpenMesh::dot(d, tan) * tan;
+    if (d.norm() > 0) return (r >= 0 ? 1.0 : -1.0) * d.normalized();
+    const Vec3 n = normal(t[0]) + normal(t[1]) + normal(t[2]);  // on the spine itself: the vertices'
     return n.norm() > 0 ? n.normalized() : n;
   }
   Vec3 turning(const std::vector<int>& loop) const {
@@ -309,6 +355,7 @@ class Stitcher {
   BlendPatch& p_;
   const std::vector<Vec3>& pos_;
   const std::vector<Vec3>& normals_;
+  const Spine& spine_;
 };
 
 }  // namespace
@@ -451,7 +498,13 @@ void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& f, const std:
   auto jog = [&](int v, bool side1) {
     const Vec3& p = pos[static_cast<std::size_t>(v)];
     Arc a;
-    if (!rib_arc(spine, f, pos, std::clamp(spine.param(p), lo, hi), long_arc, a)) return false;
+    // The rib nearest p whose plane meets both rims on the circle: near a jagged or slanted end
+    // the untrimmed rims do not, so the rib moves towards the middle of the spine.
+    const double mid = 0.5 * (s0 + s1);
+    double s = std::clamp(spine.param(p), lo, hi);
+    bool found = false;
+    for (int k = 0; k < 6 && !found; ++k, s = 0.5 * (s + mid)) found = rib_arc(spine, f, pos, s, long_arc, a);
+    if (!found) return false;
     Vec3 d = p - a.centre;
     d -= OpenMesh::dot(d, a.tangent) * a.tangent;
     const double theta = std::atan2(OpenMesh::dot(OpenMesh::cross(a.e0, d), a.tangent), OpenMesh::dot(a.e0, d));
@@ -553,7 +606,7 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
     for (std::size_t r = 0; r < rows; ++r) v.push_back(g(j, r));
     return v;
   };
-  Stitcher st(p, pos, normals);
+  Stitcher st(p, pos, normals, spine);
   std::size_t unit = 0, end1_from = 0;
   auto next_unit = [&] {
     st.orient_from(unit);
@@ -570,9 +623,10 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
   next_unit();
   if (open_profile) {
     if (closed_spine) {
-      st.zigzag_loops(frame.rim0, row(0));
+      st.first_that_holds(0.5, [&] { st.merge_loops(frame.rim0, row(0), true); }, [&] { st.zigzag_loops(frame.rim0, row(0)); });
       next_unit();
-      st.zigzag_loops(row(rows - 1), frame.rim1);
+      st.first_that_holds(0.5, [&] { st.merge_loops(row(rows - 1), frame.rim1, true); },
+                          [&] { st.zigzag_loops(row(rows - 1), frame.rim1); });
       next_unit();
     } else {
       // Rim stitches merge by spine position, end stitches by the angle up the end rib's arc.
@@ -623,10 +677,10 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
     }
   } else if (!closed_spine) {
     p.strip_tris = p.tris.size();
-    st.zigzag_loops(column(0), frame.end0);
+    st.first_that_holds(0.0, [&] { st.zigzag_loops(column(0), frame.end0); }, [&] { st.merge_loops(column(0), frame.end0, false); });
     next_unit();
     end1_from = p.tris.size();
-    st.zigzag_loops(frame.end1, column(J - 1));
+    st.first_that_holds(0.0, [&] { st.zigzag_loops(frame.end1, column(J - 1)); }, [&] { st.merge_loops(frame.end1, column(J - 1), false); });
     next_unit();
   }
   if (closed_spine) p.strip_tris = p.tris.size();

@@ -125,6 +125,39 @@ std::string check_topology(const Mesh& mesh, const std::vector<int>& faces, cons
   return {};
 }
 
+// Notches: faces outside the blend with two or more edges on it (a rim ring the strip missed a
+// triangle or a quad of, a one-face hole) join it, not across a feature, until none is left; the
+// boundary loops are then taken anew. Rims run straight where the strip frayed.
+std::size_t absorb_notches(Mesh& mesh, Blend& b, const OpenMesh::FPropHandleT<int>& work, int id, const FeatureHandles& fh) {
+  std::size_t absorbed = 0;
+  for (int pass = 0; pass < 8; ++pass) {
+    std::vector<int> join;
+    for (int fi : b.faces)
+      for (auto h : mesh.fh_range(FaceHandle(fi))) {
+        const FaceHandle o = mesh.opposite_face_handle(h);
+        if (!o.is_valid() || mesh.property(work, o) != -1) continue;
+        int on_blend = 0;
+        bool feature = false;
+        for (auto oh : mesh.fh_range(o)) {
+          const FaceHandle x = mesh.opposite_face_handle(oh);
+          if (!x.is_valid() || mesh.property(work, x) != id) continue;
+          ++on_blend;
+          feature = feature || (fh.edge_feature.is_valid() && mesh.property(fh.edge_feature, mesh.edge_handle(oh)));
+        }
+        if (on_blend >= 2 && !feature && std::find(join.begin(), join.end(), o.idx()) == join.end()) join.push_back(o.idx());
+      }
+    if (join.empty()) break;
+    for (int f : join) {
+      b.faces.push_back(f);
+      mesh.property(work, FaceHandle(f)) = id;
+    }
+    absorbed += join.size();
+  }
+  if (absorbed > 0)
+    b.boundary_loops = blends::boundary_loops(mesh, b.faces, [&](FaceHandle o) { return mesh.property(work, o) == id; });
+  return absorbed;
+}
+
 void sync_positions(const Mesh& mesh, std::vector<Vec3>& pos, std::vector<Vec3>& nrm) {
   const std::size_t before = pos.size();
   pos.resize(mesh.n_vertices());
@@ -174,6 +207,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     Work& w = works[i];
     w.blend = std::move(found[i]);
     for (int f : w.blend.faces) mesh.property(work, FaceHandle(f)) = static_cast<int>(i);
+    absorb_notches(mesh, w.blend, work, static_cast<int>(i), fh);
     BlendReport rep;
     rep.faces_in = rep.faces_out = w.blend.faces.size();
     rep.radius = w.blend.radius;
