@@ -26,3 +26,10 @@ if(TARGET isosurface_bench)
   target_link_libraries(isosurface_bench PRIVATE OpenVDB::openvdb)
   target_compile_definitions(isosurface_bench PRIVATE MESHPREP_SHARED_MESHES_DIR="${PROJECT_SOURCE_DIR}/../shared/data/meshes")
 endif()
+# The blend-resampling bench runs CGAL's isotropic_remeshing as the third row and reads the wheel
+# part from the shared meshes.
+if(TARGET resample_blends_bench)
+  find_package(CGAL REQUIRED)
+  target_link_libraries(resample_blends_bench PRIVATE CGAL::CGAL)
+  target_compile_definitions(resample_blends_bench PRIVATE MESHPREP_SHARED_MESHES_DIR="${PROJECT_SOURCE_DIR}/../shared/data/meshes")
+endif()

@@ -3,16 +3,18 @@
 // gets a fishbone (a spine along κmin, ribs in the planes normal to it, a circle fitted to every
 // rib's points and normals), and its faces are replaced by the fishbone's tensor-product grid:
 // every rib sampled as the same regular n-gon arc between the two rims, neighbouring ribs joined
-// by quads split along one diagonal direction. Interior samples lie exactly on the fitted circles,
-// the rims keep the input's rim vertices (long rim edges are split first, so the rim spacing
-// follows the ribs), and the strip is stitched to its rims and ends by zig-zag strips. Where
-// three blends meet (vertex blends) the fishbones end and the patch between them is left to
-// `remesh`. A blend is resampled only when the new patch passes every check (same boundary, same
-// Euler characteristic, no face turned more than 60° from the fitted surface's normal);
-// otherwise it is kept and reported as skipped with the reason.
-// The output marks the resampled faces (f:blend, kFaceBlend) and the profile step of each blend
-// (m:blend_steps); a later `remesh` keeps marked faces and their vertices as they are and grades
-// its sizes to the rims. Curvature properties are removed (they describe the input's vertices).
+// by quads split along one diagonal direction. Grid vertices lie exactly on the fitted circles.
+// The input's rim and end vertices stay (long rim edges are split to the rib spacing first) and
+// one strip of triangles stitches the grid to them; where three blends meet (vertex blends) the
+// fishbones end. The grid and the fair rim stitches are marked to be kept; the other stitches are
+// left to a later remesh. A blend is resampled only when its patch passes every check (the same boundary,
+// the same Euler characteristic, no grid triangle turned more than 60° and no stitch triangle
+// more than 90° from the fitted surface's normal); otherwise it is kept and reported as skipped
+// with the reason.
+// The output marks the grid faces (f:blend, kFaceBlend in core/mesh.h) and each blend's profile
+// step (m:blend_steps); a later `remesh` keeps the grids as they are, remeshes the stitches with
+// the rest and grades its sizes to the grids. Curvature properties are removed (they describe
+// the input's vertices).
 #pragma once
 
 #include "pipeline/core/context.h"
@@ -65,7 +67,7 @@ struct BlendReport {
   bool resampled = false;
   std::string skipped_because;  // empty when resampled
   std::size_t faces_in = 0, faces_out = 0;
-  std::size_t strip_faces = 0;  // of faces_out: the grid and its rim stitches (kept by remesh)
+  std::size_t strip_faces = 0;  // of faces_out: the grid and its fair rim stitches (kept by remesh)
   double radius = 0, radius_min = 0, radius_max = 0;  // fitted |r|: median, min, max along the spine
   double fit_rms_max = 0;
   double length = 0;            // spine length
@@ -82,7 +84,7 @@ struct BlendReport {
     v("skipped_because", skipped_because, "", "why it was kept as it was (empty when resampled)");
     v("faces_in", faces_in, "", "faces of the detected strip");
     v("faces_out", faces_out, "", "faces of the fishbone (faces_in when skipped)");
-    v("strip_faces", strip_faces, "", "of faces_out: the grid and its rim stitches, which a later remesh keeps (the end stitches are remeshed)");
+    v("strip_faces", strip_faces, "", "of faces_out: the grid and its fair rim stitches (angles >= 15°, within 15° of the fitted normal), which a later remesh keeps; the other stitches are remeshed");
     v("radius", radius, "input units", "median fitted radius over the ribs");
     v("radius_min", radius_min, "input units", "smallest fitted radius along the spine");
     v("radius_max", radius_max, "input units", "largest fitted radius along the spine");

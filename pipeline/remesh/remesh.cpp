@@ -298,7 +298,14 @@ double set_sizes(State& s, double L, double diag, RemeshResult& r) {
     if (cap_sizes_by_feature_lines(s))
       for (auto v : mesh.vertices()) mesh.property(s.size, v) = std::max(mesh.property(s.size, v), floor_size);
   }
-  if (s.locked_vertex.is_valid()) size_locked_vertices(s);
+  if (s.locked_vertex.is_valid()) {
+    size_locked_vertices(s);
+    // Never under the remesh's own floor: a fine strip next to CAD needles would otherwise grade
+    // them into stacks of slivers.
+    const double floor_locked = std::min(L, resolve_length(params.min_edge_length, params.min_edge_length_rel, diag));
+    for (auto v : mesh.vertices())
+      if (s.locked(v)) mesh.property(s.size, v) = std::max(mesh.property(s.size, v), floor_locked);
+  }
   if (params.adaptive || params.feature_sizing || s.locked_vertex.is_valid()) grade_sizes(s);
   r.min_size = INFINITY;
   r.max_size = 0;

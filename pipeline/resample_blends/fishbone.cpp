@@ -13,6 +13,8 @@ namespace meshprep::blends {
 namespace {
 
 constexpr double kTwoPi = 2 * std::numbers::pi;
+// Ears of a chain (dejog) have no angle under this: a straight run is no jog.
+constexpr double kMinStitchAngle = std::numbers::pi / 180;
 
 double mean_param(const Spine& spine, const std::vector<int>& chain, const std::vector<Vec3>& pos) {
   double s = 0;
@@ -225,8 +227,13 @@ class Stitcher {
         ++k;
         continue;
       }
-      if (forward) p_.tris.push_back({C[mid - 1], C[mid], C[mid + 1]});
-      else p_.tris.push_back({C[mid + 1], C[mid], C[mid - 1]});
+      const std::array<int, 3> ear = forward ? std::array<int, 3>{C[mid - 1], C[mid], C[mid + 1]}
+                                             : std::array<int, 3>{C[mid + 1], C[mid], C[mid - 1]};
+      if (min_angle(ear) < kMinStitchAngle) {  // a straight run, not a jog
+        ++k;
+        continue;
+      }
+      p_.tris.push_back(ear);
       C.erase(C.begin() + static_cast<std::ptrdiff_t>(mid));
       t.erase(t.begin() + static_cast<std::ptrdiff_t>(mid));
       k = mid > 1 ? mid - 2 : 0;
@@ -308,6 +315,21 @@ class Stitcher {
     (attempt(ways), ...);
   }
 
+  // Whether a stitch triangle is as fair as the grid: every angle >= min_angle (rad) and its
+  // normal within acos(min_cos) of the fitted surface's.
+  bool fair(std::size_t k, double min_angle_rad, double min_cos) const {
+    return min_angle(p_.tris[k]) >= min_angle_rad && agreement(p_.tris[k]) >= min_cos;
+  }
+
+  double min_angle(const std::array<int, 3>& t) const {
+    // The smallest angle is opposite the shortest edge (law of sines): one atan2.
+    const Vec3 &a = point(t[0]), &b = point(t[1]), &c = point(t[2]);
+    const double ab = (b - a).sqrnorm(), bc = (c - b).sqrnorm(), ca = (a - c).sqrnorm();
+    const Vec3 &apex = bc <= ab && bc <= ca ? a : ca <= ab ? b : c;
+    const Vec3 &u = &apex == &a ? b : &apex == &b ? c : a, &v = &apex == &a ? c : &apex == &b ? a : b;
+    return std::atan2(OpenMesh::cross(u - apex, v - apex).norm(), OpenMesh::dot(u - apex, v - apex));
+  }
+
   // Why a triangle is unusable (and which: `bad`), or empty. Call after strip_tris is set.
   std::string check(std::size_t& bad) const {
     for (std::size_t k = 0; k < p_.tris.size(); ++k) {
@@ -316,10 +338,10 @@ class Stitcher {
       if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return "a stitch triangle repeats a vertex";
       const Vec3 n = face_normal(t);
       if (!(n.norm() > 0)) return "a degenerate triangle";
-      // End stitches are remeshed with the vertex blends they lead to: only no fold there.
+      // Stitches are remeshed with the surroundings: only no fold there.
       if (OpenMesh::dot(n.normalized(), expected(t)) < (k < p_.strip_tris ? 0.5 : 0.0))
-        return k < p_.strip_tris ? "a strip triangle turned more than 60 degrees from the fitted surface"
-                                 : "an end stitch folds (a triangle turned more than 90 degrees from the surface)";
+        return k < p_.strip_tris ? "a grid triangle turned more than 60 degrees from the fitted surface"
+                                 : "a stitch folds (a triangle turned more than 90 degrees from the fitted surface)";
     }
     return {};
   }
@@ -334,6 +356,10 @@ class Stitcher {
     return OpenMesh::cross(point(t[1]) - point(t[0]), point(t[2]) - point(t[0]));
   }
   Vec3 expected(const std::array<int, 3>& t) const {
+    if (t[0] < 0 && t[1] < 0 && t[2] < 0) {  // grid samples carry the fitted normal exactly
+      const Vec3 n = normal(t[0]) + normal(t[1]) + normal(t[2]);
+      if (n.norm() > 0) return n.normalized();
+    }
     const Vec3 q = (point(t[0]) + point(t[1]) + point(t[2])) / 3.0;
     Vec3 c, tan;
     double r;
@@ -476,9 +502,15 @@ void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, 
     n = std::max({n, static_cast<std::size_t>(std::ceil(angle / params.max_jump_rad - 1e-9)),
                   static_cast<std::size_t>(std::ceil(rho * angle / w_target - 1e-9))});
   }
+  // A profile shorter than the size is under the surrounding mesh's resolution: a grid there
+  // would be far finer than its neighbours (left to remesh, as if it were a rounded edge).
+  if (length_angle_max < params.size) {
+    out.failure = "its profile is shorter than the size";
+    return;
+  }
   const double w = length_angle_max / static_cast<double>(n);
   double h = params.max_aspect * w;
-  const double k = spine.max_curvature();
+  const double k = spine.max_curvature(params.size);
   if (k > 0) h = std::min(h, std::max(params.max_jump_rad / k, w / params.max_aspect));
   const double len = s1 - s0;
   const std::size_t m = std::max<std::size_t>(is_closed_spine(frame.kind) ? 3 : 2, static_cast<std::size_t>(std::ceil(len / h - 1e-9)));
@@ -607,7 +639,7 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
     return v;
   };
   Stitcher st(p, pos, normals, spine);
-  std::size_t unit = 0, end1_from = 0;
+  std::size_t unit = 0, end0_from = 0, end1_from = 0;
   auto next_unit = [&] {
     st.orient_from(unit);
     unit = p.tris.size();
@@ -621,11 +653,14 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
       p.tris.push_back({B, C, D});
     }
   next_unit();
+  // Stitches are only kept from folding (cosine >= 0 with the fitted surface's normal): they are
+  // left unlocked, and a later remesh makes them isotropic, as it does the vertex blends.
+  p.strip_tris = p.tris.size();
   if (open_profile) {
     if (closed_spine) {
-      st.first_that_holds(0.5, [&] { st.merge_loops(frame.rim0, row(0), true); }, [&] { st.zigzag_loops(frame.rim0, row(0)); });
+      st.first_that_holds(0.0, [&] { st.merge_loops(frame.rim0, row(0), true); }, [&] { st.zigzag_loops(frame.rim0, row(0)); });
       next_unit();
-      st.first_that_holds(0.5, [&] { st.merge_loops(row(rows - 1), frame.rim1, true); },
+      st.first_that_holds(0.0, [&] { st.merge_loops(row(rows - 1), frame.rim1, true); },
                           [&] { st.zigzag_loops(row(rows - 1), frame.rim1); });
       next_unit();
     } else {
@@ -655,16 +690,16 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
         t.back() = 1;
         return t;
       };
-      const double strip_cos = 0.5, end_cos = 0.0;
+      const double strip_cos = 0.0, end_cos = 0.0;
       st.first_that_holds(strip_cos, [&] { st.merge(frame.rim0, row(0), spine_params(frame.rim0), row_s, 1); },
                           [&] { st.zigzag(frame.rim0, row(0)); });
       next_unit();
       st.first_that_holds(strip_cos, [&] { st.merge(row(rows - 1), frame.rim1, row_s, spine_params(frame.rim1), 1); },
                           [&] { st.zigzag(row(rows - 1), frame.rim1); });
       next_unit();
-      p.strip_tris = p.tris.size();
       auto arc_length = [](const Arc& a) { return 0.5 * (a.r0 + a.r1) * std::abs(a.angle); };
       const std::vector<double> t0 = arc_params(frame.end0, arcs[0]), t1 = arc_params(frame.end1, arcs[J - 1]);
+      end0_from = p.tris.size();
       st.first_that_holds(end_cos, [&] { st.zigzag(column(0), frame.end0); },
                           [&] { st.merge(column(0), frame.end0, column_params(), t0, arc_length(arcs[0])); },
                           [&] { st.merge(column(0), frame.end0, column_params(), t0, 0); });
@@ -676,17 +711,24 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
       next_unit();
     }
   } else if (!closed_spine) {
-    p.strip_tris = p.tris.size();
+    end0_from = p.tris.size();
     st.first_that_holds(0.0, [&] { st.zigzag_loops(column(0), frame.end0); }, [&] { st.merge_loops(column(0), frame.end0, false); });
     next_unit();
     end1_from = p.tris.size();
     st.first_that_holds(0.0, [&] { st.zigzag_loops(frame.end1, column(J - 1)); }, [&] { st.merge_loops(frame.end1, column(J - 1), false); });
     next_unit();
   }
-  if (closed_spine) p.strip_tris = p.tris.size();
+  // Locks: the grid (but slivers, where ribs crowd on a curved spine or a profile tapers), and the
+  // fair rim stitches (tris up to the end stitches).
+  constexpr double kGridSliver = 10 * std::numbers::pi / 180;
+  const std::size_t rim_end = end0_from > 0 ? end0_from : p.tris.size();
+  p.locked.assign(p.tris.size(), 0);
+  const double fair_angle = 15 * std::numbers::pi / 180, fair_cos = std::cos(fair_angle);
+  for (std::size_t k = 0; k < p.tris.size(); ++k)
+    p.locked[k] = (k < p.strip_tris && st.fair(k, kGridSliver, 0.5)) || (open_profile && k < rim_end && st.fair(k, fair_angle, fair_cos));
   std::size_t bad = 0;
   p.failure = st.check(bad);
-  if (!p.failure.empty() && !closed_spine && bad >= p.strip_tris) p.bad_end = bad >= end1_from ? 1 : 0;
+  if (!p.failure.empty() && !closed_spine && end0_from > 0 && bad >= end0_from) p.bad_end = bad >= end1_from ? 1 : 0;
   return p;
 }
 

@@ -1,6 +1,6 @@
 // The fishbone of one detected blend (Botsch & Kobbelt 2001a; Kobbelt & Botsch 2003 §4, Fig. 8):
 // ribs along the spine, each profile sampled as the same regular n-gon arc between the rims,
-// joined into a tensor-product grid of quads with one diagonal direction, and zig-zag strips to
+// joined into a tensor-product grid of quads with one diagonal direction, and stitch strips to
 // the blend's own boundary (the input's rim and end vertices, which stay). Private to the
 // resample_blends stage.
 #pragma once
@@ -9,6 +9,7 @@
 #include "pipeline/resample_blends/spine.h"
 
 #include <array>
+#include <cstdint>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -37,9 +38,12 @@ BlendFrame frame_blend(const Blend& b, const Spine& spine, const std::vector<Vec
 struct BlendPatch {
   std::vector<Vec3> points, normals;
   std::vector<std::array<int, 3>> tris;
-  // tris[0, strip_tris): the grid and its rim stitches (the strip a later remesh keeps); the rest
-  // stitch the grid to the ends (to vertex blends and caps: remeshed with the surroundings).
+  // tris[0, strip_tris): the grid; the rest stitch it to the rims and ends.
   std::size_t strip_tris = 0;
+  // Per triangle: kept by a later remesh (the grid but its slivers under 10°, and the rim
+  // stitches that are fair: every angle >= 15° and within 15° of the fitted surface's normal);
+  // the others are remeshed with the surroundings and the vertex blends.
+  std::vector<std::uint8_t> locked;
   std::size_t ribs = 0, segments = 0;
   double spacing = 0;   // rib spacing along the spine
   double step_rad = 0;  // largest angle between neighbouring samples' normals

@@ -15,8 +15,6 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
-#include <unordered_map>
-#include <unordered_set>
 
 namespace meshprep {
 namespace {
@@ -39,6 +37,16 @@ std::uint64_t edge_key(int a, int b) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
 }
 
+// Rim edges of faces with an angle under this are not split (see split_rim).
+constexpr double kMinSplitFaceAngle = 20 / kDeg;
+
+double min_face_angle(const Mesh& mesh, FaceHandle f) {
+  auto it = mesh.cfv_iter(f);
+  const Vec3 a = mesh.point(*it), b = mesh.point(*++it), c = mesh.point(*++it);
+  auto angle = [](const Vec3& u, const Vec3& v) { return std::atan2(OpenMesh::cross(u, v).norm(), OpenMesh::dot(u, v)); };
+  return std::min({angle(b - a, c - a), angle(c - b, a - b), angle(a - c, b - c)});
+}
+
 // Splits the rim edges of `chain` longer than 1.5 × spacing into equal pieces no longer than
 // the spacing (on the chord), keeping the chain's vertex list, the faces' blend marks (split_copy
 // copies face properties) and the feature flags: only the two halves of a feature edge stay
@@ -59,6 +67,10 @@ std::size_t split_rim(Mesh& mesh, std::vector<int>& chain, bool closed, double s
     const Vec3 a = mesh.point(u), b = mesh.point(v);
     const double len = (b - a).norm();
     if (len <= 1.5 * spacing) continue;
+    // The outside face becomes a fan over the pieces: not from a needle (a CAD strip), whose fan
+    // would be needles too; its long rim edge is left to the stitch and a later remesh.
+    const FaceHandle out_face = f0.is_valid() && mesh.property(work, f0) < 0 ? f0 : f1;
+    if (out_face.is_valid() && min_face_angle(mesh, out_face) < kMinSplitFaceAngle) continue;
     const int pieces = static_cast<int>(std::ceil(len / spacing));
     const bool feature = fh.edge_feature.is_valid() && mesh.property(fh.edge_feature, mesh.edge_handle(h));
     VertexHandle last = u;
@@ -88,40 +100,56 @@ std::size_t split_rim(Mesh& mesh, std::vector<int>& chain, bool closed, double s
 // other edge used once each way, no interior vertex kept, the same Euler characteristic.
 std::string check_topology(const Mesh& mesh, const std::vector<int>& faces, const OpenMesh::FPropHandleT<int>& work, int id,
                            const BlendPatch& p, std::vector<int>& interior) {
-  std::unordered_set<std::uint64_t> hole, old_edges;
-  std::unordered_set<int> old_vertices;
+  // Flat sorted arrays (no per-element allocation): directed edge keys of the old faces' hole
+  // halfedges and of the new triangles, undirected keys for the Euler characteristics.
+  auto sort_unique = [](auto& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  };
+  auto has = [](const std::vector<std::uint64_t>& v, std::uint64_t k) { return std::binary_search(v.begin(), v.end(), k); };
+  std::vector<std::uint64_t> hole, old_edges, directed, new_edges;
+  std::vector<int> old_vertices, new_vertices;
+  hole.reserve(faces.size());
+  old_edges.reserve(3 * faces.size());
+  old_vertices.reserve(3 * faces.size());
   for (int fi : faces)
     for (auto h : mesh.fh_range(FaceHandle(fi))) {
       const int a = mesh.from_vertex_handle(h).idx(), b = mesh.to_vertex_handle(h).idx();
-      old_vertices.insert(a);
-      old_edges.insert(edge_key(std::min(a, b), std::max(a, b)));
+      old_vertices.push_back(a);
+      old_edges.push_back(edge_key(std::min(a, b), std::max(a, b)));
       const FaceHandle o = mesh.opposite_face_handle(h);
-      if (!o.is_valid() || mesh.property(work, o) != id) hole.insert(edge_key(a, b));
+      if (!o.is_valid() || mesh.property(work, o) != id) hole.push_back(edge_key(a, b));
     }
-  std::unordered_map<std::uint64_t, int> directed;
-  std::unordered_set<std::uint64_t> new_edges;
-  std::unordered_set<int> new_vertices;
+  sort_unique(hole);
+  sort_unique(old_edges);
+  sort_unique(old_vertices);
+  directed.reserve(3 * p.tris.size());
+  new_edges.reserve(3 * p.tris.size());
+  new_vertices.reserve(3 * p.tris.size());
   for (const auto& t : p.tris)
     for (int k = 0; k < 3; ++k) {
       const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
-      if (++directed[edge_key(a, b)] > 1) return "the fishbone uses an edge twice in one direction";
-      new_edges.insert(edge_key(std::min(a, b), std::max(a, b)));
-      new_vertices.insert(a);
-      if (a >= 0 && !old_vertices.count(a)) return "the fishbone uses a vertex outside the blend";
+      directed.push_back(edge_key(a, b));
+      new_edges.push_back(edge_key(std::min(a, b), std::max(a, b)));
+      new_vertices.push_back(a);
+      if (a >= 0 && !std::binary_search(old_vertices.begin(), old_vertices.end(), a)) return "the fishbone uses a vertex outside the blend";
     }
-  for (const auto& [key, count] : directed) {
+  std::sort(directed.begin(), directed.end());
+  if (std::adjacent_find(directed.begin(), directed.end()) != directed.end()) return "the fishbone uses an edge twice in one direction";
+  sort_unique(new_edges);
+  sort_unique(new_vertices);
+  for (std::uint64_t key : directed) {
     const int a = static_cast<int>(static_cast<std::uint32_t>(key >> 32)), b = static_cast<int>(static_cast<std::uint32_t>(key));
-    if (directed.count(edge_key(b, a))) continue;
-    if (!hole.count(key)) return "the fishbone has an open edge inside the blend";
+    if (!has(directed, edge_key(b, a)) && !has(hole, key)) return "the fishbone has an open edge inside the blend";
   }
   for (std::uint64_t key : hole)
-    if (!directed.count(key)) return "the fishbone does not close the blend's boundary";
+    if (!has(directed, key)) return "the fishbone does not close the blend's boundary";
   const long chi_old = static_cast<long>(old_vertices.size()) - static_cast<long>(old_edges.size()) + static_cast<long>(faces.size());
   const long chi_new = static_cast<long>(new_vertices.size()) - static_cast<long>(new_edges.size()) + static_cast<long>(p.tris.size());
   if (chi_old != chi_new) return "the fishbone changes the blend's topology";
   interior.clear();
   for (int v : old_vertices)
-    if (!new_vertices.count(v)) interior.push_back(v);
+    if (!std::binary_search(new_vertices.begin(), new_vertices.end(), v)) interior.push_back(v);
   return {};
 }
 
@@ -294,7 +322,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
         throw Error(ExitCode::Processing, "resample_blends", "a checked fishbone patch could not be added to the mesh (blend " +
                                                                  std::to_string(w.report) + ")");
       mesh.property(region, f) = reg;
-      mesh.property(blend_id, f) = k < w.patch.strip_tris ? mark : 0;
+      mesh.property(blend_id, f) = w.patch.locked[k] ? mark : 0;
       mesh.property(work, f) = -2;
       added_faces.push_back(f);
     }
@@ -312,7 +340,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     for (VertexHandle v : added) mesh.property(fh.vertex_class, v) = static_cast<std::uint8_t>(VertexClass::Smooth);
     rep.resampled = true;
     rep.faces_out = w.patch.tris.size();
-    rep.strip_faces = w.patch.strip_tris;
+    rep.strip_faces = static_cast<std::size_t>(std::count(w.patch.locked.begin(), w.patch.locked.end(), 1));
     rep.ribs = w.patch.ribs;
     rep.segments = w.patch.segments;
     rep.profile_step_deg = w.patch.step_rad * kDeg;

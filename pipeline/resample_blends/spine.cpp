@@ -62,12 +62,18 @@ double Spine::param(const Vec3& p) const {
   return s_best;
 }
 
-double Spine::max_curvature() const {
+double Spine::max_curvature(double window) const {
+  // Over spans of at least `window` (and the whole spine when shorter): tangents of neighbouring
+  // ribs are noisy on short CAD fillets, their turning over a span is not.
   double k = 0;
-  for (std::size_t i = 1; i < c_.size(); ++i) {
-    const double ds = s_[i] - s_[i - 1];
-    if (ds <= 0) continue;
-    const double a = std::acos(std::clamp(OpenMesh::dot(t_[i], t_[i - 1]), -1.0, 1.0));
+  const std::size_t n = c_.size();
+  const double span = std::min(window, s_.back());
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    std::size_t j = i + 1;
+    while (j + 1 < n && s_[j] - s_[i] < span) ++j;
+    const double ds = s_[j] - s_[i];
+    if (ds <= 0 || ds + 1e-12 < span) continue;
+    const double a = std::acos(std::clamp(OpenMesh::dot(t_[i], t_[j]), -1.0, 1.0));
     k = std::max(k, a / ds);
   }
   return k;

@@ -21,8 +21,9 @@ class Spine {
   void at(double s, Vec3& centre, Vec3& tangent, double& radius) const;
   // Arc length of the point of the spine (extended past the ends when open) nearest to p.
   double param(const Vec3& p) const;
-  // Largest turning of the tangent per unit length (1/length) between neighbouring ribs.
-  double max_curvature() const;
+  // Largest turning of the tangent per unit length (1/length) over spans of at least `window`
+  // along the spine (the whole spine when it is shorter).
+  double max_curvature(double window) const;
 
  private:
   std::vector<Vec3> c_, t_;
