@@ -196,8 +196,21 @@ class Stitcher {
   // comes first advances, ties by the shorter diagonal. Jogs of an input chain (steps mostly
   // across the strip, where a jagged end or rim steps) are cut off as ears first.
   void merge(std::vector<int> P, std::vector<int> Q, std::vector<double> tp, std::vector<double> tq, double scale) {
-    dejog(P, tp, scale, true);
-    dejog(Q, tq, scale, false);
+    int sign = 0;
+    if (scale > 0) {  // the orientation the plain merge has in the majority decides the ears
+      const std::size_t first = p_.tris.size();
+      merge_chains(P, Q, tp, tq);
+      double sum = 0;
+      for (std::size_t k = first; k < p_.tris.size(); ++k) sum += agreement(p_.tris[k]);
+      p_.tris.resize(first);
+      sign = sum >= 0 ? 1 : -1;
+    }
+    dejog(P, tp, scale, true, sign);
+    dejog(Q, tq, scale, false, sign);
+    merge_chains(P, Q, std::move(tp), std::move(tq));
+  }
+
+  void merge_chains(const std::vector<int>& P, const std::vector<int>& Q, std::vector<double> tp, std::vector<double> tq) {
     for (std::size_t k = 1; k < tp.size(); ++k) tp[k] = std::max(tp[k], tp[k - 1]);
     for (std::size_t k = 1; k < tq.size(); ++k) tq[k] = std::max(tq[k], tq[k - 1]);
     std::size_t i = 0, j = 0;
@@ -213,27 +226,32 @@ class Stitcher {
   }
 
   // Cuts ears off a chain of input vertices (forward: the polygon runs along it) at each step whose
-  // parameter advance (× scale) is under half its length, never at the chain's ends.
-  void dejog(std::vector<int>& C, std::vector<double>& t, double scale, bool forward) {
-    if (!(scale > 0)) return;
+  // parameter advance (x scale) is under half its length, never at the chain's ends: of the two
+  // ears at the jog (dropping either of its vertices), the one that agrees with the strip's
+  // orientation (sign), i.e. the jog's convex corner.
+  void dejog(std::vector<int>& C, std::vector<double>& t, double scale, bool forward, int sign) {
+    if (!(scale > 0) || sign == 0) return;
+    auto ear_at = [&](std::size_t mid) {
+      return forward ? std::array<int, 3>{C[mid - 1], C[mid], C[mid + 1]} : std::array<int, 3>{C[mid + 1], C[mid], C[mid - 1]};
+    };
+    auto usable = [&](std::size_t mid) {
+      return mid >= 1 && mid + 1 < C.size() && C[mid - 1] >= 0 && C[mid] >= 0 && C[mid + 1] >= 0 &&
+             min_angle(ear_at(mid)) >= kMinStitchAngle;
+    };
     for (std::size_t k = 0; k + 1 < C.size() && C.size() > 2;) {
       const double len = (point(C[k + 1]) - point(C[k])).norm();
       if (C[k] < 0 || C[k + 1] < 0 || std::abs(t[k + 1] - t[k]) * scale >= 0.5 * len) {
         ++k;
         continue;
       }
-      const std::size_t mid = k >= 1 ? k : k + 1;  // the vertex to drop, with its two neighbours
-      if (mid == 0 || mid + 1 >= C.size() || C[mid - 1] < 0 || C[mid + 1] < 0) {
+      const double fa = usable(k) ? sign * agreement(ear_at(k)) : -2;
+      const double fb = usable(k + 1) ? sign * agreement(ear_at(k + 1)) : -2;
+      if (std::max(fa, fb) < 0) {  // a straight run, or no convex corner: no jog to cut
         ++k;
         continue;
       }
-      const std::array<int, 3> ear = forward ? std::array<int, 3>{C[mid - 1], C[mid], C[mid + 1]}
-                                             : std::array<int, 3>{C[mid + 1], C[mid], C[mid - 1]};
-      if (min_angle(ear) < kMinStitchAngle) {  // a straight run, not a jog
-        ++k;
-        continue;
-      }
-      p_.tris.push_back(ear);
+      const std::size_t mid = fa >= fb ? k : k + 1;
+      p_.tris.push_back(ear_at(mid));
       C.erase(C.begin() + static_cast<std::ptrdiff_t>(mid));
       t.erase(t.begin() + static_cast<std::ptrdiff_t>(mid));
       k = mid > 1 ? mid - 2 : 0;
@@ -558,6 +576,24 @@ void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& f, const std:
     f.rim1.pop_back();
     f.end1.push_back(f.rim1.back());
   }
+  // The other way round: an end that first runs on along its rim (a strip grown a ring into a
+  // vertex blend) hands those vertices to the rim, so the end stitch starts across the strip.
+  while (f.end0.size() > 2 && !jog(f.end0[1], false)) {
+    f.end0.erase(f.end0.begin());
+    f.rim0.insert(f.rim0.begin(), f.end0[0]);
+  }
+  while (f.end0.size() > 2 && !jog(f.end0[f.end0.size() - 2], true)) {
+    f.end0.pop_back();
+    f.rim1.insert(f.rim1.begin(), f.end0.back());
+  }
+  while (f.end1.size() > 2 && !jog(f.end1[1], false)) {
+    f.end1.erase(f.end1.begin());
+    f.rim0.push_back(f.end1[0]);
+  }
+  while (f.end1.size() > 2 && !jog(f.end1[f.end1.size() - 2], true)) {
+    f.end1.pop_back();
+    f.rim1.push_back(f.end1.back());
+  }
 }
 
 namespace {
@@ -701,13 +737,13 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
       const std::vector<double> t0 = arc_params(frame.end0, arcs[0]), t1 = arc_params(frame.end1, arcs[J - 1]);
       end0_from = p.tris.size();
       st.first_that_holds(end_cos, [&] { st.zigzag(column(0), frame.end0); },
-                          [&] { st.merge(column(0), frame.end0, column_params(), t0, arc_length(arcs[0])); },
-                          [&] { st.merge(column(0), frame.end0, column_params(), t0, 0); });
+                          [&] { st.merge(column(0), frame.end0, column_params(), t0, 0); },
+                          [&] { st.merge(column(0), frame.end0, column_params(), t0, arc_length(arcs[0])); });
       next_unit();
       end1_from = p.tris.size();
       st.first_that_holds(end_cos, [&] { st.zigzag(frame.end1, column(J - 1)); },
-                          [&] { st.merge(frame.end1, column(J - 1), t1, column_params(), arc_length(arcs[J - 1])); },
-                          [&] { st.merge(frame.end1, column(J - 1), t1, column_params(), 0); });
+                          [&] { st.merge(frame.end1, column(J - 1), t1, column_params(), 0); },
+                          [&] { st.merge(frame.end1, column(J - 1), t1, column_params(), arc_length(arcs[J - 1])); });
       next_unit();
     }
   } else if (!closed_spine) {
