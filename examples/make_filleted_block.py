@@ -4,17 +4,18 @@
 A 40 x 30 x 12 block whose 12 edges are rounded with r = 3 (the Minkowski sum of a box with a
 ball: exact quarter-cylinder fillets, sphere-octant corners), tessellated the way CAD exporters
 do a fillet: a regular polygon of 6 segments per quarter (OpenSCAD's $fn = 24) along the edge,
-the flat faces as a coarse grid. Its blends have known radii and normals, so the main example
+the flat faces as a coarse grid. Binary STL. Its blends have known radii and normals, so the main example
 job (clean -> features -> resample_blends -> remesh) can be judged against the exact surface.
 Usage: python3 make_filleted_block.py [out.stl]
 """
 import math
+import struct
 import sys
 
 HALF = (17.0, 12.0, 3.0)   # inner box half extents; grown by R to 40 x 30 x 12
 R = 3.0
 K = 6                      # fillet segments per quarter
-FLAT = 2.0                 # flat grid spacing
+FLAT = 3.0                 # flat grid spacing
 
 
 def axis_samples(a):
@@ -56,18 +57,16 @@ def triangles():
 
 def main():
     path = sys.argv[1] if len(sys.argv) > 1 else "filleted_block.stl"
-    with open(path, "w") as f:
-        f.write("solid filleted_block\n")
-        for a, b, c in triangles():
+    tris = triangles()
+    with open(path, "wb") as f:
+        f.write(b"filleted_block 40x30x12, r 3 fillets (examples/make_filleted_block.py)".ljust(80, b" ")[:80])
+        f.write(struct.pack("<I", len(tris)))
+        for a, b, c in tris:
             u = [b[d] - a[d] for d in range(3)]
             v = [c[d] - a[d] for d in range(3)]
             n = (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
             length = math.sqrt(sum(x * x for x in n)) or 1.0
-            f.write("  facet normal %.6e %.6e %.6e\n    outer loop\n" % tuple(x / length for x in n))
-            for p in (a, b, c):
-                f.write("      vertex %.9g %.9g %.9g\n" % p)
-            f.write("    endloop\n  endfacet\n")
-        f.write("endsolid filleted_block\n")
+            f.write(struct.pack("<12fH", *(x / length for x in n), *a, *b, *c, 0))
 
 
 if __name__ == "__main__":

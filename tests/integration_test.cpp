@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <filesystem>
 
 namespace fs = std::filesystem;
@@ -69,6 +70,66 @@ TEST(Example, BundledBracketJobGivesAClosedMeshSurfaceCheckAccepts) {
   EXPECT_TRUE(sc.closed) << sc.log;
   EXPECT_TRUE(sc.no_illegal) << sc.log;
 }
+
+// The main example: the bundled filleted block through clean -> features -> resample_blends ->
+// remesh. All twelve fillets (r = 3) are resampled, the strips show the two spikes, the output is
+// closed and manifold without self-intersections, and surfaceCheck accepts it.
+TEST(Example, BundledFilletedBlockChainResamplesEveryFillet) {
+  TempDir out("example_blends");
+  const auto r = run_command(std::string(MESHPREP_BINARY) + " run --output-dir " + out.path().string() + " " +
+                             (kRepo / "examples/filleted_block.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json report = json::parse(read_text(out / "out/filleted_block.report.json"));
+  EXPECT_EQ(report["topology"]["closed"], true);
+  EXPECT_EQ(report["topology"]["manifold"], true);
+  EXPECT_EQ(report["topology"]["self_intersecting_pairs"], 0);
+  const json& blends = report["stages"][2]["details"];
+  ASSERT_EQ(report["stages"][2]["type"], "resample_blends");
+  EXPECT_EQ(blends["blends_detected"], 12);
+  EXPECT_EQ(blends["blends_resampled"], 12);
+  EXPECT_GE(blends["two_spike_share"].get<double>(), 0.95);
+  for (const json& b : blends["blends"]) EXPECT_NEAR(b["radius"].get<double>(), 3.0, 0.03) << b.dump();
+  EXPECT_GT(report["stages"][3]["details"]["locked_faces"].get<int>(), 0);
+  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
+  const FoamVerdict sc = foam_surface_check(out / "out/filleted_block.stl");
+  EXPECT_TRUE(sc.closed) << sc.log;
+  EXPECT_TRUE(sc.no_illegal) << sc.log;
+}
+
+// The issue-15 chain on real filleted parts: clean -> features -> resample_blends -> remesh gives
+// a closed, manifold mesh surfaceCheck accepts, with at least one blend resampled.
+class BlendChain : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(BlendChain, ResampledPartIsClosedAndSurfaceCheckAcceptsIt) {
+  REQUIRE_SHARED(GetParam());
+  TempDir dir("blend_chain");
+  const json job = {{"version", 1},
+                    {"input", {{"path", shared_mesh(GetParam()).string()}}},
+                    {"stages", json::array({{{"type", "clean"}}, {{"type", "features"}}, {{"type", "resample_blends"}}, {{"type", "remesh"}}})},
+                    {"output", {{"mesh", "out.stl"}, {"format", "stl_ascii"}, {"report", "report.json"}}},
+                    {"gates", {{"closed", true}, {"manifold", true}}}};
+  write_text(dir / "job.json", job.dump());
+  const JobRun run = run_job_file(MESHPREP_BINARY, dir / "job.json", dir / "report.json", dir / "out.stl");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
+  const json& blends = run.report["stages"][2]["details"];
+  std::printf("%s: %d blends detected, %d resampled, two-spike %.3f, remesh min angle %.2f\n", GetParam(),
+              blends["blends_detected"].get<int>(), blends["blends_resampled"].get<int>(), blends["two_spike_share"].get<double>(),
+              run.report["stages"][3]["details"]["min_angle_deg"].get<double>());
+  EXPECT_GE(blends["blends_resampled"].get<int>(), 1);
+  EXPECT_EQ(run.report["topology"]["nonmanifold_edges"], 0);
+  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
+  const FoamVerdict sc = foam_surface_check(run.mesh);
+  EXPECT_TRUE(sc.closed) << sc.log;
+  EXPECT_TRUE(sc.no_illegal) << sc.log;
+}
+
+INSTANTIATE_TEST_SUITE_P(RealParts, BlendChain, ::testing::Values("091_wheel_assembly_part.stl", "abc3.stl", "fandisk.off"),
+                         [](const auto& param_info) {
+                           std::string s = param_info.param;
+                           for (auto& c : s)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return s;
+                         });
 
 // CAD exports: a clean job must give what surfaceCheck calls closed with no illegal triangles.
 class CadExport : public ::testing::TestWithParam<const char*> {};
