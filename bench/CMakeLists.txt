@@ -8,6 +8,10 @@ foreach(_src IN LISTS _benches)
   add_executable(${_name} ${_src})
   target_link_libraries(${_name} PRIVATE meshprep_io meshprep_pipeline meshprep_test_support meshoptimizer::meshoptimizer meshprep_warnings)
 endforeach()
+# Not a *_bench (run.sh runs those without arguments): writes a mesh's detected or resampled blends
+# as a face-coloured PLY for scripts/render_ply.py (the pictures in docs/images/).
+add_executable(blend_picture ${CMAKE_CURRENT_SOURCE_DIR}/blend_picture.cpp)
+target_link_libraries(blend_picture PRIVATE meshprep_io meshprep_pipeline meshprep_warnings)
 # The decimation bench also runs OpenMesh's Decimater, and reads fandisk from the shared meshes.
 if(TARGET decimate_bench)
   target_link_libraries(decimate_bench PRIVATE OpenMeshTools)

@@ -7,10 +7,6 @@
 // share whose normal is more than 5° off the exact box normals).
 // Usage: remesh_bench [torus_nu=1000 (torus of nu x nu/2 quads)] [iterations=5] [skip_cgal=0 (1: not on the torus, 2: nowhere)]
 //                     [only=(all): run only the inputs whose name contains this, e.g. wheel]
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_mesh_processing/detect_features.h>
-#include <CGAL/Polygon_mesh_processing/remesh.h>
-#include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
 #include <chrono>
@@ -23,6 +19,7 @@
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include "bench/cgal_remesh.h"
 #include "io/mesh_io.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
@@ -36,9 +33,6 @@ using namespace meshprep;
 
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using CgalMesh = CGAL::Surface_mesh<Kernel::Point_3>;
-namespace PMP = CGAL::Polygon_mesh_processing;
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -111,27 +105,8 @@ Row run_meshprep(const TriangleSoup& in, double L, int iterations, const Referen
 }
 
 Row run_cgal(const TriangleSoup& in, double L, int iterations, const ReferenceSurface& ref, bool box) {
-  CgalMesh cm;
-  std::vector<CgalMesh::Vertex_index> vh;
-  vh.reserve(in.vertex_count());
-  for (std::size_t v = 0; v < in.vertex_count(); ++v)
-    vh.push_back(cm.add_vertex(Kernel::Point_3(in.positions[3 * v], in.positions[3 * v + 1], in.positions[3 * v + 2])));
-  for (std::size_t t = 0; t < in.triangle_count(); ++t)
-    cm.add_face(vh[in.triangles[3 * t]], vh[in.triangles[3 * t + 1]], vh[in.triangles[3 * t + 2]]);
-  const double t0 = now_s();
-  auto eif = cm.add_property_map<CgalMesh::Edge_index, bool>("e:is_feature", false).first;
-  PMP::detect_sharp_edges(cm, 30.0, eif);
-  PMP::isotropic_remeshing(faces(cm), L, cm, CGAL::parameters::number_of_iterations(iterations).edge_is_constrained_map(eif));
-  const double t = now_s() - t0;
-  cm.collect_garbage();
-  TriangleSoup s;
-  for (auto v : cm.vertices()) {
-    const auto& p = cm.point(v);
-    s.positions.insert(s.positions.end(), {p.x(), p.y(), p.z()});
-  }
-  for (auto f : cm.faces())
-    for (auto v : CGAL::vertices_around_face(cm.halfedge(f), cm)) s.triangles.push_back(std::uint32_t(v.idx()));
-  return judge("CGAL", t, iterations, build_mesh(s), ref, box);
+  const peers::CgalRun cg = peers::cgal_isotropic_remesh(in, L, iterations);
+  return judge("CGAL", cg.time_s, iterations, build_mesh(cg.soup), ref, box);
 }
 
 void print(const Row& r) {
@@ -159,17 +134,7 @@ void bench(const std::string& name, const TriangleSoup& in, double L, int iterat
   std::fflush(stdout);
 }
 
-// Mean edge length of a soup (each triangle's three edges; interior edges count twice, which
-// does not change the mean).
-double mean_edge(const TriangleSoup& s) {
-  double sum = 0;
-  for (std::size_t t = 0; t < s.triangle_count(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const auto a = s.vertex(s.triangles[3 * t + k]), b = s.vertex(s.triangles[3 * t + (k + 1) % 3]);
-      sum += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-    }
-  return sum / double(3 * s.triangle_count());
-}
+double mean_edge(const TriangleSoup& s) { return test::mean_edge_length(s); }
 
 double diagonal(const TriangleSoup& s) { return bbox_diagonal(build_mesh(s)); }
 

@@ -16,10 +16,6 @@
 // never asserted).
 // Usage: resample_blends_bench [speed_torus_nu=1448 (torus 4/1 of nu x nu/4 quads, ~1M faces; 0 = skip)]
 //                              [iterations=10 (remesh and CGAL rounds of the table)] [only=(all): inputs whose name contains this]
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_mesh_processing/detect_features.h>
-#include <CGAL/Polygon_mesh_processing/remesh.h>
-#include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
 #include <cmath>
@@ -32,6 +28,7 @@
 #include <utility>
 #include <vector>
 
+#include "bench/cgal_remesh.h"
 #include "io/mesh_io.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
@@ -49,9 +46,6 @@ using namespace meshprep;
 
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using CgalMesh = CGAL::Surface_mesh<Kernel::Point_3>;
-namespace PMP = CGAL::Polygon_mesh_processing;
 
 // Non-deleted faces.
 std::size_t count_faces(const Mesh& m) {
@@ -65,77 +59,11 @@ constexpr double kTolDeg = 0.25;  // the two-spike tolerance (blend_jump_figure'
 // An exact surface: its unit normal near q, and the class of q — for the rounded box the number
 // of coordinates outside the inner box [-a, a]^3 (2 = fillet, 3 = corner sphere, fewer = flat);
 // the torus is all "fillet" (2).
-struct Exact {
-  std::function<Vec3(const Vec3&)> normal;
-  std::function<int(const Vec3&)> out;
-};
-
-Exact rounded_box_surface(double a) {
-  return {[a](const Vec3& p) {
-            Vec3 c = p;
-            for (int k = 0; k < 3; ++k) c[k] = std::clamp(p[k], -a, a);
-            return Vec3((p - c).normalized());
-          },
-          [a](const Vec3& q) {
-            int out = 0;
-            for (int k = 0; k < 3; ++k) out += std::abs(q[k]) > a;
-            return out;
-          }};
-}
-
-// Torus around z: the normal points away from the nearest point of the tube centre circle.
-Exact torus_surface(double major) {
-  return {[major](const Vec3& p) {
-            const double rho = std::hypot(p[0], p[1]);
-            const Vec3 c = rho > 0 ? Vec3(major * p[0] / rho, major * p[1] / rho, 0) : Vec3(major, 0, 0);
-            return Vec3((p - c).normalized());
-          },
-          [](const Vec3&) { return 2; }};
-}
-
-// Area-weighted p95 and max of the normal deviation against the exact surface over the samples
-// whose class is in [min_out, max_out], sampled at the centroid and halfway to each corner
-// (curved_deviation of tests/resample_blends_test.cpp, the same definition, with the surface as
-// a parameter).
-struct Deviation {
-  double p95 = 0, max = 0;
-  std::size_t faces = 0;
-};
-// locked >= 0 keeps only the faces with (f:blend > 0) == (locked > 0).
-Deviation curved_deviation(const Mesh& m, const Exact& s, int min_out = 2, int max_out = 3, int locked = -1) {
-  OpenMesh::FPropHandleT<int> blend;
-  const bool has_blend = m.get_property_handle(blend, kFaceBlend);
-  std::vector<std::pair<double, double>> dev;  // (deg, weight)
-  Deviation d;
-  for (auto f : m.faces()) {
-    if (locked >= 0 && has_blend && (m.property(blend, f) > 0) != (locked > 0)) continue;
-    auto it = m.cfv_iter(f);
-    const Vec3 x = m.point(*it), y = m.point(*++it), z = m.point(*++it);
-    Vec3 n = OpenMesh::cross(y - x, z - x);
-    const double area = 0.5 * n.norm();
-    n.normalize();
-    const Vec3 c = (x + y + z) / 3;
-    for (const Vec3& q : {c, (c + x) / 2, (c + y) / 2, (c + z) / 2}) {
-      const int out = s.out(q);
-      if (out < min_out || out > max_out) continue;
-      const double e = geom::rad_to_deg(std::acos(std::clamp(OpenMesh::dot(n, s.normal(q)), -1.0, 1.0)));
-      dev.emplace_back(e, area / 4);
-      d.max = std::max(d.max, e);
-    }
-  }
-  std::sort(dev.begin(), dev.end());
-  double total = 0, acc = 0;
-  for (const auto& [e, w] : dev) total += w;
-  for (const auto& [e, w] : dev) {
-    acc += w;
-    if (acc >= 0.95 * total) {
-      d.p95 = e;
-      break;
-    }
-  }
-  d.faces = count_faces(m);
-  return d;
-}
+using test::curved_deviation;
+using Exact = test::ExactSurface;
+using test::rounded_box_surface;
+using test::torus_surface;
+using Deviation = test::CurvedDeviation;
 
 Vec3 face_normal(const Mesh& m, FaceHandle f) {
   auto it = m.cfv_iter(f);
@@ -235,28 +163,10 @@ Run run_chain(const TriangleSoup& in, double L, int iterations) {
 }
 
 Run run_cgal(const TriangleSoup& in, double L, int iterations) {
-  CgalMesh cm;
-  std::vector<CgalMesh::Vertex_index> vh;
-  vh.reserve(in.vertex_count());
-  for (std::size_t v = 0; v < in.vertex_count(); ++v)
-    vh.push_back(cm.add_vertex(Kernel::Point_3(in.positions[3 * v], in.positions[3 * v + 1], in.positions[3 * v + 2])));
-  for (std::size_t t = 0; t < in.triangle_count(); ++t)
-    cm.add_face(vh[in.triangles[3 * t]], vh[in.triangles[3 * t + 1]], vh[in.triangles[3 * t + 2]]);
+  const peers::CgalRun cg = peers::cgal_isotropic_remesh(in, L, iterations);
   Run r;
-  const Timer timer;
-  auto eif = cm.add_property_map<CgalMesh::Edge_index, bool>("e:is_feature", false).first;
-  PMP::detect_sharp_edges(cm, 30.0, eif);
-  PMP::isotropic_remeshing(faces(cm), L, cm, CGAL::parameters::number_of_iterations(iterations).edge_is_constrained_map(eif));
-  r.time_s = timer.elapsed_s();
-  cm.collect_garbage();
-  TriangleSoup s;
-  for (auto v : cm.vertices()) {
-    const auto& p = cm.point(v);
-    s.positions.insert(s.positions.end(), {p.x(), p.y(), p.z()});
-  }
-  for (auto f : cm.faces())
-    for (auto v : CGAL::vertices_around_face(cm.halfedge(f), cm)) s.triangles.push_back(std::uint32_t(v.idx()));
-  r.mesh = build_mesh(s);
+  r.time_s = cg.time_s;
+  r.mesh = build_mesh(cg.soup);
   return r;
 }
 
@@ -406,15 +316,7 @@ void bench_speed(const std::string& name, const TriangleSoup& in, double L) {
   std::fflush(stdout);
 }
 
-double mean_edge(const TriangleSoup& s) {
-  double sum = 0;
-  for (std::size_t t = 0; t < s.triangle_count(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const auto a = s.vertex(s.triangles[3 * t + k]), b = s.vertex(s.triangles[3 * t + (k + 1) % 3]);
-      sum += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-    }
-  return sum / double(3 * s.triangle_count());
-}
+double mean_edge(const TriangleSoup& s) { return test::mean_edge_length(s); }
 
 }  // namespace
 

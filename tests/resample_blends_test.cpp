@@ -37,12 +37,7 @@ double signed_volume(const Mesh& m) {
   return v;
 }
 
-// Exact rounded box [-a, a]^3 grown by r: closest point and normal of the surface near p.
-Vec3 box_normal(const Vec3& p, double a) {
-  Vec3 c = p;
-  for (int k = 0; k < 3; ++k) c[k] = std::clamp(p[k], -a, a);
-  return (p - c).normalized();
-}
+// Exact rounded box [-a, a]^3 grown by r: the distance of p from it.
 double box_distance(const Vec3& p, double a, double r) {
   Vec3 c = p;
   for (int k = 0; k < 3; ++k) c[k] = std::clamp(p[k], -a, a);
@@ -76,7 +71,7 @@ TEST(ResampleBlends, RoundedBoxesBecomeFishbones) {
       const Vec3 x = mesh.point(*it), y = mesh.point(*++it), z = mesh.point(*++it);
       const Vec3 n = OpenMesh::cross(y - x, z - x).normalized();
       for (const Vec3& q : {x, y, z, (x + y + z) / 3}) {
-        const double dev = std::acos(std::clamp(OpenMesh::dot(n, box_normal(q, c.a)), -1.0, 1.0)) * kDeg;
+        const double dev = std::acos(std::clamp(OpenMesh::dot(n, test::rounded_box_surface(c.a).normal(q)), -1.0, 1.0)) * kDeg;
         worst_n = std::max(worst_n, dev);
       }
     }
@@ -155,49 +150,6 @@ TEST(ResampleBlends, VariableRadiusFillet) {
   expect_resampled({"variable fillet 0.5..1", test::variable_fillet_bar(10, 2.5, 0.5, 1.0, 120, 16), 0.15, 1, 0.1, true, 1.5});
 }
 
-// Area-weighted p95 and max of the normal deviation against the exact rounded box over the faces
-// whose samples lie on its curved part (fillets and corner spheres: two or three coordinates
-// outside the inner box), sampled at the centroid and halfway to each corner.
-struct Deviation {
-  double p95 = 0, max = 0;
-  std::size_t faces = 0;
-};
-Deviation curved_deviation(const Mesh& m, double a, int min_out = 2, int max_out = 3, int locked = -1) {
-  OpenMesh::FPropHandleT<int> blend;
-  const bool has_blend = m.get_property_handle(blend, kFaceBlend);
-  std::vector<std::pair<double, double>> dev;  // (deg, weight)
-  Deviation d;
-  for (auto f : m.faces()) {
-    if (locked >= 0 && has_blend && (m.property(blend, f) > 0) != (locked > 0)) continue;
-    auto it = m.cfv_iter(f);
-    const Vec3 x = m.point(*it), y = m.point(*++it), z = m.point(*++it);
-    Vec3 n = OpenMesh::cross(y - x, z - x);
-    const double area = 0.5 * n.norm();
-    n.normalize();
-    const Vec3 c = (x + y + z) / 3;
-    for (const Vec3& q : {c, (c + x) / 2, (c + y) / 2, (c + z) / 2}) {
-      int out = 0;
-      for (int k = 0; k < 3; ++k) out += std::abs(q[k]) > a;
-      if (out < min_out || out > max_out) continue;
-      const double e = std::acos(std::clamp(OpenMesh::dot(n, box_normal(q, a)), -1.0, 1.0)) * kDeg;
-      dev.emplace_back(e, area / 4);
-      d.max = std::max(d.max, e);
-    }
-  }
-  std::sort(dev.begin(), dev.end());
-  double total = 0, acc = 0;
-  for (const auto& [e, w] : dev) total += w;
-  for (const auto& [e, w] : dev) {
-    acc += w;
-    if (acc >= 0.95 * total) {
-      d.p95 = e;
-      break;
-    }
-  }
-  d.faces = m.n_faces();
-  return d;
-}
-
 // The target: resample_blends then remesh at the same size has no more faces than remesh
 // alone and at most half its curved-part p95; the largest deviation in a strip stays under
 // max_normal_jump_deg / 2 plus the fit error. Radii, sizes and a rotated pose.
@@ -214,14 +166,15 @@ TEST(ResampleBlends, RoundedBoxChainHalvesTheBlendDeviationOfRemesh) {
     p.size = c.size;
     const ResampleBlendsResult r = run(chain, p);
     const RemeshResult rr = remesh(chain, rp);
-    const Deviation dp = curved_deviation(plain, c.a), dc = curved_deviation(chain, c.a);
+    const test::ExactSurface box = test::rounded_box_surface(c.a);
+    const test::CurvedDeviation dp = test::curved_deviation(plain, box), dc = test::curved_deviation(chain, box);
     const BlendJumpFigure fig = blend_jump_figure(chain);
     std::printf("rounded box a %g r %g L %g: remesh %zu faces p95 %.3f max %.3f | resample+remesh %zu faces p95 %.3f max %.3f, "
                 "%zu locked, two-spike %.4f, min angle %.2f\n",
                 c.a, c.r, c.size, dp.faces, dp.p95, dp.max, dc.faces, dc.p95, dc.max, rr.locked_faces, fig.share, rr.min_angle_deg);
-    const Deviation fp = curved_deviation(plain, c.a, 2, 2), fc = curved_deviation(chain, c.a, 2, 2);
+    const test::CurvedDeviation fp = test::curved_deviation(plain, box, 2, 2), fc = test::curved_deviation(chain, box, 2, 2);
     std::printf("  fillets only: remesh p95 %.3f max %.3f | chain p95 %.3f max %.3f\n", fp.p95, fp.max, fc.p95, fc.max);
-    const Deviation fl = curved_deviation(chain, c.a, 2, 2, 1), fu = curved_deviation(chain, c.a, 2, 2, 0);
+    const test::CurvedDeviation fl = test::curved_deviation(chain, box, 2, 2, 1), fu = test::curved_deviation(chain, box, 2, 2, 0);
     std::printf("  chain fillet samples on locked faces p95 %.3f max %.3f, on the others p95 %.3f max %.3f\n", fl.p95, fl.max, fu.p95, fu.max);
     for (const BlendReport& b : r.blends)
       if (!b.resampled) std::printf("  skipped: %s\n", b.skipped_because.c_str());

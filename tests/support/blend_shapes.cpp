@@ -150,4 +150,61 @@ TriangleSoup variable_fillet_bar(double len, double w, double r0, double r1, int
   return closed_tube(grid, np, Vec3(0, -w / 2, -w / 2), Vec3(len, -w / 2, -w / 2));
 }
 
+ExactSurface rounded_box_surface(double a) {
+  return {[a](const Vec3& p) {
+            Vec3 c = p;
+            for (int k = 0; k < 3; ++k) c[k] = std::clamp(p[k], -a, a);
+            return Vec3((p - c).normalized());
+          },
+          [a](const Vec3& q) {
+            int out = 0;
+            for (int k = 0; k < 3; ++k) out += std::abs(q[k]) > a;
+            return out;
+          }};
+}
+
+ExactSurface torus_surface(double major) {
+  return {[major](const Vec3& p) {
+            const double rho = std::hypot(p[0], p[1]);
+            const Vec3 c = rho > 0 ? Vec3(major * p[0] / rho, major * p[1] / rho, 0) : Vec3(major, 0, 0);
+            return Vec3((p - c).normalized());
+          },
+          [](const Vec3&) { return 2; }};
+}
+
+CurvedDeviation curved_deviation(const Mesh& m, const ExactSurface& s, int min_out, int max_out, int locked) {
+  OpenMesh::FPropHandleT<int> blend;
+  const bool has_blend = m.get_property_handle(blend, kFaceBlend);
+  std::vector<std::pair<double, double>> dev;  // (deg, weight)
+  CurvedDeviation d;
+  for (auto f : m.faces()) {
+    ++d.faces;
+    if (locked >= 0 && has_blend && (m.property(blend, f) > 0) != (locked > 0)) continue;
+    auto it = m.cfv_iter(f);
+    const Vec3 x = m.point(*it), y = m.point(*++it), z = m.point(*++it);
+    Vec3 n = OpenMesh::cross(y - x, z - x);
+    const double area = 0.5 * n.norm();
+    n.normalize();
+    const Vec3 c = (x + y + z) / 3;
+    for (const Vec3& q : {c, (c + x) / 2, (c + y) / 2, (c + z) / 2}) {
+      const int out = s.out(q);
+      if (out < min_out || out > max_out) continue;
+      const double e = std::acos(std::clamp(OpenMesh::dot(n, s.normal(q)), -1.0, 1.0)) * 180 / kPi;
+      dev.emplace_back(e, area / 4);
+      d.max = std::max(d.max, e);
+    }
+  }
+  std::sort(dev.begin(), dev.end());
+  double total = 0, acc = 0;
+  for (const auto& [e, w] : dev) total += w;
+  for (const auto& [e, w] : dev) {
+    acc += w;
+    if (acc >= 0.95 * total) {
+      d.p95 = e;
+      break;
+    }
+  }
+  return d;
+}
+
 }  // namespace meshprep::test

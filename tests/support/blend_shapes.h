@@ -6,6 +6,8 @@
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/soup.h"
 
+#include <cstddef>
+#include <functional>
 #include <vector>
 
 namespace meshprep::test {
@@ -29,5 +31,24 @@ double fillet_radius(double x, double len, double r0, double r1);
 // A bar [0, L] x [-w, 0] x [-w, 0] whose edge along x at y = z = 0 is rounded with radius
 // fillet_radius(x) (an exact quarter circle of k segments per slice), nx slices.
 TriangleSoup variable_fillet_bar(double len, double w, double r0, double r1, int nx, int k);
+
+// An exact surface for deviation measures: its unit normal near a point, and the point's class
+// (rounded box: how many coordinates lie outside the inner box, 1 flat, 2 fillet, 3 corner; torus:
+// always 2).
+struct ExactSurface {
+  std::function<Vec3(const Vec3&)> normal;
+  std::function<int(const Vec3&)> out;
+};
+ExactSurface rounded_box_surface(double a);       // rounded_box(a, r, ...) for any r
+ExactSurface torus_surface(double major);          // test::torus(major, minor, ...) around z
+
+// Area-weighted p95 and max of the normal deviation (degrees) against `s` over the samples whose
+// class is in [min_out, max_out], sampled at each face's centroid and halfway to each corner;
+// locked >= 0 keeps only the faces with (f:blend > 0) == (locked > 0).
+struct CurvedDeviation {
+  double p95 = 0, max = 0;
+  std::size_t faces = 0;
+};
+CurvedDeviation curved_deviation(const Mesh& m, const ExactSurface& s, int min_out = 2, int max_out = 3, int locked = -1);
 
 }  // namespace meshprep::test

@@ -169,4 +169,15 @@ TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b) {
 
 Mesh to_mesh(const TriangleSoup& soup) { return build_mesh(soup); }
 
+double mean_edge_length(const TriangleSoup& s) {
+  double sum = 0;
+  for (std::size_t t = 0; t < s.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const auto a = s.vertex(s.triangles[3 * t + static_cast<std::size_t>(k)]);
+      const auto b = s.vertex(s.triangles[3 * t + static_cast<std::size_t>((k + 1) % 3)]);
+      sum += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+    }
+  return s.triangle_count() ? sum / double(3 * s.triangle_count()) : 0;
+}
+
 }  // namespace meshprep::test

@@ -27,6 +27,10 @@ TriangleSoup keep_faces(const TriangleSoup& s, const std::function<bool(const Ve
 // Both soups in one (b's indices shifted; regions kept, b's region ids after a's).
 TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b);
 
+// Mean edge length of a soup (each triangle's three edges; interior edges count twice, which does
+// not change the mean).
+double mean_edge_length(const TriangleSoup& s);
+
 // Build a Mesh directly (uses build_mesh).
 Mesh to_mesh(const TriangleSoup& soup);
 
