@@ -30,6 +30,7 @@
 
 #include "bench/cgal_remesh.h"
 #include "io/mesh_io.h"
+#include "pipeline/clean.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
@@ -341,7 +342,12 @@ int main(int argc, char** argv) {
   const std::filesystem::path wheel = std::filesystem::path(MESHPREP_SHARED_MESHES_DIR) / "091_wheel_assembly_part.stl";
   std::optional<TriangleSoup> wheel_soup;
   if (wanted("091_wheel_assembly_part.stl") || wanted("speed")) {
-    if (std::filesystem::exists(wheel)) wheel_soup = io::read_mesh(wheel);
+    if (std::filesystem::exists(wheel)) {
+      // A CAD export: every row gets the input as `clean` leaves it (the job's first stage).
+      Mesh m = build_mesh(io::read_mesh(wheel));
+      clean(m, CleanParams{});
+      wheel_soup = to_soup(m);
+    }
     else std::printf("%s: absent, skipped\n", wheel.c_str());
   }
   const double wheel_L = wheel_soup ? 0.01 * bbox_diagonal(build_mesh(*wheel_soup)) : 0;
