@@ -172,9 +172,15 @@ class SpineWalker {
       for (const auto& g : grid_) test(g.second);
       return;
     }
+    // Only the cells the slab crosses: a cell whose centre is farther from the rib plane than
+    // half its diagonal plus the half width holds no point of the slab.
+    const double cell_reach = half_width_ + 0.8661 * cell_;
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
         for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+          const Vec3 centre((static_cast<double>(x) + 0.5) * cell_, (static_cast<double>(y) + 0.5) * cell_,
+                            (static_cast<double>(z) + 0.5) * cell_);
+          if (std::abs(OpenMesh::dot(centre - c, t)) > cell_reach) continue;
           const std::uint64_t key = pack(x, y, z);
           auto it = std::lower_bound(grid_.begin(), grid_.end(), std::pair<std::uint64_t, int>(key, -1));
           for (; it != grid_.end() && it->first == key; ++it) test(it->second);
@@ -209,7 +215,8 @@ class SpineWalker {
     max_half_width_ = 0.5 * *std::max_element(lengths_.begin(), lengths_.end());
     const double short_half = std::max(0.5 * *med, 0.25 * r_est_);
     step_ = max_half_width_ <= 4 * short_half ? max_half_width_ : short_half;
-    cell_ = std::max(r_est_, step_);
+    // Cells of a quarter radius (not under the step): a slab one step thick crosses few of them.
+    cell_ = std::max(0.25 * r_est_, step_);
     grid_.clear();
     for (int v : b.vertices) {
       const Vec3& p = f_.pos[static_cast<std::size_t>(v)];

@@ -11,6 +11,8 @@
 #include "pipeline/resample_blends/fit.h"
 #include "pipeline/resample_blends/spine.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -98,58 +100,73 @@ std::size_t split_rim(Mesh& mesh, std::vector<int>& chain, bool closed, double s
 
 // Why the patch cannot replace the blend's faces, or empty: the same boundary halfedges, every
 // other edge used once each way, no interior vertex kept, the same Euler characteristic.
-std::string check_topology(const Mesh& mesh, const std::vector<int>& faces, const OpenMesh::FPropHandleT<int>& work, int id,
-                           const BlendPatch& p, std::vector<int>& interior) {
-  // Flat sorted arrays (no per-element allocation): directed edge keys of the old faces' hole
-  // halfedges and of the new triangles, undirected keys for the Euler characteristics.
-  auto sort_unique = [](auto& v) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
+std::string check_topology(const Mesh& mesh, const std::vector<int>& faces, const BlendPatch& p, std::vector<int>& interior) {
+  // Flat arrays, no per-element allocation: vertex marks by index, and every halfedge as
+  // (undirected key << 1 | direction), sorted, so each edge's uses are adjacent.
+  std::vector<std::uint8_t> mark(mesh.n_vertices(), 0);  // 1 old, 2 old and used by the patch
+  std::vector<std::uint64_t> old_he, new_he;
+  old_he.reserve(3 * faces.size());
+  new_he.reserve(3 * p.tris.size());
+  auto key = [](int a, int b) {
+    const bool flip = a > b;
+    return (edge_key(std::min(a, b), std::max(a, b)) << 1) | static_cast<std::uint64_t>(flip);
   };
-  auto has = [](const std::vector<std::uint64_t>& v, std::uint64_t k) { return std::binary_search(v.begin(), v.end(), k); };
-  std::vector<std::uint64_t> hole, old_edges, directed, new_edges;
-  std::vector<int> old_vertices, new_vertices;
-  hole.reserve(faces.size());
-  old_edges.reserve(3 * faces.size());
-  old_vertices.reserve(3 * faces.size());
+  std::size_t old_vertices = 0;
   for (int fi : faces)
     for (auto h : mesh.fh_range(FaceHandle(fi))) {
       const int a = mesh.from_vertex_handle(h).idx(), b = mesh.to_vertex_handle(h).idx();
-      old_vertices.push_back(a);
-      old_edges.push_back(edge_key(std::min(a, b), std::max(a, b)));
-      const FaceHandle o = mesh.opposite_face_handle(h);
-      if (!o.is_valid() || mesh.property(work, o) != id) hole.push_back(edge_key(a, b));
+      if (!mark[static_cast<std::size_t>(a)]) mark[static_cast<std::size_t>(a)] = 1, ++old_vertices;
+      old_he.push_back(key(a, b));
     }
-  sort_unique(hole);
-  sort_unique(old_edges);
-  sort_unique(old_vertices);
-  directed.reserve(3 * p.tris.size());
-  new_edges.reserve(3 * p.tris.size());
-  new_vertices.reserve(3 * p.tris.size());
   for (const auto& t : p.tris)
     for (int k = 0; k < 3; ++k) {
       const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
-      directed.push_back(edge_key(a, b));
-      new_edges.push_back(edge_key(std::min(a, b), std::max(a, b)));
-      new_vertices.push_back(a);
-      if (a >= 0 && !std::binary_search(old_vertices.begin(), old_vertices.end(), a)) return "the fishbone uses a vertex outside the blend";
+      if (a >= 0) {
+        if (!mark[static_cast<std::size_t>(a)]) return "the fishbone uses a vertex outside the blend";
+        mark[static_cast<std::size_t>(a)] = 2;
+      }
+      // New vertices as indices past the mesh's, so keys stay non-negative and ordered.
+      const int aa = a >= 0 ? a : static_cast<int>(mesh.n_vertices()) - 1 - a;
+      const int bb = b >= 0 ? b : static_cast<int>(mesh.n_vertices()) - 1 - b;
+      new_he.push_back(key(aa, bb));
     }
-  std::sort(directed.begin(), directed.end());
-  if (std::adjacent_find(directed.begin(), directed.end()) != directed.end()) return "the fishbone uses an edge twice in one direction";
-  sort_unique(new_edges);
-  sort_unique(new_vertices);
-  for (std::uint64_t key : directed) {
-    const int a = static_cast<int>(static_cast<std::uint32_t>(key >> 32)), b = static_cast<int>(static_cast<std::uint32_t>(key));
-    if (!has(directed, edge_key(b, a)) && !has(hole, key)) return "the fishbone has an open edge inside the blend";
+  tbb::parallel_sort(old_he.begin(), old_he.end());
+  tbb::parallel_sort(new_he.begin(), new_he.end());
+  // Old: edges used once are the hole's boundary (kept with their direction); count edges.
+  std::vector<std::uint64_t> hole;
+  std::size_t old_edges = 0;
+  for (std::size_t i = 0; i < old_he.size();) {
+    std::size_t j = i;
+    while (j < old_he.size() && (old_he[j] >> 1) == (old_he[i] >> 1)) ++j;
+    ++old_edges;
+    if (j - i == 1) hole.push_back(old_he[i]);
+    i = j;
   }
-  for (std::uint64_t key : hole)
-    if (!has(directed, key)) return "the fishbone does not close the blend's boundary";
-  const long chi_old = static_cast<long>(old_vertices.size()) - static_cast<long>(old_edges.size()) + static_cast<long>(faces.size());
-  const long chi_new = static_cast<long>(new_vertices.size()) - static_cast<long>(new_edges.size()) + static_cast<long>(p.tris.size());
-  if (chi_old != chi_new) return "the fishbone changes the blend's topology";
+  // New: each edge used once each way, or once in the direction of a hole halfedge.
+  std::size_t new_edges = 0, on_hole = 0;
+  for (std::size_t i = 0; i < new_he.size();) {
+    std::size_t j = i;
+    while (j < new_he.size() && (new_he[j] >> 1) == (new_he[i] >> 1)) ++j;
+    ++new_edges;
+    if (j - i > 2 || (j - i == 2 && new_he[i] == new_he[i + 1])) return "the fishbone uses an edge twice in one direction";
+    if (j - i == 1) {
+      if (!std::binary_search(hole.begin(), hole.end(), new_he[i])) return "the fishbone has an open edge inside the blend";
+      ++on_hole;
+    }
+    i = j;
+  }
+  if (on_hole != hole.size()) return "the fishbone does not close the blend's boundary";
+  std::size_t used_old = 0;
   interior.clear();
-  for (int v : old_vertices)
-    if (!std::binary_search(new_vertices.begin(), new_vertices.end(), v)) interior.push_back(v);
+  for (int fi : faces)
+    for (auto v : mesh.fv_range(FaceHandle(fi))) {
+      std::uint8_t& m = mark[static_cast<std::size_t>(v.idx())];
+      if (m == 1) interior.push_back(v.idx()), m = 3;  // once
+      else if (m == 2) ++used_old, m = 4;
+    }
+  const long chi_old = static_cast<long>(old_vertices) - static_cast<long>(old_edges) + static_cast<long>(faces.size());
+  const long chi_new = static_cast<long>(used_old + p.points.size()) - static_cast<long>(new_edges) + static_cast<long>(p.tris.size());
+  if (chi_old != chi_new) return "the fishbone changes the blend's topology";
   return {};
 }
 
@@ -283,7 +300,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     const blends::Spine spine(w.blend);
     BlendPatch built = blends::build_fishbone(w.blend, spine, w.frame, pos, nrm, w.patch);
     std::string why = built.failure;
-    if (why.empty()) why = check_topology(mesh, w.blend.faces, work, static_cast<int>(i), built, interior[i]);
+    if (why.empty()) why = check_topology(mesh, w.blend.faces, built, interior[i]);
     w.patch = std::move(built);
     if (!why.empty()) {
       r.blends[w.report].skipped_because = why;
