@@ -518,6 +518,9 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
     }
     boundary(mesh, f, face_blend, id, b);
   }
+  // A strip on which no rib fits a circle (a row of CAD slivers along a rim, a few faces where
+  // fillets meet) is not a blend.
+  blends.erase(std::remove_if(blends.begin(), blends.end(), [](const Blend& b) { return b.spine.empty(); }), blends.end());
   return blends;
 }
 

@@ -58,7 +58,8 @@ struct Blend {
   double fit_rms_max = 0;
 };
 
-// Needs e:feature, v:class and v:kmin/kmax/dmin/dmax (detect_features with curvature); throws
+// Strips on which no rib fits a circle are not returned. Needs e:feature, v:class and
+// v:kmin/kmax/dmin/dmax (detect_features with curvature); throws
 // Error(InvalidInput, "resample_blends", ...) naming what is missing. The mesh is not changed.
 std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params = {});
 

@@ -113,6 +113,19 @@ bool spine_range(const Spine& spine, const BlendFrame& f, const std::vector<Vec3
     s1 = INFINITY;
     for (int v : f.end0) s0 = std::max(s0, spine.param(pos[static_cast<std::size_t>(v)]));
     for (int v : f.end1) s1 = std::min(s1, spine.param(pos[static_cast<std::size_t>(v)]));
+    // Ribs only where both rims run (a slanted or tapered end: one rim stops short of the other);
+    // the end stitches cover the rest.
+    for (const auto* rim : {&f.rim0, &f.rim1}) {
+      if (rim->empty()) continue;
+      double lo = INFINITY, hi = -INFINITY;
+      for (int v : *rim) {
+        const double t = spine.param(pos[static_cast<std::size_t>(v)]);
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
+      }
+      s0 = std::max(s0, lo);
+      s1 = std::min(s1, hi);
+    }
   }
   return s1 - s0 > 0;
 }
