@@ -7,12 +7,21 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
+#include <algorithm>
 #include <cstddef>
 
 namespace meshprep {
 
 inline constexpr std::size_t kSerialBelow = 4096;
+
+// Sorts [first, last) (random access) ascending: std::sort below the threshold, TBB's above.
+template <class It>
+void parallel_sort(It first, It last) {
+  if (static_cast<std::size_t>(last - first) < kSerialBelow) std::sort(first, last);
+  else tbb::parallel_sort(first, last);
+}
 
 // body(begin, end) over [0, n) in chunks.
 template <class Body>

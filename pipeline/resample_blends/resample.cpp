@@ -4,14 +4,13 @@
 #include "pipeline/resample_blends.h"
 
 #include "pipeline/core/error.h"
+#include "pipeline/core/parallel.h"
 #include "pipeline/core/timer.h"
 #include "pipeline/features.h"
 #include "pipeline/resample_blends/detect.h"
 #include "pipeline/resample_blends/fishbone.h"
 #include "pipeline/resample_blends/fit.h"
 #include "pipeline/resample_blends/spine.h"
-
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
@@ -130,8 +129,8 @@ std::string check_topology(const Mesh& mesh, const std::vector<int>& faces, cons
       const int bb = b >= 0 ? b : static_cast<int>(mesh.n_vertices()) - 1 - b;
       new_he.push_back(key(aa, bb));
     }
-  tbb::parallel_sort(old_he.begin(), old_he.end());
-  tbb::parallel_sort(new_he.begin(), new_he.end());
+  parallel_sort(old_he.begin(), old_he.end());
+  parallel_sort(new_he.begin(), new_he.end());
   // Old: edges used once are the hole's boundary (kept with their direction); count edges.
   std::vector<std::uint64_t> hole;
   std::size_t old_edges = 0;
