@@ -49,7 +49,9 @@ std::vector<int> cyclic_run(const std::vector<int>& loop, std::size_t i, std::si
 bool cross_plane(const std::vector<int>& chain, bool closed, const std::vector<Vec3>& pos, const Vec3& c, const Vec3& t,
                  Vec3& out) {
   double best = INFINITY;
-  const std::size_t n = chain.size(), segs = closed ? n : n - 1;
+  const std::size_t n = chain.size();
+  if (n == 0) return false;
+  const std::size_t segs = closed ? n : n - 1;
   if (n == 1) {
     out = pos[static_cast<std::size_t>(chain[0])];
     return true;
