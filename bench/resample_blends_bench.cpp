@@ -210,16 +210,29 @@ void print_share(double s) {
   else std::printf(" %10.4f", s);
 }
 
+// The three rows of one input at edge length L, with what resample_blends did printed, and the
+// median profile step the two-spike figure of rows (1) and (3) compares with.
+struct Rows {
+  Run runs[3];
+  double step = 0;
+};
+Rows run_rows(const TriangleSoup& in, double L, int iterations) {
+  Rows r{{run_remesh(in, L, iterations), run_chain(in, L, iterations), run_cgal(in, L, iterations)}};
+  const ResampleBlendsResult& br = *r.runs[1].blends;
+  print_blends(br);
+  std::printf("    remesh after resample_blends kept %zu locked faces\n", r.runs[1].locked);
+  r.step = median_step(br);
+  if (br.blends_resampled == 0)
+    std::printf("    no blend resampled: row (2) has no strip figure (n/a); rows (1) and (3) count only jumps within 0.25 deg of 0\n");
+  return r;
+}
+
 // The table of one analytic input.
 void bench_analytic(const std::string& name, const TriangleSoup& in, const Exact& surface, double L, int iterations, bool box) {
   std::printf("%s: %zu faces, L = %.4g, %d remesh / CGAL iterations\n", name.c_str(), in.triangle_count(), L, iterations);
-  Run runs[3] = {run_remesh(in, L, iterations), run_chain(in, L, iterations), run_cgal(in, L, iterations)};
-  const ResampleBlendsResult& br = *runs[1].blends;
-  print_blends(br);
-  std::printf("    remesh after resample_blends kept %zu locked faces\n", runs[1].locked);
-  const double step = median_step(br);
-  if (br.blends_resampled == 0)
-    std::printf("    no blend resampled: row (2) has no strip figure (n/a); rows (1) and (3) count only jumps within 0.25 deg of 0\n");
+  Rows rows = run_rows(in, L, iterations);
+  const Run* runs = rows.runs;
+  const double step = rows.step;
   print_header(box);
   for (int i = 0; i < 3; ++i) {
     const Mesh& m = runs[i].mesh;
@@ -251,13 +264,9 @@ void bench_real(const std::string& name, const TriangleSoup& in, double L, int i
   QualityParams qp;
   qp.self_intersections = false;
   const std::vector<RegionClass> classes = quality_detail::reference_face_classes(ref, qp.feature_angle_deg, qp.flat_angle_deg);
-  Run runs[3] = {run_remesh(in, L, iterations), run_chain(in, L, iterations), run_cgal(in, L, iterations)};
-  const ResampleBlendsResult& br = *runs[1].blends;
-  print_blends(br);
-  std::printf("    remesh after resample_blends kept %zu locked faces\n", runs[1].locked);
-  const double step = median_step(br);
-  if (br.blends_resampled == 0)
-    std::printf("    no blend resampled: row (2) has no strip figure (n/a); rows (1) and (3) count only jumps within 0.25 deg of 0\n");
+  Rows rows = run_rows(in, L, iterations);
+  const Run* runs = rows.runs;
+  const double step = rows.step;
   std::printf("  %-20s %8s %10s %10s %10s %10s %9s %8s %s\n", "row", "faces", "blend p95", "blend max", "all p95", "two-spike",
               "min ang", "time s", "topology");
   for (int i = 0; i < 3; ++i) {
