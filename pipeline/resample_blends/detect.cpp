@@ -410,6 +410,10 @@ std::vector<std::vector<int>> boundary_loops(const Mesh& mesh, const std::vector
 }
 
 std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params) {
+  return detect_blends(mesh, params, angle_weighted_normals(mesh));
+}
+
+std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params, std::vector<Vec3> normals) {
   const FeatureHandles h = find_feature_properties(mesh);
   std::string missing;
   if (!h.edge_feature.is_valid()) missing += " e:feature";
@@ -421,7 +425,7 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
   const double max_r = params.max_radius > 0 ? params.max_radius : params.max_radius_rel * bbox_diagonal(mesh);
   const std::size_t nv = mesh.n_vertices(), nf = mesh.n_faces();
 
-  Field f{mesh, {}, angle_weighted_normals(mesh), mesh.property(h.dmin).data_vector(), mesh.property(h.kmax).data_vector(),
+  Field f{mesh, {}, std::move(normals), mesh.property(h.dmin).data_vector(), mesh.property(h.kmax).data_vector(),
           std::vector<int>(nv, -1)};
   f.pos.resize(nv);
   const auto& kmin = mesh.property(h.kmin).data_vector();

@@ -62,6 +62,8 @@ struct Blend {
 // v:kmin/kmax/dmin/dmax (detect_features with curvature); throws
 // Error(InvalidInput, "resample_blends", ...) naming what is missing. The mesh is not changed.
 std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params = {});
+// The same with the mesh's angle-weighted vertex normals (fit.h) already computed.
+std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params, std::vector<Vec3> normals);
 
 // The boundary of a face set as closed vertex loops, each in its faces' orientation (edges to a
 // face outside `inside` or to no face).
