@@ -4,6 +4,7 @@
 #include "pipeline/resample_blends.h"
 
 #include "pipeline/core/error.h"
+#include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/timer.h"
 #include "pipeline/features.h"
@@ -44,8 +45,7 @@ constexpr double kMinSplitFaceAngle = 20 / kDeg;
 double min_face_angle(const Mesh& mesh, FaceHandle f) {
   auto it = mesh.cfv_iter(f);
   const Vec3 a = mesh.point(*it), b = mesh.point(*++it), c = mesh.point(*++it);
-  auto angle = [](const Vec3& u, const Vec3& v) { return std::atan2(OpenMesh::cross(u, v).norm(), OpenMesh::dot(u, v)); };
-  return std::min({angle(b - a, c - a), angle(c - b, a - b), angle(a - c, b - c)});
+  return geom::triangle_angles(a, b, c).min();
 }
 
 // Splits the rim edges of `chain` longer than 1.5 × spacing into equal pieces no longer than
@@ -232,14 +232,15 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
   dp.min_faces = params.min_faces;
   dp.split_radius_rel = params.split_radius_rel;
   dp.split_angle_deg = params.split_angle_deg;
-  std::vector<Blend> found = blends::detect_blends(mesh, dp);  // throws without features + curvature
+  std::vector<Vec3> nrm = blends::angle_weighted_normals(mesh);
+  std::vector<Blend> found = blends::detect_blends(mesh, dp, nrm);  // throws without features + curvature
   FeatureHandles fh = feature_properties(mesh);
   r.detect_time_s = timer.lap_s();
   r.blends_detected = found.size();
   r.size = resolve_length(params.size, params.size_rel, bbox_diagonal(mesh));
   ctx.check_cancel();
 
-  std::vector<Vec3> pos(mesh.n_vertices()), nrm = blends::angle_weighted_normals(mesh);
+  std::vector<Vec3> pos(mesh.n_vertices());
   for (auto v : mesh.vertices()) pos[static_cast<std::size_t>(v.idx())] = mesh.point(v);
   OpenMesh::FPropHandleT<int> work;
   mesh.add_property(work);
