@@ -12,6 +12,8 @@
 //   $B $M/091_wheel_assembly_part.stl /tmp/wheel_after.ply after &&
 //     $R /tmp/wheel_after.ply docs/images/blends_wheel_part_resampled.png
 //   $B $M/abc3.stl /tmp/abc3.ply && $R /tmp/abc3.ply docs/images/blends_abc3.png --view=0.5,-1.4,0.7
+//   $B $M/flange.stl.gz /tmp/flange_after.ply after &&
+//     $R /tmp/flange_after.ply docs/images/blends_flange_resampled.png --size 800 --edges
 //   close-ups of blend 1 with edges: $R /tmp/wheel.ply docs/images/blends_wheel_part_closeup.png --size 900
 //     --zoom 5 --at 79,-59,57 --edges (and /tmp/wheel_after.ply → blends_wheel_part_resampled_closeup.png)
 #include <cmath>
