@@ -6,17 +6,16 @@
 // fill cannot make an edge non-manifold. New faces take the region of the face they grow from.
 #include "pipeline/clean/passes.h"
 
+#include "pipeline/core/polygon.h"
+
 #include <algorithm>
-#include <cmath>
-#include <limits>
-#include <numbers>
+#include <array>
+#include <cstdint>
 #include <vector>
 
 namespace meshprep::clean_detail {
 
 namespace {
-
-constexpr double kInvalidEar = -std::numeric_limits<double>::infinity();
 
 // Boundary loops as lists of their halfedges (each runs from loop vertex i to i+1).
 std::vector<std::vector<HalfedgeHandle>> boundary_loops(const Mesh& mesh) {
@@ -33,91 +32,6 @@ std::vector<std::vector<HalfedgeHandle>> boundary_loops(const Mesh& mesh) {
   }
   return loops;
 }
-
-double angle_deg(const Vec3& u, const Vec3& v) {
-  return std::atan2(OpenMesh::cross(u, v).norm(), OpenMesh::dot(u, v)) * (180.0 / std::numbers::pi);
-}
-
-class EarClipper {
- public:
-  EarClipper(const Mesh& mesh, const std::vector<HalfedgeHandle>& loop) : mesh_(mesh) {
-    const std::size_t n = loop.size();
-    for (auto h : loop) {
-      v_.push_back(mesh.from_vertex_handle(h));
-      p_.push_back(mesh.point(v_.back()));
-      edge_region_.push_back(face_region(mesh, mesh.opposite_face_handle(h)));
-    }
-    for (std::size_t i = 0; i < n; ++i) normal_ += OpenMesh::cross(p_[i], p_[(i + 1) % n]);  // Newell
-    prev_.resize(n);
-    next_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      prev_[i] = (i + n - 1) % n;
-      next_[i] = (i + 1) % n;
-    }
-  }
-
-  struct Triangle {
-    VertexHandle a, b, c;
-    int region;
-  };
-
-  // Plan the triangulation; false when no valid ear is left at some point.
-  bool run(std::vector<Triangle>& out) {
-    std::size_t remaining = v_.size();
-    std::vector<double> score(remaining);
-    for (std::size_t i = 0; i < remaining; ++i) score[i] = ear_score(i, remaining);
-    std::vector<std::uint8_t> alive(remaining, 1);
-    while (remaining >= 3) {
-      std::size_t best = 0;
-      double best_score = kInvalidEar;
-      for (std::size_t i = 0; i < v_.size(); ++i)
-        if (alive[i] && score[i] > best_score) {
-          best_score = score[i];
-          best = i;
-        }
-      if (best_score == kInvalidEar) return false;
-      const std::size_t a = prev_[best], c = next_[best];
-      out.push_back({v_[a], v_[best], v_[c], edge_region_[a]});  // the new edge a->c keeps this region
-      alive[best] = 0;
-      next_[a] = c;
-      prev_[c] = a;
-      --remaining;
-      if (remaining >= 3) {
-        score[a] = ear_score(a, remaining);
-        score[c] = ear_score(c, remaining);
-      }
-    }
-    return true;
-  }
-
- private:
-  // Min angle of the ear at i; 1000 less when reflex or containing another loop vertex.
-  double ear_score(std::size_t i, std::size_t remaining) const {
-    const std::size_t a = prev_[i], c = next_[i];
-    if (remaining > 3 && mesh_.find_halfedge(v_[a], v_[c]).is_valid()) return kInvalidEar;
-    if (v_[a] == v_[c]) return kInvalidEar;
-    const Vec3 &pa = p_[a], &pb = p_[i], &pc = p_[c];
-    const double m = std::min({angle_deg(pb - pa, pc - pa), angle_deg(pc - pb, pa - pb), angle_deg(pa - pc, pb - pc)});
-    const Vec3 n = OpenMesh::cross(pb - pa, pc - pa);
-    bool good = OpenMesh::dot(n, normal_) > 0;
-    for (std::size_t j = next_[c]; good && j != a; j = next_[j]) good = !inside(p_[j], pa, pb, pc);
-    return good ? m : m - 1000;
-  }
-  // q inside triangle (a,b,c) seen along the loop normal (edges included).
-  bool inside(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) const {
-    const double s0 = OpenMesh::dot(OpenMesh::cross(b - a, q - a), normal_);
-    const double s1 = OpenMesh::dot(OpenMesh::cross(c - b, q - b), normal_);
-    const double s2 = OpenMesh::dot(OpenMesh::cross(a - c, q - c), normal_);
-    return s0 >= 0 && s1 >= 0 && s2 >= 0;
-  }
-
-  const Mesh& mesh_;
-  std::vector<VertexHandle> v_;
-  std::vector<Vec3> p_;
-  std::vector<int> edge_region_;  // region for the polygon edge i -> next_[i]
-  std::vector<std::size_t> prev_, next_;
-  Vec3 normal_{0, 0, 0};
-};
 
 bool has_repeated_vertex(const Mesh& mesh, const std::vector<HalfedgeHandle>& loop) {
   std::vector<int> ids;
@@ -138,16 +52,27 @@ HoleCounts fill_holes(Mesh& mesh, std::size_t max_hole_edges) {
       ++counts.left_open;
       continue;
     }
-    std::vector<EarClipper::Triangle> tris;
-    if (!EarClipper(mesh, loop).run(tris)) {
+    // Ears whose diagonal the mesh already has are never cut (no non-manifold edge); a new face
+    // takes the region of the face across its first polygon edge.
+    std::vector<VertexHandle> v;
+    std::vector<Vec3> p;
+    for (auto h : loop) {
+      v.push_back(mesh.from_vertex_handle(h));
+      p.push_back(mesh.point(v.back()));
+    }
+    std::vector<std::array<std::size_t, 3>> tris;
+    const bool planned = ear_clip(p, tris, false, [&](std::size_t a, std::size_t c) {
+      return v[a] != v[c] && !mesh.find_halfedge(v[a], v[c]).is_valid();
+    });
+    if (!planned) {
       ++counts.left_open;
       continue;
     }
     std::vector<FaceHandle> added;
     for (const auto& t : tris) {
-      const FaceHandle f = mesh.add_face(t.a, t.b, t.c);
+      const FaceHandle f = mesh.add_face(v[t[0]], v[t[1]], v[t[2]]);
       if (!f.is_valid()) break;
-      mesh.property(region, f) = t.region;
+      mesh.property(region, f) = face_region(mesh, mesh.opposite_face_handle(loop[t[0]]));
       added.push_back(f);
     }
     if (added.size() != tris.size()) {  // undo a partial fill
