@@ -56,6 +56,18 @@ struct ResampleBlendsParams {
   double max_normal_jump_deg = 10;
   // Largest ratio of rib spacing to profile step (the quads' aspect ratio).
   double max_aspect_ratio = 3;
+  // Profile replacement (the seed's Fig. 8; CFD defeaturing) of fillets (open profiles):
+  // "keep" resamples only; "sharp" removes the fillet, both neighbouring surfaces extended to
+  // their intersection, a new feature line; "chamfer" joins the rims by a plane; "radius" joins
+  // the same neighbours by a fillet of profile_radius. Vertex blends between replaced fillets
+  // are replaced with them. Cylinders and tori keep their profile.
+  std::string profile = "keep";
+  // The new fillet radius of profile "radius" (input units; at most the fillet's own).
+  double profile_radius = 0;
+  // Only blends whose fitted radius lies in [replace_min_radius, replace_max_radius] get the new
+  // profile (input units; replace_max_radius 0 = no upper bound); the others are resampled.
+  double replace_min_radius = 0;
+  double replace_max_radius = 0;
 };
 
 // Names, units, ranges and docs of ResampleBlendsParams' fields (resample_blends/params.cpp).
@@ -65,6 +77,7 @@ const ParamTable<ResampleBlendsParams>& resample_blends_param_table();
 struct BlendReport {
   std::string kind;             // "fillet", "closed_fillet" (spine is a loop), "cylinder", "torus"
   bool resampled = false;
+  std::string profile = "keep";  // the profile it got: keep, sharp, chamfer, radius
   std::string skipped_because;  // empty when resampled
   std::size_t faces_in = 0, faces_out = 0;
   std::size_t strip_faces = 0;  // of faces_out: the grid and its fair rim stitches (kept by remesh)
@@ -81,6 +94,7 @@ struct BlendReport {
   void fields(V&& v) const {
     v("kind", kind, "", "fillet (open spine), closed_fillet (spine is a loop), cylinder (closed profile), torus (both closed)");
     v("resampled", resampled, "", "the blend's faces were replaced by its fishbone");
+    v("profile", profile, "", "the profile it got: keep (resampled as it is), sharp, chamfer or radius (profile replacement)");
     v("skipped_because", skipped_because, "", "why it was kept as it was (empty when resampled)");
     v("faces_in", faces_in, "", "faces of the detected strip");
     v("faces_out", faces_out, "", "faces of the fishbone (faces_in when skipped)");
@@ -103,6 +117,7 @@ struct ResampleBlendsResult {
   std::size_t vertices_in = 0, vertices_out = 0;
   std::size_t blends_detected = 0, blends_resampled = 0, blends_skipped = 0;
   std::size_t rim_splits = 0;
+  std::size_t profiles_replaced = 0, vertex_blends_replaced = 0;
   double size = 0;
   double two_spike_share = 0;  // over the interior edges of all resampled blends
   double detect_time_s = 0, resample_time_s = 0, time_s = 0;
@@ -118,6 +133,8 @@ struct ResampleBlendsResult {
     v("blends_resampled", blends_resampled, "", "blends replaced by their fishbone");
     v("blends_skipped", blends_skipped, "", "blends kept as they were (see blends[].skipped_because)");
     v("rim_splits", rim_splits, "", "rim edges split so the rim spacing follows the ribs");
+    v("profiles_replaced", profiles_replaced, "", "resampled blends that got the new profile (profile != keep)");
+    v("vertex_blends_replaced", vertex_blends_replaced, "", "vertex blends (patches enclosed by replaced fillets' ends) replaced with them");
     v("size", size, "input units", "the size used (size, else size_rel x bbox diagonal)");
     v("two_spike_share", two_spike_share, "", "share of the resampled blends' interior edges within 0.25° of 0 or of their profile step");
     v("detect_time_s", detect_time_s, "s", "blend detection");

@@ -192,5 +192,88 @@ TEST(ResampleBlends, RoundedBoxChainHalvesTheBlendDeviationOfRemesh) {
   }
 }
 
+// The area share of `m` whose normal is more than `deg` off the exact surface's (sampled at each
+// face's centroid and halfway to its corners, so a face across a crease counts).
+double area_off(const Mesh& m, const test::ExactSurface& s, double deg) {
+  double off = 0, all = 0;
+  for (auto f : m.faces()) {
+    auto it = m.cfv_iter(f);
+    const Vec3 a = m.point(*it), b = m.point(*++it), c = m.point(*++it);
+    const Vec3 n = OpenMesh::cross(b - a, c - a);
+    const double area = 0.5 * n.norm();
+    const Vec3 g = (a + b + c) / 3;
+    int bad = 0;
+    for (const Vec3& q : {g, 0.5 * (g + a), 0.5 * (g + b), 0.5 * (g + c)})
+      bad += std::acos(std::clamp(OpenMesh::dot(n.normalized(), s.normal(q)), -1.0, 1.0)) * kDeg > deg;
+    off += area * bad / 4;
+    all += area;
+  }
+  return all > 0 ? off / all : 0;
+}
+
+// Profile replacement "sharp" (the seed's Fig. 8; the CFD defeaturing): a rounded box becomes
+// the sharp box [-(a+r), a+r]^3, fillets and vertex blends alike: under 0.1% of the area more
+// than 5° off, the corners within 1e-6 relative; then a remesh keeps it. Radii, tessellations,
+// sizes, a rotated and shifted pose.
+TEST(ResampleBlends, SharpProfileGivesTheSharpBox) {
+  struct Case { double a, r; int k, m; double size; bool turned; };
+  for (const Case c : {Case{1, 0.2, 4, 16, 0.05, false}, Case{1, 0.3, 8, 16, 0.03, false}, Case{1, 0.5, 8, 20, 0.1, true},
+                       Case{2, 0.1, 16, 40, 0.05, false}, Case{2, 0.25, 6, 30, 0.08, true}}) {
+    TriangleSoup soup = test::rounded_box(c.a, c.r, c.k, c.m);
+    const Vec3 axis = Vec3(1, -2, 0.5).normalized(), shift(0.3, -1.1, 2.4);
+    const double angle = c.turned ? 0.6 : 0;
+    test::transform(soup, axis, angle, shift);
+    Mesh mesh = test::to_mesh(soup);
+    ResampleBlendsParams p;
+    p.size = c.size;
+    p.profile = "sharp";
+    const ResampleBlendsResult r = run(mesh, p);
+    for (const BlendReport& b : r.blends)
+      if (!b.resampled) std::printf("  skipped: %s\n", b.skipped_because.c_str());
+    // Measure in the box's own frame.
+    Mesh local = mesh;
+    for (auto v : local.vertices()) local.set_point(v, test::rigid(local.point(v) - shift, axis, -angle, Vec3(0, 0, 0)));
+    const double A = c.a + c.r;
+    const test::ExactSurface box = test::rounded_box_surface(A * (1 - 1e-9));
+    double corner_err = 0;
+    for (int k = 0; k < 8; ++k) {
+      const Vec3 want((k & 1 ? A : -A), (k & 2 ? A : -A), (k & 4 ? A : -A));
+      double best = INFINITY;
+      for (auto v : local.vertices()) best = std::min(best, (local.point(v) - want).norm());
+      corner_err = std::max(corner_err, best / A);
+    }
+    const double off = area_off(local, box, 5);
+    std::printf("sharp a %g r %g k %d size %g: %zu/%zu replaced, %zu vertex blends, faces %zu -> %zu, area > 5 deg off %.2e, "
+                "corner error %.1e, volume %.8f of the box\n",
+                c.a, c.r, c.k, c.size, r.profiles_replaced, r.blends_detected, r.vertex_blends_replaced, r.faces_in, r.faces_out, off,
+                corner_err, signed_volume(local) / (8 * A * A * A));
+    EXPECT_EQ(r.profiles_replaced, 12u);
+    EXPECT_EQ(r.vertex_blends_replaced, 8u);
+    const test::SurfaceCheck sc = test::check_surface(mesh);
+    EXPECT_TRUE(sc.closed_manifold());
+    EXPECT_EQ(sc.degenerate_faces, 0u);
+    EXPECT_LT(off, 1e-3);
+    EXPECT_LT(corner_err, 1e-6);
+    EXPECT_NEAR(signed_volume(local), 8 * A * A * A, 1e-6 * 8 * A * A * A);
+    // A remesh at the same size keeps the new edges and corners.
+    RemeshParams rp;
+    rp.target_edge_length = c.size;
+    const RemeshResult rr = remesh(local, rp);
+    double corner_after = 0;
+    for (int k = 0; k < 8; ++k) {
+      const Vec3 want((k & 1 ? A : -A), (k & 2 ? A : -A), (k & 4 ? A : -A));
+      double best = INFINITY;
+      for (auto v : local.vertices()) best = std::min(best, (local.point(v) - want).norm());
+      corner_after = std::max(corner_after, best / A);
+    }
+    const double off_after = area_off(local, box, 5);
+    std::printf("  then remesh: %zu faces, area > 5 deg off %.2e, corner error %.1e, min angle %.1f\n", local.n_faces(), off_after,
+                corner_after, rr.min_angle_deg);
+    EXPECT_TRUE(test::check_surface(local).closed_manifold());
+    EXPECT_LT(off_after, 1e-3);
+    EXPECT_LT(corner_after, 1e-6);
+  }
+}
+
 }  // namespace
 }  // namespace meshprep

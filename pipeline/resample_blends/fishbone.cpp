@@ -2,6 +2,7 @@
 // rib spacing and profile segments, then the grid and its zig-zag stitches.
 #include "pipeline/resample_blends/fishbone.h"
 
+#include "pipeline/core/polygon.h"
 #include "pipeline/resample_blends/fit.h"
 
 #include <algorithm>
@@ -47,7 +48,7 @@ std::vector<int> cyclic_run(const std::vector<int>& loop, std::size_t i, std::si
 
 // The point where the plane (c, t) crosses the polyline (a loop when `closed`) nearest to c.
 bool cross_plane(const std::vector<int>& chain, bool closed, const std::vector<Vec3>& pos, const Vec3& c, const Vec3& t,
-                 Vec3& out) {
+                 Vec3& out, std::size_t* segment = nullptr) {
   double best = INFINITY;
   const std::size_t n = chain.size();
   if (n == 0) return false;
@@ -63,7 +64,11 @@ bool cross_plane(const std::vector<int>& chain, bool closed, const std::vector<V
     if ((dp > 0 && dq > 0) || (dp < 0 && dq < 0) || dp == dq) continue;
     const Vec3 x = p + (q - p) * (dp / (dp - dq));
     const double d = (x - c).sqrnorm();
-    if (d < best) best = d, out = x;
+    if (d < best) {
+      best = d;
+      out = x;
+      if (segment) *segment = i;
+    }
   }
   return best < INFINITY;
 }
@@ -77,14 +82,20 @@ struct Arc {
   double r0 = 0, r1 = 0;     // distances of the two crossings
   double angle = 0;          // signed, about tangent
   double radius = 0;         // fitted signed radius
+  Vec3 n0{0, 0, 0}, n1{0, 0, 0};  // outward normals of the neighbours' faces at the crossings (if known)
 };
 
 bool rib_arc(const Spine& spine, const BlendFrame& f, const std::vector<Vec3>& pos, double s, bool long_arc, Arc& a) {
   spine.at(s, a.centre, a.tangent, a.radius);
   const bool closed = f.kind == BlendFrame::Kind::ClosedFillet;
   Vec3 p0, p1;
-  if (!cross_plane(f.rim0, closed, pos, a.centre, a.tangent, p0) || !cross_plane(f.rim1, closed, pos, a.centre, a.tangent, p1))
+  std::size_t k0 = 0, k1 = 0;
+  if (!cross_plane(f.rim0, closed, pos, a.centre, a.tangent, p0, &k0) || !cross_plane(f.rim1, closed, pos, a.centre, a.tangent, p1, &k1))
     return false;
+  if (k0 < f.rim_normal0.size() && k1 < f.rim_normal1.size()) {
+    a.n0 = f.rim_normal0[k0];
+    a.n1 = f.rim_normal1[k1];
+  }
   Vec3 u0 = p0 - a.centre, u1 = p1 - a.centre;
   u0 -= OpenMesh::dot(u0, a.tangent) * a.tangent;
   u1 -= OpenMesh::dot(u1, a.tangent) * a.tangent;
@@ -97,6 +108,21 @@ bool rib_arc(const Spine& spine, const BlendFrame& f, const std::vector<Vec3>& p
   a.angle = std::atan2(OpenMesh::dot(OpenMesh::cross(u0, u1), a.tangent), OpenMesh::dot(u0, u1));
   if (long_arc) a.angle = a.angle > 0 ? a.angle - kTwoPi : a.angle + kTwoPi;
   return std::abs(a.angle) > 1e-6;
+}
+
+RibGeometry rib_geometry(const Arc& a) {
+  RibGeometry g;
+  g.centre = a.centre;
+  g.tangent = a.tangent;
+  g.e0 = a.e0;
+  g.e1 = rotate(a.e0, a.tangent, a.angle);
+  g.r0 = a.r0;
+  g.r1 = a.r1;
+  g.angle = a.angle;
+  g.sign = a.radius >= 0 ? 1 : -1;
+  g.n0 = a.n0;
+  g.n1 = a.n1;
+  return g;
 }
 
 bool is_open_profile(BlendFrame::Kind k) { return k == BlendFrame::Kind::Fillet || k == BlendFrame::Kind::ClosedFillet; }
@@ -272,6 +298,21 @@ class Stitcher {
     }
   }
 
+  // The polygon P forward then Q backward, ear-clipped (a planar stitch, however jagged its
+  // chains); the zigzag when it cannot be.
+  void clip(const std::vector<int>& P, const std::vector<int>& Q) {
+    std::vector<int> ids(P);
+    ids.insert(ids.end(), Q.rbegin(), Q.rend());
+    std::vector<Vec3> pts;
+    for (int id : ids) pts.push_back(point(id));
+    std::vector<std::array<std::size_t, 3>> ears;
+    if (!ear_clip(pts, ears, true)) {
+      zigzag(P, Q);
+      return;
+    }
+    for (const auto& t : ears) p_.tris.push_back({ids[t[0]], ids[t[1]], ids[t[2]]});
+  }
+
   // The same between two loops: Q starts at the vertex nearest P's first, both run the same way.
   void zigzag_loops(std::vector<int> P, std::vector<int> Q) {
     align_loops(P, Q);
@@ -371,9 +412,10 @@ class Stitcher {
       const Vec3 n = face_normal(t);
       if (!(n.norm() > 0)) return "a degenerate triangle";
       // Stitches are remeshed with the surroundings: only no fold there.
-      if (OpenMesh::dot(n.normalized(), expected(t)) < (k < p_.strip_tris ? 0.5 : 0.0))
+      if (OpenMesh::dot(n.normalized(), expected(t)) < (k < p_.strip_tris ? 0.5 : 0.0)) {
         return k < p_.strip_tris ? "a grid triangle turned more than 60 degrees from the fitted surface"
                                  : "a stitch folds (a triangle turned more than 90 degrees from the fitted surface)";
+      }
     }
     return {};
   }
@@ -499,6 +541,70 @@ BlendFrame frame_blend(const Blend& b, const Spine& spine, const std::vector<Vec
   return f;
 }
 
+namespace {
+
+// Rib spacing from the largest profile step w: at most aspect × w, and limited by the spine's
+// turning; the ribs fill [s0, s1].
+void set_spacing(const Spine& spine, const BlendFrame& frame, const FishboneParams& params, double s0, double s1, double w,
+                 BlendPatch& out) {
+  double h = params.max_aspect * w;
+  const double k = spine.max_curvature(params.size);
+  if (k > 0) h = std::min(h, std::max(params.max_jump_rad / k, w / params.max_aspect));
+  const double len = s1 - s0;
+  const std::size_t m = std::max<std::size_t>(is_closed_spine(frame.kind) ? 3 : 2, static_cast<std::size_t>(std::ceil(len / h - 1e-9)));
+  out.spacing = len / static_cast<double>(m);
+  out.ribs = is_closed_spine(frame.kind) ? m : m - 1;
+}
+
+// The plan of a new profile: every part's segments from its longest run over the sampled ribs
+// (straight runs at w_target, the arc also at the largest normal jump), the same on every rib.
+void plan_replacement(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
+                      const FishboneParams& params, double s0, double s1, double w_target, BlendPatch& out) {
+  if (!is_open_profile(frame.kind)) {
+    out.failure = "a closed profile has no neighbouring surfaces to give a new profile between";
+    return;
+  }
+  const bool long_arc = wants_long_arc(b);
+  double len[3] = {0, 0, 0}, arc = 0;
+  constexpr int kSamples = 16;
+  for (int i = 0; i <= kSamples; ++i) {
+    Arc a;
+    if (!rib_arc(spine, frame, pos, s0 + (s1 - s0) * (0.5 + i) / (kSamples + 1), long_arc, a)) {
+      out.failure = "a rib does not reach both rims on the fitted circle";
+      return;
+    }
+    NewProfile np;
+    if (!np.set(rib_geometry(a), params.target, out.failure)) return;
+    for (int k = 0; k < 3; ++k) len[k] = std::max(len[k], np.length(k));
+    arc = std::max(arc, np.arc_angle());
+  }
+  auto pieces = [&](double l, std::size_t at_least) {
+    return std::max(at_least, static_cast<std::size_t>(std::ceil(l / w_target - 1e-9)));
+  };
+  ProfileCounts& c = out.counts;
+  switch (params.target.mode) {
+    case ProfileMode::Sharp:
+      c.part[0] = pieces(len[0], 1);
+      c.part[2] = pieces(len[2], 1);
+      break;
+    case ProfileMode::Chamfer: c.part[0] = pieces(len[0], 2); break;
+    default:  // Radius: straight runs shorter than a quarter step are left out
+      c.part[0] = len[0] < 0.25 * w_target ? 0 : pieces(len[0], 1);
+      c.part[2] = len[2] < 0.25 * w_target ? 0 : pieces(len[2], 1);
+      c.part[1] = std::max(pieces(len[1], 1), static_cast<std::size_t>(std::ceil(arc / params.max_jump_rad - 1e-9)));
+      if (c.total() < 2) c.part[1] = 2;
+      break;
+  }
+  double w = 0;
+  for (int k = 0; k < 3; ++k)
+    if (c.part[k] > 0) w = std::max(w, len[k] / static_cast<double>(c.part[k]));
+  out.target = params.target;
+  out.segments = c.total();
+  set_spacing(spine, frame, params, s0, s1, w, out);
+}
+
+}  // namespace
+
 void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
                    const FishboneParams& params, BlendPatch& out) {
   double s0 = 0, s1 = 0;
@@ -509,6 +615,10 @@ void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, 
   // Equal face count with isotropic triangles of edge `size`: a quad w × (aspect·w) is two of
   // them (2 · √3/4 size²).
   const double w_target = params.size * std::sqrt(0.5 * std::sqrt(3.0) / params.max_aspect);
+  if (params.target.mode != ProfileMode::Keep) {
+    plan_replacement(b, spine, frame, pos, params, s0, s1, w_target, out);
+    return;
+  }
   const bool open_profile = is_open_profile(frame.kind), long_arc = wants_long_arc(b);
   std::size_t n = open_profile ? 2 : 3;
   double length_angle_max = 0;  // largest rho·angle over the sampled ribs
@@ -540,15 +650,8 @@ void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, 
     out.failure = "its profile is shorter than the size";
     return;
   }
-  const double w = length_angle_max / static_cast<double>(n);
-  double h = params.max_aspect * w;
-  const double k = spine.max_curvature(params.size);
-  if (k > 0) h = std::min(h, std::max(params.max_jump_rad / k, w / params.max_aspect));
-  const double len = s1 - s0;
-  const std::size_t m = std::max<std::size_t>(is_closed_spine(frame.kind) ? 3 : 2, static_cast<std::size_t>(std::ceil(len / h - 1e-9)));
   out.segments = n;
-  out.spacing = len / static_cast<double>(m);
-  out.ribs = is_closed_spine(frame.kind) ? m : m - 1;
+  set_spacing(spine, frame, params, s0, s1, length_angle_max / static_cast<double>(n), out);
 }
 
 void trim_rim_jogs(const Blend& b, const Spine& spine, BlendFrame& f, const std::vector<Vec3>& pos, double max_angle) {
@@ -616,6 +719,9 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
                       const std::vector<Vec3>& normals, const BlendPatch& plan, std::size_t drop0, std::size_t drop1) {
   BlendPatch p;
   p.segments = plan.segments;
+  p.target = plan.target;
+  p.counts = plan.counts;
+  const bool replaced = plan.target.mode != ProfileMode::Keep;
   const bool dropping = !is_closed_spine(frame.kind);
   p.ribs = dropping ? plan.ribs - drop0 - drop1 : plan.ribs;
   p.spacing = plan.spacing;
@@ -660,6 +766,21 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
         p.failure = "a rib does not reach both rims on the fitted circle";
         return p;
       }
+      if (replaced) {
+        NewProfile np;
+        if (!np.set(rib_geometry(a), plan.target, p.failure)) return p;
+        // The largest normal jump: the crease (Sharp), the arc's step (Radius), none (Chamfer).
+        const ProfileMode mode = plan.target.mode;
+        p.step_rad = std::max(p.step_rad, mode == ProfileMode::Sharp    ? np.turn()
+                                          : mode == ProfileMode::Radius ? np.arc_angle() / static_cast<double>(plan.counts.part[1])
+                                                                        : 0.0);
+        for (std::size_t k = 1; k < n; ++k) {
+          Vec3 nk;
+          p.points.push_back(profile_sample(np, plan.counts, k, nk));
+          p.normals.push_back(nk);
+        }
+        continue;
+      }
       p.step_rad = std::max(p.step_rad, std::abs(a.angle) / static_cast<double>(n));
       for (std::size_t k = 1; k < n; ++k) {
         const double w = static_cast<double>(k) / static_cast<double>(n);
@@ -703,6 +824,11 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
       p.tris.push_back({B, C, D});
     }
   next_unit();
+  // Sharp: the grid row on the corner is the new feature line.
+  const bool sharp = plan.target.mode == ProfileMode::Sharp && open_profile;
+  const std::size_t crease_row = sharp ? plan.counts.part[0] - 1 : 0;
+  if (sharp)
+    for (std::size_t j = 0; j < jq; ++j) p.creases.push_back({g(j, crease_row), g((j + 1) % J, crease_row)});
   // Stitches are only kept from folding (cosine >= 0 with the fitted surface's normal): they are
   // left unlocked, and a later remesh makes them isotropic, as it does the vertex blends.
   p.strip_tris = p.tris.size();
@@ -749,16 +875,50 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
       next_unit();
       auto arc_length = [](const Arc& a) { return 0.5 * (a.r0 + a.r1) * std::abs(a.angle); };
       const std::vector<double> t0 = arc_params(frame.end0, arcs[0]), t1 = arc_params(frame.end1, arcs[J - 1]);
+      // Sharp: each end stitch in two halves that meet on the feature line (each half is planar).
+      auto split_at_crease = [&](const std::vector<int>& col, const std::vector<int>& end, int crease, bool end_first) {
+        const auto it = std::find(end.begin(), end.end(), crease);
+        if (!sharp || it == end.begin() || it == end.end() || it + 1 == end.end()) return false;
+        const auto ic = it - end.begin();
+        const auto rc = static_cast<std::ptrdiff_t>(crease_row);
+        const std::vector<int> c0(col.begin(), col.begin() + rc + 1), c1(col.begin() + rc, col.end());
+        const std::vector<int> e0(end.begin(), end.begin() + ic + 1), e1(end.begin() + ic, end.end());
+        // Merged by the position along the half's own line (a jagged end's jogs cut off as ears),
+        // else ear-clipped, else zig-zagged.
+        auto half = [&](const std::vector<int>& c, const std::vector<int>& e) {
+          // The line's direction (both chains run the same way): the column's, or the end chain's
+          // when the column is one sample.
+          const std::vector<int>& run = c.size() > 1 ? c : e;
+          const Vec3 o = st.point(c.front()), d = (st.point(run.back()) - st.point(run.front())).normalized();
+          auto along = [&](const std::vector<int>& chain) {
+            std::vector<double> t;
+            for (int v : chain) t.push_back(OpenMesh::dot(st.point(v) - o, d));
+            return t;
+          };
+          st.first_that_holds(
+              end_cos, [&] { end_first ? st.merge(e, c, along(e), along(c), 1) : st.merge(c, e, along(c), along(e), 1); },
+              [&] { end_first ? st.clip(e, c) : st.clip(c, e); }, [&] { end_first ? st.zigzag(e, c) : st.zigzag(c, e); });
+          next_unit();
+        };
+        half(c0, e0);
+        half(c1, e1);
+        p.creases.push_back({col[crease_row], crease});
+        return true;
+      };
       end0_from = p.tris.size();
+      if (!split_at_crease(column(0), frame.end0, frame.end_crease[0], false)) {
       st.first_that_holds(end_cos, [&] { st.zigzag(column(0), frame.end0); },
                           [&] { st.merge(column(0), frame.end0, column_params(), t0, 0); },
                           [&] { st.merge(column(0), frame.end0, column_params(), t0, arc_length(arcs[0])); });
       next_unit();
+      }
       end1_from = p.tris.size();
+      if (!split_at_crease(column(J - 1), frame.end1, frame.end_crease[1], true)) {
       st.first_that_holds(end_cos, [&] { st.zigzag(frame.end1, column(J - 1)); },
                           [&] { st.merge(frame.end1, column(J - 1), t1, column_params(), 0); },
                           [&] { st.merge(frame.end1, column(J - 1), t1, column_params(), arc_length(arcs[J - 1])); });
       next_unit();
+      }
     }
   } else if (!closed_spine) {
     end0_from = p.tris.size();
@@ -783,6 +943,26 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
 }
 
 }  // namespace
+
+bool end_profiles(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
+                  const BlendPatch& plan, NewProfile out[2], std::string& why) {
+  double s0 = 0, s1 = 0;
+  if (!spine_range(spine, frame, pos, s0, s1) || plan.ribs == 0) {
+    why = "its ends are not apart along the spine";
+    return false;
+  }
+  const bool long_arc = wants_long_arc(b);
+  const double at[2] = {s0 + plan.spacing, s0 + plan.spacing * static_cast<double>(plan.ribs)};
+  for (int e = 0; e < 2; ++e) {
+    Arc a;
+    if (!rib_arc(spine, frame, pos, at[e], long_arc, a)) {
+      why = "an end rib does not reach both rims on the fitted circle";
+      return false;
+    }
+    if (!out[e].set(rib_geometry(a), plan.target, why)) return false;
+  }
+  return true;
+}
 
 BlendPatch build_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
                           const std::vector<Vec3>& normals, const BlendPatch& plan) {

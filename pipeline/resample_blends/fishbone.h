@@ -6,6 +6,7 @@
 #pragma once
 
 #include "pipeline/resample_blends/detect.h"
+#include "pipeline/resample_blends/profile.h"
 #include "pipeline/resample_blends/spine.h"
 
 #include <array>
@@ -20,6 +21,7 @@ struct FishboneParams {
   double size = 0;          // the surrounding mesh's edge length (input units)
   double max_jump_rad = 0;  // largest angle between neighbouring samples' normals
   double max_aspect = 3;    // largest rib spacing / profile step
+  ProfileTarget target;     // Keep: resample the fitted circles; else the new profile (fillets)
 };
 
 // The blend's boundary arranged for the grid: rows 0 and n (rims, oriented along the spine) and
@@ -29,6 +31,10 @@ struct BlendFrame {
   std::vector<int> rim0, rim1;       // Fillet: open chains; ClosedFillet: loops; else empty
   std::vector<int> end0, end1;       // Fillet: open chains; Cylinder: loops; else empty
   std::string failure;               // why the blend's boundary does not fit a fishbone
+  int end_crease[2] = {-1, -1};      // Sharp: the vertex of end0 / end1 on the new feature line
+  // Profile replacement: the outward unit normal of the face outside the blend on each rim edge
+  // (edge k joins rim[k] and rim[k + 1], the last of a loop back to rim[0]); empty = unknown.
+  std::vector<Vec3> rim_normal0, rim_normal1;
 };
 const char* kind_name(BlendFrame::Kind k);
 BlendFrame frame_blend(const Blend& b, const Spine& spine, const std::vector<Vec3>& pos);
@@ -49,11 +55,19 @@ struct BlendPatch {
   double step_rad = 0;  // largest angle between neighbouring samples' normals
   std::string failure;  // empty = built
   int bad_end = -1;     // the end whose stitch failed (0, 1), else -1
+  ProfileTarget target;   // the profile the grid samples (plan_fishbone's)
+  ProfileCounts counts;   // segments per part of a new profile (target != Keep)
+  // Sharp: the new feature line's edges (vertex ids as in tris).
+  std::vector<std::array<int, 2>> creases;
 };
 
 // Rib spacing and profile segments for the blend (before its rims are split to the spacing).
 void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
                    const FishboneParams& params, BlendPatch& out);
+// The new profiles (target != Keep) at the first and last rib of `plan`, for the end chains;
+// false (why set) when one cannot be made.
+bool end_profiles(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
+                  const BlendPatch& plan, NewProfile out[2], std::string& why);
 // Moves the vertices at a fillet rim's ends that climb the profile (where the detected strip's
 // end is jagged) from the rim to the end they lead to, so the rim stitch stays on its rim.
 // max_angle: the largest angle up the profile a rim vertex may be (radians).

@@ -27,7 +27,19 @@ const ParamTable<ResampleBlendsParams>& resample_blends_param_table() {
         .number("max_normal_jump_deg", &P::max_normal_jump_deg, kDegrees, in(0.5, 90),
                 "largest angle between the normals of neighbouring profile samples (n >= opening angle / this)")
         .number("max_aspect_ratio", &P::max_aspect_ratio, "", in(1, 20),
-                "largest ratio of rib spacing to profile step");
+                "largest ratio of rib spacing to profile step")
+        .choice("profile", &P::profile, {"keep", "sharp", "chamfer", "radius"},
+                "fillets: keep (resample only), sharp (neighbours extended to their intersection), chamfer, or radius (a fillet of profile_radius)")
+        .number("profile_radius", &P::profile_radius, kInputUnits, at_least(0),
+                "the new fillet radius of profile radius (at most the fillet's own)")
+        .number("replace_min_radius", &P::replace_min_radius, kInputUnits, at_least(0),
+                "only blends with a fitted radius at least this get the new profile")
+        .number("replace_max_radius", &P::replace_max_radius, kInputUnits, at_least(0),
+                "... and at most this (0 = no upper bound)")
+        .rule("profile_radius", "must be > 0 when profile is radius",
+              [](const P& q) { return q.profile != "radius" || q.profile_radius > 0; })
+        .rule("replace_max_radius", "must be 0 or >= replace_min_radius",
+              [](const P& q) { return q.replace_max_radius == 0 || q.replace_max_radius >= q.replace_min_radius; });
     return p;
   }();
   return t;

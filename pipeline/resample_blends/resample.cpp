@@ -11,6 +11,7 @@
 #include "pipeline/resample_blends/detect.h"
 #include "pipeline/resample_blends/fishbone.h"
 #include "pipeline/resample_blends/fit.h"
+#include "pipeline/resample_blends/replace.h"
 #include "pipeline/resample_blends/spine.h"
 
 #include <algorithm>
@@ -33,6 +34,8 @@ struct Work {
   BlendPatch patch;
   std::size_t report = 0;  // index into result.blends
   bool active = false;     // still headed for resampling
+  bool replace = false;    // gets the new profile (params.profile != keep, a fillet in the radius filter)
+  blends::ReplacedEnds ends;
 };
 
 std::uint64_t edge_key(int a, int b) {
@@ -73,23 +76,10 @@ std::size_t split_rim(Mesh& mesh, std::vector<int>& chain, bool closed, double s
     const FaceHandle out_face = f0.is_valid() && mesh.property(work, f0) < 0 ? f0 : f1;
     if (out_face.is_valid() && min_face_angle(mesh, out_face) < kMinSplitFaceAngle) continue;
     const int pieces = static_cast<int>(std::ceil(len / spacing));
-    const bool feature = fh.edge_feature.is_valid() && mesh.property(fh.edge_feature, mesh.edge_handle(h));
     VertexHandle last = u;
     for (int k = 1; k < pieces; ++k) {
-      const HalfedgeHandle hk = mesh.find_halfedge(last, v);
-      const VertexHandle w = mesh.add_vertex(a + (b - a) * (static_cast<double>(k) / pieces));
-      mesh.split_copy(mesh.edge_handle(hk), w);
-      if (fh.vertex_class.is_valid())
-        mesh.property(fh.vertex_class, w) = static_cast<std::uint8_t>(feature ? VertexClass::Line : VertexClass::Smooth);
-      for (auto e : mesh.ve_range(w)) {
-        const HalfedgeHandle eh = mesh.halfedge_handle(e, 0);
-        const VertexHandle o = mesh.to_vertex_handle(eh) == w ? mesh.from_vertex_handle(eh) : mesh.to_vertex_handle(eh);
-        if (o == last || o == v) continue;  // a half of the split edge keeps its flags
-        if (fh.edge_feature.is_valid()) mesh.property(fh.edge_feature, e) = false;
-        if (fh.edge_line.is_valid()) mesh.property(fh.edge_line, e) = -1;
-      }
-      out.push_back(w.idx());
-      last = w;
+      last = blends::split_edge_at(mesh, last, v, a + (b - a) * (static_cast<double>(k) / pieces), fh);
+      out.push_back(last.idx());
       ++splits;
     }
   }
@@ -202,6 +192,28 @@ std::size_t absorb_notches(Mesh& mesh, Blend& b, const OpenMesh::FPropHandleT<in
   return absorbed;
 }
 
+// The outward unit normals of the faces outside blend `id` along a rim chain (one per edge).
+std::vector<Vec3> rim_face_normals(const Mesh& mesh, const std::vector<int>& chain, bool closed,
+                                   const OpenMesh::FPropHandleT<int>& work, int id) {
+  std::vector<Vec3> out;
+  const std::size_t n = chain.size(), segs = closed ? n : n - 1;
+  for (std::size_t k = 0; k < segs; ++k) {
+    const HalfedgeHandle h = mesh.find_halfedge(VertexHandle(chain[k]), VertexHandle(chain[(k + 1) % n]));
+    Vec3 normal(0, 0, 0);
+    if (h.is_valid())
+      for (const FaceHandle f : {FaceHandle(mesh.face_handle(h)), FaceHandle(mesh.opposite_face_handle(h))})
+        if (f.is_valid() && mesh.property(work, f) != id) normal = mesh.calc_face_normal(f);
+    out.push_back(normal);
+  }
+  return out;
+}
+
+void set_rim_normals(const Mesh& mesh, BlendFrame& frame, const OpenMesh::FPropHandleT<int>& work, int id) {
+  const bool closed = frame.kind == BlendFrame::Kind::ClosedFillet;
+  frame.rim_normal0 = rim_face_normals(mesh, frame.rim0, closed, work, id);
+  frame.rim_normal1 = rim_face_normals(mesh, frame.rim1, closed, work, id);
+}
+
 void sync_positions(const Mesh& mesh, std::vector<Vec3>& pos, std::vector<Vec3>& nrm) {
   const std::size_t before = pos.size();
   pos.resize(mesh.n_vertices());
@@ -245,7 +257,8 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
   OpenMesh::FPropHandleT<int> work;
   mesh.add_property(work);
   for (auto f : mesh.faces()) mesh.property(work, f) = -1;
-  const blends::FishboneParams fp{r.size, params.max_normal_jump_deg / kDeg, params.max_aspect_ratio};
+  const blends::FishboneParams fp{r.size, params.max_normal_jump_deg / kDeg, params.max_aspect_ratio, {}};
+  const blends::ProfileTarget target{blends::profile_mode(params.profile), params.profile_radius};
 
   std::vector<Work> works(found.size());
   for (std::size_t i = 0; i < found.size(); ++i) {
@@ -268,7 +281,16 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     else if (w.blend.radius < params.min_radius) rep.skipped_because = "radius under min_radius";
     else {
       blends::trim_rim_jogs(w.blend, spine, w.frame, pos, 0.25 * fp.max_jump_rad);
-      blends::plan_fishbone(w.blend, spine, w.frame, pos, fp, w.patch);
+      // Profile replacement: fillets (open profiles) whose radius passes the filter.
+      const bool fillet = w.frame.kind == BlendFrame::Kind::Fillet || w.frame.kind == BlendFrame::Kind::ClosedFillet;
+      w.replace = target.mode != blends::ProfileMode::Keep && fillet && w.blend.radius >= params.replace_min_radius &&
+                  (params.replace_max_radius == 0 || w.blend.radius <= params.replace_max_radius);
+      blends::FishboneParams fpb = fp;
+      if (w.replace) {
+        fpb.target = target;
+        set_rim_normals(mesh, w.frame, work, static_cast<int>(i));
+      }
+      blends::plan_fishbone(w.blend, spine, w.frame, pos, fpb, w.patch);
       if (!w.patch.failure.empty()) rep.skipped_because = w.patch.failure;
     }
     w.active = rep.skipped_because.empty();
@@ -282,8 +304,27 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     for (auto* rim : {&w.frame.rim0, &w.frame.rim1})
       if (!rim->empty()) r.rim_splits += split_rim(mesh, *rim, closed, w.patch.spacing, work, fh);
   }
-  if (r.rim_splits > 0) {
+  if (r.rim_splits > 0) sync_positions(mesh, pos, nrm);
+  for (std::size_t i = 0; i < works.size(); ++i)
+    if (works[i].active && works[i].replace) set_rim_normals(mesh, works[i].frame, work, static_cast<int>(i));
+  // New profiles: the fillets' end chains onto them (split where a sharp one's feature line
+  // crosses), undone below for blends that are not resampled after all.
+  bool ends_moved = false;
+  for (Work& w : works) {
+    if (!w.active || !w.replace || w.frame.kind != BlendFrame::Kind::Fillet) continue;
+    const blends::Spine spine(w.blend);
+    std::string why;
+    if (!blends::end_profiles(w.blend, spine, w.frame, pos, w.patch, w.ends.profile, why)) {
+      r.blends[w.report].skipped_because = why;
+      w.active = false;
+      continue;
+    }
+    blends::move_ends(mesh, spine, w.frame, w.patch.target, w.ends, fh);
+    ends_moved = true;
+  }
+  if (r.rim_splits > 0 || ends_moved) {
     sync_positions(mesh, pos, nrm);
+    for (auto v : mesh.vertices()) pos[static_cast<std::size_t>(v.idx())] = mesh.point(v);
     for (Work& w : works) w.blend.faces.clear();
     for (auto f : mesh.faces()) {
       const int id = mesh.property(work, f);
@@ -305,6 +346,8 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     if (!why.empty()) {
       r.blends[w.report].skipped_because = why;
       w.active = false;
+      blends::restore_ends(mesh, w.ends);
+      for (const auto& [v, x] : w.ends.moved) pos[static_cast<std::size_t>(v)] = x;
     }
   }
 
@@ -317,6 +360,11 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
   OpenMesh::MPropHandleT<std::vector<double>> steps;
   if (!mesh.get_property_handle(steps, kBlendSteps)) mesh.add_property(steps, kBlendSteps);
   const OpenMesh::FPropHandleT<int> region = region_property(mesh);
+  OpenMesh::FPropHandleT<int> owner;  // the fishbone a face belongs to, -1 outside
+  mesh.add_property(owner);
+  for (auto f : mesh.faces()) mesh.property(owner, f) = -1;
+  std::vector<blends::ReplacedBlend> replaced;
+  int next_line = blends::next_feature_line(mesh, fh);
   std::vector<int> report_of_mark;  // f:blend - 1 → report index
   std::vector<FaceHandle> added_faces;
   for (std::size_t i = 0; i < works.size(); ++i) {
@@ -341,6 +389,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
       mesh.property(region, f) = reg;
       mesh.property(blend_id, f) = w.patch.locked[k] ? mark : 0;
       mesh.property(work, f) = -2;
+      mesh.property(owner, f) = static_cast<int>(i);
       added_faces.push_back(f);
     }
     // Edges inside the patch are new: not features, on no line (the boundary keeps its flags).
@@ -355,6 +404,22 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     for (FaceHandle f : added_faces) mesh.property(work, f) = -1;
     added_faces.clear();
     for (VertexHandle v : added) mesh.property(fh.vertex_class, v) = static_cast<std::uint8_t>(VertexClass::Smooth);
+    if (w.replace) {
+      blends::ReplacedBlend& rb = replaced.emplace_back();
+      rb.target = w.patch.target;
+      rb.radius = w.blend.radius;
+      rb.rim[0] = w.frame.rim0;
+      rb.rim[1] = w.frame.rim1;
+      rb.end[0] = w.frame.end0;
+      rb.end[1] = w.frame.end1;
+      rb.end_crease[0] = w.frame.end_crease[0];
+      rb.end_crease[1] = w.frame.end_crease[1];
+      rb.ends = &w.ends;
+      for (const auto& c : w.patch.creases) rb.creases.push_back({handle(c[0]), handle(c[1])});
+      blends::mark_new_features(mesh, rb, fh, next_line);
+      rep.profile = params.profile;
+      ++r.profiles_replaced;
+    }
     rep.resampled = true;
     rep.faces_out = w.patch.tris.size();
     rep.strip_faces = static_cast<std::size_t>(std::count(w.patch.locked.begin(), w.patch.locked.end(), 1));
@@ -365,6 +430,8 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     report_of_mark[static_cast<std::size_t>(mark - 1)] = static_cast<int>(w.report);
     ++r.blends_resampled;
   }
+  r.vertex_blends_replaced = blends::replace_vertex_blends(mesh, replaced, owner, fh, next_line);
+  mesh.remove_property(owner);
   mesh.remove_property(work);
   if (fh.kmin.is_valid()) mesh.remove_property(fh.kmin);
   if (fh.kmax.is_valid()) mesh.remove_property(fh.kmax);
