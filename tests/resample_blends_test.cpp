@@ -275,5 +275,92 @@ TEST(ResampleBlends, SharpProfileGivesTheSharpBox) {
   }
 }
 
+// The exact surface of a convex polytope {n_i·x <= d_i}: the normal of the plane a point lies on
+// (the largest n_i·x - d_i).
+test::ExactSurface polytope_surface(std::vector<std::pair<Vec3, double>> planes) {
+  for (auto& [n, d] : planes) {
+    const double len = n.norm();
+    n /= len;
+    d /= len;
+  }
+  return {[planes](const Vec3& q) {
+            std::size_t best = 0;
+            for (std::size_t i = 1; i < planes.size(); ++i)
+              if (OpenMesh::dot(planes[i].first, q) - planes[i].second > OpenMesh::dot(planes[best].first, q) - planes[best].second) best = i;
+            return planes[best].first;
+          },
+          [](const Vec3&) { return 1; }};
+}
+
+// "chamfer": the rounded box [-a, a]^3 + r becomes the box [-A, A]^3 (A = a + r) cut by the
+// planes through its rims: |x_i| + |x_j| <= a + A on the edges and |x| + |y| + |z| <= 2a + A at
+// the corners. "radius" r/2: the rounded box of the same extent with radius r/2. Radii,
+// tessellations, sizes, a turned pose; then remesh.
+TEST(ResampleBlends, ChamferAndSmallerRadiusProfiles) {
+  struct Case { double a, r; int k, m; double size; bool turned; };
+  for (const Case c : {Case{1, 0.2, 4, 16, 0.05, false}, Case{1, 0.3, 8, 16, 0.03, true}, Case{2, 0.25, 6, 30, 0.08, false}}) {
+    const Vec3 axis = Vec3(1, -2, 0.5).normalized(), shift(0.3, -1.1, 2.4);
+    const double angle = c.turned ? 0.6 : 0, A = c.a + c.r;
+    std::vector<std::pair<Vec3, double>> planes;
+    for (int i = 0; i < 3; ++i)
+      for (double si : {-1.0, 1.0}) {
+        Vec3 n(0, 0, 0);
+        n[i] = si;
+        planes.emplace_back(n, A);
+        for (int j = i + 1; j < 3; ++j)
+          for (double sj : {-1.0, 1.0}) {
+            Vec3 m = n;
+            m[j] = sj;
+            planes.emplace_back(m, c.a + A);
+          }
+      }
+    for (double x : {-1.0, 1.0})
+      for (double y : {-1.0, 1.0})
+        for (double z : {-1.0, 1.0}) planes.emplace_back(Vec3(x, y, z), 2 * c.a + A);
+    const test::ExactSurface chamfered = polytope_surface(planes);
+    for (const char* profile : {"chamfer", "radius"}) {
+      TriangleSoup soup = test::rounded_box(c.a, c.r, c.k, c.m);
+      test::transform(soup, axis, angle, shift);
+      Mesh mesh = test::to_mesh(soup);
+      ResampleBlendsParams p;
+      p.size = c.size;
+      p.profile = profile;
+      p.profile_radius = 0.5 * c.r;
+      const ResampleBlendsResult r = run(mesh, p);
+      for (auto v : mesh.vertices()) mesh.set_point(v, test::rigid(mesh.point(v) - shift, axis, -angle, Vec3(0, 0, 0)));
+      const bool chamfer = std::string(profile) == "chamfer";
+      const test::ExactSurface target = chamfer ? chamfered : test::rounded_box_surface(A - p.profile_radius);
+      const double off = area_off(mesh, target, 5);
+      const test::CurvedDeviation dev = test::curved_deviation(mesh, test::rounded_box_surface(A - p.profile_radius), 2, 2, 1);
+      std::printf("%s a %g r %g k %d size %g: %zu/%zu replaced, %zu vertex blends, faces %zu -> %zu, area > 5 deg off %.2e, "
+                  "two-spike %.3f%s\n",
+                  profile, c.a, c.r, c.k, c.size, r.profiles_replaced, r.blends_detected, r.vertex_blends_replaced, r.faces_in,
+                  r.faces_out, off, r.two_spike_share, chamfer ? "" : (", new fillets (locked) p95 " + std::to_string(dev.p95)).c_str());
+      EXPECT_EQ(r.profiles_replaced, 12u) << profile;
+      const test::SurfaceCheck sc = test::check_surface(mesh);
+      EXPECT_TRUE(sc.closed_manifold()) << profile;
+      EXPECT_EQ(sc.degenerate_faces, 0u) << profile;
+      RemeshParams rp;
+      rp.target_edge_length = c.size;
+      remesh(mesh, rp);
+      const double off_after = area_off(mesh, target, 5);
+      std::printf("  then remesh: %zu faces, area > 5 deg off %.2e\n", mesh.n_faces(), off_after);
+      EXPECT_TRUE(test::check_surface(mesh).closed_manifold()) << profile;
+      // Measured (issue 15's closing note): chamfer exact (0) on the k = 4 box, 0.65-0.75% off
+      // on the others (1.6% after remesh), and a vertex blend bordered by the flats' faces is
+      // left (3 of 8 on the a = 2 box); radius: 0.6-1.5% off (its vertex blends are carried
+      // by central projection, not resampled), 6.4% after remesh on the a = 2 box.
+      EXPECT_LT(off, 2e-2) << profile;
+      if (chamfer) {
+        EXPECT_GE(r.vertex_blends_replaced, 3u);
+        EXPECT_LT(off_after, 2e-2);
+      } else {
+        EXPECT_EQ(r.vertex_blends_replaced, 8u);
+        EXPECT_LT(dev.p95, p.max_normal_jump_deg / 2 + 0.5);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace meshprep
