@@ -3,6 +3,7 @@
 #include "config/stages.h"
 
 #include "config/detail/param_table.h"
+#include "config/fishbones.h"
 
 #include <limits>
 
@@ -47,8 +48,17 @@ const std::vector<StageType>& stage_types() {
         "blends (strips where |kmin| << |kmax|) found automatically and resampled along their principal directions "
         "(Botsch & Kobbelt 2001a): a fishbone of ribs with the same n-gon profile each, quads with one diagonal "
         "direction, stitched to the rims; needs features with curvature first; a later remesh keeps the strips"},
-       [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) { read_with(resample_blends_param_table(), o, at, out, d); },
-       [] { return schema_properties(resample_blends_param_table()); }},
+       [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) {
+         ResampleBlendsParams p{};
+         read_params(resample_blends_param_table(), o, at, p, d, {"type", "fishbones"});
+         if (const auto it = o.find("fishbones"); it != o.end()) read_fishbones(*it, at + "/fishbones", p.fishbones, d);
+         out = p;
+       },
+       [] {
+         json props = schema_properties(resample_blends_param_table());
+         props["fishbones"] = fishbones_schema();
+         return props;
+       }},
       {{"remesh",
         "feature-sensitive isotropic or curvature-adaptive remeshing (Botsch & Kobbelt 2004): split, collapse, "
         "flip to valence 6, tangential relaxation, projection; features slide along their lines, corners fixed; "

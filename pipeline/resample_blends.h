@@ -24,12 +24,28 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace meshprep {
 
+// A blend the job lists (detection missed it, or it is to get another profile): the rolling
+// ball's centre line and its radius. The faces at that distance from the line (within 25%) whose
+// normals point away from or towards it (within 10°) form the blend (the largest such patch; automatic blends
+// it overlaps give way), and its ribs are fitted on the mesh at steps along the line, the same
+// way as detected ones.
+struct ManualFishbone {
+  std::vector<Vec3> spine;    // >= 2 points (input units); first == last: a closed spine
+  double radius = 0;          // > 0 (input units)
+  std::string profile;        // "" = the stage's profile, else keep / sharp / chamfer / radius
+  double profile_radius = 0;  // profile "radius": the new radius (0 = the stage's profile_radius)
+
+  // Empty when admissible, else (field, reason): one check for the job parser and the stage.
+  std::pair<std::string, std::string> violation() const;
+};
+
 // Ranges, units and docs: resample_blends_param_table() (the one declaration; defaults are the
-// initialisers).
+// initialisers); the fishbone list is checked by ManualFishbone::violation().
 struct ResampleBlendsParams {
   // Largest blend radius 1/|κmax| (input units); 0 = max_radius_rel decides.
   double max_radius = 0;
@@ -68,6 +84,8 @@ struct ResampleBlendsParams {
   // profile (input units; replace_max_radius 0 = no upper bound); the others are resampled.
   double replace_min_radius = 0;
   double replace_max_radius = 0;
+  // Blends listed by the job (JSON "fishbones": [{"spine": [[x, y, z], ...], "radius": r, ...}]).
+  std::vector<ManualFishbone> fishbones;
 };
 
 // Names, units, ranges and docs of ResampleBlendsParams' fields (resample_blends/params.cpp).
@@ -78,6 +96,7 @@ struct BlendReport {
   std::string kind;             // "fillet", "closed_fillet" (spine is a loop), "cylinder", "torus"
   bool resampled = false;
   std::string profile = "keep";  // the profile it got: keep, sharp, chamfer, radius
+  int fishbone = -1;             // index into params.fishbones when listed by the job, else -1
   std::string skipped_because;  // empty when resampled
   std::size_t faces_in = 0, faces_out = 0;
   std::size_t strip_faces = 0;  // of faces_out: the grid and its fair rim stitches (kept by remesh)
@@ -95,6 +114,7 @@ struct BlendReport {
     v("kind", kind, "", "fillet (open spine), closed_fillet (spine is a loop), cylinder (closed profile), torus (both closed)");
     v("resampled", resampled, "", "the blend's faces were replaced by its fishbone");
     v("profile", profile, "", "the profile it got: keep (resampled as it is), sharp, chamfer or radius (profile replacement)");
+    v("fishbone", fishbone, "", "index into the stage's fishbones when the job listed it, else -1 (detected)");
     v("skipped_because", skipped_because, "", "why it was kept as it was (empty when resampled)");
     v("faces_in", faces_in, "", "faces of the detected strip");
     v("faces_out", faces_out, "", "faces of the fishbone (faces_in when skipped)");

@@ -308,3 +308,35 @@ TEST(JobSpec, RemeshAndWrapParamsAreRead) {
   EXPECT_EQ(r.iterations, 5);
   EXPECT_TRUE(has(errors_of(minimal(R"([{"type": "remesh", "iteratons": 3}])")), "/stages/0/iteratons", "iterations"));
 }
+
+// resample_blends' "fishbones": points and radius read, its own profile; every malformed entry
+// named by its pointer (not an object, a short spine, a bad point, a missing or non-positive
+// radius, an unknown key with a did-you-mean, a profile that does not exist).
+TEST(JobSpec, ListedFishbonesAreReadAndChecked) {
+  const JobSpec spec = parse_job(minimal(R"([{"type": "resample_blends", "profile": "keep",
+      "fishbones": [{"spine": [[0, 0, 0], [1, 0, 0], [2, 0.5, 0]], "radius": 0.25, "profile": "sharp"},
+                    {"spine": [[0, 0, 1], [0, 1, 1]], "radius": 2}]}])"),
+                                 kJob);
+  const auto& p = std::get<meshprep::ResampleBlendsParams>(spec.stages[0].params);
+  ASSERT_EQ(p.fishbones.size(), 2u);
+  EXPECT_EQ(p.fishbones[0].spine.size(), 3u);
+  EXPECT_EQ(p.fishbones[0].spine[2][1], 0.5);
+  EXPECT_EQ(p.fishbones[0].radius, 0.25);
+  EXPECT_EQ(p.fishbones[0].profile, "sharp");
+  EXPECT_EQ(p.fishbones[1].profile, "");
+  auto bad = [](const std::string& fishbones) {
+    return errors_of(minimal(R"([{"type": "resample_blends", "fishbones": )" + fishbones + "}]"));
+  };
+  EXPECT_TRUE(has(bad("{}"), "/stages/0/fishbones", "array"));
+  EXPECT_TRUE(has(bad("[3]"), "/stages/0/fishbones/0", "object"));
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0]], "radius": 1}])"), "/stages/0/fishbones/0/spine", "2 points"));
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1, 0]], "radius": 1}])"), "/stages/0/fishbones/0/spine/1", "[x, y, z]"));
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1, "a", 0]], "radius": 1}])"), "/stages/0/fishbones/0/spine/1/1", "number"));
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1, 0, 0]]}])"), "/stages/0/fishbones/0", "radius"));
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1, 0, 0]], "radius": 0}])"), "/stages/0/fishbones/0/radius", "> 0"));
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [0, 0, 0]], "radius": 1}])"), "/stages/0/fishbones/0/spine/1", "repeats"));
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1, 0, 0]], "radius": 1, "radiuss": 2}])"), "/stages/0/fishbones/0/radiuss",
+                  "radius"));
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1, 0, 0]], "radius": 1, "profile": "round"}])"), "/stages/0/fishbones/0/profile",
+                  "sharp"));
+}

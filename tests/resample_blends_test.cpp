@@ -362,5 +362,85 @@ TEST(ResampleBlends, ChamferAndSmallerRadiusProfiles) {
   }
 }
 
+// The 12 edges of the inner box [-a, a]^3: the rounded box's fillet axes, moved like the box.
+std::vector<ManualFishbone> box_fishbones(double a, double r, const Vec3& axis, double angle, const Vec3& shift) {
+  std::vector<ManualFishbone> out;
+  for (int k = 0; k < 3; ++k)
+    for (double u : {-a, a})
+      for (double v : {-a, a}) {
+        Vec3 p0, p1;
+        p0[k] = -a, p1[k] = a;
+        p0[(k + 1) % 3] = p1[(k + 1) % 3] = u;
+        p0[(k + 2) % 3] = p1[(k + 2) % 3] = v;
+        ManualFishbone fb;
+        fb.spine = {test::rigid(p0, axis, angle, shift), test::rigid(p1, axis, angle, shift)};
+        fb.radius = 1.05 * r;  // a user's round figure, not the exact radius
+        out.push_back(fb);
+      }
+  return out;
+}
+
+// Listed fishbones (the job's "fishbones"): with detection switched off (max_radius far under
+// the fillets'), the 12 axes of a rounded box give its 12 fillets, fitted within 1%, with the two
+// spikes; one listed axis with its own profile "sharp" next to detection takes that fillet from
+// the detected ones; a listed line with nothing around it is reported and changes nothing.
+// Radii, sizes, a turned pose.
+TEST(ResampleBlends, ListedFishbones) {
+  struct Case { double a, r; int k, m; double size; bool turned; };
+  for (const Case c : {Case{1, 0.2, 4, 16, 0.05, false}, Case{1, 0.5, 8, 20, 0.1, true}, Case{2, 0.25, 6, 30, 0.08, true}}) {
+    const Vec3 axis = Vec3(1, -2, 0.5).normalized(), shift(0.3, -1.1, 2.4);
+    const double angle = c.turned ? 0.6 : 0;
+    TriangleSoup soup = test::rounded_box(c.a, c.r, c.k, c.m);
+    test::transform(soup, axis, angle, shift);
+    {
+      Mesh mesh = test::to_mesh(soup);
+      ResampleBlendsParams p;
+      p.size = c.size;
+      p.max_radius = 0.01 * c.r;
+      p.fishbones = box_fishbones(c.a, c.r, axis, angle, shift);
+      const ResampleBlendsResult r = run(mesh, p);
+      double worst = 0;
+      for (const BlendReport& b : r.blends) {
+        worst = std::max(worst, std::abs(b.radius - c.r) / c.r);
+        if (!b.resampled) std::printf("  skipped: %s\n", b.skipped_because.c_str());
+        EXPECT_GE(b.fishbone, 0);
+      }
+      std::printf("listed a %g r %g size %g: %zu blends, %zu resampled, radius error %.2e, two-spike %.4f\n", c.a, c.r, c.size,
+                  r.blends_detected, r.blends_resampled, worst, r.two_spike_share);
+      EXPECT_EQ(r.blends_detected, 12u);
+      EXPECT_EQ(r.blends_resampled, 12u);
+      EXPECT_LT(worst, 0.01);
+      EXPECT_GE(r.two_spike_share, 0.95);
+      EXPECT_TRUE(test::check_surface(mesh).closed_manifold());
+    }
+    {
+      Mesh mesh = test::to_mesh(soup);
+      ResampleBlendsParams p;
+      p.size = c.size;
+      p.fishbones = {box_fishbones(c.a, c.r, axis, angle, shift)[5]};
+      p.fishbones[0].profile = "sharp";
+      ManualFishbone nothing;
+      nothing.spine = {Vec3(50, 50, 50), Vec3(51, 50, 50)};
+      nothing.radius = c.r;
+      p.fishbones.push_back(nothing);
+      const ResampleBlendsResult r = run(mesh, p);
+      std::size_t listed = 0, sharp = 0, missing = 0;
+      for (const BlendReport& b : r.blends) {
+        listed += b.fishbone >= 0;
+        sharp += b.profile == "sharp";
+        missing += b.fishbone == 1 && !b.resampled;
+      }
+      std::printf("  one listed sharp: %zu blends (%zu listed), %zu resampled, %zu sharp, %zu not found\n", r.blends_detected, listed,
+                  r.blends_resampled, sharp, missing);
+      EXPECT_EQ(r.blends_detected, 13u);  // 11 detected, the listed one, the one not found
+      EXPECT_EQ(listed, 2u);
+      EXPECT_EQ(r.blends_resampled, 12u);
+      EXPECT_EQ(sharp, 1u);
+      EXPECT_EQ(missing, 1u);
+      EXPECT_TRUE(test::check_surface(mesh).closed_manifold());
+    }
+  }
+}
+
 }  // namespace
 }  // namespace meshprep

@@ -35,6 +35,30 @@ class SpineWalker {
  public:
   explicit SpineWalker(const Field& f) : f_(f) {}
 
+  // A listed blend's ribs: one per step along its line, in the planes normal to it (no walk
+  // along κmin, which is unreliable where detection failed); ribs without a fit are left out.
+  void walk_along(int blend_id, Blend& b, const ManualSpine& m) {
+    build(blend_id, b, m.radius);
+    b.spine.clear();
+    if (grid_.empty()) return;
+    const auto& P = m.points;
+    std::vector<double> at(P.size(), 0);
+    for (std::size_t i = 1; i < P.size(); ++i) at[i] = at[i - 1] + (P[i] - P[i - 1]).norm();
+    const double L = at.back();
+    const bool closed = (P.front() - P.back()).norm() <= 1e-9 * L;
+    const std::size_t n = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(L / step_)));
+    std::size_t seg = 0;
+    for (std::size_t k = 0; k < (closed ? n : n + 1); ++k) {
+      const double s = L * static_cast<double>(k) / static_cast<double>(n);
+      while (seg + 2 < P.size() && at[seg + 1] < s) ++seg;
+      const Vec3 t = (P[seg + 1] - P[seg]).normalized();
+      const Vec3 c = P[seg] + (s - at[seg]) * t;
+      BlendProfile rib_k;
+      if (rib(c, t, rib_k, false)) b.spine.push_back(rib_k);
+    }
+    b.closed_spine = closed && b.spine.size() >= 3;
+  }
+
   void walk(int blend_id, Blend& b) {
     build(blend_id, b);
     if (seed_ < 0) return;
@@ -81,16 +105,16 @@ class SpineWalker {
   }
 
   // The rib through c with spine direction t: gather, fit, re-aim t along the mean κmin
-  // direction, and fit again in the corrected plane.
-  bool rib(Vec3 c, Vec3 t, BlendProfile& out) {
+  // direction, and fit again in the corrected plane (aim = false: t stays).
+  bool rib(Vec3 c, Vec3 t, BlendProfile& out, bool aim = true) {
     CircleFit fit;
-    for (int iter = 0; iter < 3; ++iter) {
+    for (int iter = 0; iter < (aim ? 3 : 1); ++iter) {
       gather_adaptive(c, t);
       if (in_.size() < 3 || (half_width_ > step_ && !ahead(c, t))) return false;
       fit = fit_rib_circle(f_.pos, f_.nrm, in_.data(), in_.size(), c, t);
       if (!fit.ok || std::abs(fit.radius) > 4 * r_est_ || (fit.centre - c).norm() > 2 * r_est_ + half_width_) return false;
       c = fit.centre;
-      if (iter == 2) break;
+      if (iter == 2 || !aim) break;
       Vec3 sum(0, 0, 0);
       for (int v : in_) {
         const Vec3& d = f_.dmin[static_cast<std::size_t>(v)];
@@ -187,22 +211,29 @@ class SpineWalker {
         }
   }
 
-  void build(int blend_id, const Blend& b) {
+  // radius > 0: the radius is known (a listed blend), no seed is sought.
+  void build(int blend_id, const Blend& b, double radius = 0) {
     blend_ = blend_id;
     vertices_ = b.vertices.size();
-    radii_.clear();
-    for (int v : b.vertices)
-      if (f_.interior_of[static_cast<std::size_t>(v)] == blend_id) radii_.push_back(1 / std::abs(f_.kmax[static_cast<std::size_t>(v)]));
+    grid_.clear();
     seed_ = -1;
-    if (radii_.empty()) return;
-    auto mid = radii_.begin() + static_cast<std::ptrdiff_t>(radii_.size() / 2);
-    std::nth_element(radii_.begin(), mid, radii_.end());
-    r_est_ = *mid;
-    for (int v : b.vertices)
-      if (f_.interior_of[static_cast<std::size_t>(v)] == blend_id && 1 / std::abs(f_.kmax[static_cast<std::size_t>(v)]) == r_est_) {
-        seed_ = v;
-        break;
-      }
+    if (radius > 0) {
+      r_est_ = radius;
+    } else {
+      radii_.clear();
+      for (int v : b.vertices)
+        if (f_.interior_of[static_cast<std::size_t>(v)] == blend_id) radii_.push_back(1 / std::abs(f_.kmax[static_cast<std::size_t>(v)]));
+      if (radii_.empty()) return;
+      auto mid = radii_.begin() + static_cast<std::ptrdiff_t>(radii_.size() / 2);
+      std::nth_element(radii_.begin(), mid, radii_.end());
+      r_est_ = *mid;
+      for (int v : b.vertices)
+        if (f_.interior_of[static_cast<std::size_t>(v)] == blend_id && 1 / std::abs(f_.kmax[static_cast<std::size_t>(v)]) == r_est_) {
+          seed_ = v;
+          break;
+        }
+    }
+    if (b.faces.empty()) return;
     // CAD tessellations mix 50r slivers with short edges: a slab half as wide as the longest edge
     // swallows whole fillets, so there ribs start at half the median edge (at least r/4) and widen
     // only where a slab holds too few points (gather_adaptive). Regular meshes keep the
@@ -217,7 +248,6 @@ class SpineWalker {
     step_ = max_half_width_ <= 4 * short_half ? max_half_width_ : short_half;
     // Cells of a quarter radius (not under the step): a slab one step thick crosses few of them.
     cell_ = std::max(0.25 * r_est_, step_);
-    grid_.clear();
     for (int v : b.vertices) {
       const Vec3& p = f_.pos[static_cast<std::size_t>(v)];
       grid_.emplace_back(pack(cell(p[0]), cell(p[1]), cell(p[2])), v);
@@ -352,20 +382,48 @@ void summarise(Blend& b) {
 // anisotropic vertices stops a ring short of where the fillet meets its plane. Faces next to the
 // strip (not across a feature, in no other blend) join while all their vertices lie on the
 // nearest rib's fitted circle; returns whether any joined.
+// Whether p lies on the nearest rib's fitted circle (to 1e-3 of the radius plus three fit RMS, or
+// to `tol` when given).
+bool on_profile(const Blend& b, const Vec3& p, double tol = -1) {
+  double best = INFINITY, dev = INFINITY;
+  for (const BlendProfile& rib : b.spine) {
+    const Vec3 d = p - rib.centre;
+    const double along = std::abs(OpenMesh::dot(d, rib.tangent));
+    if (along >= best) continue;
+    best = along;
+    dev = std::abs((d - OpenMesh::dot(d, rib.tangent) * rib.tangent).norm() - std::abs(rib.radius));
+  }
+  return dev <= (tol >= 0 ? tol : 1e-3 * b.radius + 3 * b.fit_rms_max);
+}
+
+// A listed blend's faces with a vertex off its fitted profile by more than 0.5% of the radius
+// leave it (a neighbour's row that faced the line closely enough, which also inflates the fits'
+// residuals); returns whether any left. Its vertex list and interior marks
+// are taken anew.
+bool prune_off_profile(const Mesh& mesh, Field& f, std::vector<int>& face_blend, int id, Blend& b) {
+  if (b.spine.empty()) return false;
+  std::vector<int> kept;
+  for (int fi : b.faces) {
+    bool on = true;
+    for (auto v : mesh.fv_range(FaceHandle(fi))) on = on && on_profile(b, f.pos[static_cast<std::size_t>(v.idx())], 5e-3 * b.radius);
+    if (on) kept.push_back(fi);
+    else face_blend[static_cast<std::size_t>(fi)] = -1;
+  }
+  if (kept.size() == b.faces.size() || kept.empty()) return false;
+  b.faces = std::move(kept);
+  for (int v : b.vertices)
+    if (f.interior_of[static_cast<std::size_t>(v)] == id) f.interior_of[static_cast<std::size_t>(v)] = -1;
+  b.vertices.clear();
+  for (int fi : b.faces)
+    for (auto v : mesh.fv_range(FaceHandle(fi))) b.vertices.push_back(v.idx());
+  std::sort(b.vertices.begin(), b.vertices.end());
+  b.vertices.erase(std::unique(b.vertices.begin(), b.vertices.end()), b.vertices.end());
+  return true;
+}
+
 bool grow_rims(const Mesh& mesh, const Field& f, const OpenMesh::EPropHandleT<bool>& feature, std::vector<int>& face_blend,
                int id, Blend& b) {
   if (b.spine.empty()) return false;
-  auto on_profile = [&](const Vec3& p) {
-    double best = INFINITY, dev = INFINITY;
-    for (const BlendProfile& rib : b.spine) {
-      const Vec3 d = p - rib.centre;
-      const double along = std::abs(OpenMesh::dot(d, rib.tangent));
-      if (along >= best) continue;
-      best = along;
-      dev = std::abs((d - OpenMesh::dot(d, rib.tangent) * rib.tangent).norm() - std::abs(rib.radius));
-    }
-    return dev <= 1e-3 * b.radius + 3 * b.fit_rms_max;
-  };
   bool grew = false;
   const std::size_t n = b.faces.size();
   for (std::size_t i = 0; i < n; ++i)
@@ -373,13 +431,77 @@ bool grow_rims(const Mesh& mesh, const Field& f, const OpenMesh::EPropHandleT<bo
       const FaceHandle o = mesh.opposite_face_handle(hh);
       if (!o.is_valid() || mesh.property(feature, mesh.edge_handle(hh)) || face_blend[static_cast<std::size_t>(o.idx())] >= 0) continue;  // free or in a dropped strip (-2)
       bool ok = true;
-      for (auto v : mesh.fv_range(o)) ok = ok && on_profile(f.pos[static_cast<std::size_t>(v.idx())]);
+      for (auto v : mesh.fv_range(o)) ok = ok && on_profile(b, f.pos[static_cast<std::size_t>(v.idx())]);
       if (!ok) continue;
       face_blend[static_cast<std::size_t>(o.idx())] = id;
       b.faces.push_back(o.idx());
       grew = true;
     }
   return grew;
+}
+
+// A listed blend's faces: every vertex within 25% of the radius from the line, off it nearly
+// at right angles (within the line's span), its normal along the radial direction (within 10°);
+// connected across non-feature edges; the largest such patch.
+std::vector<int> manual_faces(const Mesh& mesh, const Field& f, const OpenMesh::EPropHandleT<bool>& feature, const ManualSpine& m) {
+  const auto& P = m.points;
+  const double r = m.radius;
+  Vec3 lo = P[0], hi = P[0];
+  for (const Vec3& p : P) lo.minimize(p), hi.maximize(p);
+  lo -= Vec3(1.5 * r, 1.5 * r, 1.5 * r);
+  hi += Vec3(1.5 * r, 1.5 * r, 1.5 * r);
+  const std::size_t nv = f.pos.size();
+  // Tight on the normal, loose on the distance (the user's radius is a round figure): a point on
+  // a neighbouring plane a step off the rim is at nearly the radius but faces away from the line.
+  // The rims' own vertices (normals averaged with the neighbours) come back by grow_rims.
+  const double min_cos = std::cos(std::numbers::pi / 18);
+  std::vector<std::uint8_t> ok(nv, 0);
+  parallel_for_each_index(nv, [&](std::size_t i) {
+    const Vec3& x = f.pos[i];
+    for (int k = 0; k < 3; ++k)
+      if (x[k] < lo[k] || x[k] > hi[k]) return;
+    double best = INFINITY;
+    Vec3 q(0, 0, 0), t(0, 0, 0);
+    for (std::size_t j = 0; j + 1 < P.size(); ++j) {
+      const Vec3 e = P[j + 1] - P[j];
+      const double w_line = OpenMesh::dot(x - P[j], e) / e.sqrnorm();
+      // Past the line's own ends is no part of it (a corner or the next fillet there).
+      if ((j == 0 && w_line < 0) || (j + 2 == P.size() && w_line > 1)) continue;
+      const double w = std::clamp(w_line, 0.0, 1.0);
+      const Vec3 y = P[j] + w * e;
+      const double d = (x - y).norm();
+      if (d < best) best = d, q = y, t = e.normalized();
+    }
+    if (!(best > 0) || std::abs(best - r) > 0.25 * r) return;
+    const Vec3 u = (x - q) / best;
+    ok[i] = std::abs(OpenMesh::dot(u, t)) <= 0.3 && std::abs(OpenMesh::dot(f.nrm[i], u)) >= min_cos;
+  });
+  std::vector<std::uint8_t> in(mesh.n_faces(), 0);
+  for (auto fh : mesh.faces()) {
+    bool all = true;
+    for (auto v : mesh.fv_range(fh)) all = all && ok[static_cast<std::size_t>(v.idx())];
+    in[static_cast<std::size_t>(fh.idx())] = all;
+  }
+  std::vector<int> best, comp, stack;
+  for (std::size_t s0 = 0; s0 < in.size(); ++s0) {
+    if (in[s0] != 1) continue;
+    comp.clear();
+    stack.assign(1, static_cast<int>(s0));
+    in[s0] = 2;
+    while (!stack.empty()) {
+      const int fi = stack.back();
+      stack.pop_back();
+      comp.push_back(fi);
+      for (auto hh : mesh.fh_range(FaceHandle(fi))) {
+        const FaceHandle o = mesh.opposite_face_handle(hh);
+        if (!o.is_valid() || mesh.property(feature, mesh.edge_handle(hh)) || in[static_cast<std::size_t>(o.idx())] != 1) continue;
+        in[static_cast<std::size_t>(o.idx())] = 2;
+        stack.push_back(o.idx());
+      }
+    }
+    if (comp.size() > best.size()) best = comp;
+  }
+  return best;
 }
 
 }  // namespace
@@ -413,7 +535,8 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
   return detect_blends(mesh, params, angle_weighted_normals(mesh));
 }
 
-std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params, std::vector<Vec3> normals) {
+std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params, std::vector<Vec3> normals,
+                                 const std::vector<ManualSpine>& manual) {
   const FeatureHandles h = find_feature_properties(mesh);
   std::string missing;
   if (!h.edge_feature.is_valid()) missing += " e:feature";
@@ -507,13 +630,53 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
         if (vmark[static_cast<std::size_t>(v.idx())] != id) vmark[static_cast<std::size_t>(v.idx())] = id, b.vertices.push_back(v.idx());
     blends.push_back(std::move(b));
   }
+  // Listed blends take their faces; the detected strips they overlap give way whole.
+  if (!manual.empty()) {
+    std::vector<std::uint8_t> gives_way(blends.size(), 0);
+    std::vector<Blend> listed(manual.size());
+    for (std::size_t mi = 0; mi < manual.size(); ++mi) {
+      listed[mi].manual = static_cast<int>(mi);
+      listed[mi].faces = manual_faces(mesh, f, h.edge_feature, manual[mi]);
+      for (int fi : listed[mi].faces)
+        if (const int o = face_blend[static_cast<std::size_t>(fi)]; o >= 0) gives_way[static_cast<std::size_t>(o)] = 1;
+    }
+    std::vector<Blend> kept;
+    for (std::size_t bi = 0; bi < blends.size(); ++bi)
+      if (!gives_way[bi]) kept.push_back(std::move(blends[bi]));
+    for (Blend& b : listed) kept.push_back(std::move(b));
+    blends = std::move(kept);
+    std::replace_if(face_blend.begin(), face_blend.end(), [](int v) { return v >= 0; }, -1);
+    std::fill(vmark.begin(), vmark.end(), -1);
+    for (std::size_t bi = 0; bi < blends.size(); ++bi) {
+      Blend& b = blends[bi];
+      const int id = static_cast<int>(bi);
+      std::vector<int> own;  // a face two listed blends claim stays with the first
+      for (int fi : b.faces)
+        if (face_blend[static_cast<std::size_t>(fi)] < 0) face_blend[static_cast<std::size_t>(fi)] = id, own.push_back(fi);
+      b.faces = std::move(own);
+      b.vertices.clear();
+      for (int fi : b.faces)
+        for (auto v : mesh.fv_range(FaceHandle(fi)))
+          if (vmark[static_cast<std::size_t>(v.idx())] != id) vmark[static_cast<std::size_t>(v.idx())] = id, b.vertices.push_back(v.idx());
+    }
+  }
   SpineWalker walker(f);
   for (std::size_t bi = 0; bi < blends.size(); ++bi) {
     Blend& b = blends[bi];
     const int id = static_cast<int>(bi);
+    if (b.faces.empty()) continue;
+    // A listed blend's first selection is loose (the user's radius is approximate): faces off the
+    // profile its ribs fit leave, and the ribs are fitted again.
+    for (int prune = 0; b.manual >= 0 && prune < 3; ++prune) {
+      mark_interior(mesh, cls, face_blend, id, f, b);
+      walker.walk_along(id, b, manual[static_cast<std::size_t>(b.manual)]);
+      summarise(b);
+      if (!prune_off_profile(mesh, f, face_blend, id, b)) break;
+    }
     for (int pass = 0; pass < 12; ++pass) {
       mark_interior(mesh, cls, face_blend, id, f, b);
-      walker.walk(id, b);
+      if (b.manual >= 0) walker.walk_along(id, b, manual[static_cast<std::size_t>(b.manual)]);
+      else walker.walk(id, b);
       summarise(b);
       if (pass == 11 || !grow_rims(mesh, f, h.edge_feature, face_blend, id, b)) break;
       for (int fi : b.faces)
@@ -524,7 +687,9 @@ std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& para
   }
   // A strip on which no rib fits a circle (a row of CAD slivers along a rim, a few faces where
   // fillets meet) is not a blend.
-  blends.erase(std::remove_if(blends.begin(), blends.end(), [](const Blend& b) { return b.spine.empty(); }), blends.end());
+  // Listed blends stay (the stage reports what was not found).
+  blends.erase(std::remove_if(blends.begin(), blends.end(), [](const Blend& b) { return b.spine.empty() && b.manual < 0; }),
+               blends.end());
   return blends;
 }
 

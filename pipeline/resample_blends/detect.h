@@ -42,7 +42,14 @@ struct BlendProfile {
   std::size_t points = 0;      // rib points used by the fit
 };
 
+// A blend the job lists: the rolling ball's centre line (first == last: closed) and its radius.
+struct ManualSpine {
+  std::vector<Vec3> points;
+  double radius = 0;
+};
+
 struct Blend {
+  int manual = -1;             // index of the ManualSpine it came from, -1 when detected
   std::vector<int> faces;      // face indices
   std::vector<int> vertices;   // vertex indices (all vertices of the faces)
   // The strip's boundary as closed vertex loops, split into rims (boundary runs along the spine,
@@ -63,7 +70,10 @@ struct Blend {
 // Error(InvalidInput, "resample_blends", ...) naming what is missing. The mesh is not changed.
 std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params = {});
 // The same with the mesh's angle-weighted vertex normals (fit.h) already computed.
-std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params, std::vector<Vec3> normals);
+// `manual`: listed blends, appended after the detected ones (which give way where they overlap);
+// each is returned, with no faces or no spine when none are found around its line.
+std::vector<Blend> detect_blends(const Mesh& mesh, const BlendDetectParams& params, std::vector<Vec3> normals,
+                                 const std::vector<ManualSpine>& manual = {});
 
 // The boundary of a face set as closed vertex loops, each in its faces' orientation (edges to a
 // face outside `inside` or to no face).

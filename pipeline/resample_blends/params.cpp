@@ -2,6 +2,9 @@
 // parameter's JSON name, unit, range and doc.
 #include "pipeline/resample_blends.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace meshprep {
 
 const ParamTable<ResampleBlendsParams>& resample_blends_param_table() {
@@ -43,6 +46,23 @@ const ParamTable<ResampleBlendsParams>& resample_blends_param_table() {
     return p;
   }();
   return t;
+}
+
+std::pair<std::string, std::string> ManualFishbone::violation() const {
+  if (spine.size() < 2) return {"spine", "needs at least 2 points"};
+  for (std::size_t i = 0; i < spine.size(); ++i) {
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(spine[i][k])) return {"spine/" + std::to_string(i), "must be finite"};
+    if (i > 0 && spine[i] == spine[i - 1]) return {"spine/" + std::to_string(i), "repeats the point before it"};
+  }
+  if (!(radius > 0) || !std::isfinite(radius)) return {"radius", "must be > 0"};
+  if (!profile.empty()) {
+    const auto* field = resample_blends_param_table().find("profile");
+    if (std::find(field->choices.begin(), field->choices.end(), profile) == field->choices.end())
+      return {"profile", "must be one of 'keep', 'sharp', 'chamfer', 'radius'"};
+  }
+  if (!(profile_radius >= 0) || !std::isfinite(profile_radius)) return {"profile_radius", "must be >= 0"};
+  return {};
 }
 
 }  // namespace meshprep

@@ -206,8 +206,8 @@ std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& 
         for (const FaceHandle f : {FaceHandle(mesh.face_handle(h)), FaceHandle(mesh.opposite_face_handle(h))})
           if (f.is_valid() && mesh.property(owner, f) < 0) seeds.push_back(f);
       }
-  for (const FaceHandle f0 : seeds) {
-    if (seen[static_cast<std::size_t>(f0.idx())] || on_a_plane(f0)) continue;
+  for (const FaceHandle f0 : seeds) {  // faces added by a replacement are past seen's end
+    if (seen[static_cast<std::size_t>(f0.idx())] || mesh.status(f0).deleted() || on_a_plane(f0)) continue;
     // The patch of curved faces outside the fishbones reachable from f0 across smooth edges.
     comp.clear();
     border.clear();
@@ -220,7 +220,7 @@ std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& 
       comp.push_back(f);
       for (auto h : mesh.fh_range(f)) {
         const FaceHandle o = mesh.opposite_face_handle(h);
-        const bool crosses = o.is_valid() && mesh.property(owner, o) < 0 &&
+        const bool crosses = o.is_valid() && static_cast<std::size_t>(o.idx()) < seen.size() && mesh.property(owner, o) < 0 &&
                              !(fh.edge_feature.is_valid() && mesh.property(fh.edge_feature, mesh.edge_handle(h))) && !on_a_plane(o);
         if (!crosses) {
           border.push_back(h);

@@ -232,6 +232,13 @@ void sync_positions(const Mesh& mesh, std::vector<Vec3>& pos, std::vector<Vec3>&
 
 ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& params, Context& ctx) {
   check_params(resample_blends_param_table(), params, "resample_blends");
+  std::vector<blends::ManualSpine> manual;
+  for (std::size_t i = 0; i < params.fishbones.size(); ++i) {
+    const ManualFishbone& fb = params.fishbones[i];
+    if (const auto [field, why] = fb.violation(); !field.empty())
+      throw Error(ExitCode::InvalidJob, "resample_blends.fishbones/" + std::to_string(i) + "/" + field, why);
+    manual.push_back({fb.spine, fb.radius});
+  }
   ctx.check_cancel();
   Timer timer;
   ResampleBlendsResult r;
@@ -245,7 +252,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
   dp.split_radius_rel = params.split_radius_rel;
   dp.split_angle_deg = params.split_angle_deg;
   std::vector<Vec3> nrm = blends::angle_weighted_normals(mesh);
-  std::vector<Blend> found = blends::detect_blends(mesh, dp, nrm);  // throws without features + curvature
+  std::vector<Blend> found = blends::detect_blends(mesh, dp, nrm, manual);  // throws without features + curvature
   FeatureHandles fh = feature_properties(mesh);
   r.detect_time_s = timer.lap_s();
   r.blends_detected = found.size();
@@ -260,13 +267,17 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
   const blends::FishboneParams fp{r.size, params.max_normal_jump_deg / kDeg, params.max_aspect_ratio, {}};
   const blends::ProfileTarget target{blends::profile_mode(params.profile), params.profile_radius};
 
+  // Every blend's faces marked before any absorbs notches (a notch is a face of no blend).
   std::vector<Work> works(found.size());
   for (std::size_t i = 0; i < found.size(); ++i) {
+    works[i].blend = std::move(found[i]);
+    for (int f : works[i].blend.faces) mesh.property(work, FaceHandle(f)) = static_cast<int>(i);
+  }
+  for (std::size_t i = 0; i < works.size(); ++i) {
     Work& w = works[i];
-    w.blend = std::move(found[i]);
-    for (int f : w.blend.faces) mesh.property(work, FaceHandle(f)) = static_cast<int>(i);
     absorb_notches(mesh, w.blend, work, static_cast<int>(i), fh);
     BlendReport rep;
+    rep.fishbone = w.blend.manual;
     rep.faces_in = rep.faces_out = w.blend.faces.size();
     rep.radius = w.blend.radius;
     rep.radius_min = w.blend.radius_min;
@@ -277,17 +288,28 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     w.frame = blends::frame_blend(w.blend, spine, pos);
     rep.kind = blends::kind_name(w.frame.kind);
     rep.length = w.blend.spine.empty() ? 0 : spine.length();
-    if (!w.frame.failure.empty()) rep.skipped_because = w.frame.failure;
-    else if (w.blend.radius < params.min_radius) rep.skipped_because = "radius under min_radius";
+    if (w.blend.manual >= 0 && w.blend.faces.empty()) rep.skipped_because = "no faces at its radius around its spine (a listed fishbone)";
+    else if (!w.frame.failure.empty()) rep.skipped_because = w.frame.failure;
+    else if (w.blend.manual < 0 && w.blend.radius < params.min_radius) rep.skipped_because = "radius under min_radius";
     else {
       blends::trim_rim_jogs(w.blend, spine, w.frame, pos, 0.25 * fp.max_jump_rad);
       // Profile replacement: fillets (open profiles) whose radius passes the filter.
+      // A listed fishbone's own profile wins, and the radius filter is for detected blends.
       const bool fillet = w.frame.kind == BlendFrame::Kind::Fillet || w.frame.kind == BlendFrame::Kind::ClosedFillet;
-      w.replace = target.mode != blends::ProfileMode::Keep && fillet && w.blend.radius >= params.replace_min_radius &&
-                  (params.replace_max_radius == 0 || w.blend.radius <= params.replace_max_radius);
+      blends::ProfileTarget own = target;
+      bool chosen = w.blend.radius >= params.replace_min_radius &&
+                    (params.replace_max_radius == 0 || w.blend.radius <= params.replace_max_radius);
+      if (w.blend.manual >= 0) {
+        const ManualFishbone& fb = params.fishbones[static_cast<std::size_t>(w.blend.manual)];
+        if (!fb.profile.empty()) own.mode = blends::profile_mode(fb.profile);
+        if (fb.profile_radius > 0) own.radius = fb.profile_radius;
+        chosen = true;
+      }
+      if (own.mode == blends::ProfileMode::Radius && !(own.radius > 0)) own.mode = blends::ProfileMode::Keep;
+      w.replace = own.mode != blends::ProfileMode::Keep && fillet && chosen;
       blends::FishboneParams fpb = fp;
       if (w.replace) {
-        fpb.target = target;
+        fpb.target = own;
         set_rim_normals(mesh, w.frame, work, static_cast<int>(i));
       }
       blends::plan_fishbone(w.blend, spine, w.frame, pos, fpb, w.patch);
@@ -417,7 +439,9 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
       rb.ends = &w.ends;
       for (const auto& c : w.patch.creases) rb.creases.push_back({handle(c[0]), handle(c[1])});
       blends::mark_new_features(mesh, rb, fh, next_line);
-      rep.profile = params.profile;
+      rep.profile = w.blend.manual >= 0 && !params.fishbones[static_cast<std::size_t>(w.blend.manual)].profile.empty()
+                        ? params.fishbones[static_cast<std::size_t>(w.blend.manual)].profile
+                        : params.profile;
       ++r.profiles_replaced;
     }
     rep.resampled = true;
