@@ -96,6 +96,32 @@ TEST(Example, BundledFilletedBlockChainResamplesEveryFillet) {
   EXPECT_TRUE(sc.no_illegal) << sc.log;
 }
 
+// Profile replacement through the CLI: the bundled block with "profile": "sharp" becomes the
+// sharp 40 x 30 x 12 block (its volume exactly), closed, manifold, no self-intersection, every
+// fillet and corner replaced, and surfaceCheck accepts it.
+TEST(Example, BundledFilletedBlockSharpensToTheBox) {
+  TempDir dir("example_sharp");
+  json job = json::parse(read_text(kRepo / "examples/filleted_block.json"));
+  job["input"]["path"] = (kRepo / "examples/filleted_block.stl").string();
+  job["stages"] = json::array({{{"type", "clean"}}, {{"type", "features"}}, {{"type", "resample_blends"}, {"size", 1.0}, {"profile", "sharp"}}});
+  job["output"] = {{"mesh", "sharp.stl"}, {"format", "stl_ascii"}, {"report", "report.json"}};
+  write_text(dir / "job.json", job.dump());
+  const JobRun run = run_job_file(MESHPREP_BINARY, dir / "job.json", dir / "report.json", dir / "sharp.stl");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
+  const json& t = run.report["topology"];
+  EXPECT_EQ(t["closed"], true);
+  EXPECT_EQ(t["manifold"], true);
+  EXPECT_EQ(t["self_intersecting_pairs"], 0);
+  EXPECT_NEAR(t["volume"].get<double>(), 40.0 * 30.0 * 12.0, 1e-6 * 40 * 30 * 12);
+  const json& blends = run.report["stages"][2]["details"];
+  EXPECT_EQ(blends["profiles_replaced"], 12);
+  EXPECT_EQ(blends["vertex_blends_replaced"], 8);
+  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
+  const FoamVerdict sc = foam_surface_check(run.mesh);
+  EXPECT_TRUE(sc.closed) << sc.log;
+  EXPECT_TRUE(sc.no_illegal) << sc.log;
+}
+
 // The issue-15 chain on real filleted parts: clean -> features -> resample_blends -> remesh gives
 // a closed, manifold mesh surfaceCheck accepts, with at least one blend resampled.
 class BlendChain : public ::testing::TestWithParam<const char*> {};
