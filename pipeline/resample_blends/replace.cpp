@@ -164,7 +164,7 @@ void mark_new_features(Mesh& mesh, ReplacedBlend& b, const FeatureHandles& fh, i
 }
 
 std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& blends, const OpenMesh::FPropHandleT<int>& owner,
-                                  const FeatureHandles& fh, int& next_line) {
+                                  const FeatureHandles& fh, int& next_line, const OpenMesh::VPropHandleT<int>& touch) {
   // End chain edges of the replaced fillets: key -> (blend, end).
   std::unordered_map<std::uint64_t, std::pair<int, int>> end_edge;
   for (std::size_t i = 0; i < blends.size(); ++i)
@@ -290,7 +290,10 @@ std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& 
             old.emplace_back(v, mesh.point(v));
       std::vector<Vec3> before;
       for (FaceHandle f : comp) before.push_back(mesh.calc_face_normal(f));
-      for (auto& [v, x] : old) mesh.set_point(v, central_projection(centre, x, planes, target.radius));
+      for (auto& [v, x] : old) {
+        mesh.set_point(v, central_projection(centre, x, planes, target.radius));
+        mesh.property(touch, v) = blends[static_cast<std::size_t>(ends_seen[0].first)].report;
+      }
       bool folds = false;
       for (std::size_t k = 0; k < comp.size() && !folds; ++k) folds = OpenMesh::dot(mesh.calc_face_normal(comp[k]), before[k]) <= 0;
       if (folds) {
@@ -359,6 +362,7 @@ std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& 
     for (FaceHandle f : comp) mesh.delete_face(f, false);
     for (VertexHandle v : inner) mesh.delete_vertex(v, false);
     const VertexHandle a = target.mode == ProfileMode::Sharp ? mesh.add_vertex(apex) : VertexHandle();
+    if (a.is_valid()) mesh.property(touch, a) = blends[static_cast<std::size_t>(ends_seen[0].first)].report;
     auto handle = [&](int k) { return k < 0 ? a : loop[static_cast<std::size_t>(k)]; };
     for (const auto& t : tris) {
       const FaceHandle f = mesh.add_face(handle(t[0]), handle(t[1]), handle(t[2]));

@@ -42,6 +42,7 @@ struct ReplacedBlend {
   const ReplacedEnds* ends = nullptr;
   std::vector<std::array<VertexHandle, 2>> creases;  // Sharp: the new feature line's edges
   int line = -1;                                      // Sharp: its e:feature_line id (mark_new_features)
+  int report = -1;                                    // the stage's index of the blend
 };
 
 // e:feature, e:feature_line and v:class of the new feature lines: Sharp the crease, Chamfer both
@@ -50,8 +51,9 @@ void mark_new_features(Mesh& mesh, ReplacedBlend& b, const FeatureHandles& fh, i
 
 // Replaces every patch of faces outside the fishbones (owner < 0) that only the replaced
 // fillets' end chains enclose. Returns the number replaced.
+// Vertices of a replaced vertex blend get the first adjacent blend's `report` in `touch`.
 std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& blends, const OpenMesh::FPropHandleT<int>& owner,
-                                  const FeatureHandles& fh, int& next_line);
+                                  const FeatureHandles& fh, int& next_line, const OpenMesh::VPropHandleT<int>& touch);
 
 // The next free feature line id (1 + the largest e:feature_line).
 int next_feature_line(const Mesh& mesh, const FeatureHandles& fh);

@@ -6,7 +6,9 @@
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
+#include "pipeline/core/mesh_build.h"
 #include "pipeline/core/timer.h"
+#include "pipeline/core/triangle_bvh.h"
 #include "pipeline/features.h"
 #include "pipeline/resample_blends/detect.h"
 #include "pipeline/resample_blends/fishbone.h"
@@ -228,18 +230,13 @@ void sync_positions(const Mesh& mesh, std::vector<Vec3>& pos, std::vector<Vec3>&
   }
 }
 
-}  // namespace
 
-ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& params, Context& ctx) {
-  check_params(resample_blends_param_table(), params, "resample_blends");
+// One pass of the stage; blends marked in `excluded` (by detection order) are kept as they are.
+// Every vertex a resampled blend's patch or vertex blends use gets that blend's index in `touch`.
+ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& params, Context& ctx, const std::vector<std::uint8_t>& excluded,
+                                   const OpenMesh::VPropHandleT<int>& touch) {
   std::vector<blends::ManualSpine> manual;
-  for (std::size_t i = 0; i < params.fishbones.size(); ++i) {
-    const ManualFishbone& fb = params.fishbones[i];
-    if (const auto [field, why] = fb.violation(); !field.empty())
-      throw Error(ExitCode::InvalidJob, "resample_blends.fishbones/" + std::to_string(i) + "/" + field, why);
-    manual.push_back({fb.spine, fb.radius});
-  }
-  ctx.check_cancel();
+  for (const ManualFishbone& fb : params.fishbones) manual.push_back({fb.spine, fb.radius});
   Timer timer;
   ResampleBlendsResult r;
   r.faces_in = mesh.n_faces();
@@ -288,7 +285,8 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     w.frame = blends::frame_blend(w.blend, spine, pos);
     rep.kind = blends::kind_name(w.frame.kind);
     rep.length = w.blend.spine.empty() ? 0 : spine.length();
-    if (w.blend.manual >= 0 && w.blend.faces.empty()) rep.skipped_because = "no faces at its radius around its spine (a listed fishbone)";
+    if (i < excluded.size() && excluded[i]) rep.skipped_because = "its fishbone would make the surface self-intersect";
+    else if (w.blend.manual >= 0 && w.blend.faces.empty()) rep.skipped_because = "no faces at its radius around its spine (a listed fishbone)";
     else if (!w.frame.failure.empty()) rep.skipped_because = w.frame.failure;
     else if (w.blend.manual < 0 && w.blend.radius < params.min_radius) rep.skipped_because = "radius under min_radius";
     else {
@@ -426,6 +424,8 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     for (FaceHandle f : added_faces) mesh.property(work, f) = -1;
     added_faces.clear();
     for (VertexHandle v : added) mesh.property(fh.vertex_class, v) = static_cast<std::uint8_t>(VertexClass::Smooth);
+    for (const auto& t : w.patch.tris)
+      for (int id : t) mesh.property(touch, handle(id)) = static_cast<int>(w.report);
     if (w.replace) {
       blends::ReplacedBlend& rb = replaced.emplace_back();
       rb.target = w.patch.target;
@@ -437,6 +437,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
       rb.end_crease[0] = w.frame.end_crease[0];
       rb.end_crease[1] = w.frame.end_crease[1];
       rb.ends = &w.ends;
+      rb.report = static_cast<int>(w.report);
       for (const auto& c : w.patch.creases) rb.creases.push_back({handle(c[0]), handle(c[1])});
       blends::mark_new_features(mesh, rb, fh, next_line);
       rep.profile = w.blend.manual >= 0 && !params.fishbones[static_cast<std::size_t>(w.blend.manual)].profile.empty()
@@ -454,7 +455,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     report_of_mark[static_cast<std::size_t>(mark - 1)] = static_cast<int>(w.report);
     ++r.blends_resampled;
   }
-  r.vertex_blends_replaced = blends::replace_vertex_blends(mesh, replaced, owner, fh, next_line);
+  r.vertex_blends_replaced = blends::replace_vertex_blends(mesh, replaced, owner, fh, next_line, touch);
   mesh.remove_property(owner);
   mesh.remove_property(work);
   if (fh.kmin.is_valid()) mesh.remove_property(fh.kmin);
@@ -477,6 +478,59 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
   r.resample_time_s = timer.lap_s();
   r.time_s = timer.elapsed_s();
   return r;
+}
+
+std::size_t crossing_pairs(const Mesh& mesh, std::size_t max_examples, SelfIntersections* out = nullptr) {
+  const TriangleSoup soup = to_soup(mesh);
+  SelfIntersections si = find_self_intersections(soup.positions, soup.triangles, max_examples);
+  const std::size_t pairs = si.pairs;
+  if (out) *out = std::move(si);
+  return pairs;
+}
+
+}  // namespace
+
+ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& params, Context& ctx) {
+  check_params(resample_blends_param_table(), params, "resample_blends");
+  for (std::size_t i = 0; i < params.fishbones.size(); ++i)
+    if (const auto [field, why] = params.fishbones[i].violation(); !field.empty())
+      throw Error(ExitCode::InvalidJob, "resample_blends.fishbones/" + std::to_string(i) + "/" + field, why);
+  ctx.check_cancel();
+  Timer timer;
+  // No self-intersection introduced: the output's crossing face pairs are counted against the
+  // input's; blends whose patches or vertex blends take part in a new one are kept as they were
+  // and the stage runs again from the input (at most twice more).
+  const Mesh input = params.check_self_intersections ? mesh : Mesh();
+  const std::size_t before = params.check_self_intersections ? crossing_pairs(input, 0) : 0;
+  std::vector<std::uint8_t> excluded;
+  for (int attempt = 0;; ++attempt) {
+    OpenMesh::VPropHandleT<int> touch;
+    mesh.add_property(touch);
+    for (auto v : mesh.vertices()) mesh.property(touch, v) = -1;
+    ResampleBlendsResult r = resample_once(mesh, params, ctx, excluded, touch);
+    r.attempts = static_cast<std::size_t>(attempt + 1);
+    bool again = false;
+    if (params.check_self_intersections) {
+      SelfIntersections si;
+      r.self_intersections_in = before;
+      r.self_intersections_out = crossing_pairs(mesh, std::size_t{1} << 20, &si);
+      if (r.self_intersections_out > before && attempt < 2) {
+        excluded.resize(r.blends.size(), 0);
+        for (const auto& [f0, f1] : si.examples)
+          for (const std::uint32_t f : {f0, f1})
+            for (auto v : mesh.fv_range(FaceHandle(static_cast<int>(f))))
+              if (const int t = mesh.property(touch, v); t >= 0 && !excluded[static_cast<std::size_t>(t)])
+                excluded[static_cast<std::size_t>(t)] = 1, again = true;
+      }
+    }
+    mesh.remove_property(touch);
+    if (!again) {
+      r.time_s = timer.elapsed_s();
+      return r;
+    }
+    mesh = input;
+    ctx.check_cancel();
+  }
 }
 
 BlendJumpFigure blend_jump_figure(const Mesh& mesh, double tolerance_deg) {
