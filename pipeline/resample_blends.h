@@ -141,7 +141,7 @@ struct ResampleBlendsResult {
   std::size_t blends_detected = 0, blends_resampled = 0, blends_skipped = 0;
   std::size_t rim_splits = 0;
   std::size_t profiles_replaced = 0, vertex_blends_replaced = 0;
-  std::size_t self_intersections_in = 0, self_intersections_out = 0, attempts = 1;
+  std::size_t crossings_made = 0, attempts = 1;
   double size = 0;
   double two_spike_share = 0;  // over the interior edges of all resampled blends
   double detect_time_s = 0, resample_time_s = 0, time_s = 0;
@@ -159,8 +159,7 @@ struct ResampleBlendsResult {
     v("rim_splits", rim_splits, "", "rim edges split so the rim spacing follows the ribs");
     v("profiles_replaced", profiles_replaced, "", "resampled blends that got the new profile (profile != keep)");
     v("vertex_blends_replaced", vertex_blends_replaced, "", "vertex blends (patches enclosed by replaced fillets' ends) replaced with them");
-    v("self_intersections_in", self_intersections_in, "", "crossing face pairs of the input (check_self_intersections)");
-    v("self_intersections_out", self_intersections_out, "", "crossing face pairs of the output (check_self_intersections)");
+    v("crossings_made", crossings_made, "", "crossing face pairs of the output with a face the stage made or moved (check_self_intersections; crossings the input had there count too)");
     v("attempts", attempts, "", "passes of the stage: blends that made new crossings are kept and the stage runs again (at most 3)");
     v("size", size, "input units", "the size used (size, else size_rel x bbox diagonal)");
     v("two_spike_share", two_spike_share, "", "share of the resampled blends' interior edges within 0.25° of 0 or of their profile step");

@@ -269,7 +269,8 @@ bool triangles_cross(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q,
 }
 
 SelfIntersections find_self_intersections(const std::vector<double>& positions,
-                                          const std::vector<std::uint32_t>& triangles, std::size_t max_examples) {
+                                          const std::vector<std::uint32_t>& triangles, std::size_t max_examples,
+                                          const std::vector<std::uint8_t>* only) {
   const TriangleBvh bvh(positions, triangles);
   const std::size_t nf = bvh.face_count();
   auto corners = [&](std::uint32_t f) {
@@ -299,6 +300,7 @@ SelfIntersections find_self_intersections(const std::vector<double>& positions,
       [&](std::size_t begin, std::size_t end) {
         SelfIntersections local;
         for (std::size_t i = begin; i < end; ++i) {
+          if (only && !(*only)[i]) continue;
           const auto fi = static_cast<std::uint32_t>(i);
           const std::array<Vec3, 3> p = corners(fi);
           double longest = std::max({(p[1] - p[0]).norm(), (p[2] - p[1]).norm(), (p[0] - p[2]).norm()});
@@ -307,7 +309,8 @@ SelfIntersections find_self_intersections(const std::vector<double>& positions,
           box.lo -= Vec3(eps, eps, eps);
           box.hi += Vec3(eps, eps, eps);
           bvh.for_each_overlap(box, [&](std::uint32_t fj) {
-            if (fj <= fi) return;
+            // Each pair once: from its smaller face, or from its only marked face.
+            if (fj == fi || (fj < fi && (!only || (*only)[fj]))) return;
             if (pair_intersects(p, indices(fi), normals[fi], corners(fj), indices(fj), normals[fj], eps)) {
               ++local.pairs;
               if (local.examples.size() < max_examples) local.examples.emplace_back(fi, fj);

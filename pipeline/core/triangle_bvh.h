@@ -80,9 +80,10 @@ struct SelfIntersections {
 // All pairs of faces that intersect other than along their shared edge / vertex. Faces sharing
 // an edge count only when they fold onto each other (coplanar, opposite vertices on the same
 // side); faces sharing one vertex count when the edge opposite it in one crosses the other, or
-// they overlap coplanar-ly. Runs in parallel over faces.
+// they overlap coplanar-ly. Runs in parallel over faces. `only`: just the pairs with at least
+// one marked face (one flag per face).
 SelfIntersections find_self_intersections(const std::vector<double>& positions,
                                           const std::vector<std::uint32_t>& triangles,
-                                          std::size_t max_examples = 16);
+                                          std::size_t max_examples = 16, const std::vector<std::uint8_t>* only = nullptr);
 
 }  // namespace meshprep

@@ -480,9 +480,11 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
   return r;
 }
 
-std::size_t crossing_pairs(const Mesh& mesh, std::size_t max_examples, SelfIntersections* out = nullptr) {
+// Crossing face pairs of the mesh (only: those with a marked face, by face index).
+std::size_t crossing_pairs(const Mesh& mesh, std::size_t max_examples, SelfIntersections* out = nullptr,
+                           const std::vector<std::uint8_t>* only = nullptr) {
   const TriangleSoup soup = to_soup(mesh);
-  SelfIntersections si = find_self_intersections(soup.positions, soup.triangles, max_examples);
+  SelfIntersections si = find_self_intersections(soup.positions, soup.triangles, max_examples, only);
   const std::size_t pairs = si.pairs;
   if (out) *out = std::move(si);
   return pairs;
@@ -497,11 +499,13 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
       throw Error(ExitCode::InvalidJob, "resample_blends.fishbones/" + std::to_string(i) + "/" + field, why);
   ctx.check_cancel();
   Timer timer;
-  // No self-intersection introduced: the output's crossing face pairs are counted against the
-  // input's; blends whose patches or vertex blends take part in a new one are kept as they were
-  // and the stage runs again from the input (at most twice more).
+  // No self-intersection introduced: when faces the stage made cross the mesh, the output's
+  // crossing face pairs are counted against the input's; blends whose patches or vertex blends
+  // take part in a new one are kept as they were and the stage runs again from the input (at
+  // most twice more). Usually no new face crosses and the input is never counted.
   const Mesh input = params.check_self_intersections ? mesh : Mesh();
-  const std::size_t before = params.check_self_intersections ? crossing_pairs(input, 0) : 0;
+  std::size_t before = 0;
+  bool before_known = false;
   std::vector<std::uint8_t> excluded;
   for (int attempt = 0;; ++attempt) {
     OpenMesh::VPropHandleT<int> touch;
@@ -511,10 +515,14 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     r.attempts = static_cast<std::size_t>(attempt + 1);
     bool again = false;
     if (params.check_self_intersections) {
+      std::vector<std::uint8_t> changed(mesh.n_faces(), 0);  // faces with a vertex the stage made or moved
+      for (auto f : mesh.faces())
+        for (auto v : mesh.fv_range(f)) changed[static_cast<std::size_t>(f.idx())] |= mesh.property(touch, v) >= 0;
       SelfIntersections si;
-      r.self_intersections_in = before;
-      r.self_intersections_out = crossing_pairs(mesh, std::size_t{1} << 20, &si);
-      if (r.self_intersections_out > before && attempt < 2) {
+      r.crossings_made = crossing_pairs(mesh, 0, nullptr, &changed);
+      const bool crossing = r.crossings_made > 0;
+      if (crossing && !before_known) before = crossing_pairs(input, 0), before_known = true;
+      if (crossing && crossing_pairs(mesh, std::size_t{1} << 20, &si) > before && attempt < 2) {
         excluded.resize(r.blends.size(), 0);
         for (const auto& [f0, f1] : si.examples)
           for (const std::uint32_t f : {f0, f1})
