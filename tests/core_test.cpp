@@ -205,6 +205,14 @@ TEST(TriangleBvh, SelfIntersections) {
   ASSERT_FALSE(si.examples.empty());
   EXPECT_LT(si.examples[0].first, box.triangle_count());  // pairs are (first box, second box)
   EXPECT_GE(si.examples[0].second, box.triangle_count());
+  // A face mask: only pairs with a marked face, each once whether one or both are marked.
+  std::vector<std::uint8_t> first(two.triangle_count(), 0), second(two.triangle_count(), 0), all(two.triangle_count(), 1);
+  for (std::size_t f = 0; f < two.triangle_count(); ++f) (f < box.triangle_count() ? first : second)[f] = 1;
+  EXPECT_EQ(find_self_intersections(two.positions, two.triangles, 0, &first).pairs, si.pairs);
+  EXPECT_EQ(find_self_intersections(two.positions, two.triangles, 0, &second).pairs, si.pairs);
+  EXPECT_EQ(find_self_intersections(two.positions, two.triangles, 0, &all).pairs, si.pairs);
+  std::vector<std::uint8_t> none(two.triangle_count(), 0);
+  EXPECT_EQ(find_self_intersections(two.positions, two.triangles, 0, &none).pairs, 0u);
   // A grid with one vertex dragged across its neighbours folds over coplanar-ly.
   TriangleSoup grid = test::grid(4, 4, 4, 4);
   EXPECT_EQ(find_self_intersections(grid.positions, grid.triangles).pairs, 0u);

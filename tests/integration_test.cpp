@@ -122,6 +122,30 @@ TEST(Example, BundledFilletedBlockSharpensToTheBox) {
   EXPECT_TRUE(sc.no_illegal) << sc.log;
 }
 
+// Profile replacement on a real CAD part introduces no self-intersection: the crossing pairs of
+// clean -> features -> resample_blends (sharp, then chamfer) equal those clean alone leaves.
+TEST(RealParts, ProfileReplacementAddsNoCrossings) {
+  REQUIRE_SHARED("091_wheel_assembly_part.stl");
+  TempDir dir("profile_crossings");
+  auto crossings = [&](const json& stages, const std::string& name) {
+    const json job = {{"version", 1},
+                      {"input", {{"path", shared_mesh("091_wheel_assembly_part.stl").string()}}},
+                      {"stages", stages},
+                      {"output", {{"mesh", name + ".stl"}, {"report", name + ".json"}}}};
+    write_text(dir / (name + ".job.json"), job.dump());
+    const JobRun run = run_job_file(MESHPREP_BINARY, dir / (name + ".job.json"), dir / (name + ".json"), dir / (name + ".stl"));
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    return run.report["topology"]["self_intersecting_pairs"].get<int>();
+  };
+  const json clean = json::array({{{"type", "clean"}}, {{"type", "features"}}});
+  const int base = crossings(clean, "clean");
+  for (const char* profile : {"sharp", "chamfer"}) {
+    json stages = clean;
+    stages.push_back({{"type", "resample_blends"}, {"profile", profile}});
+    EXPECT_LE(crossings(stages, profile), base) << profile;
+  }
+}
+
 // The issue-15 chain on real filleted parts: clean -> features -> resample_blends -> remesh gives
 // a closed, manifold mesh surfaceCheck accepts, with at least one blend resampled.
 class BlendChain : public ::testing::TestWithParam<const char*> {};
