@@ -25,6 +25,51 @@ bool read_number(const json& v, const std::string& at, double& out, Diagnostics&
 
 }  // namespace
 
+namespace {
+
+// "profile": {"radius": r} in `o` (at pointer) spelled out; other objects are reported.
+void spell_out(json& o, const std::string& pointer, Diagnostics& diag) {
+  const auto it = o.find("profile");
+  if (it == o.end() || !it->is_object()) return;
+  const std::string at = pointer + "/profile";
+  const auto r = it->find("radius");
+  if (it->size() != 1 || r == it->end()) {
+    diag.error(at, "a profile object is {\"radius\": r}; else one of 'keep', 'sharp', 'chamfer', 'radius'");
+    o.erase("profile");
+    return;
+  }
+  if (o.contains("profile_radius")) {
+    diag.error(at, "gives the radius twice (profile_radius too)");
+    o.erase("profile");
+    return;
+  }
+  const json radius = *r;
+  o["profile"] = "radius";
+  o["profile_radius"] = radius;
+}
+
+}  // namespace
+
+json profile_objects_spelled_out(const json& stage, const std::string& pointer, Diagnostics& diag) {
+  json out = stage;
+  if (!out.is_object()) return out;
+  spell_out(out, pointer, diag);
+  if (auto fb = out.find("fishbones"); fb != out.end() && fb->is_array())
+    for (std::size_t i = 0; i < fb->size(); ++i)
+      if ((*fb)[i].is_object()) spell_out((*fb)[i], pointer + "/fishbones/" + std::to_string(i), diag);
+  return out;
+}
+
+json profile_schema(const json& choice) {
+  return {{"description", choice.value("description", "") + "; or {\"radius\": r}, the same as profile radius with profile_radius r"},
+          {"default", choice.value("default", json("keep"))},
+          {"oneOf", json::array({{{"type", "string"}, {"enum", choice.value("enum", json::array())}},
+                                 {{"type", "object"},
+                                  {"additionalProperties", false},
+                                  {"required", {"radius"}},
+                                  {"properties", {{"radius", {{"type", "number"}, {"exclusiveMinimum", 0}}}}}}})}};
+}
+
 void read_fishbones(const json& value, const std::string& pointer, std::vector<ManualFishbone>& out, Diagnostics& diag) {
   if (!value.is_array()) {
     diag.error(pointer, "must be an array of fishbones, not " + type_name(value));
@@ -61,7 +106,7 @@ void read_fishbones(const json& value, const std::string& pointer, std::vector<M
         read_number(*it, where, fb.radius, diag);
       } else if (it.key() == "profile_radius") {
         read_number(*it, where, fb.profile_radius, diag);
-      } else if (it.key() == "profile") {
+      } else if (it.key() == "profile") {  // {"radius": r} was spelled out before
         if (!it->is_string()) diag.error(where, "must be a string, not " + type_name(*it));
         else fb.profile = it->get<std::string>();
       } else {

@@ -50,12 +50,14 @@ const std::vector<StageType>& stage_types() {
         "direction, stitched to the rims; needs features with curvature first; a later remesh keeps the strips"},
        [](const json& o, const std::string& at, StageParams& out, Diagnostics& d) {
          ResampleBlendsParams p{};
-         read_params(resample_blends_param_table(), o, at, p, d, {"type", "fishbones"});
-         if (const auto it = o.find("fishbones"); it != o.end()) read_fishbones(*it, at + "/fishbones", p.fishbones, d);
+         const json spelled = profile_objects_spelled_out(o, at, d);  // "profile": {"radius": r}
+         read_params(resample_blends_param_table(), spelled, at, p, d, {"type", "fishbones"});
+         if (const auto it = spelled.find("fishbones"); it != spelled.end()) read_fishbones(*it, at + "/fishbones", p.fishbones, d);
          out = p;
        },
        [] {
          json props = schema_properties(resample_blends_param_table());
+         props["profile"] = profile_schema(props["profile"]);
          props["fishbones"] = fishbones_schema();
          return props;
        }},

@@ -340,3 +340,21 @@ TEST(JobSpec, ListedFishbonesAreReadAndChecked) {
   EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1, 0, 0]], "radius": 1, "profile": "round"}])"), "/stages/0/fishbones/0/profile",
                   "sharp"));
 }
+
+// The issue's spelling of a new fillet radius: "profile": {"radius": r}, on the stage and on a
+// fishbone; other objects and a radius given twice are refused at /profile.
+TEST(JobSpec, ProfileRadiusObjectIsRead) {
+  const JobSpec spec = parse_job(minimal(R"([{"type": "resample_blends", "profile": {"radius": 0.5},
+      "fishbones": [{"spine": [[0, 0, 0], [1, 0, 0]], "radius": 1, "profile": {"radius": 0.25}}]}])"),
+                                 kJob);
+  const auto& p = std::get<meshprep::ResampleBlendsParams>(spec.stages[0].params);
+  EXPECT_EQ(p.profile, "radius");
+  EXPECT_EQ(p.profile_radius, 0.5);
+  ASSERT_EQ(p.fishbones.size(), 1u);
+  EXPECT_EQ(p.fishbones[0].profile, "radius");
+  EXPECT_EQ(p.fishbones[0].profile_radius, 0.25);
+  EXPECT_TRUE(has(errors_of(minimal(R"([{"type": "resample_blends", "profile": {"r": 1}}])")), "/stages/0/profile", "radius"));
+  EXPECT_TRUE(has(errors_of(minimal(R"([{"type": "resample_blends", "profile": {"radius": 1}, "profile_radius": 2}])")),
+                  "/stages/0/profile", "twice"));
+  EXPECT_TRUE(has(errors_of(minimal(R"([{"type": "resample_blends", "profile": {"radius": -1}}])")), "/stages/0/profile_radius", ">= 0"));
+}
