@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <tuple>
 
 namespace meshprep {
 namespace {
@@ -359,6 +360,51 @@ TEST(ResampleBlends, ChamferAndSmallerRadiusProfiles) {
         EXPECT_LT(dev.p95, p.max_normal_jump_deg / 2 + 0.5);
       }
     }
+  }
+}
+
+// "sharp" beyond boxes: a variable-radius fillet (its spine tilts as the radius grows, and it
+// runs into the bar's flat ends) becomes the sharp bar [0, L] x [-w, 0]^2 exactly; the concave
+// fillet at a cylinder's foot (a closed spine) becomes the plate meeting the cylinder's facets.
+TEST(ResampleBlends, SharpProfileOnVariableAndConcaveFillets) {
+  struct Bar { double len, w, r0, r1; int nx, k; double size; };
+  for (const Bar c : {Bar{4, 1, 0.2, 0.3, 80, 8, 0.05}, Bar{10, 2.5, 0.5, 1.0, 120, 16, 0.15}}) {
+    Mesh mesh = test::to_mesh(test::variable_fillet_bar(c.len, c.w, c.r0, c.r1, c.nx, c.k));
+    ResampleBlendsParams p;
+    p.size = c.size;
+    p.max_radius_rel = 0.1;
+    p.max_radius = 1.5 * c.r1;
+    p.profile = "sharp";
+    const ResampleBlendsResult r = run(mesh, p);
+    const test::ExactSurface bar = polytope_surface({{Vec3(1, 0, 0), c.len}, {Vec3(-1, 0, 0), 0}, {Vec3(0, 1, 0), 0},
+                                                     {Vec3(0, -1, 0), c.w}, {Vec3(0, 0, 1), 0}, {Vec3(0, 0, -1), c.w}});
+    const double off = area_off(mesh, bar, 5), vol = signed_volume(mesh), want = c.len * c.w * c.w;
+    std::printf("sharp variable fillet %g..%g: %zu replaced, area > 5 deg off %.2e, volume %.9f of the bar\n", c.r0, c.r1,
+                r.profiles_replaced, off, vol / want);
+    EXPECT_EQ(r.profiles_replaced, 1u);
+    EXPECT_TRUE(test::check_surface(mesh).closed_manifold());
+    EXPECT_LT(off, 1e-3);
+    EXPECT_NEAR(vol, want, 1e-9 * want);
+  }
+  // Measured: foot 3/0.4 at size 0.15 keeps its fillet (a rim stitch folds: the strip's rim on
+  // the wall side stops a row short of the tangency, so the wall's extension meets the fillet).
+  for (const auto& [big, small, n, k, size] : {std::tuple{2.0, 0.5, 96, 8, 0.15}, std::tuple{3.0, 0.4, 128, 6, 0.2}}) {
+    Mesh mesh = test::to_mesh(test::filleted_foot(big, small, n, k));
+    const double vol_in = signed_volume(mesh);
+    ResampleBlendsParams p;
+    p.size = size;
+    p.max_radius_rel = 0.5;
+    p.profile = "sharp";
+    p.replace_max_radius = 1.5 * small;  // the foot's fillet, not the cylinder's rounded rims
+    const ResampleBlendsResult r = run(mesh, p);
+    std::printf("sharp foot %g/%g: %zu of %zu replaced, volume %.5f of the input, crossings made %zu\n", big, small, r.profiles_replaced,
+                r.blends_detected, signed_volume(mesh) / vol_in, r.crossings_made);
+    for (const BlendReport& b : r.blends)
+      std::printf("  %s r %.3f %s %s\n", b.kind.c_str(), b.radius, b.profile.c_str(), b.skipped_because.c_str());
+    EXPECT_EQ(r.profiles_replaced, 1u);
+    EXPECT_TRUE(test::check_surface(mesh).closed_manifold());
+    EXPECT_LT(signed_volume(mesh), vol_in);  // the fillet's material is gone
+    EXPECT_EQ(r.crossings_made, 0u);
   }
 }
 

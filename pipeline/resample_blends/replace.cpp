@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <unordered_map>
 
 namespace meshprep::blends {
@@ -49,12 +50,48 @@ Vec3 spine_centre(const Spine& spine, const Vec3& x) {
   return c;
 }
 
+// Where an end chain's vertex is projected from: the spine's centre level with it, moved into
+// the end's own plane when the faces beyond the end are one plane (a fillet running into a flat
+// side), so the end stays in that plane.
+Vec3 projection_centre(const Spine& spine, const Vec3& x, const Plane* end_plane) {
+  Vec3 c = spine_centre(spine, x);
+  if (end_plane) c -= (OpenMesh::dot(end_plane->n, c) - end_plane->d) * end_plane->n;
+  return c;
+}
+
+// The plane of the faces beyond an end chain (outside blend `id`) when they are one (normals
+// within 1°, every chain vertex on it to 1e-9 of the chain's length).
+bool end_plane_of(const Mesh& mesh, const std::vector<int>& chain, const OpenMesh::FPropHandleT<int>& work, int id, Plane& out) {
+  Vec3 n(0, 0, 0), first(0, 0, 0);
+  double length = 0;
+  for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
+    const HalfedgeHandle h = mesh.find_halfedge(VertexHandle(chain[k]), VertexHandle(chain[k + 1]));
+    if (!h.is_valid()) return false;
+    FaceHandle outside;
+    for (const FaceHandle f : {FaceHandle(mesh.face_handle(h)), FaceHandle(mesh.opposite_face_handle(h))})
+      if (f.is_valid() && mesh.property(work, f) != id) outside = f;
+    if (!outside.is_valid()) return false;
+    const Vec3 fn = mesh.calc_face_normal(outside);
+    if (k == 0) first = fn;
+    else if (OpenMesh::dot(fn, first) < std::cos(std::numbers::pi / 180)) return false;
+    n += fn;
+    length += (mesh.point(VertexHandle(chain[k + 1])) - mesh.point(VertexHandle(chain[k]))).norm();
+  }
+  if (!(n.norm() > 0)) return false;
+  out.n = n.normalized();
+  out.d = OpenMesh::dot(out.n, mesh.point(VertexHandle(chain[0])));
+  for (int v : chain)
+    if (std::abs(OpenMesh::dot(out.n, mesh.point(VertexHandle(v))) - out.d) > 1e-9 * std::max(1.0, length)) return false;
+  return true;
+}
+
 // Sharp: the vertex of `chain` on the crease, splitting the edge that crosses it (-1: none).
-int crease_vertex(Mesh& mesh, const Spine& spine, std::vector<int>& chain, const NewProfile& p, const FeatureHandles& fh) {
+int crease_vertex(Mesh& mesh, const Spine& spine, std::vector<int>& chain, const NewProfile& p, const FeatureHandles& fh,
+                  const Plane* end_plane) {
   // side < 0: plane 0 is hit first; > 0: plane 1; 0: both at once (on the crease).
   auto side = [&](const Vec3& x) {
     double t0, t1;
-    plane_hits(spine_centre(spine, x), x, p.plane0, p.plane1, t0, t1);
+    plane_hits(projection_centre(spine, x, end_plane), x, p.plane0, p.plane1, t0, t1);
     if (std::abs(t0 - t1) <= 1e-9 * std::max(1.0, std::min(t0, t1))) return 0;
     return t0 < t1 ? -1 : 1;
   };
@@ -114,20 +151,24 @@ VertexHandle split_edge_at(Mesh& mesh, VertexHandle u, VertexHandle v, const Vec
 }
 
 void move_ends(Mesh& mesh, const Spine& spine, BlendFrame& frame, const ProfileTarget& target, ReplacedEnds& ends,
-               const FeatureHandles& fh) {
+               const FeatureHandles& fh, const OpenMesh::FPropHandleT<int>& work, int id) {
   std::vector<int>* chains[2] = {&frame.end0, &frame.end1};
   for (int e = 0; e < 2; ++e) {
     std::vector<int>& chain = *chains[e];
     const NewProfile& p = ends.profile[e];
-    if (target.mode == ProfileMode::Sharp) frame.end_crease[e] = crease_vertex(mesh, spine, chain, p, fh);
+    Plane end;
+    const Plane* end_plane = end_plane_of(mesh, chain, work, id, end) ? &end : nullptr;
+    if (target.mode == ProfileMode::Sharp) frame.end_crease[e] = crease_vertex(mesh, spine, chain, p, fh, end_plane);
     const std::vector<Plane> planes = target_planes(p, target);
     const double radius = target_radius(target);
     for (std::size_t k = 1; k + 1 < chain.size(); ++k) {
       const VertexHandle v(chain[k]);
       const Vec3 x = mesh.point(v);
       ends.moved.emplace_back(v.idx(), x);
-      mesh.set_point(v, chain[k] == frame.end_crease[e] ? nearest_on_crease(p, x)
-                                                        : central_projection(spine_centre(spine, x), x, planes, radius));
+      Vec3 to;
+      if (chain[k] != frame.end_crease[e]) to = central_projection(projection_centre(spine, x, end_plane), x, planes, radius);
+      else if (!end_plane || !planes_point({p.plane0, p.plane1, end}, 0, to)) to = nearest_on_crease(p, x);
+      mesh.set_point(v, to);
     }
   }
 }

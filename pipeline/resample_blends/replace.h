@@ -27,9 +27,10 @@ struct ReplacedEnds {
 
 // Sharp: splits each end chain where it crosses the new feature line (frame.end_crease), then
 // carries every inner vertex of the end chains onto the new profile by central projection from
-// the spine. Writes the mesh's points.
+// the spine (within the end's own plane when the faces beyond it, outside blend `id` of `work`,
+// are one). Writes the mesh's points.
 void move_ends(Mesh& mesh, const Spine& spine, BlendFrame& frame, const ProfileTarget& target, ReplacedEnds& ends,
-               const FeatureHandles& fh);
+               const FeatureHandles& fh, const OpenMesh::FPropHandleT<int>& work, int id);
 // Puts the moved vertices back (the blend was not resampled after all).
 void restore_ends(Mesh& mesh, const ReplacedEnds& ends);
 

@@ -339,7 +339,7 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
       w.active = false;
       continue;
     }
-    blends::move_ends(mesh, spine, w.frame, w.patch.target, w.ends, fh);
+    blends::move_ends(mesh, spine, w.frame, w.patch.target, w.ends, fh, work, static_cast<int>(&w - works.data()));
     ends_moved = true;
   }
   if (r.rim_splits > 0 || ends_moved) {
