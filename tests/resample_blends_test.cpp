@@ -236,13 +236,18 @@ TEST(ResampleBlends, SharpProfileGivesTheSharpBox) {
     for (auto v : local.vertices()) local.set_point(v, test::rigid(local.point(v) - shift, axis, -angle, Vec3(0, 0, 0)));
     const double A = c.a + c.r;
     const test::ExactSurface box = test::rounded_box_surface(A * (1 - 1e-9));
-    double corner_err = 0;
-    for (int k = 0; k < 8; ++k) {
-      const Vec3 want((k & 1 ? A : -A), (k & 2 ? A : -A), (k & 4 ? A : -A));
-      double best = INFINITY;
-      for (auto v : local.vertices()) best = std::min(best, (local.point(v) - want).norm());
-      corner_err = std::max(corner_err, best / A);
-    }
+    // The farthest of the box's 8 corners from its nearest vertex, relative to A.
+    auto corner_error = [A](const Mesh& m) {
+      double worst = 0;
+      for (int k = 0; k < 8; ++k) {
+        const Vec3 want((k & 1 ? A : -A), (k & 2 ? A : -A), (k & 4 ? A : -A));
+        double best = INFINITY;
+        for (auto v : m.vertices()) best = std::min(best, (m.point(v) - want).norm());
+        worst = std::max(worst, best / A);
+      }
+      return worst;
+    };
+    const double corner_err = corner_error(local);
     const double off = area_off(local, box, 5);
     std::printf("sharp a %g r %g k %d size %g: %zu/%zu replaced, %zu vertex blends, faces %zu -> %zu, area > 5 deg off %.2e, "
                 "corner error %.1e, volume %.8f of the box\n",
@@ -260,13 +265,7 @@ TEST(ResampleBlends, SharpProfileGivesTheSharpBox) {
     RemeshParams rp;
     rp.target_edge_length = c.size;
     const RemeshResult rr = remesh(local, rp);
-    double corner_after = 0;
-    for (int k = 0; k < 8; ++k) {
-      const Vec3 want((k & 1 ? A : -A), (k & 2 ? A : -A), (k & 4 ? A : -A));
-      double best = INFINITY;
-      for (auto v : local.vertices()) best = std::min(best, (local.point(v) - want).norm());
-      corner_after = std::max(corner_after, best / A);
-    }
+    const double corner_after = corner_error(local);
     const double off_after = area_off(local, box, 5);
     std::printf("  then remesh: %zu faces, area > 5 deg off %.2e, corner error %.1e, min angle %.1f\n", local.n_faces(), off_after,
                 corner_after, rr.min_angle_deg);
