@@ -75,6 +75,10 @@ void read_fishbones(const json& value, const std::string& pointer, std::vector<M
     diag.error(pointer, "must be an array of fishbones, not " + type_name(value));
     return;
   }
+  if (value.size() > ManualFishbone::kMaxCount) {
+    diag.error(pointer, "has more than " + std::to_string(ManualFishbone::kMaxCount) + " fishbones");
+    return;
+  }
   for (std::size_t i = 0; i < value.size(); ++i) {
     const json& o = value[i];
     const std::string at = pointer + "/" + std::to_string(i);
@@ -89,6 +93,10 @@ void read_fishbones(const json& value, const std::string& pointer, std::vector<M
       if (it.key() == "spine") {
         if (!it->is_array()) {
           diag.error(where, "must be an array of [x, y, z] points, not " + type_name(*it));
+          continue;
+        }
+        if (it->size() > ManualFishbone::kMaxPoints) {  // before reading them one by one
+          diag.error(where, "has more than " + std::to_string(ManualFishbone::kMaxPoints) + " points");
           continue;
         }
         for (std::size_t k = 0; k < it->size(); ++k) {

@@ -41,7 +41,11 @@ struct ManualFishbone {
   double profile_radius = 0;  // profile "radius": the new radius (0 = the stage's profile_radius)
 
   // Empty when admissible, else (field, reason): one check for the job parser and the stage.
+  // Bounded work: at most kMaxPoints points, a spine at most kMaxLengthRadii radii long.
   std::pair<std::string, std::string> violation() const;
+  static constexpr std::size_t kMaxPoints = 10000;
+  static constexpr double kMaxLengthRadii = 1e6;
+  static constexpr std::size_t kMaxCount = 1000;  // fishbones per stage
 };
 
 // Ranges, units and docs: resample_blends_param_table() (the one declaration; defaults are the

@@ -339,6 +339,14 @@ TEST(JobSpec, ListedFishbonesAreReadAndChecked) {
                   "radius"));
   EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1, 0, 0]], "radius": 1, "profile": "round"}])"), "/stages/0/fishbones/0/profile",
                   "sharp"));
+  // Bounded work: a spine of a million radii, too many points, too many fishbones.
+  EXPECT_TRUE(has(bad(R"([{"spine": [[0, 0, 0], [1e9, 0, 0]], "radius": 1}])"), "/stages/0/fishbones/0/radius", "millionth"));
+  std::string many = "[";
+  for (int i = 0; i <= 10000; ++i) many += std::string(i ? "," : "") + "[" + std::to_string(i) + ", 0, 0]";
+  EXPECT_TRUE(has(bad(R"([{"spine": )" + many + R"(], "radius": 1}])"), "/stages/0/fishbones/0/spine", "more than"));
+  std::string list = "[";
+  for (int i = 0; i <= 1000; ++i) list += std::string(i ? "," : "") + R"({"spine": [[0, 0, 0], [1, 0, 0]], "radius": 1})";
+  EXPECT_TRUE(has(bad(list + "]"), "/stages/0/fishbones", "more than"));
 }
 
 // The issue's spelling of a new fillet radius: "profile": {"radius": r}, on the stage and on a

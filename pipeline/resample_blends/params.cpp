@@ -52,12 +52,16 @@ const ParamTable<ResampleBlendsParams>& resample_blends_param_table() {
 
 std::pair<std::string, std::string> ManualFishbone::violation() const {
   if (spine.size() < 2) return {"spine", "needs at least 2 points"};
+  if (spine.size() > kMaxPoints) return {"spine", "has more than " + std::to_string(kMaxPoints) + " points"};
   for (std::size_t i = 0; i < spine.size(); ++i) {
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(spine[i][k])) return {"spine/" + std::to_string(i), "must be finite"};
     if (i > 0 && spine[i] == spine[i - 1]) return {"spine/" + std::to_string(i), "repeats the point before it"};
   }
   if (!(radius > 0) || !std::isfinite(radius)) return {"radius", "must be > 0"};
+  double length = 0;
+  for (std::size_t i = 1; i < spine.size(); ++i) length += (spine[i] - spine[i - 1]).norm();
+  if (!(length <= kMaxLengthRadii * radius)) return {"radius", "is under a millionth of the spine's length"};
   if (!profile.empty()) {
     const auto* field = resample_blends_param_table().find("profile");
     if (std::find(field->choices.begin(), field->choices.end(), profile) == field->choices.end())

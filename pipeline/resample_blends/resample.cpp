@@ -494,6 +494,8 @@ std::size_t crossing_pairs(const Mesh& mesh, std::size_t max_examples, SelfInter
 
 ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& params, Context& ctx) {
   check_params(resample_blends_param_table(), params, "resample_blends");
+  if (params.fishbones.size() > ManualFishbone::kMaxCount)
+    throw Error(ExitCode::InvalidJob, "resample_blends.fishbones", "more than " + std::to_string(ManualFishbone::kMaxCount) + " fishbones");
   for (std::size_t i = 0; i < params.fishbones.size(); ++i)
     if (const auto [field, why] = params.fishbones[i].violation(); !field.empty())
       throw Error(ExitCode::InvalidJob, "resample_blends.fishbones/" + std::to_string(i) + "/" + field, why);
