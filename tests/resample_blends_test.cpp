@@ -407,6 +407,45 @@ TEST(ResampleBlends, SharpProfileOnVariableAndConcaveFillets) {
   }
 }
 
+// {"radius": R}, smaller and larger than the fillet's own (the 2r): a bar whose edge is
+// rounded with r and runs into flat ends becomes the bar rounded with R (for R > r the strip
+// grows over both planes to the new tangent lines). Against the exact surface: under 0.1% of the
+// area more than 5° off, the new fillet's locked faces within max jump / 2; two bars,
+// R = r/2, r, 1.5r, 2r.
+TEST(ResampleBlends, LargerRadiusProfileBetweenFlatEnds) {
+  struct Bar { double len, w, r; int nx, k; double size; };
+  for (const Bar c : {Bar{4, 1, 0.2, 80, 8, 0.05}, Bar{10, 2.5, 0.5, 120, 16, 0.15}})
+    for (const double factor : {0.5, 1.0, 1.5, 2.0}) {
+      Mesh mesh = test::to_mesh(test::variable_fillet_bar(c.len, c.w, c.r, c.r, c.nx, c.k));
+      ResampleBlendsParams p;
+      p.size = c.size;
+      p.max_radius = 1.5 * c.r;
+      p.profile = "radius";
+      p.profile_radius = factor * c.r;
+      const ResampleBlendsResult r = run(mesh, p);
+      const double R = p.profile_radius, L = c.len, w = c.w;
+      const test::ExactSurface bar{[=](const Vec3& q) {
+                                     if (q[0] < 1e-9 * L) return Vec3(-1, 0, 0);
+                                     if (q[0] > L * (1 - 1e-9)) return Vec3(1, 0, 0);
+                                     if (q[1] > -R && q[2] > -R) return Vec3(Vec3(0, q[1] + R, q[2] + R).normalized());
+                                     if (q[1] < -w * (1 - 1e-9)) return Vec3(0, -1, 0);
+                                     if (q[2] < -w * (1 - 1e-9)) return Vec3(0, 0, -1);
+                                     return q[1] > q[2] ? Vec3(0, 1, 0) : Vec3(0, 0, 1);
+                                   },
+                                   [=](const Vec3& q) { return q[1] > -R && q[2] > -R ? 2 : 1; }};
+      const double off = area_off(mesh, bar, 5);
+      const test::CurvedDeviation dev = test::curved_deviation(mesh, bar, 2, 2, 1);
+      for (const BlendReport& b : r.blends)
+        if (!b.resampled) std::printf("  skipped: %s\n", b.skipped_because.c_str());
+      std::printf("radius %g -> %g: %zu replaced, faces %zu -> %zu, area > 5 deg off %.2e, new fillet (locked) p95 %.3f max %.3f\n", c.r, R,
+                  r.profiles_replaced, r.faces_in, r.faces_out, off, dev.p95, dev.max);
+      EXPECT_EQ(r.profiles_replaced, 1u);
+      EXPECT_TRUE(test::check_surface(mesh).closed_manifold());
+      EXPECT_LT(off, 1e-3);
+      EXPECT_LT(dev.max, p.max_normal_jump_deg / 2 + 0.5);
+    }
+}
+
 // The 12 edges of the inner box [-a, a]^3: the rounded box's fillet axes, moved like the box.
 std::vector<ManualFishbone> box_fishbones(double a, double r, const Vec3& axis, double angle, const Vec3& shift) {
   std::vector<ManualFishbone> out;

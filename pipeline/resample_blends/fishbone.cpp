@@ -103,7 +103,8 @@ bool rib_arc(const Spine& spine, const BlendFrame& f, const std::vector<Vec3>& p
   a.r1 = u1.norm();
   const double r = std::abs(a.radius);
   // The rims must lie on the fitted circle (a loose bound: rims are where the fit is weakest).
-  if (!(a.r0 > 0.5 * r && a.r0 < 1.5 * r && a.r1 > 0.5 * r && a.r1 < 1.5 * r)) return false;
+  const double reach = f.rim_reach * r;
+  if (!(a.r0 > 0.5 * r && a.r0 < reach && a.r1 > 0.5 * r && a.r1 < reach)) return false;
   a.e0 = u0 / a.r0;
   a.angle = std::atan2(OpenMesh::dot(OpenMesh::cross(u0, u1), a.tangent), OpenMesh::dot(u0, u1));
   if (long_arc) a.angle = a.angle > 0 ? a.angle - kTwoPi : a.angle + kTwoPi;
@@ -943,6 +944,17 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
 }
 
 }  // namespace
+
+bool mid_profile(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos, const ProfileTarget& target,
+                 NewProfile& out, std::string& why) {
+  double s0 = 0, s1 = 0;
+  Arc a;
+  if (!spine_range(spine, frame, pos, s0, s1) || !rib_arc(spine, frame, pos, 0.5 * (s0 + s1), wants_long_arc(b), a)) {
+    why = "a rib does not reach both rims on the fitted circle";
+    return false;
+  }
+  return out.set(rib_geometry(a), target, why);
+}
 
 bool end_profiles(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
                   const BlendPatch& plan, NewProfile out[2], std::string& why) {

@@ -35,6 +35,9 @@ struct BlendFrame {
   // Profile replacement: the outward unit normal of the face outside the blend on each rim edge
   // (edge k joins rim[k] and rim[k + 1], the last of a loop back to rim[0]); empty = unknown.
   std::vector<Vec3> rim_normal0, rim_normal1;
+  // How far from the spine a rib may meet the rims, in fitted radii (larger once the strip has
+  // grown into its neighbours for a larger new radius).
+  double rim_reach = 1.5;
 };
 const char* kind_name(BlendFrame::Kind k);
 BlendFrame frame_blend(const Blend& b, const Spine& spine, const std::vector<Vec3>& pos);
@@ -64,6 +67,10 @@ struct BlendPatch {
 // Rib spacing and profile segments for the blend (before its rims are split to the spacing).
 void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
                    const FishboneParams& params, BlendPatch& out);
+// The new profile of the rib in the middle of the blend's spine range (false, why set, when it
+// cannot be made).
+bool mid_profile(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos, const ProfileTarget& target,
+                 NewProfile& out, std::string& why);
 // The new profiles (target != Keep) at the first and last rib of `plan`, for the end chains;
 // false (why set) when one cannot be made.
 bool end_profiles(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,

@@ -50,6 +50,8 @@ class NewProfile {
   double length(int part) const { return len_[part]; }
   // The angle between the neighbours' normals (radians): the crease's (Sharp), the arc's (Radius).
   double turn() const { return turn_; }
+  // Radius: the new arc's centre (at distance radius from both planes, in the rib plane).
+  const Vec3& arc_centre() const { return arc_centre_; }
   // Part 1's turning angle (radians, unsigned; 0 unless Radius).
   double arc_angle() const { return mode_ == ProfileMode::Radius ? turn_ : 0; }
   // The point of `part` at fraction w in [0, 1], with its outward unit normal.

@@ -59,32 +59,6 @@ Vec3 projection_centre(const Spine& spine, const Vec3& x, const Plane* end_plane
   return c;
 }
 
-// The plane of the faces beyond an end chain (outside blend `id`) when they are one (normals
-// within 1°, every chain vertex on it to 1e-9 of the chain's length).
-bool end_plane_of(const Mesh& mesh, const std::vector<int>& chain, const OpenMesh::FPropHandleT<int>& work, int id, Plane& out) {
-  Vec3 n(0, 0, 0), first(0, 0, 0);
-  double length = 0;
-  for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
-    const HalfedgeHandle h = mesh.find_halfedge(VertexHandle(chain[k]), VertexHandle(chain[k + 1]));
-    if (!h.is_valid()) return false;
-    FaceHandle outside;
-    for (const FaceHandle f : {FaceHandle(mesh.face_handle(h)), FaceHandle(mesh.opposite_face_handle(h))})
-      if (f.is_valid() && mesh.property(work, f) != id) outside = f;
-    if (!outside.is_valid()) return false;
-    const Vec3 fn = mesh.calc_face_normal(outside);
-    if (k == 0) first = fn;
-    else if (OpenMesh::dot(fn, first) < std::cos(std::numbers::pi / 180)) return false;
-    n += fn;
-    length += (mesh.point(VertexHandle(chain[k + 1])) - mesh.point(VertexHandle(chain[k]))).norm();
-  }
-  if (!(n.norm() > 0)) return false;
-  out.n = n.normalized();
-  out.d = OpenMesh::dot(out.n, mesh.point(VertexHandle(chain[0])));
-  for (int v : chain)
-    if (std::abs(OpenMesh::dot(out.n, mesh.point(VertexHandle(v))) - out.d) > 1e-9 * std::max(1.0, length)) return false;
-  return true;
-}
-
 // Sharp: the vertex of `chain` on the crease, splitting the edge that crosses it (-1: none).
 int crease_vertex(Mesh& mesh, const Spine& spine, std::vector<int>& chain, const NewProfile& p, const FeatureHandles& fh,
                   const Plane* end_plane) {
@@ -133,6 +107,71 @@ void set_feature(Mesh& mesh, const FeatureHandles& fh, VertexHandle a, VertexHan
 
 }  // namespace
 
+// One plane: normals within 1°, every chain vertex on it to 1e-9 of the chain's length.
+bool end_plane_of(const Mesh& mesh, const std::vector<int>& chain, const OpenMesh::FPropHandleT<int>& work, int id, Plane& out) {
+  Vec3 n(0, 0, 0), first(0, 0, 0);
+  double length = 0;
+  for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
+    const HalfedgeHandle h = mesh.find_halfedge(VertexHandle(chain[k]), VertexHandle(chain[k + 1]));
+    if (!h.is_valid()) return false;
+    FaceHandle outside;
+    for (const FaceHandle f : {FaceHandle(mesh.face_handle(h)), FaceHandle(mesh.opposite_face_handle(h))})
+      if (f.is_valid() && mesh.property(work, f) != id) outside = f;
+    if (!outside.is_valid()) return false;
+    const Vec3 fn = mesh.calc_face_normal(outside);
+    if (k == 0) first = fn;
+    else if (OpenMesh::dot(fn, first) < std::cos(std::numbers::pi / 180)) return false;
+    n += fn;
+    length += (mesh.point(VertexHandle(chain[k + 1])) - mesh.point(VertexHandle(chain[k]))).norm();
+  }
+  if (!(n.norm() > 0)) return false;
+  out.n = n.normalized();
+  out.d = OpenMesh::dot(out.n, mesh.point(VertexHandle(chain[0])));
+  for (int v : chain)
+    if (std::abs(OpenMesh::dot(out.n, mesh.point(VertexHandle(v))) - out.d) > 1e-9 * std::max(1.0, length)) return false;
+  return true;
+}
+
+std::size_t grow_to_radius(Mesh& mesh, Blend& b, const NewProfile& mid, double radius, const OpenMesh::FPropHandleT<int>& work, int id,
+                           const FeatureHandles& fh) {
+  const double tau = radius * std::tan(0.5 * mid.turn());
+  Vec3 dir = OpenMesh::cross(mid.plane0.n, mid.plane1.n);
+  if (!(dir.norm() > 0)) return 0;
+  dir.normalize();
+  const double tol = 1e-6 * std::max(radius, b.radius);
+  auto on_planes = [&](const Vec3& x) {
+    return std::abs(OpenMesh::dot(mid.plane0.n, x) - mid.plane0.d) <= tol || std::abs(OpenMesh::dot(mid.plane1.n, x) - mid.plane1.d) <= tol;
+  };
+  auto reach = [&](const Vec3& x) {  // distance from the corner line
+    const Vec3 d = x - mid.corner;
+    return (d - OpenMesh::dot(d, dir) * dir).norm();
+  };
+  std::size_t joined = 0;
+  for (int pass = 0; pass < 256; ++pass) {
+    std::vector<int> join;
+    for (int fi : b.faces)
+      for (auto h : mesh.fh_range(FaceHandle(fi))) {
+        const FaceHandle o = mesh.opposite_face_handle(h);
+        if (!o.is_valid() || mesh.property(work, o) != -1) continue;
+        if (fh.edge_feature.is_valid() && mesh.property(fh.edge_feature, mesh.edge_handle(h))) continue;
+        bool planar = true;
+        double nearest = INFINITY;
+        for (auto v : mesh.fv_range(o)) {
+          planar = planar && on_planes(mesh.point(v));
+          nearest = std::min(nearest, reach(mesh.point(v)));
+        }
+        if (planar && nearest < tau * (1 - 1e-9) && std::find(join.begin(), join.end(), o.idx()) == join.end()) join.push_back(o.idx());
+      }
+    if (join.empty()) break;
+    for (int f : join) {
+      mesh.property(work, FaceHandle(f)) = id;
+      b.faces.push_back(f);
+    }
+    joined += join.size();
+  }
+  return joined;
+}
+
 VertexHandle split_edge_at(Mesh& mesh, VertexHandle u, VertexHandle v, const Vec3& x, const FeatureHandles& fh) {
   const HalfedgeHandle h = mesh.find_halfedge(u, v);
   const bool feature = fh.edge_feature.is_valid() && mesh.property(fh.edge_feature, mesh.edge_handle(h));
@@ -166,7 +205,18 @@ void move_ends(Mesh& mesh, const Spine& spine, BlendFrame& frame, const ProfileT
       const Vec3 x = mesh.point(v);
       ends.moved.emplace_back(v.idx(), x);
       Vec3 to;
-      if (chain[k] != frame.end_crease[e]) to = central_projection(projection_centre(spine, x, end_plane), x, planes, radius);
+      if (chain[k] != frame.end_crease[e]) {
+        // Radius: from the new arc's centre line (the old centre is out of reach of a larger one).
+        Vec3 from = projection_centre(spine, x, end_plane);
+        if (target.mode == ProfileMode::Radius) {
+          Vec3 c, t;
+          double r;
+          spine.at(spine.param(x), c, t, r);
+          from = p.arc_centre() + OpenMesh::dot(x - p.arc_centre(), t) * t;
+          if (end_plane) from -= (OpenMesh::dot(end_plane->n, from) - end_plane->d) * end_plane->n;
+        }
+        to = central_projection(from, x, planes, radius);
+      }
       else if (!end_plane || !planes_point({p.plane0, p.plane1, end}, 0, to)) to = nearest_on_crease(p, x);
       mesh.set_point(v, to);
     }

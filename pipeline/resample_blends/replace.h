@@ -19,6 +19,16 @@ namespace meshprep::blends {
 // flags: only the two halves of a feature edge stay features. Returns the new vertex.
 VertexHandle split_edge_at(Mesh& mesh, VertexHandle u, VertexHandle v, const Vec3& x, const FeatureHandles& fh);
 
+// The plane of the faces beyond an end chain (outside blend `id` of `work`) when they are one.
+bool end_plane_of(const Mesh& mesh, const std::vector<int>& chain, const OpenMesh::FPropHandleT<int>& work, int id, Plane& out);
+
+// A new radius larger than the fillet's own: the faces of the two neighbouring planes (`mid`:
+// the sharp profile of a middle rib) that lie within the new fillet's reach of their corner line
+// join blend `id` (work and b.faces), until its rims lie beyond the new tangent lines. Returns
+// the faces that joined.
+std::size_t grow_to_radius(Mesh& mesh, Blend& b, const NewProfile& mid, double radius, const OpenMesh::FPropHandleT<int>& work, int id,
+                           const FeatureHandles& fh);
+
 // One fillet headed for a new profile, as the stage hands it around.
 struct ReplacedEnds {
   NewProfile profile[2];                      // at the first and last rib

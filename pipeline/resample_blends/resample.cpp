@@ -216,6 +216,36 @@ void set_rim_normals(const Mesh& mesh, BlendFrame& frame, const OpenMesh::FPropH
   frame.rim_normal1 = rim_face_normals(mesh, frame.rim1, closed, work, id);
 }
 
+// A new radius larger than the fillet's own: the strip grows over its neighbouring planes to the
+// new tangent lines and is framed anew. Only between ends that lie on planes (a fillet running
+// into flat sides): vertex blends would have to grow too, which they do not yet.
+void grow_to_new_radius(Mesh& mesh, Work& w, const blends::Spine& spine, const std::vector<Vec3>& pos, const blends::ProfileTarget& own,
+                        const OpenMesh::FPropHandleT<int>& work, int id, const FeatureHandles& fh, double jog_angle, BlendReport& rep) {
+  blends::Plane end;
+  blends::NewProfile mid;
+  std::string why;
+  if (w.frame.kind != BlendFrame::Kind::Fillet || !blends::end_plane_of(mesh, w.frame.end0, work, id, end) ||
+      !blends::end_plane_of(mesh, w.frame.end1, work, id, end)) {
+    rep.skipped_because = "a radius larger than the fillet's own needs both its ends on planes (vertex blends do not grow yet)";
+    return;
+  }
+  if (!blends::mid_profile(w.blend, spine, w.frame, pos, {blends::ProfileMode::Sharp, 0}, mid, why)) {
+    rep.skipped_because = why;
+    return;
+  }
+  if (blends::grow_to_radius(mesh, w.blend, mid, own.radius, work, id, fh) == 0) return;
+  w.blend.boundary_loops = blends::boundary_loops(mesh, w.blend.faces, [&](FaceHandle o) { return mesh.property(work, o) == id; });
+  w.frame = blends::frame_blend(w.blend, spine, pos);
+  // The grown rims lie up to the new tangent lines (and a face beyond) from the old circle.
+  w.frame.rim_reach = 1.5 + 3 * own.radius * std::tan(0.5 * mid.turn()) / w.blend.radius;
+  if (!w.frame.failure.empty()) {
+    rep.skipped_because = w.frame.failure;
+    return;
+  }
+  blends::trim_rim_jogs(w.blend, spine, w.frame, pos, jog_angle);
+  set_rim_normals(mesh, w.frame, work, id);
+}
+
 void sync_positions(const Mesh& mesh, std::vector<Vec3>& pos, std::vector<Vec3>& nrm) {
   const std::size_t before = pos.size();
   pos.resize(mesh.n_vertices());
@@ -309,9 +339,12 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
       if (w.replace) {
         fpb.target = own;
         set_rim_normals(mesh, w.frame, work, static_cast<int>(i));
+        if (own.mode == blends::ProfileMode::Radius && own.radius > w.blend.radius) grow_to_new_radius(mesh, w, spine, pos, own, work, static_cast<int>(i), fh, 0.25 * fp.max_jump_rad, rep);
       }
-      blends::plan_fishbone(w.blend, spine, w.frame, pos, fpb, w.patch);
-      if (!w.patch.failure.empty()) rep.skipped_because = w.patch.failure;
+      if (rep.skipped_because.empty()) {
+        blends::plan_fishbone(w.blend, spine, w.frame, pos, fpb, w.patch);
+        if (!w.patch.failure.empty()) rep.skipped_because = w.patch.failure;
+      }
     }
     w.active = rep.skipped_because.empty();
     w.report = r.blends.size();
