@@ -15,6 +15,12 @@
 // step (m:blend_steps); a later `remesh` keeps the grids as they are, remeshes the stitches with
 // the rest and grades its sizes to the grids. Curvature properties are removed (they describe
 // the input's vertices).
+// Profile replacement (`profile`; the seed's Fig. 8) rebuilds a fillet's ribs on its neighbours'
+// face planes: sharp (the planes' intersection, a new feature line), chamfer, or another radius
+// (resample_blends/profile.h), carries its end chains onto the new profile and replaces the
+// vertex blends its ends enclose (resample_blends/replace.h). Blends the job lists (`fishbones`)
+// join the detected ones. No self-intersection is introduced: a blend whose new faces cross the
+// mesh where the input did not is kept, and the stage runs again.
 #pragma once
 
 #include "pipeline/core/context.h"

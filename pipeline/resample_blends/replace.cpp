@@ -148,9 +148,9 @@ std::size_t grow_to_radius(Mesh& mesh, Blend& b, const NewProfile& mid, double r
   };
   std::size_t joined = 0;
   for (int pass = 0; pass < 256; ++pass) {
-    std::vector<int> join;
-    for (int fi : b.faces)
-      for (auto h : mesh.fh_range(FaceHandle(fi))) {
+    const std::size_t n = b.faces.size(), before = joined;
+    for (std::size_t i = 0; i < n; ++i)
+      for (auto h : mesh.fh_range(FaceHandle(b.faces[i]))) {
         const FaceHandle o = mesh.opposite_face_handle(h);
         if (!o.is_valid() || mesh.property(work, o) != -1) continue;
         if (fh.edge_feature.is_valid() && mesh.property(fh.edge_feature, mesh.edge_handle(h))) continue;
@@ -160,14 +160,12 @@ std::size_t grow_to_radius(Mesh& mesh, Blend& b, const NewProfile& mid, double r
           planar = planar && on_planes(mesh.point(v));
           nearest = std::min(nearest, reach(mesh.point(v)));
         }
-        if (planar && nearest < tau * (1 - 1e-9) && std::find(join.begin(), join.end(), o.idx()) == join.end()) join.push_back(o.idx());
+        if (!planar || !(nearest < tau * (1 - 1e-9))) continue;
+        mesh.property(work, o) = id;  // joins now: never twice
+        b.faces.push_back(o.idx());
+        ++joined;
       }
-    if (join.empty()) break;
-    for (int f : join) {
-      mesh.property(work, FaceHandle(f)) = id;
-      b.faces.push_back(f);
-    }
-    joined += join.size();
+    if (joined == before) break;
   }
   return joined;
 }
@@ -368,6 +366,16 @@ std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& 
     }
     if (loop.size() != border.size()) continue;
     auto on_loop = [&](VertexHandle v) { return out_of.count(v.idx()) > 0; };
+    // The patch's vertices off its border, each once.
+    auto inner_vertices = [&] {
+      std::vector<VertexHandle> inner;
+      for (FaceHandle f : comp)
+        for (auto v : mesh.fv_range(f))
+          if (!on_loop(v)) inner.push_back(v);
+      std::sort(inner.begin(), inner.end());
+      inner.erase(std::unique(inner.begin(), inner.end()), inner.end());
+      return inner;
+    };
 
     if (target.mode == ProfileMode::Radius) {
       // The vertex blend carried onto the neighbours rounded by the new radius, by central
@@ -375,10 +383,7 @@ std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& 
       Vec3 centre;
       if (!planes_point(planes, radius, centre)) continue;
       std::vector<std::pair<VertexHandle, Vec3>> old;
-      for (FaceHandle f : comp)
-        for (auto v : mesh.fv_range(f))
-          if (!on_loop(v) && std::none_of(old.begin(), old.end(), [&](const auto& o) { return o.first == v; }))
-            old.emplace_back(v, mesh.point(v));
+      for (VertexHandle v : inner_vertices()) old.emplace_back(v, mesh.point(v));
       std::vector<Vec3> before;
       for (FaceHandle f : comp) before.push_back(mesh.calc_face_normal(f));
       for (auto& [v, x] : old) {
@@ -446,10 +451,7 @@ std::size_t replace_vertex_blends(Mesh& mesh, const std::vector<ReplacedBlend>& 
     }
     if (!ok) continue;
     const int reg = mesh.property(region, comp[0]);
-    std::vector<VertexHandle> inner;
-    for (FaceHandle f : comp)
-      for (auto v : mesh.fv_range(f))
-        if (!on_loop(v) && std::find(inner.begin(), inner.end(), v) == inner.end()) inner.push_back(v);
+    const std::vector<VertexHandle> inner = inner_vertices();
     for (FaceHandle f : comp) mesh.delete_face(f, false);
     for (VertexHandle v : inner) mesh.delete_vertex(v, false);
     const VertexHandle a = target.mode == ProfileMode::Sharp ? mesh.add_vertex(apex) : VertexHandle();
