@@ -169,7 +169,7 @@ struct ResampleBlendsResult {
     v("rim_splits", rim_splits, "", "rim edges split so the rim spacing follows the ribs");
     v("profiles_replaced", profiles_replaced, "", "resampled blends that got the new profile (profile != keep)");
     v("vertex_blends_replaced", vertex_blends_replaced, "", "vertex blends (patches enclosed by replaced fillets' ends) replaced with them");
-    v("crossings_made", crossings_made, "", "crossing face pairs of the output with a face the stage made or moved (check_self_intersections; crossings the input had there count too)");
+    v("crossings_made", crossings_made, "", "crossing face pairs of the output with a face the stage made or moved, the locked grids aside (check_self_intersections; crossings the input had there count too)");
     v("attempts", attempts, "", "passes of the stage: blends that made new crossings are kept and the stage runs again (at most 3)");
     v("size", size, "input units", "the size used (size, else size_rel x bbox diagonal)");
     v("two_spike_share", two_spike_share, "", "share of the resampled blends' interior edges within 0.25° of 0 or of their profile step");

@@ -550,11 +550,20 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     r.attempts = static_cast<std::size_t>(attempt + 1);
     bool again = false;
     if (params.check_self_intersections) {
-      std::vector<std::uint8_t> changed(mesh.n_faces(), 0);  // faces with a vertex the stage made or moved
-      for (auto f : mesh.faces())
+      // Faces with a vertex the stage made or moved, but the locked grids: a grid lies on its
+      // fitted circles, within a sagitta of the faces it replaced, and its triangles passed the
+      // 60° check, so it is the stitches, the moved ends and the vertex blends that can cross.
+      OpenMesh::FPropHandleT<int> grid;
+      const bool has_grid = mesh.get_property_handle(grid, kFaceBlend);
+      std::vector<std::uint8_t> changed(mesh.n_faces(), 0);
+      bool any = false;
+      for (auto f : mesh.faces()) {
+        if (has_grid && mesh.property(grid, f) > 0) continue;
         for (auto v : mesh.fv_range(f)) changed[static_cast<std::size_t>(f.idx())] |= mesh.property(touch, v) >= 0;
+        any = any || changed[static_cast<std::size_t>(f.idx())];
+      }
       SelfIntersections si;
-      r.crossings_made = crossing_pairs(mesh, 0, nullptr, &changed);
+      r.crossings_made = any ? crossing_pairs(mesh, 0, nullptr, &changed) : 0;
       const bool crossing = r.crossings_made > 0;
       if (crossing && !before_known) before = crossing_pairs(input, 0), before_known = true;
       if (crossing && crossing_pairs(mesh, std::size_t{1} << 20, &si) > before && attempt < 2) {
