@@ -96,28 +96,25 @@ TEST(Example, BundledFilletedBlockChainResamplesEveryFillet) {
   EXPECT_TRUE(sc.no_illegal) << sc.log;
 }
 
-// Profile replacement through the CLI: the bundled block with "profile": "sharp" becomes the
-// sharp 40 x 30 x 12 block (its volume exactly), closed, manifold, no self-intersection, every
+// Profile replacement through the CLI, the bundled example examples/filleted_block_sharp.json:
+// the block with "profile": "sharp" becomes the sharp 40 x 30 x 12 block (its volume exactly), closed, manifold, no self-intersection, every
 // fillet and corner replaced, and surfaceCheck accepts it.
 TEST(Example, BundledFilletedBlockSharpensToTheBox) {
-  TempDir dir("example_sharp");
-  json job = json::parse(read_text(kRepo / "examples/filleted_block.json"));
-  job["input"]["path"] = (kRepo / "examples/filleted_block.stl").string();
-  job["stages"] = json::array({{{"type", "clean"}}, {{"type", "features"}}, {{"type", "resample_blends"}, {"size", 1.0}, {"profile", "sharp"}}});
-  job["output"] = {{"mesh", "sharp.stl"}, {"format", "stl_ascii"}, {"report", "report.json"}};
-  write_text(dir / "job.json", job.dump());
-  const JobRun run = run_job_file(MESHPREP_BINARY, dir / "job.json", dir / "report.json", dir / "sharp.stl");
-  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
-  const json& t = run.report["topology"];
+  TempDir out("example_sharp");
+  const auto r = run_command(std::string(MESHPREP_BINARY) + " run --output-dir " + out.path().string() + " " +
+                             (kRepo / "examples/filleted_block_sharp.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json report = json::parse(read_text(out / "out/filleted_block_sharp.report.json"));
+  const json& t = report["topology"];
   EXPECT_EQ(t["closed"], true);
   EXPECT_EQ(t["manifold"], true);
   EXPECT_EQ(t["self_intersecting_pairs"], 0);
   EXPECT_NEAR(t["volume"].get<double>(), 40.0 * 30.0 * 12.0, 1e-6 * 40 * 30 * 12);
-  const json& blends = run.report["stages"][2]["details"];
+  const json& blends = report["stages"][2]["details"];
   EXPECT_EQ(blends["profiles_replaced"], 12);
   EXPECT_EQ(blends["vertex_blends_replaced"], 8);
   if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const FoamVerdict sc = foam_surface_check(run.mesh);
+  const FoamVerdict sc = foam_surface_check(out / "out/filleted_block_sharp.stl");
   EXPECT_TRUE(sc.closed) << sc.log;
   EXPECT_TRUE(sc.no_illegal) << sc.log;
 }
