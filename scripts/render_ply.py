@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Render a face-coloured ASCII PLY (bench/blend_picture's output) to a PNG, standard library only.
+"""Render a face-coloured ASCII PLY (bench/blend_picture's output), or an STL in grey, to a PNG,
+standard library only.
 
 Orthographic view from --view (the direction from the part towards the camera), z-buffer,
 flat two-sided Lambert shading times the face colour (red green blue; grey when absent), white
@@ -9,7 +10,8 @@ background, --ss x --ss supersampling, PNG written with zlib + struct. --zoom/--
   python3 scripts/render_ply.py in.ply out.png [--size 1000] [--view 1,-1.4,0.9] [--up 0,0,1] [--ss 2]
                                 [--zoom 1] [--at x,y,z] [--edges]
 (write a vector with a leading minus as --view=-1,-1,0.8). docs/images/blends_*.png: see
-bench/blend_picture.cpp.
+bench/blend_picture.cpp. docs/images/block_sharp.png: `bash examples/run.sh`, then
+  python3 scripts/render_ply.py examples/out/filleted_block_sharp.stl docs/images/block_sharp.png --size 800 --edges
 """
 import argparse
 import array
@@ -174,6 +176,41 @@ def vec(text):
     return v
 
 
+def read_stl(path):
+    """An STL (ASCII or binary) as grey triangles, vertices welded by exact position."""
+    with open(path, "rb") as fh:
+        data = fh.read()
+    tris = []
+    if data[:5] == b"solid" and b"facet" in data[:512]:
+        cur = []
+        for line in data.decode("ascii", "replace").splitlines():
+            w = line.split()
+            if w and w[0] == "vertex":
+                cur.append((float(w[1]), float(w[2]), float(w[3])))
+                if len(cur) == 3:
+                    tris.append(cur)
+                    cur = []
+    else:
+        if len(data) < 84:
+            sys.exit(f"{path}: not an STL file")
+        n = struct.unpack("<I", data[80:84])[0]
+        if len(data) < 84 + 50 * n:
+            sys.exit(f"{path}: truncated binary STL")
+        for i in range(n):
+            v = struct.unpack("<12f", data[84 + 50 * i:84 + 50 * i + 48])
+            tris.append([v[3:6], v[6:9], v[9:12]])
+    index, verts, faces = {}, [], []
+    for t in tris:
+        ids = []
+        for p in t:
+            if p not in index:
+                index[p] = len(verts)
+                verts.append(p)
+            ids.append(index[p])
+        faces.append(tuple(ids))
+    return verts, faces, [(200, 200, 200)] * len(faces)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("ply")
@@ -186,7 +223,7 @@ def main():
     ap.add_argument("--at", type=vec, default=None, help="world point at the image centre (default: the part's)")
     ap.add_argument("--edges", action="store_true", help="draw triangle edges")
     a = ap.parse_args()
-    verts, faces, cols = read_ply(a.ply)
+    verts, faces, cols = read_stl(a.ply) if a.ply.lower().endswith(".stl") else read_ply(a.ply)
     if not faces:
         sys.exit(f"{a.ply}: no faces")
     write_png(a.png, a.size, a.size, render(verts, faces, cols, a.size, a.view, a.up, max(1, a.ss),
