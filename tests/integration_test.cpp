@@ -2,6 +2,7 @@
 // example, judged by our report and by OpenFOAM's surfaceCheck, the CFD community's own judge of
 // a surface (skipped when OpenFOAM is not installed).
 #include "tests/support/foam.h"
+#include "tests/support/foam_expect.h"
 #include "tests/support/jobs.h"
 #include "tests/support/process.h"
 
@@ -12,8 +13,10 @@
 #include <filesystem>
 
 namespace fs = std::filesystem;
+using meshprep::test::expect_surface_check_accepts;
 using meshprep::test::have_surface_check;
 using meshprep::test::JobRun;
+using meshprep::test::run_example;
 using meshprep::test::run_job_file;
 using meshprep::test::read_text;
 using meshprep::test::run_command;
@@ -49,10 +52,9 @@ fs::path shared_mesh(const std::string& name) { return kShared / name; }
 
 TEST(Example, BundledBracketJobGivesAClosedMeshSurfaceCheckAccepts) {
   TempDir out("example");
-  const auto r = run_command(std::string(MESHPREP_BINARY) + " run --output-dir " + out.path().string() + " " +
-                             (kRepo / "examples/bracket_clean.json").string());
-  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
-  const json report = json::parse(read_text(out / "out/bracket_clean.report.json"));
+  const JobRun run = run_example(MESHPREP_BINARY, kRepo / "examples/bracket_clean.json", out.path(), "bracket_clean");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump();
+  const json& report = run.report;
   EXPECT_EQ(report["topology"]["closed"], true);
   EXPECT_EQ(report["topology"]["manifold"], true);
   EXPECT_EQ(report["topology"]["components"], 1);
@@ -62,13 +64,10 @@ TEST(Example, BundledBracketJobGivesAClosedMeshSurfaceCheckAccepts) {
   // The face collapsed to a point has a repeated vertex once welded: counted when the mesh is built.
   EXPECT_EQ(report["input"]["build"]["invalid_faces_skipped"], 1);
   // Four CAD face groups stay four STL solids (snappyHexMesh patches).
-  const std::string stl = read_text(out / "out/bracket_clean.stl");
+  const std::string stl = read_text(run.mesh);
   for (const char* solid : {"solid top", "solid bottom", "solid sides", "solid bore"})
     EXPECT_NE(stl.find(solid), std::string::npos) << solid;
-  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const FoamVerdict sc = foam_surface_check(out / "out/bracket_clean.stl");
-  EXPECT_TRUE(sc.closed) << sc.log;
-  EXPECT_TRUE(sc.no_illegal) << sc.log;
+  expect_surface_check_accepts(run.mesh);
 }
 
 // The main example: the bundled filleted block through clean -> features -> resample_blends ->
@@ -76,10 +75,9 @@ TEST(Example, BundledBracketJobGivesAClosedMeshSurfaceCheckAccepts) {
 // closed and manifold without self-intersections, and surfaceCheck accepts it.
 TEST(Example, BundledFilletedBlockChainResamplesEveryFillet) {
   TempDir out("example_blends");
-  const auto r = run_command(std::string(MESHPREP_BINARY) + " run --output-dir " + out.path().string() + " " +
-                             (kRepo / "examples/filleted_block.json").string());
-  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
-  const json report = json::parse(read_text(out / "out/filleted_block.report.json"));
+  const JobRun run = run_example(MESHPREP_BINARY, kRepo / "examples/filleted_block.json", out.path(), "filleted_block");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump();
+  const json& report = run.report;
   EXPECT_EQ(report["topology"]["closed"], true);
   EXPECT_EQ(report["topology"]["manifold"], true);
   EXPECT_EQ(report["topology"]["self_intersecting_pairs"], 0);
@@ -90,10 +88,7 @@ TEST(Example, BundledFilletedBlockChainResamplesEveryFillet) {
   EXPECT_GE(blends["two_spike_share"].get<double>(), 0.95);
   for (const json& b : blends["blends"]) EXPECT_NEAR(b["radius"].get<double>(), 3.0, 0.03) << b.dump();
   EXPECT_GT(report["stages"][3]["details"]["locked_faces"].get<int>(), 0);
-  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const FoamVerdict sc = foam_surface_check(out / "out/filleted_block.stl");
-  EXPECT_TRUE(sc.closed) << sc.log;
-  EXPECT_TRUE(sc.no_illegal) << sc.log;
+  expect_surface_check_accepts(run.mesh);
 }
 
 // Profile replacement through the CLI, the bundled example examples/filleted_block_sharp.json:
@@ -101,10 +96,9 @@ TEST(Example, BundledFilletedBlockChainResamplesEveryFillet) {
 // fillet and corner replaced, and surfaceCheck accepts it.
 TEST(Example, BundledFilletedBlockSharpensToTheBox) {
   TempDir out("example_sharp");
-  const auto r = run_command(std::string(MESHPREP_BINARY) + " run --output-dir " + out.path().string() + " " +
-                             (kRepo / "examples/filleted_block_sharp.json").string());
-  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
-  const json report = json::parse(read_text(out / "out/filleted_block_sharp.report.json"));
+  const JobRun run = run_example(MESHPREP_BINARY, kRepo / "examples/filleted_block_sharp.json", out.path(), "filleted_block_sharp");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump();
+  const json& report = run.report;
   const json& t = report["topology"];
   EXPECT_EQ(t["closed"], true);
   EXPECT_EQ(t["manifold"], true);
@@ -113,10 +107,7 @@ TEST(Example, BundledFilletedBlockSharpensToTheBox) {
   const json& blends = report["stages"][2]["details"];
   EXPECT_EQ(blends["profiles_replaced"], 12);
   EXPECT_EQ(blends["vertex_blends_replaced"], 8);
-  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const FoamVerdict sc = foam_surface_check(out / "out/filleted_block_sharp.stl");
-  EXPECT_TRUE(sc.closed) << sc.log;
-  EXPECT_TRUE(sc.no_illegal) << sc.log;
+  expect_surface_check_accepts(run.mesh);
 }
 
 // Profile replacement on a real CAD part introduces no self-intersection: the crossing pairs of
@@ -164,10 +155,7 @@ TEST_P(BlendChain, ResampledPartIsClosedAndSurfaceCheckAcceptsIt) {
               run.report["stages"][3]["details"]["min_angle_deg"].get<double>());
   EXPECT_GE(blends["blends_resampled"].get<int>(), 1);
   EXPECT_EQ(run.report["topology"]["nonmanifold_edges"], 0);
-  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const FoamVerdict sc = foam_surface_check(run.mesh);
-  EXPECT_TRUE(sc.closed) << sc.log;
-  EXPECT_TRUE(sc.no_illegal) << sc.log;
+  expect_surface_check_accepts(run.mesh);
 }
 
 INSTANTIATE_TEST_SUITE_P(RealParts, BlendChain, ::testing::Values("091_wheel_assembly_part.stl", "abc3.stl", "fandisk.off"),
@@ -187,10 +175,7 @@ TEST_P(CadExport, CleanGivesAClosedLegalSurface) {
   ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump(2);
   EXPECT_EQ(run.report["topology"]["nonmanifold_edges"], 0);
   EXPECT_EQ(run.report["topology"]["boundary_edges"], 0);
-  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const FoamVerdict sc = foam_surface_check(run.mesh);
-  EXPECT_TRUE(sc.closed) << sc.log;
-  EXPECT_TRUE(sc.no_illegal) << sc.log;
+  expect_surface_check_accepts(run.mesh);
 }
 
 INSTANTIATE_TEST_SUITE_P(RealMeshes, CadExport,

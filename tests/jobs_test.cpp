@@ -3,6 +3,7 @@
 // by our report and by OpenFOAM's surfaceCheck (skipped when not installed); real meshes come from
 // ../shared/data/meshes (skipped when absent).
 #include "tests/support/foam.h"
+#include "tests/support/foam_expect.h"
 #include "tests/support/jobs.h"
 #include "tests/support/process.h"
 
@@ -12,8 +13,10 @@
 #include <filesystem>
 
 namespace fs = std::filesystem;
+using meshprep::test::expect_surface_check_accepts;
 using meshprep::test::have_surface_check;
 using meshprep::test::JobRun;
+using meshprep::test::run_example;
 using meshprep::test::run_job_file;
 using meshprep::test::read_text;
 using meshprep::test::run_command;
@@ -36,13 +39,6 @@ JobRun run_job(const TempDir& dir, const std::string& name, json job) {
   return run_job_file(MESHPREP_BINARY, dir / (name + ".json"), dir / (name + ".report.json"), dir / (name + ".stl"));
 }
 
-void expect_surface_check_accepts(const fs::path& mesh) {
-  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM surfaceCheck not installed";
-  const FoamVerdict sc = foam_surface_check(mesh);
-  EXPECT_TRUE(sc.closed) << sc.log;
-  EXPECT_TRUE(sc.no_illegal) << sc.log;
-}
-
 void expect_closed_manifold(const json& report) {
   EXPECT_EQ(report["topology"]["closed"], true);
   EXPECT_EQ(report["topology"]["manifold"], true);
@@ -59,10 +55,9 @@ void expect_closed_manifold(const json& report) {
 // The bundled milling job: a block minus a ball-end path, a flat-end path and a drilled hole.
 TEST(Example, MillingJobKeepsItsRidgesAndSurfaceCheckAcceptsIt) {
   TempDir out("milling");
-  const auto r = run_command(std::string(MESHPREP_BINARY) + " run --output-dir " + out.path().string() + " " +
-                             (kRepo / "examples/milling.json").string());
-  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
-  const json report = json::parse(read_text(out / "out/milling.report.json"));
+  const JobRun run = run_example(MESHPREP_BINARY, kRepo / "examples/milling.json", out.path(), "milling");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.summary.dump();
+  const json& report = run.report;
   expect_closed_manifold(report);
   EXPECT_EQ(report["topology"]["components"], 1);
   const json& iso = report["stages"][0]["details"];
@@ -73,7 +68,7 @@ TEST(Example, MillingJobKeepsItsRidgesAndSurfaceCheckAcceptsIt) {
   EXPECT_LT(exact["area_fraction_over_5deg"].get<double>(), 0.002) << exact.dump(2);
   EXPECT_LT(exact["max_distance_rel"].get<double>(), 0.005) << exact.dump(2);
   EXPECT_NE(read_text(out / "out/milling.report.html").find("against the exact CSG surface"), std::string::npos);
-  expect_surface_check_accepts(out / "out/milling.stl");
+  expect_surface_check_accepts(run.mesh);
 }
 
 // Planar, cylindrical and spherical parts at 64 cells: Extended Marching Cubes against plain

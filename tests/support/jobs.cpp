@@ -4,16 +4,30 @@
 
 namespace meshprep::test {
 
-JobRun run_job_file(const std::string& binary, const std::filesystem::path& job_file,
-                    const std::filesystem::path& report, const std::filesystem::path& mesh) {
+namespace {
+
+JobRun run_with(const std::string& command, const std::filesystem::path& report, const std::filesystem::path& mesh) {
   JobRun run;
-  const auto r = run_command(binary + " run " + job_file.string());
+  const auto r = run_command(command);
   run.exit_code = r.exit_code;
   run.err = r.err;
   if (!r.out.empty()) run.summary = nlohmann::json::parse(r.out, nullptr, false);
   if (std::filesystem::exists(report)) run.report = nlohmann::json::parse(read_text(report));
   run.mesh = mesh;
   return run;
+}
+
+}  // namespace
+
+JobRun run_job_file(const std::string& binary, const std::filesystem::path& job_file,
+                    const std::filesystem::path& report, const std::filesystem::path& mesh) {
+  return run_with(binary + " run " + job_file.string(), report, mesh);
+}
+
+JobRun run_example(const std::string& binary, const std::filesystem::path& job_file, const std::filesystem::path& out_dir,
+                   const std::string& stem) {
+  return run_with(binary + " run --output-dir " + out_dir.string() + " " + job_file.string(),
+                  out_dir / "out" / (stem + ".report.json"), out_dir / "out" / (stem + ".stl"));
 }
 
 }  // namespace meshprep::test

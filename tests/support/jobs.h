@@ -19,5 +19,9 @@ struct JobRun {
 // Runs `binary run job_file`; `report` and `mesh` are where the job writes them.
 JobRun run_job_file(const std::string& binary, const std::filesystem::path& job_file,
                     const std::filesystem::path& report, const std::filesystem::path& mesh);
+// A bundled example (examples/<stem>.json writes out/<stem>.stl and out/<stem>.report.json) run
+// with `--output-dir out_dir`, so the repository stays untouched.
+JobRun run_example(const std::string& binary, const std::filesystem::path& job_file, const std::filesystem::path& out_dir,
+                   const std::string& stem);
 
 }  // namespace meshprep::test
