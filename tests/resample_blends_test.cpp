@@ -348,7 +348,7 @@ TEST(ResampleBlends, ChamferAndSmallerRadiusProfiles) {
       EXPECT_TRUE(test::check_surface(mesh).closed_manifold()) << profile;
       // Measured (issue 15's closing note): chamfer exact (0) on the k = 4 box, 0.65-0.75% off
       // on the others (1.6% after remesh), and a vertex blend bordered by the flats' faces is
-      // left (3 of 8 on the a = 2 box); radius: 0.6-1.5% off (its vertex blends are carried
+      // left (3 of 8 on the a = 2 box); radius: 0.7-1.5% off (its vertex blends are carried
       // by central projection, not resampled), 6.4% after remesh on the a = 2 box.
       EXPECT_LT(off, 2e-2) << profile;
       if (chamfer) {

@@ -14,11 +14,14 @@ namespace {
 
 Vec3 rotate(const Vec3& v, const Vec3& t, double a) { return std::cos(a) * v + std::sin(a) * OpenMesh::cross(t, v); }
 
-// The point nearest y on {n·x = d for the planes idx[0..count)}, false when they are dependent.
-bool project_onto(const std::vector<Plane>& planes, const std::size_t* idx, std::size_t count, const Vec3& y, Vec3& out) {
+// The planes below are offset inwards by `offset`: n·x = d - offset (the eroded set of a radius).
+
+// The point nearest y on {n·x = d - offset for the planes idx[0..count)}, false when they are
+// dependent.
+bool project_onto(const std::vector<Plane>& planes, double offset, const std::size_t* idx, std::size_t count, const Vec3& y, Vec3& out) {
   if (count == 1) {
     const Plane& p = planes[idx[0]];
-    out = y - (OpenMesh::dot(p.n, y) - p.d) * p.n;
+    out = y - (OpenMesh::dot(p.n, y) - (p.d - offset)) * p.n;
     return true;
   }
   Eigen::MatrixXd A(static_cast<Eigen::Index>(count), 3);
@@ -27,7 +30,7 @@ bool project_onto(const std::vector<Plane>& planes, const std::size_t* idx, std:
   for (std::size_t k = 0; k < count; ++k) {
     const Plane& p = planes[idx[k]];
     A.row(static_cast<Eigen::Index>(k)) << p.n[0], p.n[1], p.n[2];
-    r(static_cast<Eigen::Index>(k)) = A.row(static_cast<Eigen::Index>(k)).dot(ye) - p.d;
+    r(static_cast<Eigen::Index>(k)) = A.row(static_cast<Eigen::Index>(k)).dot(ye) - (p.d - offset);
   }
   const Eigen::MatrixXd G = A * A.transpose();
   if (!(std::abs(G.determinant()) > 1e-10)) return false;
@@ -36,23 +39,23 @@ bool project_onto(const std::vector<Plane>& planes, const std::size_t* idx, std:
   return true;
 }
 
-bool inside(const std::vector<Plane>& planes, const Vec3& y, double eps) {
+bool inside(const std::vector<Plane>& planes, double offset, const Vec3& y, double eps) {
   for (const Plane& p : planes)
-    if (OpenMesh::dot(p.n, y) > p.d + eps) return false;
+    if (OpenMesh::dot(p.n, y) > p.d - offset + eps) return false;
   return true;
 }
 
-// Distance from y to the convex set {n·x <= d}: the nearest feasible projection onto the
-// intersection of one, two or three of its planes (the closest point lies on one such face).
-double distance_to(const std::vector<Plane>& planes, const Vec3& y) {
+// Distance from y to the convex set {n·x <= d - offset}: the nearest feasible projection onto
+// the intersection of one, two or three of its planes (the closest point lies on one such face).
+double distance_to(const std::vector<Plane>& planes, double offset, const Vec3& y) {
   const double eps = 1e-9 * (1 + y.norm());
-  if (inside(planes, y, eps)) return 0;
+  if (inside(planes, offset, y, eps)) return 0;
   double best = INFINITY;
   const std::size_t n = planes.size();
   std::size_t idx[3];
   Vec3 x;
   auto consider = [&](std::size_t count) {
-    if (project_onto(planes, idx, count, y, x) && inside(planes, x, eps)) best = std::min(best, (x - y).norm());
+    if (project_onto(planes, offset, idx, count, y, x) && inside(planes, offset, x, eps)) best = std::min(best, (x - y).norm());
   };
   for (idx[0] = 0; idx[0] < n; ++idx[0]) {
     consider(1);
@@ -213,13 +216,12 @@ Vec3 central_projection(const Vec3& from, const Vec3& x, const std::vector<Plane
   }
   if (!(t_exit < INFINITY) || t_exit < 0) return x;
   if (radius <= 0) return from + t_exit * u;
-  std::vector<Plane> eroded = planes;
-  for (Plane& p : eroded) p.d -= radius;
-  // dist(from + t u, eroded) - radius rises from < 0 at t = 0 to >= 0 where the ray leaves the planes.
+  // dist(from + t u, planes eroded by radius) - radius rises from < 0 at t = 0 to >= 0 where the
+  // ray leaves the planes.
   double lo = 0, hi = t_exit;
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (distance_to(eroded, from + mid * u) < radius ? lo : hi) = mid;
+    (distance_to(planes, radius, from + mid * u) < radius ? lo : hi) = mid;
   }
   return from + (0.5 * (lo + hi)) * u;
 }

@@ -107,24 +107,32 @@ void set_feature(Mesh& mesh, const FeatureHandles& fh, VertexHandle a, VertexHan
 
 }  // namespace
 
+std::vector<Vec3> outside_face_normals(const Mesh& mesh, const std::vector<int>& chain, bool closed,
+                                       const OpenMesh::FPropHandleT<int>& work, int id) {
+  std::vector<Vec3> out;
+  const std::size_t n = chain.size(), segs = closed ? n : n - 1;
+  for (std::size_t k = 0; k < segs; ++k) {
+    const HalfedgeHandle h = mesh.find_halfedge(VertexHandle(chain[k]), VertexHandle(chain[(k + 1) % n]));
+    Vec3 normal(0, 0, 0);
+    if (h.is_valid())
+      for (const FaceHandle f : {FaceHandle(mesh.face_handle(h)), FaceHandle(mesh.opposite_face_handle(h))})
+        if (f.is_valid() && mesh.property(work, f) != id) normal = mesh.calc_face_normal(f);
+    out.push_back(normal);
+  }
+  return out;
+}
+
 // One plane: normals within 1°, every chain vertex on it to 1e-9 of the chain's length.
 bool end_plane_of(const Mesh& mesh, const std::vector<int>& chain, const OpenMesh::FPropHandleT<int>& work, int id, Plane& out) {
-  Vec3 n(0, 0, 0), first(0, 0, 0);
+  if (chain.size() < 2) return false;
+  const std::vector<Vec3> normals = outside_face_normals(mesh, chain, false, work, id);
+  Vec3 n(0, 0, 0);
   double length = 0;
-  for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
-    const HalfedgeHandle h = mesh.find_halfedge(VertexHandle(chain[k]), VertexHandle(chain[k + 1]));
-    if (!h.is_valid()) return false;
-    FaceHandle outside;
-    for (const FaceHandle f : {FaceHandle(mesh.face_handle(h)), FaceHandle(mesh.opposite_face_handle(h))})
-      if (f.is_valid() && mesh.property(work, f) != id) outside = f;
-    if (!outside.is_valid()) return false;
-    const Vec3 fn = mesh.calc_face_normal(outside);
-    if (k == 0) first = fn;
-    else if (OpenMesh::dot(fn, first) < std::cos(std::numbers::pi / 180)) return false;
-    n += fn;
+  for (std::size_t k = 0; k < normals.size(); ++k) {
+    if (!(normals[k].norm() > 0) || OpenMesh::dot(normals[k], normals[0]) < std::cos(std::numbers::pi / 180)) return false;
+    n += normals[k];
     length += (mesh.point(VertexHandle(chain[k + 1])) - mesh.point(VertexHandle(chain[k]))).norm();
   }
-  if (!(n.norm() > 0)) return false;
   out.n = n.normalized();
   out.d = OpenMesh::dot(out.n, mesh.point(VertexHandle(chain[0])));
   for (int v : chain)
@@ -242,8 +250,7 @@ void mark_new_features(Mesh& mesh, ReplacedBlend& b, const FeatureHandles& fh, i
     for (const auto& rim : b.rim) {
       if (rim.size() < 2) continue;
       const int line = next_line++;
-      const bool closed = rim.front() != rim.back() && mesh.find_halfedge(VertexHandle(rim.back()), VertexHandle(rim.front())).is_valid() &&
-                          b.end[0].empty();
+      const bool closed = b.end[0].empty() && b.end[1].empty();  // a closed fillet: its rims are loops
       for (std::size_t k = 0; k + 1 < rim.size(); ++k) set_feature(mesh, fh, VertexHandle(rim[k]), VertexHandle(rim[k + 1]), line);
       if (closed) set_feature(mesh, fh, VertexHandle(rim.back()), VertexHandle(rim.front()), line);
       else

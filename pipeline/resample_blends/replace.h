@@ -19,6 +19,12 @@ namespace meshprep::blends {
 // flags: only the two halves of a feature edge stay features. Returns the new vertex.
 VertexHandle split_edge_at(Mesh& mesh, VertexHandle u, VertexHandle v, const Vec3& x, const FeatureHandles& fh);
 
+// The outward unit normals of the faces outside blend `id` of `work` along a chain, one per
+// edge (k joins chain[k] and chain[k + 1], a closed chain's last back to chain[0]); zero where
+// the edge has no such face.
+std::vector<Vec3> outside_face_normals(const Mesh& mesh, const std::vector<int>& chain, bool closed,
+                                       const OpenMesh::FPropHandleT<int>& work, int id);
+
 // The plane of the faces beyond an end chain (outside blend `id` of `work`) when they are one.
 bool end_plane_of(const Mesh& mesh, const std::vector<int>& chain, const OpenMesh::FPropHandleT<int>& work, int id, Plane& out);
 

@@ -194,26 +194,10 @@ std::size_t absorb_notches(Mesh& mesh, Blend& b, const OpenMesh::FPropHandleT<in
   return absorbed;
 }
 
-// The outward unit normals of the faces outside blend `id` along a rim chain (one per edge).
-std::vector<Vec3> rim_face_normals(const Mesh& mesh, const std::vector<int>& chain, bool closed,
-                                   const OpenMesh::FPropHandleT<int>& work, int id) {
-  std::vector<Vec3> out;
-  const std::size_t n = chain.size(), segs = closed ? n : n - 1;
-  for (std::size_t k = 0; k < segs; ++k) {
-    const HalfedgeHandle h = mesh.find_halfedge(VertexHandle(chain[k]), VertexHandle(chain[(k + 1) % n]));
-    Vec3 normal(0, 0, 0);
-    if (h.is_valid())
-      for (const FaceHandle f : {FaceHandle(mesh.face_handle(h)), FaceHandle(mesh.opposite_face_handle(h))})
-        if (f.is_valid() && mesh.property(work, f) != id) normal = mesh.calc_face_normal(f);
-    out.push_back(normal);
-  }
-  return out;
-}
-
 void set_rim_normals(const Mesh& mesh, BlendFrame& frame, const OpenMesh::FPropHandleT<int>& work, int id) {
   const bool closed = frame.kind == BlendFrame::Kind::ClosedFillet;
-  frame.rim_normal0 = rim_face_normals(mesh, frame.rim0, closed, work, id);
-  frame.rim_normal1 = rim_face_normals(mesh, frame.rim1, closed, work, id);
+  frame.rim_normal0 = blends::outside_face_normals(mesh, frame.rim0, closed, work, id);
+  frame.rim_normal1 = blends::outside_face_normals(mesh, frame.rim1, closed, work, id);
 }
 
 // A new radius larger than the fillet's own: the strip grows over its neighbouring planes to the
@@ -376,8 +360,9 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
     ends_moved = true;
   }
   if (r.rim_splits > 0 || ends_moved) {
-    sync_positions(mesh, pos, nrm);
-    for (auto v : mesh.vertices()) pos[static_cast<std::size_t>(v.idx())] = mesh.point(v);
+    sync_positions(mesh, pos, nrm);  // the vertices of the crease splits
+    for (const Work& w : works)
+      for (const auto& [v, old] : w.ends.moved) pos[static_cast<std::size_t>(v)] = mesh.point(VertexHandle(v));
     for (Work& w : works) w.blend.faces.clear();
     for (auto f : mesh.faces()) {
       const int id = mesh.property(work, f);
