@@ -6,6 +6,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/parallel_sort.h>
 
@@ -40,6 +41,13 @@ void parallel_for_each_index(std::size_t n, Fn&& fn, std::size_t grain = 1024) {
   parallel_for_range(n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) fn(i);
   }, grain);
+}
+
+// a() and b(), at the same time when a thread is free: independent work (neither writes what the
+// other reads), each of which may use the helpers above.
+template <class A, class B>
+void parallel_invoke(A&& a, B&& b) {
+  tbb::parallel_invoke(a, b);
 }
 
 // Reduction: chunk(begin, end) -> T, join(T, T) -> T.

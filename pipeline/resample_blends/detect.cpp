@@ -174,11 +174,39 @@ class SpineWalker {
     in_.resize(kept);
   }
 
-  // The blend's vertices within the slab |(p - c)·t| <= half_width_ near c.
+  // The blend's vertices within the slab |(p - c)·t| <= half_width_ near c (within `reach`),
+  // in grid order. They are taken from a pool gathered from the grid for a wider slab, which
+  // serves every later slab it contains: a rib's re-aimed planes and often the next rib's.
   void gather(const Vec3& c, const Vec3& t) {
     all_.clear();
     in_.clear();
     const double reach = 2 * r_est_ + 2 * half_width_;
+    // A point within reach of c and half_width_ of the slab is within reach + |c - c0| of the
+    // pool's centre c0 and within half_width_ + reach·|t - t0| + |c - c0| of its plane.
+    const double dc = (c - pool_c_).norm(), tilt = (t - pool_t_).norm();
+    if (!(pool_valid_ && reach + dc <= pool_reach_ && half_width_ + reach * tilt + dc <= pool_half_width_)) {
+      pool_c_ = c;
+      pool_t_ = t;
+      pool_half_width_ = half_width_ + kPoolMargin * step_;
+      pool_reach_ = reach + kPoolMargin * step_;
+      fill_pool();
+      pool_valid_ = true;
+    }
+    for (int v : pool_) {
+      const Vec3 d = f_.pos[static_cast<std::size_t>(v)] - c;
+      if (std::abs(OpenMesh::dot(d, t)) > half_width_ || d.norm() > reach) continue;
+      all_.push_back(v);
+      if (f_.interior_of[static_cast<std::size_t>(v)] == blend_) in_.push_back(v);
+    }
+  }
+
+  // pool_: the vertices within pool_half_width_ of the plane (pool_c_, pool_t_) and pool_reach_
+  // of pool_c_, in grid order.
+  void fill_pool() {
+    pool_.clear();
+    const Vec3& c = pool_c_;
+    const Vec3& t = pool_t_;
+    const double reach = pool_reach_, half_width = pool_half_width_;
     std::int64_t lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
       lo[k] = cell(c[k] - reach);
@@ -186,9 +214,7 @@ class SpineWalker {
     }
     auto test = [&](int v) {
       const Vec3 d = f_.pos[static_cast<std::size_t>(v)] - c;
-      if (std::abs(OpenMesh::dot(d, t)) > half_width_ || d.norm() > reach) return;
-      all_.push_back(v);
-      if (f_.interior_of[static_cast<std::size_t>(v)] == blend_) in_.push_back(v);
+      if (std::abs(OpenMesh::dot(d, t)) <= half_width && d.norm() <= reach) pool_.push_back(v);
     };
     const double cells = static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) *
                          static_cast<double>(hi[2] - lo[2] + 1);
@@ -196,19 +222,29 @@ class SpineWalker {
       for (const auto& g : grid_) test(g.second);
       return;
     }
-    // Only the cells the slab crosses: a cell whose centre is farther from the rib plane than
-    // half its diagonal plus the half width holds no point of the slab.
-    const double cell_reach = half_width_ + 0.8661 * cell_;
+    // Only the cells the slab crosses: a cell whose centre is farther from the plane than half
+    // its diagonal plus the half width holds no point of the slab. In a row of cells along z
+    // those form one run of consecutive keys: one search per row, then a scan.
+    const double cell_reach = half_width + 0.8661 * cell_;
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
-      for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
-        for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
-          const Vec3 centre((static_cast<double>(x) + 0.5) * cell_, (static_cast<double>(y) + 0.5) * cell_,
-                            (static_cast<double>(z) + 0.5) * cell_);
-          if (std::abs(OpenMesh::dot(centre - c, t)) > cell_reach) continue;
-          const std::uint64_t key = pack(x, y, z);
-          auto it = std::lower_bound(grid_.begin(), grid_.end(), std::pair<std::uint64_t, int>(key, -1));
-          for (; it != grid_.end() && it->first == key; ++it) test(it->second);
+      for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
+        // (centre - c)·t = a + z_centre·t[2] along the row.
+        const double a = ((static_cast<double>(x) + 0.5) * cell_ - c[0]) * t[0] + ((static_cast<double>(y) + 0.5) * cell_ - c[1]) * t[1] -
+                         c[2] * t[2];
+        std::int64_t z0 = lo[2], z1 = hi[2];
+        if (std::abs(t[2]) > 1e-12) {
+          double e0 = (-cell_reach - a) / t[2], e1 = (cell_reach - a) / t[2];
+          if (e0 > e1) std::swap(e0, e1);
+          z0 = std::max(z0, static_cast<std::int64_t>(std::ceil(e0 / cell_ - 0.5)));
+          z1 = std::min(z1, static_cast<std::int64_t>(std::floor(e1 / cell_ - 0.5)));
+        } else if (std::abs(a) > cell_reach) {
+          continue;
         }
+        if (z0 > z1) continue;
+        const std::uint64_t last = pack(x, y, z1);
+        auto it = std::lower_bound(grid_.begin(), grid_.end(), std::pair<std::uint64_t, int>(pack(x, y, z0), -1));
+        for (; it != grid_.end() && it->first <= last; ++it) test(it->second);
+      }
   }
 
   // radius > 0: the radius is known (a listed blend), no seed is sought.
@@ -216,6 +252,7 @@ class SpineWalker {
     blend_ = blend_id;
     vertices_ = b.vertices.size();
     grid_.clear();
+    pool_valid_ = false;
     seed_ = -1;
     if (radius > 0) {
       r_est_ = radius;
@@ -268,7 +305,12 @@ class SpineWalker {
   static constexpr std::size_t kMinRibPoints = 3;
   double r_est_ = 0, half_width_ = 0, max_half_width_ = 0, step_ = 0, cell_ = 1;
   std::vector<std::pair<std::uint64_t, int>> grid_;
-  std::vector<int> all_, in_;
+  std::vector<int> all_, in_, pool_;
+  // The pool's slab is wider than the one asked for by this many steps.
+  static constexpr double kPoolMargin = 1.5;
+  bool pool_valid_ = false;
+  Vec3 pool_c_{0, 0, 0}, pool_t_{0, 0, 0};
+  double pool_half_width_ = 0, pool_reach_ = 0;
   std::vector<double> angles_, radii_, lengths_;
 };
 

@@ -247,8 +247,10 @@ void sync_positions(const Mesh& mesh, std::vector<Vec3>& pos, std::vector<Vec3>&
 
 // One pass of the stage; blends marked in `excluded` (by detection order) are kept as they are.
 // Every vertex a resampled blend's patch or vertex blends use gets that blend's index in `touch`.
+// copy_of_input (when not null) gets a copy of the mesh as it comes in (without `touch`), made
+// while the blends are detected (both only read it).
 ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& params, Context& ctx, const std::vector<std::uint8_t>& excluded,
-                                   const OpenMesh::VPropHandleT<int>& touch) {
+                                   const OpenMesh::VPropHandleT<int>& touch, Mesh* copy_of_input) {
   std::vector<blends::ManualSpine> manual;
   for (const ManualFishbone& fb : params.fishbones) manual.push_back({fb.spine, fb.radius});
   Timer timer;
@@ -262,8 +264,19 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
   dp.min_faces = params.min_faces;
   dp.split_radius_rel = params.split_radius_rel;
   dp.split_angle_deg = params.split_angle_deg;
-  std::vector<Vec3> nrm = blends::angle_weighted_normals(mesh);
-  std::vector<Blend> found = blends::detect_blends(mesh, dp, nrm, manual);  // throws without features + curvature
+  std::vector<Vec3> nrm;
+  std::vector<Blend> found;
+  auto detect = [&] {
+    nrm = blends::angle_weighted_normals(mesh);
+    found = blends::detect_blends(mesh, dp, nrm, manual);  // throws without features + curvature
+  };
+  if (copy_of_input)
+    parallel_invoke(detect, [&] {
+      *copy_of_input = mesh;
+      OpenMesh::VPropHandleT<int> mark = touch;
+      copy_of_input->remove_property(mark);  // the stage's own mark
+    });
+  else detect();
   FeatureHandles fh = feature_properties(mesh);
   r.detect_time_s = timer.lap_s();
   r.blends_detected = found.size();
@@ -523,7 +536,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
   // crossing face pairs are counted against the input's; blends whose patches or vertex blends
   // take part in a new one are kept as they were and the stage runs again from the input (at
   // most twice more). Usually no new face crosses and the input is never counted.
-  const Mesh input = params.check_self_intersections ? mesh : Mesh();
+  Mesh input;  // filled by the first pass when check_self_intersections
   std::size_t before = 0;
   bool before_known = false;
   std::vector<std::uint8_t> excluded;
@@ -531,7 +544,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     OpenMesh::VPropHandleT<int> touch;
     mesh.add_property(touch);
     for (auto v : mesh.vertices()) mesh.property(touch, v) = -1;
-    ResampleBlendsResult r = resample_once(mesh, params, ctx, excluded, touch);
+    ResampleBlendsResult r = resample_once(mesh, params, ctx, excluded, touch, params.check_self_intersections && attempt == 0 ? &input : nullptr);
     r.attempts = static_cast<std::size_t>(attempt + 1);
     bool again = false;
     if (params.check_self_intersections) {
