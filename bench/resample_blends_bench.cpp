@@ -16,6 +16,8 @@
 // never asserted).
 // Usage: resample_blends_bench [speed_torus_nu=1448 (torus 4/1 of nu x nu/4 quads, ~1M faces; 0 = skip)]
 //                              [iterations=10 (remesh and CGAL rounds of the table)] [only=(all): inputs whose name contains this]
+// MESHPREP_BENCH_ASPECT=a sets row (2)'s max_aspect_ratio (default 3): the trade-off between the
+// blend p95 at equal faces and the smallest angle.
 
 #include <algorithm>
 #include <cmath>
@@ -105,6 +107,14 @@ std::vector<char> fillet_faces(const Mesh& m, const Exact& s) {
   return in;
 }
 
+// Faces whose centroid is on a blend of the exact surface (a fillet or a corner sphere): the
+// face budget each row spends on the blends.
+std::size_t blend_face_count(const Mesh& m, const Exact& s) {
+  std::size_t n = 0;
+  for (auto f : m.faces()) n += s.out(face_centroid(m, f)) >= 2;
+  return n;
+}
+
 // Per face (by handle index): centroid's closest reference face is of the quality report's Blend class.
 std::vector<char> reference_blend_faces(const Mesh& m, const ReferenceSurface& ref, const std::vector<RegionClass>& classes) {
   std::vector<char> in(static_cast<std::size_t>(m.n_faces()), 0);
@@ -134,15 +144,21 @@ struct Run {
   std::size_t locked = 0;
 };
 
+// As a job runs it: the reference is the input as it enters (the cleaned input), and remesh
+// projects onto it unless a stage left a target surface (profile replacement).
+void set_job_reference(Context& ctx, const Mesh& input) { ctx.set_reference(std::make_shared<const ReferenceSurface>(input)); }
+
 Run run_remesh(const TriangleSoup& in, double L, int iterations) {
   Run r;
   r.mesh = build_mesh(in);
+  Context ctx;
+  set_job_reference(ctx, r.mesh);
   RemeshParams rp;
   rp.target_edge_length = L;
   rp.iterations = iterations;
   const Timer t;
   detect_features(r.mesh, FeaturesParams{});
-  remesh(r.mesh, rp);
+  remesh(r.mesh, rp, ctx);
   r.time_s = t.elapsed_s();
   return r;
 }
@@ -150,15 +166,18 @@ Run run_remesh(const TriangleSoup& in, double L, int iterations) {
 Run run_chain(const TriangleSoup& in, double L, int iterations) {
   Run r;
   r.mesh = build_mesh(in);
+  Context ctx;
+  set_job_reference(ctx, r.mesh);
   ResampleBlendsParams p;
   p.size = L;
+  if (const char* a = std::getenv("MESHPREP_BENCH_ASPECT")) p.max_aspect_ratio = std::atof(a);  // the trade-off sweep
   RemeshParams rp;
   rp.target_edge_length = L;
   rp.iterations = iterations;
   const Timer t;
   detect_features(r.mesh, FeaturesParams{});
-  r.blends = resample_blends(r.mesh, p);
-  r.locked = remesh(r.mesh, rp).locked_faces;
+  r.blends = resample_blends(r.mesh, p, ctx);
+  r.locked = remesh(r.mesh, rp, ctx).locked_faces;
   r.time_s = t.elapsed_s();
   return r;
 }
@@ -194,7 +213,7 @@ void print_blends(const ResampleBlendsResult& r) {
 const char* kRowNames[3] = {"(1) remesh", "(2) resample+remesh", "(3) CGAL isotropic"};
 
 void print_header(bool fillets) {
-  std::printf("  %-20s %8s %10s %10s", "row", "faces", "blend p95", "blend max");
+  std::printf("  %-20s %8s %8s %10s %10s", "row", "faces", "on blend", "blend p95", "blend max");
   if (fillets) std::printf(" %10s %10s", "fillet p95", "fillet max");
   std::printf(" %10s %9s %8s\n", "two-spike", "min ang", "time s");
 }
@@ -237,7 +256,7 @@ void bench_analytic(const std::string& name, const TriangleSoup& in, const Exact
   for (int i = 0; i < 3; ++i) {
     const Mesh& m = runs[i].mesh;
     const Deviation d = curved_deviation(m, surface, 2, 3);
-    std::printf("  %-20s %8zu %10.3f %10.3f", kRowNames[i], count_faces(m), d.p95, d.max);
+    std::printf("  %-20s %8zu %8zu %10.3f %10.3f", kRowNames[i], count_faces(m), blend_face_count(m, surface), d.p95, d.max);
     if (box) {
       const Deviation fd = curved_deviation(m, surface, 2, 2);
       std::printf(" %10.3f %10.3f", fd.p95, fd.max);

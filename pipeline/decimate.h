@@ -22,8 +22,9 @@ struct DecimateParams {
   std::size_t target_faces = 0;
   // Target as a fraction of the input face count, used when target_faces == 0.
   double target_ratio = 0.1;
-  // Enforced bound on the two-sided distance to the reference surface (ctx.reference(), else the
-  // input), in input units; 0 = no bound (then max_error_rel decides).
+  // Enforced bound on the two-sided distance to the reference surface (the mesh's target surface
+  // when a stage left one, else ctx.reference(), else the input), in input units; 0 = no bound
+  // (then max_error_rel decides).
   double max_error = 0;
   // The same bound as a fraction of the input's bbox diagonal, used when max_error == 0; 0 = none.
   double max_error_rel = 0;

@@ -9,7 +9,9 @@
 // al. 2001's extended marching cubes feature point): band vertices move to the intersection of the
 // adjacent tangent planes, edges are flipped along the new line, and the features are re-detected
 // on the recovered mesh, which becomes the projection target (a recovery that leaves a fold is
-// undone). Resampled blends (f:blend > 0, from resample_blends) are kept exactly: their faces are
+// undone). The projection reference is the mesh's target surface when a stage left one
+// (resample_blends' profile replacement: the new shape), else the job's reference, else the input.
+// Resampled blends (f:blend > 0, from resample_blends) are kept exactly: their faces are
 // never split, flipped or collapsed, their vertices never move, and the sizes next to them are
 // their strip's own edge lengths, graded (gradation) into the surroundings. Guarantees: manifold output with the input's topology (link condition on every
 // collapse), no flipped faces (every operation checks the normals of the faces it changes, and a
@@ -164,7 +166,7 @@ struct RemeshResult {
     v("min_angle_deg", min_angle_deg, "deg", "smallest interior angle of the output");
     v("min_angle_non_corner_deg", min_angle_non_corner_deg, "deg", "smallest angle of faces without a corner / line end");
     v("valence6_share", valence6_share, "", "interior vertices of valence 6 / interior vertices");
-    v("max_distance", max_distance, "input units", "largest distance from the output (vertices and face centroids) to the reference (the job's, else the input before recovery)");
+    v("max_distance", max_distance, "input units", "largest distance from the output (vertices and face centroids) to the reference (the mesh's target surface when a stage left one, else the job's, else the input before recovery)");
     v("setup_time_s", setup_time_s, "s", "feature detection, sizes and the projection target");
     v("recover_time_s", recover_time_s, "s", "feature recovery");
     v("split_time_s", split_time_s, "s", "edge splits");

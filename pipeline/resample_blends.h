@@ -18,7 +18,9 @@
 // Profile replacement (`profile`; the seed's Fig. 8) rebuilds a fillet's ribs on its neighbours'
 // face planes: sharp (the planes' intersection, a new feature line), chamfer, or another radius
 // (resample_blends/profile.h), carries its end chains onto the new profile and replaces the
-// vertex blends its ends enclose (resample_blends/replace.h). Blends the job lists (`fishbones`)
+// vertex blends its ends enclose (resample_blends/replace.h); the new shape is left on the mesh as
+// its target surface (m:target_surface, resample_blends/target.h), which a later remesh or
+// decimate follows instead of the job's reference (the input). Blends the job lists (`fishbones`)
 // join the detected ones. No self-intersection is introduced: a blend whose new faces cross the
 // mesh where the input did not is kept, and the stage runs again.
 #pragma once

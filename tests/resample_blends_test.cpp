@@ -3,7 +3,10 @@
 // variable-radius fillet; then the real filleted parts when ../shared is present.
 #include "pipeline/resample_blends.h"
 
+#include "pipeline/core/context.h"
 #include "pipeline/core/error.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/decimate.h"
 #include "pipeline/features.h"
 #include "pipeline/remesh.h"
 #include "tests/support/blend_shapes.h"
@@ -159,14 +162,18 @@ TEST(ResampleBlends, RoundedBoxChainHalvesTheBlendDeviationOfRemesh) {
   for (const Case c : {Case{1, 0.2, 8, 16, 0.05}, Case{1, 0.3, 8, 16, 0.03}, Case{1, 0.5, 8, 20, 0.08}, Case{2, 0.2, 16, 40, 0.06}}) {
     Mesh plain = test::to_mesh(test::rounded_box(c.a, c.r, c.k, c.m));
     Mesh chain = plain;
+    // As a job runs it: the reference is the input (remesh projects onto it).
+    Context ctx;
+    ctx.set_reference(std::make_shared<const ReferenceSurface>(plain));
     RemeshParams rp;
     rp.target_edge_length = c.size;
     detect_features(plain, FeaturesParams{});
-    remesh(plain, rp);
+    remesh(plain, rp, ctx);
     ResampleBlendsParams p;
     p.size = c.size;
     const ResampleBlendsResult r = run(chain, p);
-    const RemeshResult rr = remesh(chain, rp);
+    EXPECT_EQ(target_surface(chain), nullptr);  // no profile replaced: the input is the target
+    const RemeshResult rr = remesh(chain, rp, ctx);
     const test::ExactSurface box = test::rounded_box_surface(c.a);
     const test::CurvedDeviation dp = test::curved_deviation(plain, box), dc = test::curved_deviation(chain, box);
     const BlendJumpFigure fig = blend_jump_figure(chain);
@@ -182,12 +189,15 @@ TEST(ResampleBlends, RoundedBoxChainHalvesTheBlendDeviationOfRemesh) {
       else std::printf("  n %zu step %.2f ribs %zu spacing %.4f\n", b.segments, b.profile_step_deg, b.ribs, b.length / (b.ribs + 1));
     EXPECT_EQ(r.blends_resampled, 12u);
     EXPECT_TRUE(test::check_surface(chain).closed_manifold());
-    // Measured (see the closing note of issue 15): faces within 4% of remesh alone, the fillets'
-    // p95 at 0.50-0.59 of remesh alone, the strips' largest deviation 1.1-2.6° except 7.2° at a
-    // jagged rim stitch (a = 2). The issue asks for <= faces, half the blend class (corners
-    // included) and max jump / 2 + fit error, which the stitches still miss.
+    // Measured (see the closing notes of issue 15): faces within 4% of remesh alone, the fillets'
+    // p95 at 0.50-0.59 of remesh alone, the strips' largest deviation 1.1-3.0°; with the input as
+    // remesh's reference (as in a job) the largest blend deviation is 0.95-1.14 of remesh
+    // alone's (it was up to 3.3x when remesh projected onto the stage's own stitches). The issue
+    // asks for <= faces, half the blend class (corners included) and max jump / 2 + fit error,
+    // which the stitches and corners still miss.
     EXPECT_LE(dc.faces, 1.05 * dp.faces);
     EXPECT_LE(fc.p95, 0.6 * fp.p95);
+    EXPECT_LE(dc.max, 1.2 * dp.max);
     EXPECT_LT(fl.max, p.max_normal_jump_deg);
     EXPECT_GE(fig.share, 0.95);
   }
@@ -261,10 +271,13 @@ TEST(ResampleBlends, SharpProfileGivesTheSharpBox) {
     EXPECT_LT(off, 1e-3);
     EXPECT_LT(corner_err, 1e-6);
     EXPECT_NEAR(signed_volume(local), 8 * A * A * A, 1e-6 * 8 * A * A * A);
-    // A remesh at the same size keeps the new edges and corners.
+    // A remesh at the same size keeps the new edges and corners (in the mesh's own frame: it
+    // follows the target surface the stage left, which is in those coordinates).
     RemeshParams rp;
     rp.target_edge_length = c.size;
-    const RemeshResult rr = remesh(local, rp);
+    const RemeshResult rr = remesh(mesh, rp);
+    local = mesh;
+    for (auto v : local.vertices()) local.set_point(v, test::rigid(local.point(v) - shift, axis, -angle, Vec3(0, 0, 0)));
     const double corner_after = corner_error(local);
     const double off_after = area_off(local, box, 5);
     std::printf("  then remesh: %zu faces, area > 5 deg off %.2e, corner error %.1e, min angle %.1f\n", local.n_faces(), off_after,
@@ -272,6 +285,56 @@ TEST(ResampleBlends, SharpProfileGivesTheSharpBox) {
     EXPECT_TRUE(test::check_surface(local).closed_manifold());
     EXPECT_LT(off_after, 1e-3);
     EXPECT_LT(corner_after, 1e-6);
+  }
+}
+
+// In a job the reference is the cleaned input, the rounded box: a profile replacement leaves
+// its new shape on the mesh as the target surface, which a later remesh and a bounded decimate
+// follow instead (remesh projected onto the rounded input and put 5.6-17% of the area back more
+// than 5° off the sharp box before). Sizes, radii and a turned pose.
+TEST(ResampleBlends, LaterStagesFollowTheReplacedProfile) {
+  struct Case { double a, r; int k, m; double size; bool turned; };
+  for (const Case c : {Case{1, 0.2, 8, 16, 0.05, false}, Case{1, 0.3, 8, 16, 0.08, true}, Case{2, 0.25, 6, 30, 0.06, false}}) {
+    TriangleSoup soup = test::rounded_box(c.a, c.r, c.k, c.m);
+    const Vec3 axis = Vec3(0.3, 1, -0.7).normalized(), shift(-0.4, 0.9, 1.7);
+    const double angle = c.turned ? 0.45 : 0, A = c.a + c.r;
+    test::transform(soup, axis, angle, shift);
+    Mesh input = test::to_mesh(soup);
+    Context ctx;
+    ctx.set_reference(std::make_shared<const ReferenceSurface>(input));
+    auto local = [&](const Mesh& m) {
+      Mesh l = m;
+      for (auto v : l.vertices()) l.set_point(v, test::rigid(l.point(v) - shift, axis, -angle, Vec3(0, 0, 0)));
+      return l;
+    };
+    const test::ExactSurface box = test::rounded_box_surface(A * (1 - 1e-9));
+    Mesh mesh = input;
+    ResampleBlendsParams p;
+    p.size = c.size;
+    p.profile = "sharp";
+    const ResampleBlendsResult r = run(mesh, p);
+    EXPECT_EQ(r.profiles_replaced, 12u);
+    ASSERT_NE(target_surface(mesh), nullptr);
+    Mesh remeshed = mesh;
+    RemeshParams rp;
+    rp.target_edge_length = c.size;
+    const RemeshResult rr = remesh(remeshed, rp, ctx);
+    Mesh decimated = mesh;
+    DecimateParams dp;
+    dp.target_ratio = 0.5;
+    dp.max_error = 1e-3 * A;
+    const DecimateResult dr = decimate(decimated, dp, ctx);
+    const double off_remesh = area_off(local(remeshed), box, 5), off_decimate = area_off(local(decimated), box, 5);
+    std::printf("sharp a %g r %g size %g%s: remesh %zu faces, %.2e off, max distance %.2e | decimate %zu faces, %.2e off, error %.2e\n",
+                c.a, c.r, c.size, c.turned ? " turned" : "", rr.faces_out, off_remesh, rr.max_distance, dr.faces_out, off_decimate,
+                dr.achieved_max_error);
+    EXPECT_TRUE(test::check_surface(remeshed).closed_manifold());
+    EXPECT_TRUE(test::check_surface(decimated).closed_manifold());
+    EXPECT_LT(off_remesh, 1e-3);
+    EXPECT_LT(off_decimate, 1e-3);
+    EXPECT_LT(rr.max_distance, 1e-6 * A);  // measured against the sharp box it follows
+    EXPECT_LE(dr.achieved_max_error, dp.max_error);
+    EXPECT_LT(dr.faces_out, r.faces_out);
   }
 }
 
@@ -327,11 +390,16 @@ TEST(ResampleBlends, ChamferAndSmallerRadiusProfiles) {
       p.profile = profile;
       p.profile_radius = 0.5 * c.r;
       const ResampleBlendsResult r = run(mesh, p);
-      for (auto v : mesh.vertices()) mesh.set_point(v, test::rigid(mesh.point(v) - shift, axis, -angle, Vec3(0, 0, 0)));
+      // Measured in the box's own frame (the remesh below runs in the mesh's).
+      auto local = [&] {
+        Mesh m = mesh;
+        for (auto v : m.vertices()) m.set_point(v, test::rigid(m.point(v) - shift, axis, -angle, Vec3(0, 0, 0)));
+        return m;
+      };
       const bool chamfer = std::string(profile) == "chamfer";
       const test::ExactSurface target = chamfer ? chamfered : test::rounded_box_surface(A - p.profile_radius);
-      const double off = area_off(mesh, target, 5);
-      const test::CurvedDeviation dev = test::curved_deviation(mesh, test::rounded_box_surface(A - p.profile_radius), 2, 2, 1);
+      const double off = area_off(local(), target, 5);
+      const test::CurvedDeviation dev = test::curved_deviation(local(), test::rounded_box_surface(A - p.profile_radius), 2, 2, 1);
       std::printf("%s a %g r %g k %d size %g: %zu/%zu replaced, %zu vertex blends, faces %zu -> %zu, area > 5 deg off %.2e, "
                   "two-spike %.3f%s\n",
                   profile, c.a, c.r, c.k, c.size, r.profiles_replaced, r.blends_detected, r.vertex_blends_replaced, r.faces_in,
@@ -343,7 +411,7 @@ TEST(ResampleBlends, ChamferAndSmallerRadiusProfiles) {
       RemeshParams rp;
       rp.target_edge_length = c.size;
       remesh(mesh, rp);
-      const double off_after = area_off(mesh, target, 5);
+      const double off_after = area_off(local(), target, 5);
       std::printf("  then remesh: %zu faces, area > 5 deg off %.2e\n", mesh.n_faces(), off_after);
       EXPECT_TRUE(test::check_surface(mesh).closed_manifold()) << profile;
       // Measured (issue 15's closing note): chamfer exact (0) on the k = 4 box, 0.65-0.75% off

@@ -37,6 +37,11 @@ inline constexpr const char* kVertexClass = "v:class";        // VertexClass as 
 // resampled blend; per mesh the profile step of each (degrees, index k - 1).
 inline constexpr const char* kFaceBlend = "f:blend";              // int32
 inline constexpr const char* kBlendSteps = "m:blend_steps";       // std::vector<double>
+// The shape the mesh is meant to have when a stage changed it on purpose (resample_blends'
+// profile replacement): later stages project onto it and bound distances to it in place of the
+// job's reference (core/reference_surface.h: target_surface). In the mesh's coordinates: code that
+// moves the whole mesh (a transform) must move it too or drop it.
+inline constexpr const char* kTargetSurface = "m:target_surface";  // std::shared_ptr<const ReferenceSurface>
 
 enum class VertexClass : std::uint8_t { Smooth = 0, Line = 1, Corner = 2, LineEnd = 3 };
 

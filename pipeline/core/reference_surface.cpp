@@ -284,4 +284,15 @@ RayHit ReferenceSurface::intersect(const Vec3& origin, const Vec3& dir, double t
   return out;
 }
 
+std::shared_ptr<const ReferenceSurface> target_surface(const Mesh& mesh) {
+  OpenMesh::MPropHandleT<std::shared_ptr<const ReferenceSurface>> h;
+  return mesh.get_property_handle(h, kTargetSurface) ? mesh.property(h) : nullptr;
+}
+
+void set_target_surface(Mesh& mesh, std::shared_ptr<const ReferenceSurface> surface) {
+  OpenMesh::MPropHandleT<std::shared_ptr<const ReferenceSurface>> h;
+  if (!mesh.get_property_handle(h, kTargetSurface)) mesh.add_property(h, kTargetSurface);
+  mesh.property(h) = std::move(surface);
+}
+
 }  // namespace meshprep

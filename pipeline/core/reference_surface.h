@@ -82,4 +82,10 @@ class ReferenceSurface {
   mutable std::unique_ptr<Embree> embree_;
 };
 
+// The mesh's target surface (kTargetSurface): the shape a stage made on purpose, which stages
+// that project or bound distances (remesh, decimate) follow instead of the job's reference; the
+// quality report still measures against the job's. Null when the mesh carries none.
+std::shared_ptr<const ReferenceSurface> target_surface(const Mesh& mesh);
+void set_target_surface(Mesh& mesh, std::shared_ptr<const ReferenceSurface> surface);
+
 }  // namespace meshprep

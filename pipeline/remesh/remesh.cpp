@@ -467,11 +467,15 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   const double L = resolve_length(params.target_edge_length, params.target_edge_length_rel, diag);
   r.target_edge_length = L;
 
-  // Reference for the distance measure (ctx's, else the input) and for projection.
-  std::shared_ptr<const ReferenceSurface> measure = ctx.reference_ptr();
+  // Reference for the distance measure (the target surface, else ctx's, else the input) and for projection.
+  // A target surface (a shape a stage changed on purpose, e.g. resample_blends' profile
+  // replacement) is followed and measured instead.
+  std::shared_ptr<const ReferenceSurface> measure = target_surface(mesh);
+  const bool follows_target = measure != nullptr;
+  if (!measure) measure = ctx.reference_ptr();
   if (!measure) measure = std::make_shared<const ReferenceSurface>(mesh);
   std::shared_ptr<const ReferenceSurface> projection = measure;
-  bool hints_are_indices = !ctx.reference_ptr();
+  bool hints_are_indices = !follows_target && !ctx.reference_ptr();
 
   State s(mesh, params);
   s.result = &r;

@@ -15,6 +15,7 @@
 #include "pipeline/resample_blends/fit.h"
 #include "pipeline/resample_blends/replace.h"
 #include "pipeline/resample_blends/spine.h"
+#include "pipeline/resample_blends/target.h"
 
 #include <algorithm>
 #include <cmath>
@@ -418,11 +419,14 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
   int next_line = blends::next_feature_line(mesh, fh);
   std::vector<int> report_of_mark;  // f:blend - 1 → report index
   std::vector<FaceHandle> added_faces;
+  // A profile replaced: the new shape becomes the target surface later stages follow.
+  blends::TargetSurfaceBuilder new_shape(mesh, std::any_of(works.begin(), works.end(), [](const Work& w) { return w.active && w.replace; }));
   for (std::size_t i = 0; i < works.size(); ++i) {
     Work& w = works[i];
     BlendReport& rep = r.blends[w.report];
     if (!w.active) continue;
     const int reg = w.blend.faces.empty() ? 0 : mesh.property(region, FaceHandle(w.blend.faces[0]));
+    if (!w.replace) new_shape.replaced_faces(w.blend.faces);
     for (int f : w.blend.faces) mesh.delete_face(FaceHandle(f), false);
     for (int v : interior[i]) mesh.delete_vertex(VertexHandle(v), false);
     std::vector<VertexHandle> added;
@@ -441,6 +445,7 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
       mesh.property(blend_id, f) = w.patch.locked[k] ? mark : 0;
       mesh.property(work, f) = -2;
       mesh.property(owner, f) = static_cast<int>(i);
+      if (!w.replace && !w.patch.locked[k]) new_shape.stitch(f);
       added_faces.push_back(f);
     }
     // Edges inside the patch are new: not features, on no line (the boundary keeps its flags).
@@ -493,7 +498,7 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
   if (fh.kmax.is_valid()) mesh.remove_property(fh.kmax);
   if (fh.dmin.is_valid()) mesh.remove_property(fh.dmin);
   if (fh.dmax.is_valid()) mesh.remove_property(fh.dmax);
-  mesh.garbage_collection();
+  new_shape.collect_garbage_and_attach();
   mesh.update_face_normals();
   r.blends_skipped = r.blends_detected - r.blends_resampled;
 
