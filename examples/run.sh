@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up (Debian packages), builds, and runs the bundled example jobs. The main one: a filleted
 # CAD part through clean -> features -> resample_blends -> remesh with its report; the same part
-# defeatured (profile replacement "sharp": its fillets and corners become the sharp box). Then cleaning
+# defeatured and remeshed (profile replacement "sharp": its fillets and corners become the sharp box). Then cleaning
 # a CAD-style bracket export (slivers, a repeated face, a collapsed face) into a closed mesh, and
 # a milled block (CSG: a box minus a ball-end and a flat-end tool path and a drilled hole)
 # extracted with sharp edges by Extended Marching Cubes.

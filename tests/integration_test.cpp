@@ -93,7 +93,8 @@ TEST(Example, BundledFilletedBlockChainResamplesEveryFillet) {
 
 // Profile replacement through the CLI, the bundled example examples/filleted_block_sharp.json:
 // the block with "profile": "sharp" becomes the sharp 40 x 30 x 12 block (its volume exactly), closed, manifold, no self-intersection, every
-// fillet and corner replaced, and surfaceCheck accepts it.
+// fillet and corner replaced, and surfaceCheck accepts it. The remesh after it keeps the box: it
+// follows the stage's target surface (the sharp box), not the job's reference (the rounded input).
 TEST(Example, BundledFilletedBlockSharpensToTheBox) {
   TempDir out("example_sharp");
   const JobRun run = run_example(MESHPREP_BINARY, kRepo / "examples/filleted_block_sharp.json", out.path(), "filleted_block_sharp");
@@ -107,6 +108,8 @@ TEST(Example, BundledFilletedBlockSharpensToTheBox) {
   const json& blends = report["stages"][2]["details"];
   EXPECT_EQ(blends["profiles_replaced"], 12);
   EXPECT_EQ(blends["vertex_blends_replaced"], 8);
+  ASSERT_EQ(report["stages"][3]["type"], "remesh");
+  EXPECT_LT(report["stages"][3]["details"]["max_distance"].get<double>(), 1e-9 * 40);
   expect_surface_check_accepts(run.mesh);
 }
 
