@@ -590,6 +590,36 @@ TEST(ResampleBlends, ListedFishbones) {
       EXPECT_EQ(sharp, 1u);
       EXPECT_EQ(missing, 1u);
       EXPECT_TRUE(test::check_surface(mesh).closed_manifold());
+      // A remesh as in a job (the input as reference) follows the target surface: the sharp edge
+      // where it was replaced, the input elsewhere (the kept fillets' stitches project onto the
+      // faces they replaced). Vertices off the input (farther than the kept grids' sagitta, which
+      // lie on their fitted circles) lie only near the sharp fillet's axis.
+      ASSERT_NE(target_surface(mesh), nullptr);
+      const Mesh input = test::to_mesh(soup);
+      const ReferenceSurface input_surface(input);
+      Context ctx;
+      ctx.set_reference(std::make_shared<const ReferenceSurface>(input));
+      RemeshParams rp;
+      rp.target_edge_length = c.size;
+      const RemeshResult rr = remesh(mesh, rp, ctx);
+      const Vec3 s0 = p.fishbones[0].spine[0], s1 = p.fishbones[0].spine[1];
+      std::size_t off_input = 0, off_elsewhere = 0;
+      for (auto v : mesh.vertices()) {
+        const Vec3 q = mesh.point(v);
+        if (input_surface.closest_point(q).distance <= 0.03 * c.r) continue;
+        ++off_input;
+        const double t = std::clamp(OpenMesh::dot(q - s0, s1 - s0) / (s1 - s0).sqrnorm(), 0.0, 1.0);
+        off_elsewhere += (q - (s0 + t * (s1 - s0))).norm() > 2 * c.r + c.size;
+      }
+      std::printf("  then remesh: %zu faces, max distance to the target %.2e, %zu vertices off the input, %zu of them away from the "
+                  "sharp edge\n",
+                  rr.faces_out, rr.max_distance, off_input, off_elsewhere);
+      EXPECT_TRUE(test::check_surface(mesh).closed_manifold());
+      // Measured: 0.0065, 0.022, 0.016, each a face centroid within 0.3-0.6 of the sharp axis's
+      // ends, where the sharp edge runs into the kept (round) vertex blends.
+      EXPECT_LT(rr.max_distance, 0.25 * c.size);
+      EXPECT_GT(off_input, 0u);
+      EXPECT_EQ(off_elsewhere, 0u);
     }
   }
 }
