@@ -2,6 +2,8 @@
 // user sees all of them at once ("/stages/2/target_edge_length: must be > 0").
 #pragma once
 
+#include "pipeline/core/text.h"
+
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -17,7 +19,10 @@ struct Diagnostic {
 
 class Diagnostics {
  public:
-  void error(const std::string& pointer, const std::string& message) { items_.push_back({pointer, message}); }
+  // Kept as valid UTF-8 (a parse error quotes the bytes it read): other bytes as \xNN.
+  void error(const std::string& pointer, const std::string& message) {
+    items_.push_back({escape_invalid_utf8(pointer), escape_invalid_utf8(message)});
+  }
   // "unknown key 'iteratons' (did you mean 'iterations'?)"
   void unknown_key(const std::string& pointer, const std::string& key, const std::vector<std::string>& known);
   // "unknown value 'cleen' (did you mean 'clean'?); expected one of: ..."

@@ -1,6 +1,8 @@
 // Format dispatch by extension, gzip handling, size caps, and the checks shared by all readers.
 #include "io/mesh_io.h"
 
+#include "pipeline/core/text.h"
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -117,9 +119,15 @@ void write_mesh(const TriangleSoup& soup, const std::filesystem::path& path, con
 
 // ---- shared reader helpers ----
 
-int SoupBuilder::region_id(std::string_view name) {
-  auto [it, inserted] = regions_.try_emplace(std::string(name), static_cast<int>(soup.region_names.size()));
-  if (inserted) soup.region_names.emplace_back(name);
+int SoupBuilder::region_id(std::string_view raw) {
+  // Names are UTF-8 when valid, else Latin-1 (counted: ReadInfo::names_from_latin1).
+  bool latin1 = false;
+  std::string name = utf8_or_latin1(raw, &latin1);
+  auto [it, inserted] = regions_.try_emplace(name, static_cast<int>(soup.region_names.size()));
+  if (inserted) {
+    soup.region_names.push_back(std::move(name));
+    ctx_.info.names_from_latin1 += latin1;
+  }
   return it->second;
 }
 

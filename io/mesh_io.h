@@ -32,6 +32,7 @@ struct ReadInfo {
   std::size_t polygons_triangulated = 0;  // input faces with more than 3 corners
   std::size_t vertices_welded = 0;        // vertices removed by the exact weld
   std::size_t regions = 0;                // region names returned
+  std::size_t names_from_latin1 = 0;      // of them: not valid UTF-8, read as Latin-1
 };
 
 // Reads a mesh file; the format comes from the extension (.stl .obj .ply .off, optional .gz).

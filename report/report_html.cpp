@@ -3,6 +3,8 @@
 // all report strings pass through html_escape, numbers through one formatter.
 #include "report/report_html.h"
 
+#include "report/json_text.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -42,10 +44,10 @@ std::string number(double x) {
 std::string text(const json& v) {
   if (v.is_null()) return "&mdash;";
   if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
-  if (v.is_number_integer() || v.is_number_unsigned()) return html_escape(v.dump());
+  if (v.is_number_integer() || v.is_number_unsigned()) return html_escape(json_text(v));
   if (v.is_number()) return number(v.get<double>());
   if (v.is_string()) return html_escape(v.get<std::string>());
-  return html_escape(v.dump());
+  return html_escape(json_text(v));
 }
 
 const json* find(const json& obj, const char* key) {

@@ -2,6 +2,7 @@
 
 #include "config/job_spec.h"
 #include "pipeline/core/version.h"
+#include "report/json_text.h"
 #include "report/report_json.h"
 #include "service/batch/batch.h"
 #include "service/job_runner.h"
@@ -35,7 +36,7 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& level) {
   return logger;
 }
 
-void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+void print_json(const nlohmann::json& j) { std::cout << report::json_text(j, 2) << std::endl; }
 
 int fail(const JobError& e, spdlog::logger& log) {
   log.error("{}{}{}", e.where, e.where.empty() ? "" : ": ", e.message);

@@ -18,6 +18,7 @@
 #include "service/stage_runner.h"
 
 #include "pipeline/core/timer.h"
+#include "report/json_text.h"
 
 #include <new>
 #include <optional>
@@ -204,7 +205,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       gates.push_back({{"name", g.name}, {"pointer", g.pointer}, {"value", g.value}, {"comparison", g.comparison},
                        {"limit", limit}, {"passed", g.passed}});
       all_passed = all_passed && g.passed;
-      if (!g.passed) ctx.log().warn("gate {} failed: {} {} {} is false", g.name, g.value.dump(), g.comparison, g.limit);
+      if (!g.passed) ctx.log().warn("gate {} failed: {} {} {} is false", g.name, report::json_text(g.value), g.comparison, g.limit);
     }
     report["gates"] = gates;
     outcome.code = all_passed ? ExitCode::Ok : ExitCode::GatesFailed;
@@ -213,7 +214,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     report["time_s"] = job_timer.elapsed_s();
 
     outputs.mesh(mesh, spec.output);
-    outputs.text(spec.output.report, report.dump(2) + "\n");
+    outputs.text(spec.output.report, report::json_text(report, 2) + "\n");
     if (spec.output.html) outputs.text(*spec.output.html, report::render_report_html(report));
     if (spec.output.features) outputs.features(mesh, *spec.output.features);
     outcome.outputs = outputs.written();

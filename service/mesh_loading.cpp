@@ -1,6 +1,7 @@
 #include "service/mesh_loading.h"
 
 #include "io/mesh_io.h"
+#include "pipeline/core/text.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/timer.h"
 #include "service/sha256.h"
@@ -18,7 +19,7 @@ LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
   BuildStats build;
   LoadedMesh out{build_mesh(soup, &build), {}};
   const double dt = timer.elapsed_s();
-  out.info = {{"path", path.string()},
+  out.info = {{"path", escape_invalid_utf8(path.string())},
               {"format", read.format},
               {"binary", read.binary},
               {"gzip", read.gzip},
@@ -30,6 +31,7 @@ LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
               {"vertices_welded_exact", read.vertices_welded},
               {"regions", read.regions},
               {"region_names", soup.region_names},
+              {"region_names_from_latin1", read.names_from_latin1},
               {"build", {{"faces_in", build.faces_in},
                          {"faces_added", build.faces_added},
                          {"invalid_faces_skipped", build.invalid_faces_skipped},

@@ -4,6 +4,7 @@
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/core/version.h"
 #include "pipeline/quality.h"
+#include "report/json_text.h"
 #include "report/report_html.h"
 #include "report/report_json.h"
 #include "service/job_runner.h"
@@ -27,7 +28,7 @@ nlohmann::json make_report(const ReportRequest& request, Context& ctx) {
   report.update(report::quality_to_json(quality));
   // Render everything before writing anything, so a failure leaves no file behind.
   const std::string html = request.html_out.empty() ? std::string() : report::render_report_html(report);
-  if (!request.json_out.empty()) io::write_file_atomic(request.json_out, report.dump(2) + "\n");
+  if (!request.json_out.empty()) io::write_file_atomic(request.json_out, report::json_text(report, 2) + "\n");
   if (!request.html_out.empty()) io::write_file_atomic(request.html_out, html);
   return report;
 }

@@ -303,6 +303,38 @@ TEST(BatchRun, BadMeshFailsAloneResumeAndDeterminism) {
   EXPECT_NE(page.find("<tr class=\"worse\"><td>body2</td>"), std::string::npos);
 }
 
+// One job whose bytes are not UTF-8 (a Latin-1 solid name, a spec holding one, a job file named
+// in Latin-1) does not stop the batch (issue 21: it left summary.jsonl empty and batch.json
+// `running`): every row is recorded as valid JSON, the Latin-1 mesh succeeds, the bad spec fails
+// alone with exit 2, and the batch ends complete.
+TEST(BatchRun, BytesThatAreNotUtf8FailAloneOrSucceed) {
+  TempDir dir("batch_utf8");
+  write_boxes(dir / "meshes", 1);
+  const std::string facet =
+      "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\n";
+  write_text(dir / "meshes/latin.stl", "solid Geh\xe4use\n" + facet + "endsolid Geh\xe4use\n");
+  write_text(dir / "jobs/good.json", job_json("good", "../meshes/body0.stl"));
+  write_text(dir / "jobs/latin.json", job_json("latin", "../meshes/latin.stl"));
+  std::string bad = job_json("bad", "../meshes/body0.stl");
+  bad.insert(bad.find('{') + 1, "\"name\": \"Geh\xe4use\", ");
+  write_text(dir / "jobs/badspec.json", bad);
+  write_text(dir / "jobs/B\xfcro.json", job_json("b", "../meshes/body0.stl"));
+  const fs::path out = dir / "out";
+  const auto r = meshprep_cmd("batch --jobs-dir " + q(dir / "jobs") + " --output-dir " + q(out));
+  EXPECT_EQ(r.exit_code, 2) << r.err;  // the largest job exit code: the bad spec
+  const std::vector<json> rows = read_jsonl(out / "summary.jsonl");  // nlohmann refuses text that is not UTF-8
+  ASSERT_EQ(rows.size(), 4u) << r.err;
+  std::map<std::string, std::string> status;
+  for (const json& row : rows) status[row["name"].get<std::string>()] = row["status"].get<std::string>();
+  EXPECT_EQ(status["good"], "succeeded");
+  EXPECT_EQ(status["latin"], "succeeded");
+  EXPECT_EQ(status["badspec"], "failed");
+  EXPECT_EQ(json::parse(read_text(out / "batch.json"))["state"], "complete");
+  EXPECT_TRUE(fs::exists(out / "jobs/badspec/result.json"));
+  const json latin = json::parse(read_text(out / "jobs/latin/report.json"));
+  EXPECT_EQ(latin["input"]["region_names"], json::array({"Geh\xc3\xa4use"}));
+}
+
 TEST(BatchRun, TemplateGlobAndManifest) {
   TempDir dir("batch_tmpl");
   write_boxes(dir / "bodies", 2, ".stl");

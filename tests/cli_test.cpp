@@ -162,6 +162,35 @@ TEST_F(Cli, InvalidJobExitsTwoWithPointers) {
   EXPECT_EQ(meshprep_cmd("run " + (dir_ / "nope.json").string()).exit_code, 2);
 }
 
+// Bytes that are not UTF-8 never abort (issue 21; it was exit 4 with an empty `where` for a
+// Latin-1 solid name, and exit 134 for a job spec holding one): a Latin-1 name is read as
+// Latin-1 and the job succeeds; a spec that is not UTF-8 is an invalid job (exit 2) whose message
+// shows the byte escaped; a file name that is not UTF-8 is escaped in the error.
+TEST_F(Cli, NamesAndSpecsThatAreNotUtf8) {
+  const std::string facet =
+      "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\n"
+      "facet normal 0 0 1\n outer loop\n  vertex 1 0 0\n  vertex 1 1 0\n  vertex 0 1 0\n endloop\nendfacet\n";
+  write_text(dir_ / "latin.stl", "solid Geh\xe4use\n" + facet + "endsolid Geh\xe4use\n");
+  write_text(dir_ / "latin.json", job_text("latin.stl"));
+  auto r = meshprep_cmd("run " + (dir_ / "latin.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json report = json::parse(meshprep::test::read_text(dir_ / "out/report.json"));
+  EXPECT_EQ(report["input"]["region_names"], json::array({"Geh\xc3\xa4use"}));
+  EXPECT_EQ(report["input"]["region_names_from_latin1"], 1);
+
+  std::string spec = job_text("latin.stl");
+  spec.replace(spec.find("\"t\""), 3, "\"Geh\xe4use\"");
+  write_text(dir_ / "badname.json", spec);
+  r = meshprep_cmd("run " + (dir_ / "badname.json").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  const json out = json::parse(r.out);
+  EXPECT_NE(out["errors"][0]["message"].get<std::string>().find("\\xE4"), std::string::npos) << out.dump();
+
+  r = meshprep_cmd("report '" + (dir_ / "Geh\xe4use.stl").string() + "'");  // a job cannot name it: JSON is UTF-8
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(json::parse(r.out)["error"]["where"].get<std::string>().find("Geh\\xE4use.stl"), std::string::npos) << r.out;
+}
+
 TEST_F(Cli, OutputsOutsideTheRootAreRefusedAndNothingIsWritten) {
   for (const std::string bad : {"../escape.stl", "/tmp/meshprep_escape.stl"}) {
     write_text(dir_ / "job.json", job_text("box.stl", "[]", "{}", bad));

@@ -4,6 +4,7 @@
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
+#include "pipeline/core/text.h"
 #include "pipeline/core/triangle_bvh.h"
 #include "tests/support/shapes.h"
 
@@ -231,4 +232,33 @@ TEST(TriangleBvh, SelfIntersections) {
   for (std::uint32_t i = 0; i + 1 < n; ++i)
     strip.triangles.insert(strip.triangles.end(), {2 * i, 2 * i + 2, 2 * i + 3, 2 * i, 2 * i + 3, 2 * i + 1});
   EXPECT_GT(find_self_intersections(strip.positions, strip.triangles).pairs, 0u);
+}
+
+// Text for JSON (issue 21): well-formed UTF-8 is recognised exactly (overlong forms, surrogates,
+// code points past U+10FFFF and cut sequences are not), Latin-1 names are converted, other bytes
+// are escaped, and every Error carries valid UTF-8 whatever bytes it was given.
+TEST(Text, Utf8ValidityLatin1AndEscapes) {
+  using meshprep::escape_invalid_utf8;
+  using meshprep::is_valid_utf8;
+  using meshprep::utf8_or_latin1;
+  for (const char* ok : {"", "plain", "Geh\xc3\xa4use", "\xe2\x82\xac", "\xf0\x9f\x98\x80", "\xed\x9f\xbf", "\xf4\x8f\xbf\xbf"})
+    EXPECT_TRUE(is_valid_utf8(ok)) << ok;
+  for (const char* bad : {"Geh\xe4use", "\xc0\x80", "\xc1\xbf", "\xe0\x80\x80", "\xed\xa0\x80", "\xf0\x80\x80\x80",
+                          "\xf4\x90\x80\x80", "\xf5\x80\x80\x80", "\xff", "\x80", "\xe2\x82", "a\xc3"})
+    EXPECT_FALSE(is_valid_utf8(bad)) << bad;
+  bool converted = true;
+  EXPECT_EQ(utf8_or_latin1("Geh\xc3\xa4use", &converted), "Geh\xc3\xa4use");
+  EXPECT_FALSE(converted);
+  EXPECT_EQ(utf8_or_latin1("Geh\xe4use", &converted), "Geh\xc3\xa4use");
+  EXPECT_TRUE(converted);
+  EXPECT_EQ(utf8_or_latin1("B\xfcro \xff"), "B\xc3\xbcro \xc3\xbf");
+  EXPECT_TRUE(is_valid_utf8(utf8_or_latin1("\x80\x9f\xa0\xff")));
+  EXPECT_EQ(escape_invalid_utf8("ok \xc3\xa4 \xe4 \xff\xfe"), "ok \xc3\xa4 \\xE4 \\xFF\\xFE");
+  EXPECT_EQ(escape_invalid_utf8("cut \xe2\x82"), "cut \\xE2\\x82");
+  const meshprep::Error e(meshprep::ExitCode::InvalidInput, "Geh\xe4use.stl: line 3", "bad token 'x\xff'");
+  EXPECT_TRUE(is_valid_utf8(e.where()));
+  EXPECT_TRUE(is_valid_utf8(e.reason()));
+  EXPECT_TRUE(is_valid_utf8(e.what()));
+  EXPECT_EQ(e.where(), "Geh\\xE4use.stl: line 3");
+  EXPECT_EQ(std::string(e.what()), "Geh\\xE4use.stl: line 3: bad token 'x\\xFF'");
 }

@@ -227,6 +227,23 @@ TEST(IoFormats, SupportedPaths) {
 
 // ---------------------------------------------------------------- format features
 
+// CAD exports write Latin-1 names (`solid Geh\xe4use`, `g B\xfcro`): they are read as Latin-1
+// and counted; valid UTF-8 names stay as they are.
+TEST(IoNames, Latin1NamesAreConvertedUtf8Kept) {
+  const std::string facet =
+      "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\n";
+  io::ReadInfo info;
+  TriangleSoup s = read_mesh_bytes("solid Geh\xe4use\n" + facet + "endsolid Geh\xe4use\nsolid Stra\xc3\x9f" "e\n" + facet +
+                                       "endsolid\n",
+                                   "latin.stl", {}, &info);
+  EXPECT_EQ(s.region_names, (std::vector<std::string>{"Geh\xc3\xa4use", "Stra\xc3\x9f" "e"}));
+  EXPECT_EQ(info.names_from_latin1, 1u);
+  s = read_mesh_bytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\ng B\xfcro\nf 1 2 3\ng B\xfcro\nf 2 4 3\n", "latin.obj", {}, &info);
+  EXPECT_EQ(s.region_names, (std::vector<std::string>{"B\xc3\xbcro"}));
+  EXPECT_EQ(info.names_from_latin1, 1u);
+  EXPECT_EQ(s.face_region, (std::vector<std::int32_t>{0, 0}));
+}
+
 TEST(IoStl, MultiSolidAsciiGivesRegions) {
   const std::string facet =
       "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\n";

@@ -394,6 +394,35 @@ TEST_F(Serve, PathEscapesAreRefusedWithTheirPointer) {
   EXPECT_EQ(c.Get("/v1/jobs/" + id + "/artifacts/../../queue.sqlite")->status, 404);
 }
 
+// Bytes that are not UTF-8 (issue 21: an uploaded Latin-1 mesh left its job `running` for ever,
+// and such a spec answered 500): the upload's job succeeds with the name read as Latin-1, the
+// spec is refused with 400 and its message shows the byte escaped.
+TEST_F(Serve, Latin1UploadSucceedsAndASpecThatIsNotUtf8Is400) {
+  start();
+  auto c = server_->client();
+  const std::string facet =
+      "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\n"
+      "facet normal 0 0 1\n outer loop\n  vertex 1 0 0\n  vertex 1 1 0\n  vertex 0 1 0\n endloop\nendfacet\n";
+  httplib::MultipartFormDataItems items = {{"job", job_json("latin.stl"), "", "application/json"},
+                                           {"mesh", "solid Geh\xe4use\n" + facet + "endsolid Geh\xe4use\n", "latin.stl",
+                                            "application/octet-stream"}};
+  auto r = c.Post("/v1/jobs", items);
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 202) << r->body;
+  const std::string id = json::parse(r->body)["id"];
+  ASSERT_EQ(wait_done(id)["status"], "succeeded");
+  const auto report = c.Get("/v1/jobs/" + id + "/report");
+  ASSERT_TRUE(report);
+  EXPECT_EQ(json::parse(report->body)["input"]["region_names"], json::array({"Geh\xc3\xa4use"}));
+
+  std::string spec = job_json("box.stl");
+  spec.insert(spec.find('{') + 1, "\"name\": \"Geh\xe4use\", ");
+  r = c.Post("/v1/jobs", spec, "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_NE(json::parse(r->body).dump().find("\\\\xE4"), std::string::npos) << r->body;
+}
+
 TEST_F(Serve, IdempotencyKeyReturnsTheSameJob) {
   start();
   const std::string a = post_json(job_json("box.stl"), 202, "ci-build-42");

@@ -2,6 +2,8 @@
 // into a structured job error and one of the documented exit codes. Nothing else escapes a job.
 #pragma once
 
+#include "pipeline/core/text.h"
+
 #include <stdexcept>
 #include <string>
 
@@ -20,15 +22,18 @@ enum class ExitCode : int {
 class Error : public std::runtime_error {
  public:
   // `where` is a place a user can find: "file.stl: byte 84", "file.obj: line 12",
-  // "job.json: /stages/2/target_edge_length".
-  Error(ExitCode code, std::string where, const std::string& reason)
-      : std::runtime_error(where.empty() ? reason : where + ": " + reason),
-        code_(code), where_(std::move(where)), reason_(reason) {}
+  // "job.json: /stages/2/target_edge_length". Both are kept as valid UTF-8 (other bytes, of a
+  // file name or quoted content, as \xNN), so every error can go into JSON.
+  Error(ExitCode code, const std::string& where, const std::string& reason)
+      : Error(code, escape_invalid_utf8(where), escape_invalid_utf8(reason), 0) {}
   ExitCode code() const { return code_; }
   const std::string& where() const { return where_; }
   const std::string& reason() const { return reason_; }
 
  private:
+  Error(ExitCode code, std::string where, std::string reason, int /*sanitised*/)
+      : std::runtime_error(where.empty() ? reason : where + ": " + reason),
+        code_(code), where_(std::move(where)), reason_(std::move(reason)) {}
   ExitCode code_;
   std::string where_;
   std::string reason_;

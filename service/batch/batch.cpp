@@ -7,6 +7,7 @@
 #include "config/job_spec.h"
 #include "io/atomic_file.h"
 #include "pipeline/core/version.h"
+#include "report/json_text.h"
 #include "service/batch/plan.h"
 #include "service/batch/summary.h"
 #include "service/batch/worker.h"
@@ -149,7 +150,7 @@ Prepared BatchRun::prepare(const PlannedJob& job) {
     return p;
   };
   if (!job.error.empty()) return fail(ExitCode::InvalidJob, job.error);
-  const std::string text = job.spec.dump(2) + "\n";
+  const std::string text = report::json_text(job.spec, 2) + "\n";
   config::ParseOptions popts;
   popts.output_dir = dir;
   config::JobSpec spec;
@@ -189,7 +190,9 @@ void BatchRun::record(std::size_t index, SummaryRow row, bool write_result) {
     json j = to_json(row);
     j["source"] = jobs_[index].source;
     try {
-      io::write_file_atomic(fs::path(row.dir) / "result.json", j.dump(2) + "\n");
+      std::error_code ec;
+      fs::create_directories(row.dir, ec);  // a job refused before it ran has no folder yet
+      io::write_file_atomic(fs::path(row.dir) / "result.json", report::json_text(j, 2) + "\n");
     } catch (const Error& e) {
       log_->error("{}: {}", e.where(), e.reason());
     }
@@ -250,7 +253,7 @@ void BatchRun::write_state(const std::string& state) {
   json j = {{"state", state},      {"version", MESHPREP_VERSION}, {"jobs", jobs_.size()},
             {"shard", std::to_string(o_.shard_index) + "/" + std::to_string(o_.shard_count)},
             {"updated_at", utc_now()}};
-  io::write_file_atomic(root_ / "batch.json", j.dump(2) + "\n");
+  io::write_file_atomic(root_ / "batch.json", report::json_text(j, 2) + "\n");
 }
 
 int BatchRun::run() {
@@ -326,9 +329,9 @@ int merge_batches(const BatchOptions& o, spdlog::logger& log) {
   fs::create_directories(root);
   rotate_previous_summary(root);
   write_outputs(root, rows, !o.compare.empty() ? o.compare : root / "summary.prev.jsonl", "meshprep batch " + root.filename().string());
-  io::write_file_atomic(root / "batch.json", json({{"state", "complete"}, {"version", MESHPREP_VERSION}, {"jobs", rows.size()},
-                                                   {"merged_from", o.merge.size()}, {"updated_at", utc_now()}})
-                                                 .dump(2) + "\n");
+  io::write_file_atomic(root / "batch.json", report::json_text(json({{"state", "complete"}, {"version", MESHPREP_VERSION}, {"jobs", rows.size()},
+                                                                     {"merged_from", o.merge.size()}, {"updated_at", utc_now()}}),
+                                                                2) + "\n");
   log.info("merge: {} jobs from {} summaries into {}", rows.size(), o.merge.size(), (root / "summary.jsonl").string());
   return aggregate_exit_code(rows);
 }

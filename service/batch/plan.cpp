@@ -6,6 +6,7 @@
 #include "service/job_runner.h"
 
 #include "pipeline/core/error.h"
+#include "pipeline/core/text.h"
 #include "service/sha256.h"
 
 #include <glob.h>
@@ -91,12 +92,12 @@ std::vector<PlannedJob> from_jobs_dir(const fs::path& dir) {
   for (const auto& f : files) {
     PlannedJob job;
     job.name = f.stem().string();
-    job.source = fs::absolute(f).lexically_normal().string();
+    job.source = escape_invalid_utf8(fs::absolute(f).lexically_normal().string());
     try {
       job.spec = json::parse(read_file(f, std::size_t(1) << 20, "job file"));
       absolutize_inputs(job.spec, fs::absolute(f).parent_path());
     } catch (const std::exception& e) {
-      job.error = e.what();
+      job.error = escape_invalid_utf8(e.what());  // a parse error quotes the bytes it read
     }
     jobs.push_back(std::move(job));
   }
@@ -112,7 +113,7 @@ std::vector<PlannedJob> from_manifest(const fs::path& manifest) {
   for (int number = 1; std::getline(lines, line); ++number) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     PlannedJob job;
-    job.source = manifest.string() + ":" + std::to_string(number);
+    job.source = escape_invalid_utf8(manifest.string()) + ":" + std::to_string(number);
     job.name = "line" + std::to_string(number);
     try {
       job.spec = json::parse(line);
@@ -123,7 +124,7 @@ std::vector<PlannedJob> from_manifest(const fs::path& manifest) {
       else if (const std::string in = input_path_of(job.spec); !in.empty())
         job.name = mesh_stem(in);
     } catch (const std::exception& e) {
-      job.error = std::string("line ") + std::to_string(number) + ": " + e.what();
+      job.error = std::string("line ") + std::to_string(number) + ": " + escape_invalid_utf8(e.what());
     }
     jobs.push_back(std::move(job));
   }

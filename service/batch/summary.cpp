@@ -3,6 +3,7 @@
 #include "service/batch/summary.h"
 
 #include "pipeline/core/error.h"
+#include "report/json_text.h"
 
 #include <cstdio>
 #include <fstream>
@@ -61,7 +62,7 @@ std::string csv_value(const json& v) {
     std::snprintf(buf, sizeof buf, "%.10g", v.get<double>());
     return buf;
   }
-  return v.dump();
+  return report::json_text(v);
 }
 
 int severity(const std::string& status) {
@@ -157,7 +158,7 @@ std::vector<SummaryRow> read_summary(const fs::path& jsonl) {
 
 std::string summary_jsonl(const std::vector<SummaryRow>& rows) {
   std::string out;
-  for (const auto& r : rows) out += to_json(r).dump() + "\n";
+  for (const auto& r : rows) out += report::json_text(to_json(r)) + "\n";
   return out;
 }
 

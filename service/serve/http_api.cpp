@@ -1,5 +1,6 @@
 #include "service/serve/http_api.h"
 
+#include "report/json_text.h"
 #include "service/serve/http_auth.h"
 
 #include <fstream>
@@ -13,7 +14,7 @@ using nlohmann::json;
 
 void send_json(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(2) + "\n", "application/json");
+  res.set_content(report::json_text(body, 2) + "\n", "application/json");
 }
 
 void send_error(httplib::Response& res, int status, const std::string& message, json details) {

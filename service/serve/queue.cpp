@@ -1,6 +1,7 @@
 #include "service/serve/queue.h"
 
 #include "pipeline/core/error.h"
+#include "report/json_text.h"
 
 #include <sqlite3.h>
 
@@ -106,7 +107,7 @@ JobRecord read_record(const Stmt& s) {
   return r;
 }
 
-std::string dump_or_empty(const nlohmann::json& j) { return j.is_null() ? std::string() : j.dump(); }
+std::string dump_or_empty(const nlohmann::json& j) { return j.is_null() ? std::string() : report::json_text(j); }
 
 }  // namespace
 
@@ -175,7 +176,7 @@ RecoveryResult JobQueue::recover(int max_attempts) {
             {"message", "the server stopped while running this job in each of its " + std::to_string(r.attempts) +
                             " attempts (crash, kill or power loss); not retried again"}};
         Stmt u(db_, "UPDATE jobs SET status='failed', exit_code=?1, error=?2, finished_at=?3 WHERE id=?4");
-        u.bind(1, std::int64_t{static_cast<int>(ExitCode::Processing)}).bind(2, error.dump()).bind(3, now).bind(4, r.id);
+        u.bind(1, std::int64_t{static_cast<int>(ExitCode::Processing)}).bind(2, report::json_text(error)).bind(3, now).bind(4, r.id);
         u.step();
         ++out.failed;
       }

@@ -1,5 +1,6 @@
 #include "service/serve/serve.h"
 
+#include "report/json_text.h"
 #include "service/serve/http_api.h"
 #include "service/serve/http_auth.h"
 #include "service/job_runner.h"
@@ -127,7 +128,7 @@ int run_serve(const ServeOptions& options, std::shared_ptr<spdlog::logger> logge
     if (port < 0 || (options.port != 0 && !server.bind_to_port(options.bind, port)))
       throw Error(ExitCode::Processing, options.bind + ":" + std::to_string(options.port), "cannot listen");
     pool.start();
-    std::cout << nlohmann::json{{"listening", "http://" + options.bind + ":" + std::to_string(port)}, {"pid", ::getpid()}}.dump()
+    std::cout << report::json_text(nlohmann::json{{"listening", "http://" + options.bind + ":" + std::to_string(port)}, {"pid", ::getpid()}})
               << std::endl;
     logger->info("listening on http://{}:{} ({} workers, state {}, data root {})", options.bind, port, options.workers,
                  layout.root.string(), api.data_root.string());

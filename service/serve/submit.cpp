@@ -4,6 +4,7 @@
 
 #include "config/job_spec.h"
 #include "io/atomic_file.h"
+#include "report/json_text.h"
 #include "service/serve/http_auth.h"
 #include "service/job_runner.h"
 #include "service/serve/queue.h"
@@ -71,7 +72,7 @@ int exit_for_http(int status) {
 int client_failure(const std::string& what, int code, const json& details = nullptr) {
   json out = {{"status", "failed"}, {"exit_code", code}, {"error", {{"where", "submit"}, {"message", what}}}};
   if (!details.is_null()) out["error"]["server"] = details;
-  std::cout << out.dump(2) << std::endl;
+  std::cout << report::json_text(out, 2) << std::endl;
   return code;
 }
 
@@ -83,7 +84,7 @@ json body_json(const httplib::Result& r) {
 httplib::Result post_job(httplib::Client& client, const SubmitOptions& o, const json& doc, const std::vector<UploadFile>& files) {
   httplib::Headers headers;
   if (!o.idempotency_key.empty()) headers.emplace("Idempotency-Key", o.idempotency_key);
-  httplib::MultipartFormDataItems items = {{"job", doc.dump(), "", "application/json"}};
+  httplib::MultipartFormDataItems items = {{"job", report::json_text(doc), "", "application/json"}};
   httplib::MultipartFormDataProviderItems providers;
   for (const auto& f : files) {
     auto in = std::make_shared<std::ifstream>(f.local, std::ios::binary);
@@ -170,7 +171,7 @@ int run_submit(const SubmitOptions& o, spdlog::logger& log) {
   } catch (const config::JobSpecError& e) {
     json errors = json::array();
     for (const auto& d : e.diagnostics().items()) errors.push_back({{"pointer", d.pointer}, {"message", d.message}});
-    std::cout << json{{"status", "failed"}, {"exit_code", 2}, {"errors", errors}}.dump(2) << std::endl;
+    std::cout << report::json_text(json{{"status", "failed"}, {"exit_code", 2}, {"errors", errors}}, 2) << std::endl;
     return static_cast<int>(ExitCode::InvalidJob);
   } catch (const std::exception& e) {
     const JobError err = to_job_error(e);
@@ -197,7 +198,7 @@ int run_submit(const SubmitOptions& o, spdlog::logger& log) {
     const std::string id = body_json(r).value("id", "");
     log.info("submitted job {} to {}", id, o.server);
     if (!o.wait) {
-      std::cout << json{{"id", id}, {"status", body_json(r).value("status", "queued")}}.dump(2) << std::endl;
+      std::cout << report::json_text(json{{"id", id}, {"status", body_json(r).value("status", "queued")}}, 2) << std::endl;
       return 0;
     }
     std::string failure;
@@ -207,7 +208,7 @@ int run_submit(const SubmitOptions& o, spdlog::logger& log) {
     json summary = {{"id", id}, {"status", (*status)["status"]}, {"exit_code", (*status)["exit_code"]},
                     {"gates_failed", (*status)["gates_failed"]}, {"error", (*status)["error"]}};
     summary["outputs"] = download(client, *status, spec.output_root);
-    std::cout << summary.dump(2) << std::endl;
+    std::cout << report::json_text(summary, 2) << std::endl;
     const json& code = (*status)["exit_code"];
     return code.is_number_integer() ? code.get<int>() : static_cast<int>(ExitCode::Processing);
   } catch (const std::exception& e) {

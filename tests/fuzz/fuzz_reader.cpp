@@ -1,7 +1,9 @@
 // libFuzzer entry for the mesh readers. MESHPREP_FUZZ_FORMAT picks the reader ("stl" ... or
 // "gz": the first byte picks the inner format, the rest is read as a .gz file). Caps are small so
 // a run explores parsing, not allocation; every meshprep::Error is an accepted outcome, anything
-// else (crash, sanitizer report, other exception, hang) is a bug.
+// else (crash, sanitizer report, other exception, hang) is a bug. What reaches a report must go
+// into JSON as it is: region names and every error's place and reason are valid UTF-8 (the strict
+// dump below throws otherwise).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -9,6 +11,8 @@
 
 #include "io/mesh_io.h"
 #include "pipeline/core/error.h"
+
+#include <nlohmann/json.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   meshprep::io::ReadOptions options;
@@ -31,7 +35,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!soup.face_region.empty() && soup.face_region.size() != soup.triangle_count()) __builtin_trap();
     for (std::int32_t r : soup.face_region)
       if (r < 0 || static_cast<std::size_t>(r) >= soup.region_names.size()) __builtin_trap();
-  } catch (const meshprep::Error&) {
+    (void)nlohmann::json(soup.region_names).dump();
+  } catch (const meshprep::Error& e) {
+    (void)nlohmann::json{{"where", e.where()}, {"reason", e.reason()}, {"message", e.what()}}.dump();
   }
   return 0;
 }

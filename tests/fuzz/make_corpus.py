@@ -59,6 +59,10 @@ put("stl", "ascii_two_solids.stl", ascii_stl())
 put("stl", "binary.stl", binary_stl(b"meshprep seed"))
 put("stl", "binary_solid_header.stl", binary_stl(b"solid but binary"))
 put("obj", "groups_polygons.obj", OBJ)
+# Latin-1 names (not valid UTF-8), as CAD exports write them: read as Latin-1, never a crash.
+put("stl", "latin1_solid.stl", b"solid Geh\xe4use\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+    b"vertex 0 1 0\nendloop\nendfacet\nendsolid Geh\xe4use\n")
+put("obj", "latin1_group.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\ng B\xfcro\nf 1 2 3\n")
 put("off", "quad.off", OFF)
 put("off", "coff.off", COFF)
 put("ply", "ascii.ply", ply_ascii())
