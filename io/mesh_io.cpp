@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -131,6 +132,37 @@ int SoupBuilder::region_id(std::string_view raw) {
   return it->second;
 }
 
+// Coordinates the geometry can work with: finite, within ±kMaxCoordinate (squared lengths and the
+// reference surface's float BVH stay finite), and a bounding box at least kMinDiagonal across
+// (its largest extent; smaller, products of lengths underflow and distinct points become equal). Else exit 3,
+// naming the file and the vertex (1-based, in the order the file gives them).
+namespace {
+constexpr double kMaxCoordinate = 1e30, kMinDiagonal = 1e-30;
+void check_coordinate_range(const TriangleSoup& soup, const std::string& name) {
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  const std::size_t n = soup.vertex_count();
+  for (std::size_t v = 0; v < n; ++v)
+    for (int k = 0; k < 3; ++k) {
+      const double c = soup.positions[3 * v + static_cast<std::size_t>(k)];
+      if (!(std::abs(c) <= kMaxCoordinate)) {
+        char text[160];
+        std::snprintf(text, sizeof text, "coordinate %g is beyond +-%g, the largest the geometry works with", c, kMaxCoordinate);
+        throw Error(ExitCode::InvalidInput, name + ": vertex " + std::to_string(v + 1), text);
+      }
+      lo[k] = std::min(lo[k], c);
+      hi[k] = std::max(hi[k], c);
+    }
+  // The largest extent (a squared diagonal would underflow first).
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  if (n > 0 && extent > 0 && extent < kMinDiagonal) {
+    char text[200];
+    std::snprintf(text, sizeof text, "the bounding box is %g across: below %g its points cannot be told apart (scale the mesh)", extent,
+                  kMinDiagonal);
+    throw Error(ExitCode::InvalidInput, name, text);
+  }
+}
+}  // namespace
+
 void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& end_where, bool welded) {
   const std::size_t m = soup.triangle_count();
   if (m == 0)
@@ -139,6 +171,7 @@ void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& 
                                     : "no faces (empty mesh)");
   if (!soup.face_region.empty() && soup.face_region.size() != m)
     throw Error(ExitCode::InvalidInput, end_where, "internal: region array does not match the faces");
+  check_coordinate_range(soup, ctx.name);
   const double* p = soup.positions.data();
   bool any_area = false;
   for (std::size_t t = 0; t < m && !any_area; ++t) {

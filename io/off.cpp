@@ -1,6 +1,7 @@
 // OFF (Geomview Object File Format), ASCII: [ST][C][N][4][n]OFF header, counts, vertex lines,
 // face lines "n i0 ... in-1 [color]". Per-vertex normals/colours/texture coordinates and face
 // colours are skipped; polygons are triangulated. No regions.
+#include <cmath>
 #include <string>
 
 #include "io/detail/formats.h"
@@ -11,7 +12,8 @@ namespace meshprep::io {
 namespace {
 
 struct OffHeader {
-  int dimension = 3;  // coordinates per vertex (4 for homogeneous "4OFF")
+  int dimension = 3;         // coordinates per vertex, w included ("nOFF": its own count)
+  bool homogeneous = false;  // "4" prefix: a last coordinate w divides the first three
 };
 
 // Parses the keyword token; false when the token is not an OFF keyword.
@@ -21,7 +23,7 @@ bool parse_keyword(std::string_view kw, OffHeader& h, bool& ndim) {
   if (prefix.starts_with("ST")) prefix.remove_prefix(2);
   if (prefix.starts_with("C")) prefix.remove_prefix(1);
   if (prefix.starts_with("N")) prefix.remove_prefix(1);
-  if (prefix.starts_with("4")) h.dimension = 4, prefix.remove_prefix(1);
+  if (prefix.starts_with("4")) h.homogeneous = true, h.dimension = 4, prefix.remove_prefix(1);
   if (prefix.starts_with("n")) ndim = true, prefix.remove_prefix(1);
   return prefix.empty();
 }
@@ -34,8 +36,11 @@ TriangleSoup read_off(std::string_view bytes, const ReadContext& ctx) {
   if (!s.next_content_line('#')) s.fail("no OFF header (only comments or blank lines)");
   OffHeader h;
   bool ndim = false;
-  if (!s.peek('-') && !(s.peek('0') || s.peek('1') || s.peek('2') || s.peek('3') || s.peek('4') ||
-                        s.peek('5') || s.peek('6') || s.peek('7') || s.peek('8') || s.peek('9'))) {
+  // A header keyword ends in OFF ("4OFF" starts with a digit); a first line of numbers is the counts.
+  const std::string_view first = s.peek_token();
+  const bool keyword = first.size() >= 3 && first.substr(first.size() - 3) == "OFF";
+  if (keyword || (!s.peek('-') && !(s.peek('0') || s.peek('1') || s.peek('2') || s.peek('3') || s.peek('4') ||
+                                     s.peek('5') || s.peek('6') || s.peek('7') || s.peek('8') || s.peek('9')))) {
     const std::string_view kw = s.token();
     if (!parse_keyword(kw, h, ndim)) s.fail("expected an OFF header keyword, found '" + std::string(kw.substr(0, 40)) + "'");
     if (!s.at_eol() && s.peek('B')) s.fail("binary OFF is not supported");
@@ -43,7 +48,7 @@ TriangleSoup read_off(std::string_view bytes, const ReadContext& ctx) {
       if (s.at_eol() && !s.next_content_line('#')) s.fail("missing dimension of nOFF");
       const std::int64_t d = s.read_int_token("dimension");
       if (d < 3 || d > 16) s.fail("nOFF dimension " + std::to_string(d) + " not supported (3..16)");
-      h.dimension = static_cast<int>(d) + (h.dimension == 4 ? 1 : 0);
+      h.dimension = static_cast<int>(d) + (h.homogeneous ? 1 : 0);
     }
     if (s.at_eol() && !s.next_content_line('#')) s.fail("missing vertex and face counts");
   }
@@ -67,12 +72,18 @@ TriangleSoup read_off(std::string_view bytes, const ReadContext& ctx) {
   b.soup.triangles.reserve(3 * static_cast<std::size_t>(nf));
   for (std::int64_t i = 0; i < nv; ++i) {
     if (!s.next_content_line('#')) s.fail("file ends after " + std::to_string(i) + " of " + std::to_string(nv) + " vertices");
-    double c[4] = {0, 0, 0, 1};
+    double c[4] = {0, 0, 0, 1};  // the first three coordinates (a higher nOFF space is projected) and w
     for (int k = 0; k < h.dimension; ++k) {
       const double x = s.read_double("vertex coordinate");
-      if (k < 4) c[k] = x;
+      if (h.homogeneous && k == h.dimension - 1) c[3] = x;
+      else if (k < 3) c[k] = x;
     }
-    if (h.dimension == 4 && c[3] != 0 && c[3] != 1) c[0] /= c[3], c[1] /= c[3], c[2] /= c[3];
+    if (h.homogeneous && c[3] != 1) {  // (x, y, z, ..., w) is the point (x/w, y/w, z/w)
+      if (c[3] == 0) s.fail("homogeneous vertex with w = 0 (a point at infinity)");
+      c[0] /= c[3], c[1] /= c[3], c[2] /= c[3];
+      if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+        s.fail("homogeneous vertex whose w is too close to 0: its point is not finite");
+    }
     for (int k = 0; k < 3; ++k) b.soup.positions[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(k)] = c[k];
     s.skip_line();  // normals, colours, texture coordinates
   }

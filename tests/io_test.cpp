@@ -15,6 +15,7 @@
 #include "io/detail/formats.h"
 #include "io/mesh_io.h"
 #include "pipeline/core/error.h"
+#include "pipeline/core/text.h"
 #include "tests/support/shapes.h"
 
 namespace fs = std::filesystem;
@@ -371,6 +372,58 @@ TEST(IoOff, ColoredVariantsAndComments) {
   const TriangleSoup n = read_mesh_bytes("NOFF 3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n", "n.off");
   EXPECT_EQ(n.triangle_count(), 1u);
   EXPECT_EQ(n.vertex(1), (std::array<double, 3>{1, 0, 0}));
+}
+
+// Every OFF header variant (issue 21: a valid 4OFF was read as its counts line, and a
+// homogeneous w near 0 let infinite coordinates through): 4OFF divides by w, C4OFF / STNOFF skip
+// what follows the coordinates, nOFF reads its dimension; w = 0 or a w that makes the point
+// infinite is refused with its line.
+TEST(IoOff, HomogeneousAndPrefixedHeaders) {
+  const std::string faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  TriangleSoup m = read_mesh_bytes("4OFF\n4 4 0\n0 0 0 1\n2 0 0 2\n0 4 0 4\n0 0 -3 -3\n" + faces, "h.off");
+  ASSERT_EQ(m.vertex_count(), 4u);
+  EXPECT_EQ(m.vertex(1), (std::array<double, 3>{1, 0, 0}));
+  EXPECT_EQ(m.vertex(2), (std::array<double, 3>{0, 1, 0}));
+  EXPECT_EQ(m.vertex(3), (std::array<double, 3>{0, 0, 1}));
+  m = read_mesh_bytes("C4OFF\n4 4 0\n0 0 0 1 9 9 9 1\n1 0 0 1 9 9 9 1\n0 1 0 1 9 9 9 1\n0 0 1 1 9 9 9 1\n" + faces, "c4.off");
+  EXPECT_EQ(m.triangle_count(), 4u);
+  m = read_mesh_bytes("STNOFF\n4 4 0\n0 0 0 0 0 1 0 0\n1 0 0 0 0 1 1 0\n0 1 0 0 0 1 0 1\n0 0 1 0 0 1 1 1\n" + faces, "stn.off");
+  EXPECT_EQ(m.vertex(3), (std::array<double, 3>{0, 0, 1}));
+  m = read_mesh_bytes("nOFF\n4\n4 4 0\n0 0 0 7\n1 0 0 7\n0 1 0 7\n0 0 1 7\n" + faces, "n4.off");
+  EXPECT_EQ(m.vertex(1), (std::array<double, 3>{1, 0, 0}));
+  m = read_mesh_bytes("4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + faces, "bare.off");  // no keyword: the counts first
+  EXPECT_EQ(m.triangle_count(), 4u);
+  expect_bad("4OFF\n4 4 0\n0 0 0 1\n1 0 0 0\n0 1 0 1\n0 0 1 1\n" + faces, "w0.off", "line 4", "w = 0");
+  expect_bad("C4OFF\n4 4 0\n0 0 0 1\n1 0 0 1e-320\n0 1 0 1\n0 0 1 1\n" + faces, "wtiny.off", "line 4", "not finite");
+}
+
+// Coordinates the geometry cannot work with are refused with the file and the vertex (issue 21:
+// a tetrahedron at 1e154 "succeeded" with no faces, one at 1e-100 kept 2 of its 4): finite and
+// within +-1e30, and a bounding box at least 1e-30 across. Both ends of the range are read.
+TEST(IoBadInput, CoordinatesBeyondTheGeometrysRange) {
+  const std::string faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  auto tet = [&](const std::string& s) {
+    return "OFF\n4 4 0\n0 0 0\n" + s + " 0 0\n0 " + s + " 0\n0 0 " + s + "\n" + faces;
+  };
+  for (const char* ok : {"1e30", "-1e30", "1e-29", "1"}) EXPECT_EQ(read_mesh_bytes(tet(ok), "ok.off").triangle_count(), 4u) << ok;
+  for (const char* huge : {"1e31", "1e50", "1e154", "-1e300"}) expect_bad(tet(huge), "huge.off", "vertex 2", "beyond");
+  for (const char* tiny : {"1e-31", "1e-100", "1e-300"}) expect_bad(tet(tiny), "tiny.off", "tiny.off", "cannot be told apart");
+  expect_bad("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e40 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid\n",
+             "huge.stl", "huge.stl: vertex", "beyond");
+}
+
+// An error quotes at most 40 bytes of the file, printable ASCII as it is and other bytes escaped
+// (issue 21: through a symlink to a secret, a binary file's bytes were echoed verbatim).
+TEST(IoBadInput, QuotedContentIsCappedAndEscaped) {
+  try {
+    read_mesh_bytes("v 0 0 \x01\x02secret\xff\xfe" + std::string(100, 'A') + "\nf 1 1 1\n", "bin.obj");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("\\x01\\x02secret\\xFF\\xFE"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find(std::string(40, 'A')), std::string::npos) << msg;  // capped at 40 bytes
+    EXPECT_TRUE(is_valid_utf8(msg));
+  }
 }
 
 // ---------------------------------------------------------------- bad input

@@ -75,6 +75,13 @@ class TextScanner {
     while (p_ < eol_ && !is_space(*p_)) ++p_;
     return {b, static_cast<std::size_t>(p_ - b)};
   }
+  // The next token of the current line without taking it.
+  std::string_view peek_token() {
+    skip_space();
+    const char* e = p_;
+    while (e < eol_ && !is_space(*e)) ++e;
+    return {p_, static_cast<std::size_t>(e - p_)};
+  }
   // Rest of the current line with surrounding white space removed.
   std::string_view rest() {
     skip_space();
@@ -144,10 +151,17 @@ class TextScanner {
     buf[n] = '\0';
     return std::strtod(buf, nullptr);
   }
+  // At most 40 bytes of the token at b, printable ASCII as it is and every other byte as \xNN:
+  // an error quotes the file without passing on binary content (or a secret's bytes) verbatim.
   std::string show(const char* b) const {
-    const char* e = b;
-    while (e < eol_ && !is_space(*e) && e - b < 40) ++e;
-    return std::string(b, e);
+    static constexpr char kHex[] = "0123456789ABCDEF";
+    std::string out;
+    for (const char* e = b; e < eol_ && !is_space(*e) && e - b < 40; ++e) {
+      const auto c = static_cast<unsigned char>(*e);
+      if (c >= 0x20 && c < 0x7F) out += *e;
+      else out += {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
+    }
+    return out;
   }
 
   std::string_view name_;
