@@ -1,6 +1,7 @@
 // Polygon triangulation by ear clipping (Meisters 1975, "Polygons have ears") in the plane of
 // the polygon's Newell normal. Convex polygons come out as a fan; a polygon with no valid ear
-// (self-intersecting or degenerate) falls back to the fan so no face is lost.
+// (self-intersecting or degenerate), or too large to clip, falls back to a strip so no face is
+// lost.
 #include <cmath>
 
 #include "io/detail/formats.h"
@@ -8,18 +9,26 @@
 namespace meshprep::io {
 
 namespace {
-// Beyond this, O(n^2) ear clipping could stall on a hostile file; a fan is used instead.
+// Beyond this, O(n^2) ear clipping could stall on a hostile file; a strip is used instead.
 constexpr std::size_t kMaxEarClipCorners = 256;
 
-void fan(const std::uint32_t* ids, std::size_t n, std::vector<std::uint32_t>& out) {
-  for (std::size_t i = 1; i + 1 < n; ++i) out.insert(out.end(), {ids[0], ids[i], ids[i + 1]});
+// Corners taken alternately from both ends (0 1 n-1, 1 n-2 n-1, 1 2 n-2, ...): on a convex
+// polygon every triangle spans one slab of it, so each touches only its neighbours' bounding
+// boxes. A fan's triangles all meet at one corner, and every pair of their boxes overlaps, which
+// made the self-intersection search quadratic (a 32,768-corner face: 39 s).
+void strip(const std::uint32_t* ids, std::size_t n, std::vector<std::uint32_t>& out) {
+  std::size_t lo = 0, hi = n - 1;
+  for (bool from_lo = true; hi - lo >= 2; from_lo = !from_lo) {
+    if (from_lo) out.insert(out.end(), {ids[lo], ids[lo + 1], ids[hi]}), ++lo;
+    else out.insert(out.end(), {ids[lo], ids[hi - 1], ids[hi]}), --hi;
+  }
 }
 }  // namespace
 
 void SoupBuilder::triangulate_polygon(const std::vector<double>& positions, const std::uint32_t* ids,
                                       std::size_t n, std::vector<std::uint32_t>& out,
                                       std::vector<std::uint32_t>& scratch) {
-  if (n > kMaxEarClipCorners) return fan(ids, n, out);
+  if (n > kMaxEarClipCorners) return strip(ids, n, out);
   // Newell normal, then a 2D frame: drop the dominant axis.
   double nx = 0, ny = 0, nz = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -34,7 +43,7 @@ void SoupBuilder::triangulate_polygon(const std::vector<double>& positions, cons
   double sign = nz;
   if (ax >= ay && ax >= az) u = 1, v = 2, sign = nx;
   else if (ay >= az) u = 2, v = 0, sign = ny;
-  if (sign == 0) return fan(ids, n, out);
+  if (sign == 0) return strip(ids, n, out);
   const double orient = sign > 0 ? 1.0 : -1.0;
   auto P = [&](std::uint32_t id, int k) { return positions[3 * id + static_cast<std::size_t>(k)]; };
   auto cross = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
@@ -65,7 +74,7 @@ void SoupBuilder::triangulate_polygon(const std::vector<double>& positions, cons
     scratch.erase(scratch.begin() + static_cast<std::ptrdiff_t>(i));
     since_clip = 0;
   }
-  fan(scratch.data(), scratch.size(), out);
+  strip(scratch.data(), scratch.size(), out);
 }
 
 }  // namespace meshprep::io

@@ -711,6 +711,38 @@ TEST(IoObj, StarPolygonEarClippedExactly) {
   EXPECT_NEAR(area, k * 1.0 * 0.4 * std::sin(std::numbers::pi / k), 1e-5);  // to_string keeps 6 decimals
 }
 
+// A polygon too large to ear-clip becomes a strip, not a fan (issue 21: a fan's triangles all meet
+// at one corner, every pair of their bounding boxes overlaps, and the self-intersection search
+// took 39 s on a 32,768-corner face): n - 2 triangles of the polygon's orientation, covering its
+// area, no corner in more than 4 of them. Sizes around the ear-clipping limit.
+TEST(IoObj, LargePolygonsBecomeStrips) {
+  for (const int n : {257, 1000, 4097}) {
+    std::string text;
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * std::numbers::pi * i / n;
+      char line[96];
+      std::snprintf(line, sizeof line, "v %.17g %.17g 0\n", std::cos(a), std::sin(a));
+      text += line;
+    }
+    text += "f";
+    for (int i = 1; i <= n; ++i) text += " " + std::to_string(i);
+    text += "\n";
+    const TriangleSoup s = read_mesh_bytes(text, "disk.obj");
+    ASSERT_EQ(s.triangle_count(), static_cast<std::size_t>(n - 2)) << n;
+    std::vector<int> uses(s.vertex_count(), 0);
+    double area = 0;
+    for (std::size_t t = 0; t < s.triangle_count(); ++t) {
+      const auto a = s.vertex(s.triangles[3 * t]), b = s.vertex(s.triangles[3 * t + 1]), c = s.vertex(s.triangles[3 * t + 2]);
+      const double z = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+      EXPECT_GT(z, 0) << n << " triangle " << t;
+      area += 0.5 * z;
+      for (int k = 0; k < 3; ++k) ++uses[s.triangles[3 * t + static_cast<std::size_t>(k)]];
+    }
+    EXPECT_NEAR(area, 0.5 * n * std::sin(2 * std::numbers::pi / n), 1e-9) << n;
+    EXPECT_LE(*std::max_element(uses.begin(), uses.end()), 4) << n;
+  }
+}
+
 TEST(IoText, CrlfLineEndingsAndUtf8Bom) {
   const TriangleSoup obj = read_mesh_bytes("\xEF\xBB\xBFv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\ng top\r\nf 1/1 2/2 3/3\r\n", "crlf.obj");
   EXPECT_EQ(obj.triangle_count(), 1u);
