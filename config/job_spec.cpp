@@ -279,6 +279,26 @@ class JobParser {
       diag_.error(at, "'" + v.get<std::string>() + "' leaves the output root " + spec_.output_root.string());
       return false;
     }
+    // What would make the write fail after all the work: the path is a folder, or a folder on
+    // the way is a file or a symlink to nothing.
+    if (fs::is_directory(resolved, ec)) {
+      diag_.error(at, "'" + v.get<std::string>() + "' is a folder; an output is a file path");
+      return false;
+    }
+    for (fs::path step = root; const auto& part : fs::relative(resolved.parent_path(), root, ec)) {
+      if (part == ".") continue;
+      step /= part;
+      const fs::file_status link = fs::symlink_status(step, ec);
+      if (!fs::exists(link)) break;  // the rest is made when the outputs are written
+      if (fs::is_symlink(link) && !fs::exists(fs::status(step, ec))) {
+        diag_.error(at, "'" + v.get<std::string>() + "' runs through the symlink '" + step.string() + "', whose target does not exist");
+        return false;
+      }
+      if (!fs::is_directory(step, ec)) {
+        diag_.error(at, "'" + v.get<std::string>() + "' runs through '" + step.string() + "', which is a file, not a folder");
+        return false;
+      }
+    }
     out = resolved;
     return true;
   }

@@ -73,6 +73,13 @@ TriangleSoup read_mesh_bytes(std::string_view bytes, const std::string& name, co
     bytes = inflated;
   }
   const ReadContext ctx{name, options, info};
+  // UTF-16 text (a byte-order mark; Windows tools write it) is not read: say so, rather than
+  // report it as a cut-off binary file. A binary STL of the right size is binary whatever its
+  // header's first bytes.
+  const bool utf16 = bytes.size() >= 2 && ((bytes[0] == '\xFF' && bytes[1] == '\xFE') || (bytes[0] == '\xFE' && bytes[1] == '\xFF'));
+  if (utf16 && !(f.format == "stl" && looks_like_binary_stl(bytes)))
+    ctx.fail_byte(0, "the file is UTF-16 text (it starts with a UTF-16 byte-order mark); save it as UTF-8 or ASCII" +
+                         std::string(f.format == "stl" ? " (or binary) STL" : ""));
   TriangleSoup soup;
   if (f.format == "stl") soup = read_stl(bytes, ctx);
   else if (f.format == "obj") soup = read_obj(bytes, ctx);

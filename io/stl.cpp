@@ -188,12 +188,13 @@ std::array<double, 3> face_normal(const TriangleSoup& soup, std::size_t t) {
 
 }  // namespace
 
+bool looks_like_binary_stl(std::string_view bytes) {
+  return bytes.size() >= kHeader && kHeader + kRecord * std::uint64_t{le32(bytes.data() + 80)} == bytes.size();
+}
+
 TriangleSoup read_stl(std::string_view bytes, const ReadContext& ctx) {
   const std::uint64_t size = bytes.size();
-  if (size >= kHeader) {
-    const std::uint64_t n = le32(bytes.data() + 80);
-    if (kHeader + kRecord * n == size) return read_stl_binary(bytes, ctx);
-  }
+  if (looks_like_binary_stl(bytes)) return read_stl_binary(bytes, ctx);
   if (size == 0) ctx.fail_byte(0, "empty file");
   if (starts_with_solid(bytes)) {
     try {

@@ -191,6 +191,28 @@ TEST_F(Cli, NamesAndSpecsThatAreNotUtf8) {
   EXPECT_NE(json::parse(r.out)["error"]["where"].get<std::string>().find("Geh\\xE4use.stl"), std::string::npos) << r.out;
 }
 
+// Outputs that could not be written are refused by validate (and run) before any work (issue 21:
+// they passed validate and the run ended with exit 4): a path that is a folder, a path through a
+// file, a path through a symlink to nothing.
+TEST_F(Cli, OutputsThatCannotBeWrittenAreInvalid) {
+  fs::create_directories(dir_ / "folder");
+  write_text(dir_ / "plain", "x");
+  fs::create_symlink(dir_ / "nowhere", dir_ / "dangling");
+  for (const auto& [mesh_out, pointer] : std::vector<std::pair<std::string, std::string>>{
+           {"folder", "/output/mesh"}, {"plain/result.stl", "/output/mesh"}, {"dangling/result.stl", "/output/mesh"}}) {
+    write_text(dir_ / "job.json", job_text("box.stl", R"([{"type": "clean"}])", "{}", mesh_out));
+    auto r = meshprep_cmd("validate " + (dir_ / "job.json").string());
+    EXPECT_EQ(r.exit_code, 2) << mesh_out << r.out;
+    const json v = json::parse(r.out);
+    ASSERT_FALSE(v["errors"].empty()) << mesh_out;
+    EXPECT_EQ(v["errors"][0]["pointer"], pointer) << mesh_out;
+    r = meshprep_cmd("run " + (dir_ / "job.json").string());
+    EXPECT_EQ(r.exit_code, 2) << mesh_out;
+  }
+  write_text(dir_ / "job.json", job_text("box.stl", R"([{"type": "clean"}])", "{}", "new/deeper/result.stl"));
+  EXPECT_EQ(meshprep_cmd("validate " + (dir_ / "job.json").string()).exit_code, 0);  // folders still to be made are fine
+}
+
 TEST_F(Cli, OutputsOutsideTheRootAreRefusedAndNothingIsWritten) {
   for (const std::string bad : {"../escape.stl", "/tmp/meshprep_escape.stl"}) {
     write_text(dir_ / "job.json", job_text("box.stl", "[]", "{}", bad));

@@ -412,6 +412,17 @@ TEST(IoBadInput, CoordinatesBeyondTheGeometrysRange) {
              "huge.stl", "huge.stl: vertex", "beyond");
 }
 
+// UTF-16 text is named as such (issue 21: a UTF-16 STL was "binary STL is cut off"); a binary
+// STL whose header happens to start with the same two bytes is still binary.
+TEST(IoBadInput, Utf16TextIsNamed) {
+  std::string utf16 = "\xFF\xFE";
+  for (char c : std::string("solid x\nfacet normal 0 0 1\n")) utf16 += std::string{c, '\0'};
+  expect_bad(utf16, "w.stl", "byte 0", "UTF-16");
+  expect_bad(utf16, "w.obj", "byte 0", "UTF-16");
+  expect_bad("\xFE\xFF\0v\0 \0001", "w.off", "byte 0", "UTF-16");
+  EXPECT_EQ(read_mesh_bytes(binary_stl(kTwoTris, 2, "\xFF\xFE header"), "bom.stl").triangle_count(), 2u);
+}
+
 // An error quotes at most 40 bytes of the file, printable ASCII as it is and other bytes escaped
 // (issue 21: through a symlink to a secret, a binary file's bytes were echoed verbatim).
 TEST(IoBadInput, QuotedContentIsCappedAndEscaped) {

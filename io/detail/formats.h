@@ -70,6 +70,8 @@ class SoupBuilder {
 void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& end_where, bool welded = false);
 
 // Readers: parse `bytes` (already decompressed) into a soup (not yet welded or checked).
+// A binary STL: its header's triangle count matches its size exactly.
+bool looks_like_binary_stl(std::string_view bytes);
 TriangleSoup read_stl(std::string_view bytes, const ReadContext& ctx);
 TriangleSoup read_obj(std::string_view bytes, const ReadContext& ctx);
 TriangleSoup read_ply(std::string_view bytes, const ReadContext& ctx);
