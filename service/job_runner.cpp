@@ -45,10 +45,14 @@ class OutputSet {
   void text(const fs::path& path, const std::string& content) {
     guard(path, [&] { io::write_file_atomic(path, content); });
   }
+  // The written files go, then the folders made for them (innermost first; a folder that
+  // holds anything else stays).
   void rollback() {
     std::error_code ec;
     for (const auto& p : written_) fs::remove(p, ec);
     written_.clear();
+    for (auto it = made_.rbegin(); it != made_.rend(); ++it) fs::remove(*it, ec);
+    made_.clear();
   }
   const std::vector<fs::path>& written() const { return written_; }
 
@@ -56,12 +60,19 @@ class OutputSet {
   template <class F>
   void guard(const fs::path& path, F&& write) {
     std::error_code ec;
+    std::vector<fs::path> missing;  // the folders this output needs that do not exist yet, outermost last
+    for (fs::path d = path.parent_path(); !d.empty() && !fs::exists(d, ec); d = d.parent_path()) {
+      missing.push_back(d);
+      if (d == d.parent_path()) break;
+    }
+    made_.insert(made_.end(), missing.rbegin(), missing.rend());
     fs::create_directories(path.parent_path(), ec);
     if (ec) throw Error(ExitCode::Processing, path.parent_path().string(), "cannot create output folder: " + ec.message());
     write();
     written_.push_back(path);
   }
   std::vector<fs::path> written_;
+  std::vector<fs::path> made_;  // folders made for the outputs, outermost first
 };
 
 }  // namespace

@@ -23,11 +23,15 @@ struct Overloaded : F... {
 template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
 
-// A stage's own parameter check names "<type>.<field>"; the job's error names the JSON Pointer.
+// A stage's own parameter check names "<type>.<field>", and the grid of isosurface and wrap
+// (extract/dexel.cpp) "grid.<field>" or "grid"; the job's error names the JSON Pointer instead
+// (the stage's when no field is named), with the same exit code.
 [[noreturn]] void rethrow_with_pointer(const Error& e, const config::StageSpec& stage) {
-  const std::string prefix = stage.type + ".";
-  if (e.code() == ExitCode::InvalidJob && e.where().rfind(prefix, 0) == 0)
-    throw Error(ExitCode::InvalidJob, stage.pointer + "/" + e.where().substr(prefix.size()), e.reason());
+  const bool job_or_limit = e.code() == ExitCode::InvalidJob || e.code() == ExitCode::ResourceLimit;
+  for (const std::string& prefix : {stage.type + ".", std::string("grid.")})
+    if (job_or_limit && e.where().rfind(prefix, 0) == 0)
+      throw Error(e.code(), stage.pointer + "/" + e.where().substr(prefix.size()), e.reason());
+  if (job_or_limit && e.where() == "grid") throw Error(e.code(), stage.pointer, e.reason());
   throw;
 }
 

@@ -2,10 +2,12 @@
 // through clean → features → remesh, dirty meshes wrapped, a CT volume extracted. Each is judged
 // by our report and by OpenFOAM's surfaceCheck (skipped when not installed); real meshes come from
 // ../shared/data/meshes (skipped when absent).
+#include "io/mesh_io.h"
 #include "tests/support/foam.h"
 #include "tests/support/foam_expect.h"
 #include "tests/support/jobs.h"
 #include "tests/support/process.h"
+#include "tests/support/shapes.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -110,6 +112,22 @@ TEST(Isosurface, BadCsgIsAnInvalidJobWithPointers) {
   EXPECT_NE(run.err.find("/input/csg/union/1/cylinder/radius"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("/stages/0/resolution"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(run.mesh));
+}
+
+// A grid over its cap is a resource limit (exit 5) that names the parameter's JSON Pointer (issue
+// 21: exit-5 grid errors named only "grid"): isosurface and wrap, by voxel_size.
+TEST(Isosurface, GridOverItsCapNamesItsParameter) {
+  TempDir dir("grid_cap");
+  JobRun run = run_job(dir, "iso", {{"input", {{"csg", {{"sphere", {{"center", {0, 0, 0}}, {"radius", 1}}}}}}},
+                                    {"stages", {{{"type", "isosurface"}, {"voxel_size", 1e-4}}}}});
+  EXPECT_EQ(run.exit_code, 5) << run.err;
+  EXPECT_NE(run.err.find("/stages/0/voxel_size"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(run.mesh));
+  meshprep::io::write_mesh(meshprep::test::box({0, 0, 0}, {1, 1, 1}, 2), dir / "box.stl");
+  run = run_job(dir, "wrap", {{"input", {{"path", (dir / "box.stl").string()}}},
+                              {"stages", {{{"type", "wrap"}, {"voxel_size", 1e-4}}}}});
+  EXPECT_EQ(run.exit_code, 5) << run.err;
+  EXPECT_NE(run.err.find("/stages/0/voxel_size"), std::string::npos) << run.err;
 }
 
 // Sampled volumes: a CT scan (raw) and an NRRD ball.

@@ -28,7 +28,7 @@ Grid make_grid(const Vec3& lo, const Vec3& hi, const GridParams& params) {
     grid.h = params.voxel_size;
   } else {
     if (params.resolution < 4 || params.resolution > params.max_resolution)
-      throw Error(params.resolution > params.max_resolution ? ExitCode::ResourceLimit : ExitCode::InvalidJob, "grid",
+      throw Error(params.resolution > params.max_resolution ? ExitCode::ResourceLimit : ExitCode::InvalidJob, "grid.resolution",
                   "resolution " + std::to_string(params.resolution) + " is outside [4, " +
                       std::to_string(params.max_resolution) + "]");
     // resolution cells span the longest side plus the padding on both ends.
@@ -39,7 +39,7 @@ Grid make_grid(const Vec3& lo, const Vec3& hi, const GridParams& params) {
     const double cells_inner = std::ceil(size[a] / grid.h - 1e-9);
     const double cells = std::max(1.0, cells_inner) + 2.0 * params.padding_cells;
     if (cells > params.max_resolution)
-      throw Error(ExitCode::ResourceLimit, "grid",
+      throw Error(ExitCode::ResourceLimit, params.voxel_size > 0 ? "grid.voxel_size" : "grid.resolution",
                   "the grid would need " + std::to_string(static_cast<long long>(cells)) + " cells along axis " +
                       std::to_string(a) + ", over the cap of " + std::to_string(params.max_resolution));
     grid.n[a] = static_cast<int>(cells) + 1;
