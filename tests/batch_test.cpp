@@ -189,15 +189,15 @@ TEST(BatchWorker, ExitToStatusRule) {
   e = {};
   e.signal = SIGABRT;  // terminate() after a bad_alloc in a noexcept context
   EXPECT_EQ(batch::classify_exit(e, limited, "", "terminate called after throwing an instance of 'std::bad_alloc'").status, "oom");
-  EXPECT_EQ(batch::classify_exit(e, batch::ChildLimits{}, "", "").status, "failed");  // no limit: a plain crash
+  EXPECT_EQ(batch::classify_exit(e, batch::ChildLimits{}, "", "").status, "crashed");  // no limit: a plain crash
   EXPECT_EQ(batch::classify_exit(e, limited, "", "terminate called without an active exception").status, "oom");  // TBB
-  EXPECT_EQ(batch::classify_exit(e, limited, "", "assertion failed").status, "failed");
+  EXPECT_EQ(batch::classify_exit(e, limited, "", "assertion failed").status, "crashed");
   e.signal = SIGSEGV;
   e.peak_vm_mb = 500;  // at the limit
   EXPECT_EQ(batch::classify_exit(e, limited, "", "").status, "oom");
   e.peak_vm_mb = 100;
   v = batch::classify_exit(e, limited, "", "");
-  EXPECT_EQ(v.status, "failed");
+  EXPECT_EQ(v.status, "crashed");
   EXPECT_EQ(v.exit_code, 4);
   EXPECT_EQ(v.error, "killed by SIGSEGV");
   e.signal = SIGKILL;  // not sent by us: the OOM killer

@@ -235,7 +235,7 @@ void BatchRun::progress(bool force) {
   const double elapsed = std::chrono::duration<double>(now - t0_).count();
   const std::size_t left = jobs_.size() - done_;
   const double rate = elapsed > 0 ? 60.0 * static_cast<double>(ran_) / elapsed : 0;  // jobs per minute
-  const int failed = counts_["failed"] + counts_["oom"] + counts_["timeout"];
+  const int failed = counts_["failed"] + counts_["crashed"] + counts_["oom"] + counts_["timeout"];
   std::string eta = rate > 0 ? format_duration(60.0 * static_cast<double>(left) / rate) : "?";
   log_->info("batch: {}/{} done ({} ok, {} gates failed, {} failed, {} skipped), {} running, {} queued, {:.1f} jobs/min, ETA {}",
              done_, jobs_.size(), counts_["succeeded"], counts_["gates_failed"], failed, counts_["skipped"], running_,

@@ -117,7 +117,7 @@ th,td{border:1px solid #ccc;padding:2px 6px;text-align:right}
 td:first-child,td:nth-child(2),td:last-child,th{text-align:left}
 th{background:#eee;cursor:pointer;user-select:none}
 th.asc::after{content:" ▲"} th.desc::after{content:" ▼"}
-tr.status-failed td,tr.status-oom td,tr.status-timeout td{background:#fde2e2}
+tr.status-failed td,tr.status-crashed td,tr.status-oom td,tr.status-timeout td{background:#fde2e2}
 tr.status-gates_failed td{background:#fff3cd}
 tr.worse td{background:#fde2e2}
 .histograms{display:flex;flex-wrap:wrap;gap:1.5em}

@@ -219,7 +219,7 @@ JobVerdict classify_exit(const ChildExit& e, const ChildLimits& limits, const st
       (alloc_failed || terminated || e.peak_vm_mb >= 0.9 * static_cast<double>(limits.memory_limit_mb)))
     return {"oom", 5, (e.signal ? "killed by " + signal_name(e.signal) : std::string("could not start")) +
                           " at the memory limit of " + std::to_string(limits.memory_limit_mb) + " MiB"};
-  if (e.signal) return {"failed", 4, "killed by " + signal_name(e.signal)};
+  if (e.signal) return {"crashed", 4, "killed by " + signal_name(e.signal)};
   if (e.exit_code >= 2 && e.exit_code <= 4) return {"failed", e.exit_code, msg};
   std::string tail = log_tail.size() > 300 ? log_tail.substr(log_tail.size() - 300) : log_tail;
   return {"failed", 4, "exited with status " + std::to_string(e.exit_code) + (tail.empty() ? "" : ": " + tail)};
