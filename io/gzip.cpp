@@ -1,7 +1,9 @@
 // gzip streams through zlib (inflateInit2 with windowBits 15+16). Multi-member files (as made by
-// `cat a.gz b.gz`) are read completely; output is capped so a zip bomb stops early.
+// `cat a.gz b.gz`) are read completely; output is capped (max_bytes, and a ratio to the input's
+// size) so a zip bomb stops early.
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 
@@ -24,7 +26,16 @@ struct Inflater {
 };
 }  // namespace
 
-std::string gunzip(std::string_view bytes, std::uint64_t max_bytes, const std::string& name) {
+std::string gunzip(std::string_view bytes, std::uint64_t max_bytes, const std::string& name, double max_ratio) {
+  // The ratio cap as a byte cap (with a floor, so small files are never refused for it).
+  std::uint64_t ratio_bytes = ~std::uint64_t{0};
+  if (max_ratio > 0) {
+    const double r = std::max(64.0 * (1 << 20), max_ratio * static_cast<double>(bytes.size()));
+    if (r < static_cast<double>(max_bytes)) ratio_bytes = static_cast<std::uint64_t>(r);
+  }
+  const bool by_ratio = ratio_bytes < max_bytes;
+  const std::uint64_t file_cap = max_bytes;
+  max_bytes = std::min(max_bytes, ratio_bytes);
   if (!looks_like_gzip(bytes))
     throw Error(ExitCode::InvalidInput, name + ": byte 0", "not gzip data (no gzip magic bytes 1f 8b)");
   Inflater inf;
@@ -47,7 +58,10 @@ std::string gunzip(std::string_view bytes, std::uint64_t max_bytes, const std::s
     if (produced == out.size()) {
       if (out.size() > max_bytes)
         throw Error(ExitCode::ResourceLimit, name + ": byte " + std::to_string(consumed - zs.avail_in),
-                    "decompressed data exceeds max_file_bytes = " + std::to_string(max_bytes));
+                    by_ratio ? "decompresses to more than " + std::to_string(max_bytes) + " bytes, over " +
+                                   std::to_string(static_cast<long long>(max_ratio)) + " times its " + std::to_string(bytes.size()) +
+                                   " (a zip bomb? meshes compress 3-15 times)"
+                             : "decompressed data exceeds max_file_bytes = " + std::to_string(file_cap));
       out.resize(std::min<std::uint64_t>(max_bytes + 1, out.size() * 2));
     }
     const std::size_t room = std::min<std::size_t>(out.size() - produced, 1u << 30);

@@ -69,7 +69,7 @@ TriangleSoup read_mesh_bytes(std::string_view bytes, const std::string& name, co
                     std::to_string(options.max_file_bytes));
   std::string inflated;
   if (f.gz) {
-    inflated = gunzip(bytes, options.max_file_bytes, name);
+    inflated = gunzip(bytes, options.max_file_bytes, name, options.max_decompression_ratio);
     bytes = inflated;
   }
   const ReadContext ctx{name, options, info};

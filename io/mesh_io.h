@@ -16,6 +16,10 @@ namespace meshprep::io {
 struct ReadOptions {
   // Largest accepted (uncompressed) input in bytes; larger -> Error ResourceLimit. Default 4 GiB.
   std::uint64_t max_file_bytes = 4ull << 30;
+  // Largest ratio of a gzip file's decompressed size to its own (meshes compress 3-15x; deflate
+  // reaches ~1000x on zeros, a zip bomb's trick): beyond it (and past 64 MiB) reading stops with
+  // ResourceLimit before more memory is taken. 0 = no ratio cap. Default 100.
+  double max_decompression_ratio = 100;
   // Largest accepted triangle count (after triangulating polygons); more -> ResourceLimit. Default 1e8.
   std::uint64_t max_triangles = 100'000'000;
   // Weld bit-identical vertices (weld_exact) after reading. Default on.

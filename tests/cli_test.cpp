@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <filesystem>
 
@@ -194,6 +196,24 @@ TEST_F(Cli, NamesAndSpecsThatAreNotUtf8) {
 // Outputs that could not be written are refused by validate (and run) before any work (issue 21:
 // they passed validate and the run ended with exit 4): a path that is a folder, a path through a
 // file, a path through a symlink to nothing.
+// A gzip bomb stops early (issue 21: 8 MB of gzipped zeros cost 8.4 GB and 65 s before exit 5):
+// reading stops past 100 times the file's size (meshes compress 3-15 times) with exit 5, and the
+// reader's peak memory stays near that bound, measured with getrusage in the child.
+TEST_F(Cli, GzipBombStopsAtTheRatioCap) {
+  const fs::path bomb = dir_ / "bomb.stl.gz";
+  ASSERT_EQ(run_command("(head -c 268435456 /dev/zero | gzip -1 > '" + bomb.string() + "')").exit_code, 0);
+  const auto r = meshprep_cmd("report '" + bomb.string() + "'");
+  EXPECT_EQ(r.exit_code, 5) << r.out;
+  EXPECT_NE(r.out.find("times its"), std::string::npos) << r.out;
+  rusage usage{};
+  ::getrusage(RUSAGE_CHILDREN, &usage);
+  const double peak_mb = static_cast<double>(usage.ru_maxrss) / 1024;  // kB on Linux
+  const double bound_mb = 100.0 * static_cast<double>(fs::file_size(bomb)) / (1 << 20) + 160;  // the cap + the binary's own
+  std::printf("gzip bomb of %.2f MB (256 MiB of zeros): peak RSS %.0f MB, bound %.0f MB\n",
+              static_cast<double>(fs::file_size(bomb)) / (1 << 20), peak_mb, bound_mb);
+  EXPECT_LT(peak_mb, bound_mb);
+}
+
 TEST_F(Cli, OutputsThatCannotBeWrittenAreInvalid) {
   fs::create_directories(dir_ / "folder");
   write_text(dir_ / "plain", "x");
