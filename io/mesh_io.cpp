@@ -35,6 +35,33 @@ FormatName format_of(const std::string& filename) {
   return f;
 }
 
+// What the first 4 KiB of a file already rule out, refused before the whole file is read (a
+// sparse 2 GB file of zeros cost 3.6 GB before its error): gzip without its magic bytes, UTF-16
+// text, a binary STL whose size does not match its count, NUL bytes in OBJ or OFF text.
+void check_start(const std::filesystem::path& path, const ReadOptions& options) {
+  const std::string name = path.string();
+  const FormatName f = format_of(path.filename().string());
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
+  std::error_code ec;
+  const std::uint64_t size = std::filesystem::file_size(path, ec);
+  if (!file || ec || f.format.empty()) return;  // read_whole_file and read_mesh_bytes say why
+  std::string head(static_cast<std::size_t>(std::min<std::uint64_t>(size, 4096)), '\0');
+  head.resize(std::fread(head.data(), 1, head.size(), file.get()));
+  ReadInfo info;
+  const ReadContext ctx{name, options, info};
+  if (f.gz) {
+    if (!looks_like_gzip(head)) throw Error(ExitCode::InvalidInput, name + ": byte 0", "not gzip data (no gzip magic bytes 1f 8b)");
+    return;
+  }
+  const bool utf16 = head.size() >= 2 && ((head[0] == '\xFF' && head[1] == '\xFE') || (head[0] == '\xFE' && head[1] == '\xFF'));
+  if (f.format == "stl") {
+    if (!utf16) check_stl_start(head, size, ctx);
+  } else if ((f.format == "obj" || f.format == "off") && !utf16) {
+    if (const std::size_t nul = head.find('\0'); nul != std::string::npos)
+      ctx.fail_byte(nul, "a NUL byte in " + f.format + " text (a binary or zero-filled file?)");
+  }
+}
+
 std::string read_whole_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
   const std::string name = path.string();
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
@@ -94,6 +121,7 @@ TriangleSoup read_mesh(const std::filesystem::path& path, const ReadOptions& opt
     throw Error(ExitCode::InvalidInput, path.string(),
                 "unsupported mesh format (expected .stl .obj .ply .off, optional .gz)");
   // Compressed input is capped again after inflating, inside read_mesh_bytes.
+  check_start(path, options);
   const std::string data = read_whole_file(path, options.max_file_bytes);
   return read_mesh_bytes(data, path.string(), options, info);
 }

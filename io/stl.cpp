@@ -211,12 +211,22 @@ TriangleSoup read_stl(std::string_view bytes, const ReadContext& ctx) {
                             std::to_string(size));
     }
   }
-  if (size < kHeader)
+  fail_binary_size(bytes.substr(0, kHeader), size, ctx);
+}
+
+void fail_binary_size(std::string_view head, std::uint64_t size, const ReadContext& ctx) {
+  if (size < kHeader || head.size() < kHeader)
     ctx.fail_byte(size, "binary STL is cut off: " + std::to_string(size) + " bytes, a header needs 84");
-  const std::uint64_t n = le32(bytes.data() + 80);
+  const std::uint64_t n = le32(head.data() + 80);
   ctx.fail_byte(80, "binary STL header says " + std::to_string(n) + " triangles, which needs " +
                         std::to_string(kHeader + kRecord * n) + " bytes, but the file has " +
                         std::to_string(size) + (size < kHeader + kRecord * n ? " (truncated?)" : ""));
+}
+
+void check_stl_start(std::string_view head, std::uint64_t size, const ReadContext& ctx) {
+  if (size >= kHeader && head.size() >= kHeader && kHeader + kRecord * std::uint64_t{le32(head.data() + 80)} == size) return;
+  if (starts_with_solid(head)) return;  // ASCII (or a binary one whose header says solid: read_stl tells)
+  fail_binary_size(head, size, ctx);
 }
 
 std::string write_stl_binary(const TriangleSoup& soup) {

@@ -72,6 +72,11 @@ void finish_soup(TriangleSoup& soup, const ReadContext& ctx, const std::string& 
 // Readers: parse `bytes` (already decompressed) into a soup (not yet welded or checked).
 // A binary STL: its header's triangle count matches its size exactly.
 bool looks_like_binary_stl(std::string_view bytes);
+// What the first bytes (`head`, at least 84 when the file has them) of an STL of `size` bytes
+// rule out, before the whole file is read: a binary STL whose size does not match its count
+// (read_stl's own error).
+void check_stl_start(std::string_view head, std::uint64_t size, const ReadContext& ctx);
+[[noreturn]] void fail_binary_size(std::string_view head, std::uint64_t size, const ReadContext& ctx);
 TriangleSoup read_stl(std::string_view bytes, const ReadContext& ctx);
 TriangleSoup read_obj(std::string_view bytes, const ReadContext& ctx);
 TriangleSoup read_ply(std::string_view bytes, const ReadContext& ctx);
