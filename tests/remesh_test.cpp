@@ -77,6 +77,33 @@ void expect_same_topology(const QualityReport& out, const QualityReport& in) {
   EXPECT_EQ(out.topology.self_intersecting_pairs, 0u);
 }
 
+// A size that needs more memory than the job may use is refused before any allocation (issue 21:
+// target_edge_length 1e-9 on fandisk grew to 24 GB until the kernel killed it): exit 5 naming
+// the parameter, on boxes of several sizes, for the absolute and the relative size; a size that
+// fits runs.
+TEST(Remesh, SizeNeedingMoreMemoryThanAvailableIsRefused) {
+  for (const double side : {1e-3, 1.0, 1e3}) {
+    for (const bool relative : {false, true}) {
+      Mesh m = build_mesh(test::box({0, 0, 0}, {side, side, side}, 2));
+      RemeshParams p;
+      if (relative) p.target_edge_length_rel = 1e-7;
+      else p.target_edge_length = 1e-7 * side;
+      try {
+        remesh(m, p);
+        ADD_FAILURE() << "no error for side " << side;
+      } catch (const Error& e) {
+        EXPECT_EQ(e.code(), ExitCode::ResourceLimit) << e.what();
+        EXPECT_EQ(e.where(), relative ? "remesh.target_edge_length_rel" : "remesh.target_edge_length") << e.what();
+        EXPECT_NE(std::string(e.what()).find("GB"), std::string::npos) << e.what();
+      }
+      Mesh ok = build_mesh(test::box({0, 0, 0}, {side, side, side}, 2));
+      RemeshParams q;
+      q.target_edge_length = 0.1 * side;
+      EXPECT_GT(remesh(ok, q).faces_out, 0u);
+    }
+  }
+}
+
 TEST(Remesh, CadBoxFlatFacesExactFeaturesExactCornersKept) {
   Context ctx;
   const Mesh input = test::to_mesh(test::box({0, 0, 0}, {1, 1, 1}, 1));

@@ -20,17 +20,7 @@ namespace {
 constexpr std::size_t kHuge = std::size_t{2} << 20;
 constexpr std::size_t kMaxRanges = 64;  // free ranges held; a range beyond them is unmapped
 
-std::size_t default_limit() {
-  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
-  std::size_t limit = pages > 0 && page > 0 ? static_cast<std::size_t>(pages) * static_cast<std::size_t>(page) / 8 : 0;
-  limit = std::min(limit, std::size_t{4} << 30);
-#if defined(__linux__)
-  rlimit as{};
-  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
-    limit = std::min(limit, static_cast<std::size_t>(as.rlim_cur) / 8);
-#endif
-  return limit;
-}
+std::size_t default_limit() { return std::min(memory_available_bytes() / 8, std::size_t{4} << 30); }
 
 void unmap_now(void* p, std::size_t bytes) {
 #if defined(__linux__)
@@ -199,5 +189,15 @@ void unmap_huge(void* p, std::size_t bytes) { retained().give(p, bytes); }
 
 BufferRetention buffer_retention() { return retained().stats(); }
 void set_buffer_retention_limit(std::size_t bytes) { retained().set_limit(bytes); }
+
+std::size_t memory_available_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  std::size_t bytes = pages > 0 && page > 0 ? static_cast<std::size_t>(pages) * static_cast<std::size_t>(page) : ~std::size_t{0};
+#if defined(__linux__)
+  rlimit as{};
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) bytes = std::min(bytes, static_cast<std::size_t>(as.rlim_cur));
+#endif
+  return bytes;
+}
 
 }  // namespace meshprep

@@ -56,6 +56,10 @@ struct BufferRetention {
   std::size_t mapped = 0;          // buffers that needed a fresh mapping
 };
 BufferRetention buffer_retention();
+// The memory a job may count on: physical memory, and at most RLIMIT_AS when one is set (the
+// batch's --memory-limit-mb). Stages that can tell their peak from their parameters refuse
+// beyond it before allocating.
+std::size_t memory_available_bytes();
 // Default: an eighth of physical memory, at most 4 GiB, and at most an eighth of RLIMIT_AS when
 // one is set. 0 stops retaining and releases what is held.
 void set_buffer_retention_limit(std::size_t bytes);

@@ -5,6 +5,7 @@
 
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/huge_buffer.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/core/timer.h"
@@ -14,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 
@@ -195,6 +197,33 @@ double max_distance(const Mesh& m, const ReferenceSurface& ref, const ReferenceW
       },
       [](double a, double b) { return std::max(a, b); });
   return std::max(dv, df);
+}
+
+// Bounded memory before allocation: at uniform size L the output has about area / (√3/4 L²)
+// faces, and a remesh job peaks at about kBytesPerFace per output face (measured: 1M faces in,
+// 1.1M out: 0.80 GB; 3.2M out: 2.07 GB). Past the memory the job may count on it is refused
+// (exit 5, naming the size parameter) instead of growing until the machine kills it
+// (target_edge_length 1e-9 on fandisk grew to 24 GB). Adaptive sizes are not estimated.
+void check_memory(const Mesh& mesh, const RemeshParams& params, double L) {
+  if (params.adaptive || !(L > 0)) return;
+  constexpr double kBytesPerFace = 600;
+  double area = 0;
+  for (auto f : mesh.faces()) {
+    auto it = mesh.cfv_iter(f);
+    const Vec3 a = mesh.point(*it), b = mesh.point(*++it), c = mesh.point(*++it);
+    area += 0.5 * OpenMesh::cross(b - a, c - a).norm();
+  }
+  const double faces = area / (0.25 * std::sqrt(3.0) * L * L);
+  const double need = faces * kBytesPerFace, have = static_cast<double>(memory_available_bytes());
+  if (!(need <= have)) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "edge length %g on an area of %g makes about %.3g faces, about %.3g GB, over the %.3g GB this job may use "
+                  "(physical memory, or the address-space limit)",
+                  L, area, faces, need / 1e9, have / 1e9);
+    throw Error(ExitCode::ResourceLimit, params.target_edge_length > 0 ? "remesh.target_edge_length" : "remesh.target_edge_length_rel",
+                text);
+  }
 }
 
 // Chamfered (aliased) sharp edges recovered when asked: the recovered mesh is then the shape to
@@ -466,6 +495,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   const double diag = bbox_diagonal(mesh);
   const double L = resolve_length(params.target_edge_length, params.target_edge_length_rel, diag);
   r.target_edge_length = L;
+  check_memory(mesh, params, L);
 
   // Reference for the distance measure (the target surface, else ctx's, else the input) and for projection.
   // A target surface (a shape a stage changed on purpose, e.g. resample_blends' profile
