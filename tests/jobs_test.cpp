@@ -123,6 +123,13 @@ TEST(Isosurface, GridOverItsCapNamesItsParameter) {
   EXPECT_EQ(run.exit_code, 5) << run.err;
   EXPECT_NE(run.err.find("/stages/0/voxel_size"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(run.mesh));
+  // max_faces is checked from the grid crossings, before the band and cells take their memory
+  // (resolution 2048 with max_faces 1 took 3.5 GB before it was refused).
+  run = run_job(dir, "faces", {{"input", {{"csg", {{"sphere", {{"center", {0, 0, 0}}, {"radius", 1}}}}}}},
+                               {"stages", {{{"type", "isosurface"}, {"resolution", 512}, {"max_faces", 1}}}}});
+  EXPECT_EQ(run.exit_code, 5) << run.err;
+  EXPECT_NE(run.err.find("/stages/0/max_faces"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("at least"), std::string::npos) << run.err;
   meshprep::io::write_mesh(meshprep::test::box({0, 0, 0}, {1, 1, 1}, 2), dir / "box.stl");
   run = run_job(dir, "wrap", {{"input", {{"path", (dir / "box.stl").string()}}},
                               {"stages", {{{"type", "wrap"}, {"voxel_size", 1e-4}}}}});

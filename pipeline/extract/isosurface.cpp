@@ -405,7 +405,7 @@ std::vector<std::size_t> face_offsets(const std::vector<Chunk>& chunks, std::siz
   for (std::size_t ci = 0; ci < nchunks; ++ci) tfirst[ci + 1] = tfirst[ci] + chunks[ci].tag.size();
   const std::size_t ttotal = tfirst[nchunks];
   if (ttotal > max_faces)
-    throw Error(ExitCode::ResourceLimit, "isosurface",
+    throw Error(ExitCode::ResourceLimit, "grid.max_faces",
                 "the surface has " + std::to_string(ttotal) + " faces, over max_faces = " + std::to_string(max_faces) +
                     "; use a coarser grid (larger voxel_size / lower resolution) or raise max_faces");
   return tfirst;
@@ -527,6 +527,15 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   const Grid& grid = d.grid();
   if (grid.n[0] < 2 || grid.n[1] < 2 || grid.n[2] < 2) throw Error(ExitCode::InvalidInput, "isosurface", "the grid has no cells");
   const emc::Settings set = emc_settings(params);
+  // max_faces before the band and the cells take their memory (a 2048 grid with max_faces 1 took
+  // 3.5 GB before the count below refused it): a cell the surface crosses has at least 3 of its
+  // 12 edges cut, each cut edge is in 4 cells, and each such cell gives a face, so there are at
+  // least crossings / 3 faces.
+  if (const std::size_t at_least = d.crossing_count() / 3; at_least > params.max_faces)
+    throw Error(ExitCode::ResourceLimit, "grid.max_faces",
+                "the surface crosses the grid " + std::to_string(d.crossing_count()) + " times, so it has at least " +
+                    std::to_string(at_least) + " faces, over max_faces = " + std::to_string(params.max_faces) +
+                    "; use a coarser grid (larger voxel_size / lower resolution) or raise max_faces");
 
   // Band.
   const CellKeys ck(grid);
