@@ -277,6 +277,20 @@ TEST(Isosurface, FaceCapAndParams) {
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::ResourceLimit);
   }
+  // The early bound (at least crossings / 3 faces, checked before the cells) never refuses a
+  // surface that fits: max_faces = its own face count passes, over resolutions and offsets.
+  for (const int n : {8, 16, 33, 64})
+    for (const double shift : {0.0, 0.013, 0.5 / n}) {
+      const Grid gn = grid_around(Vec3(0, 0, 0), Vec3(1, 1, 1), n);
+      const TriDexel dn = test::make_dexels(gn, test::solid_sphere(Vec3(0.5 + shift, 0.5, 0.5 - shift), 0.41));
+      Mesh full;
+      const IsosurfaceResult all = extract_isosurface(dn, IsosurfaceParams{}, full, ctx);
+      IsosurfaceParams exact;
+      exact.max_faces = full.n_faces();
+      Mesh again;
+      EXPECT_NO_THROW(extract_isosurface(dn, exact, again, ctx)) << n << " " << shift;
+      EXPECT_GE(3 * full.n_faces(), dn.crossing_count()) << n << " " << shift << " (" << all.band_cells << " band cells)";
+    }
   p = IsosurfaceParams{};
   p.feature_angle_deg = 0;
   EXPECT_THROW(extract_isosurface(d, p, m, ctx), Error);
