@@ -159,6 +159,9 @@ int run_cli(int argc, char** argv) {
   serve->add_option("--max-queue", serve_o.max_queue, "Most queued jobs (429 above)")->capture_default_str();
   serve->add_option("--max-attempts", serve_o.max_attempts, "Starts of a job before a crash-looping one is failed")->capture_default_str();
   serve->add_option("--http-threads", serve_o.http_threads, "HTTP connection threads")->capture_default_str();
+  serve->add_option("--job-timeout-s", serve_o.job_timeout_s,
+                    "A running job past this many seconds is cancelled and fails with exit 5 (0 = none)")
+      ->capture_default_str();
   serve->add_option("--bind", serve_o.bind, "Listen address")->capture_default_str();
   serve->add_flag("--allow-root", serve_o.allow_root, "Run even as root (not recommended)");
 

@@ -318,6 +318,23 @@ TEST_F(Serve, KillNineWithoutAttemptsLeftFailsWithAReason) {
   EXPECT_TRUE(files_below(dir_ / "state/jobs" / big / "out").empty());  // no partial artifact
 }
 
+// --job-timeout-s (issue 21: a job had no deadline, and a cancelled one held its worker for 41 s
+// in the quality report's self-intersection search, which now stops at the cancellation too): a
+// job past it ends `failed` with exit 5 and a reason, leaves no outputs, and the worker takes
+// the next job.
+TEST_F(Serve, JobPastItsDeadlineFailsWithExitFive) {
+  write_big_mesh();
+  start({"--workers", "1", "--job-timeout-s", "0.2"});
+  const std::string big = post_json(job_json("big.stl", R"([{"type": "clean"}, {"type": "clean"}, {"type": "clean"}, {"type": "clean"}])"));
+  const json s = wait_done(big);
+  EXPECT_EQ(s["status"], "failed") << s.dump();
+  EXPECT_EQ(s["exit_code"], 5) << s.dump();
+  EXPECT_NE(s.dump().find("job-timeout-s"), std::string::npos) << s.dump();
+  EXPECT_TRUE(files_below(dir_ / "state/jobs" / big / "out").empty());
+  const std::string small = post_json(job_json("box.stl", "[]"));
+  EXPECT_NE(wait_done(small)["status"], "");  // the worker is free again (a tiny job may pass or time out)
+}
+
 TEST_F(Serve, CancelQueuedAndRunningJobs) {
   write_big_mesh();
   start({"--workers", "1"});

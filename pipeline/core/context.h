@@ -33,6 +33,9 @@ class Context {
   // call check_cancel() between passes, which throws Cancelled.
   void request_cancel() { cancelled_.store(true, std::memory_order_relaxed); }
   bool cancel_requested() const { return cancelled_.load(std::memory_order_relaxed); }
+  // The flag itself, for long loops in code that takes no Context (core searches): they stop
+  // early when it is set, and the caller's check_cancel() then throws.
+  const std::atomic<bool>* cancel_flag() const { return &cancelled_; }
   void check_cancel() const {
     if (cancel_requested()) throw Cancelled();
   }

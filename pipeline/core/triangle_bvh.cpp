@@ -270,7 +270,7 @@ bool triangles_cross(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& q,
 
 SelfIntersections find_self_intersections(const std::vector<double>& positions,
                                           const std::vector<std::uint32_t>& triangles, std::size_t max_examples,
-                                          const std::vector<std::uint8_t>* only) {
+                                          const std::vector<std::uint8_t>* only, const std::atomic<bool>* cancel) {
   const TriangleBvh bvh(positions, triangles);
   const std::size_t nf = bvh.face_count();
   auto corners = [&](std::uint32_t f) {
@@ -300,6 +300,7 @@ SelfIntersections find_self_intersections(const std::vector<double>& positions,
       [&](std::size_t begin, std::size_t end) {
         SelfIntersections local;
         for (std::size_t i = begin; i < end; ++i) {
+          if (cancel && cancel->load(std::memory_order_relaxed)) break;
           if (only && !(*only)[i]) continue;
           const auto fi = static_cast<std::uint32_t>(i);
           const std::array<Vec3, 3> p = corners(fi);

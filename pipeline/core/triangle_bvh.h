@@ -7,6 +7,7 @@
 #include "pipeline/core/mesh.h"
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -82,8 +83,11 @@ struct SelfIntersections {
 // side); faces sharing one vertex count when the edge opposite it in one crosses the other, or
 // they overlap coplanar-ly. Runs in parallel over faces. `only`: just the pairs with at least
 // one marked face (one flag per face).
+// `cancel` (when given): the search stops early once it is set (its result is then partial; the
+// caller throws Cancelled).
 SelfIntersections find_self_intersections(const std::vector<double>& positions,
                                           const std::vector<std::uint32_t>& triangles,
-                                          std::size_t max_examples = 16, const std::vector<std::uint8_t>* only = nullptr);
+                                          std::size_t max_examples = 16, const std::vector<std::uint8_t>* only = nullptr,
+                                          const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace meshprep

@@ -170,7 +170,8 @@ TopologyReport topology(const Mesh& mesh, const FlatMesh& flat, const QualityPar
   if (r.closed) r.volume = enclosed_volume(flat);
   ctx.check_cancel();
   if (params.self_intersections) {
-    const SelfIntersections si = find_self_intersections(flat.positions, flat.triangles, params.max_examples);
+    const SelfIntersections si = find_self_intersections(flat.positions, flat.triangles, params.max_examples, nullptr, ctx.cancel_flag());
+    ctx.check_cancel();
     r.self_intersections_checked = true;
     r.self_intersecting_pairs = si.pairs;
     r.self_intersection_examples = si.examples;

@@ -41,6 +41,7 @@ void check_options(const ServeOptions& o) {
   if (o.max_queue < 1) bad("--max-queue must be >= 1");
   if (o.max_attempts < 1) bad("--max-attempts must be >= 1");
   if (o.http_threads < 2) bad("--http-threads must be >= 2");
+  if (!(o.job_timeout_s >= 0)) bad("--job-timeout-s must be >= 0");
   if (o.data_root.empty() || !fs::is_directory(o.data_root)) bad("--data-root must be an existing folder");
   if (o.state_dir.empty()) bad("--state-dir is required");
   if (::geteuid() == 0 && !o.allow_root)
@@ -115,7 +116,7 @@ int run_serve(const ServeOptions& options, std::shared_ptr<spdlog::logger> logge
     pthread_sigmask(SIG_BLOCK, &set, nullptr);
     std::signal(SIGPIPE, SIG_IGN);
 
-    WorkerPool pool(queue, layout, fs::canonical(options.data_root), options.workers, logger);
+    WorkerPool pool(queue, layout, fs::canonical(options.data_root), options.workers, logger, options.job_timeout_s);
     ApiState api{options, layout, fs::canonical(options.data_root), token, queue, pool, logger};
     httplib::Server server;
     const int threads = options.http_threads;

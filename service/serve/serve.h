@@ -21,6 +21,7 @@ struct ServeOptions {
   int max_queue = 1000;                     // queued jobs at most (429 above), >= 1
   int max_attempts = 3;                     // starts of one job before a crash-looping job is failed, >= 1
   int http_threads = 16;                    // HTTP connection threads, >= 2
+  double job_timeout_s = 0;                 // a running job past this is cancelled and fails with exit 5; 0 = none
   bool allow_root = false;                  // refuse to run as root unless set
 };
 

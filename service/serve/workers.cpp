@@ -39,6 +39,8 @@ struct WorkerPool::Running {
   Context ctx;
   std::size_t steps;                 // stages + the quality report
   std::atomic<bool> user_cancel{false};
+  std::atomic<bool> timed_out{false};
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   mutable std::mutex mutex;          // guards the progress fields (callbacks may come from any thread)
   std::string stage;
   int stage_index = -1;
@@ -53,14 +55,30 @@ struct WorkerPool::Running {
 };
 
 WorkerPool::WorkerPool(JobQueue& queue, StateLayout layout, fs::path data_root, int workers,
-                       std::shared_ptr<spdlog::logger> logger)
+                       std::shared_ptr<spdlog::logger> logger, double job_timeout_s)
     : queue_(queue), layout_(std::move(layout)), data_root_(std::move(data_root)),
-      worker_count_(static_cast<std::size_t>(std::max(1, workers))), logger_(std::move(logger)) {}
+      worker_count_(static_cast<std::size_t>(std::max(1, workers))), logger_(std::move(logger)), job_timeout_s_(job_timeout_s) {}
 
 WorkerPool::~WorkerPool() { stop(); }
 
 void WorkerPool::start() {
   for (std::size_t i = 0; i < worker_count_; ++i) threads_.emplace_back([this] { loop(); });
+  if (job_timeout_s_ > 0) watchdog_ = std::thread([this] { watch_deadlines(); });
+}
+
+// Four times a second: running jobs past --job-timeout-s are asked to stop.
+void WorkerPool::watch_deadlines() {
+  std::unique_lock lock(mutex_);
+  while (!stopping_) {
+    const auto now = std::chrono::steady_clock::now();
+    for (auto& [id, r] : running_)
+      if (!r->timed_out && std::chrono::duration<double>(now - r->started).count() > job_timeout_s_) {
+        r->timed_out = true;
+        r->ctx.request_cancel();
+        logger_->warn("job {}: past --job-timeout-s = {} s, cancelling", id, job_timeout_s_);
+      }
+    watchdog_wake_.wait_for(lock, std::chrono::milliseconds(250), [this] { return stopping_; });
+  }
 }
 
 void WorkerPool::stop() {
@@ -71,9 +89,11 @@ void WorkerPool::stop() {
     for (auto& [id, r] : running_) r->ctx.request_cancel();
   }
   wake_.notify_all();
+  watchdog_wake_.notify_all();
   for (auto& t : threads_)
     if (t.joinable()) t.join();
   threads_.clear();
+  if (watchdog_.joinable()) watchdog_.join();
 }
 
 void WorkerPool::notify() {
@@ -182,7 +202,15 @@ void WorkerPool::run_one(const JobRecord& job) {
     running_.erase(job.id);
   }
   const double seconds = timer.elapsed_s();
-  const bool cancelled = outcome.error && running && running->ctx.cancel_requested();
+  const bool timed_out = running && running->timed_out && !running->user_cancel;
+  const bool cancelled = outcome.error && running && running->ctx.cancel_requested() && !timed_out;
+  if (outcome.error && timed_out) {
+    char text[128];
+    std::snprintf(text, sizeof text, "the job ran past --job-timeout-s = %g s and was cancelled", job_timeout_s_);
+    outcome.error = JobError{ExitCode::ResourceLimit, "", text};
+    outcome.code = ExitCode::ResourceLimit;
+    fs::remove_all(out_dir, ec);
+  }
   try {
     if (cancelled && !running->user_cancel) {  // server shutdown: run it again after the restart
       fs::remove_all(out_dir, ec);

@@ -45,8 +45,10 @@ struct JobProgress {
 
 class WorkerPool {
  public:
+  // job_timeout_s > 0: a running job past it is cancelled (its stages and the quality report's
+  // searches stop at their next check) and ends `failed` with exit 5.
   WorkerPool(JobQueue& queue, StateLayout layout, std::filesystem::path data_root, int workers,
-             std::shared_ptr<spdlog::logger> logger);
+             std::shared_ptr<spdlog::logger> logger, double job_timeout_s = 0);
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
@@ -67,6 +69,7 @@ class WorkerPool {
  private:
   struct Running;
   void loop();
+  void watch_deadlines();
   void run_one(const JobRecord& job);
 
   JobQueue& queue_;
@@ -74,9 +77,12 @@ class WorkerPool {
   std::filesystem::path data_root_;
   std::size_t worker_count_;
   std::shared_ptr<spdlog::logger> logger_;
+  double job_timeout_s_;
   std::vector<std::thread> threads_;
+  std::thread watchdog_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
+  std::condition_variable watchdog_wake_;  // the watchdog's own, so a notify() always reaches a worker
   int wakeups_ = 0;
   bool stopping_ = false;
   std::map<std::string, std::shared_ptr<Running>> running_;
