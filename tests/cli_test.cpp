@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 namespace fs = std::filesystem;
 using meshprep::test::run_command;
@@ -231,6 +232,38 @@ TEST_F(Cli, HugeFilesOfZerosAreRefusedFromTheirFirstBytes) {
   ::getrusage(RUSAGE_CHILDREN, &usage);
   std::printf("2 GB sparse files of zeros: peak RSS %.0f MB\n", static_cast<double>(usage.ru_maxrss) / 1024);
   EXPECT_LT(static_cast<double>(usage.ru_maxrss) / 1024, 200.0);
+}
+
+// Two runs of the same report give the same numbers to the last bit (issue 21: sums in parallel
+// came out in a different order, e.g. mean_min_angle_deg 43.46029050569397 vs ...976, so a gate
+// at its limit could flip): the reports are equal once the timings are left out, on meshes past
+// the parallel threshold.
+TEST_F(Cli, ReportsAreBitIdenticalBetweenRuns) {
+  auto without_times = [](json j) {
+    std::function<void(json&)> strip = [&](json& v) {
+      if (v.is_object()) {
+        for (auto it = v.begin(); it != v.end();) {
+          if (it.key().rfind("time", 0) == 0) it = v.erase(it);
+          else strip(*it), ++it;
+        }
+      } else if (v.is_array()) {
+        for (auto& e : v) strip(e);
+      }
+    };
+    strip(j);
+    return j;
+  };
+  for (const int level : {5, 6}) {
+    meshprep::io::write_mesh(meshprep::test::sphere({0.1, -0.2, 0.3}, 1.7, level), dir_ / "s.stl");
+    std::string first;
+    for (int run = 0; run < 3; ++run) {
+      const auto r = meshprep_cmd("report " + (dir_ / "s.stl").string());
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      const std::string text = without_times(json::parse(r.out)).dump();
+      if (run == 0) first = text;
+      else EXPECT_EQ(text, first) << "level " << level << " run " << run;
+    }
+  }
 }
 
 TEST_F(Cli, OutputsThatCannotBeWrittenAreInvalid) {

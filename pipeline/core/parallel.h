@@ -50,11 +50,13 @@ void parallel_invoke(A&& a, B&& b) {
   tbb::parallel_invoke(a, b);
 }
 
-// Reduction: chunk(begin, end) -> T, join(T, T) -> T.
+// Reduction: chunk(begin, end) -> T, join(T, T) -> T. Deterministic: the range is split the same
+// way whatever the threads do, so floating-point sums come out bit-identical from run to run
+// (a report gate at its limit cannot flip between two runs of the same job).
 template <class T, class Chunk, class Join>
 T parallel_reduce_range(std::size_t n, T identity, Chunk&& chunk, Join&& join, std::size_t grain = 1024) {
   if (n < kSerialBelow) return n ? join(identity, chunk(std::size_t{0}, n)) : identity;
-  return tbb::parallel_reduce(
+  return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, n, grain), identity,
       [&](const tbb::blocked_range<std::size_t>& r, T acc) { return join(acc, chunk(r.begin(), r.end())); },
       join);
