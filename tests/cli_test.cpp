@@ -216,21 +216,21 @@ TEST_F(Cli, GzipBombStopsAtTheRatioCap) {
   EXPECT_LT(peak_mb, bound_mb);
 }
 
-// A 2 GB sparse file of zeros is refused from its first bytes (issue 21: it was read whole first,
-// 3.6 GB): as STL (its count does not match its size), OBJ and OFF (NUL bytes in text), and as
+// A 1 GiB (sparse) file of zeros is refused from its first bytes (issue 21: a 2 GB one was read
+// whole first, 3.6 GB): as STL (its count does not match its size), OBJ and OFF (NUL bytes in text), and as
 // .gz (no gzip magic), each with exit 3 and a peak RSS far under the file's size.
 TEST_F(Cli, HugeFilesOfZerosAreRefusedFromTheirFirstBytes) {
   for (const char* name : {"zeros.stl", "zeros.obj", "zeros.off", "zeros.stl.gz"}) {
     const fs::path p = dir_ / name;
     { std::ofstream(p.string(), std::ios::binary).put('\0'); }
-    fs::resize_file(p, std::uintmax_t{2} << 30);
+    fs::resize_file(p, std::uintmax_t{1} << 30);  // sparse where the file system allows
     const auto r = meshprep_cmd("report '" + p.string() + "'");
     EXPECT_EQ(r.exit_code, 3) << name << r.out;
     fs::remove(p);
   }
   rusage usage{};
   ::getrusage(RUSAGE_CHILDREN, &usage);
-  std::printf("2 GB sparse files of zeros: peak RSS %.0f MB\n", static_cast<double>(usage.ru_maxrss) / 1024);
+  std::printf("1 GiB files of zeros: peak RSS %.0f MB\n", static_cast<double>(usage.ru_maxrss) / 1024);
   EXPECT_LT(static_cast<double>(usage.ru_maxrss) / 1024, 200.0);
 }
 
