@@ -16,6 +16,10 @@ bool looks_like_gzip(std::string_view bytes) {
          static_cast<unsigned char>(bytes[1]) == 0x8b;
 }
 
+void check_gzip_magic(std::string_view bytes, const std::string& name) {
+  if (!looks_like_gzip(bytes)) throw Error(ExitCode::InvalidInput, name + ": byte 0", "not gzip data (no gzip magic bytes 1f 8b)");
+}
+
 namespace {
 struct Inflater {
   z_stream zs{};
@@ -36,8 +40,7 @@ std::string gunzip(std::string_view bytes, std::uint64_t max_bytes, const std::s
   const bool by_ratio = ratio_bytes < max_bytes;
   const std::uint64_t file_cap = max_bytes;
   max_bytes = std::min(max_bytes, ratio_bytes);
-  if (!looks_like_gzip(bytes))
-    throw Error(ExitCode::InvalidInput, name + ": byte 0", "not gzip data (no gzip magic bytes 1f 8b)");
+  check_gzip_magic(bytes, name);
   Inflater inf;
   z_stream& zs = inf.zs;
   zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));

@@ -35,34 +35,30 @@ FormatName format_of(const std::string& filename) {
   return f;
 }
 
-// What the first 4 KiB of a file already rule out, refused before the whole file is read (a
-// sparse 2 GB file of zeros cost 3.6 GB before its error): gzip without its magic bytes, UTF-16
-// text, a binary STL whose size does not match its count, NUL bytes in OBJ or OFF text.
-void check_start(const std::filesystem::path& path, const ReadOptions& options) {
-  const std::string name = path.string();
-  const FormatName f = format_of(path.filename().string());
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
-  std::error_code ec;
-  const std::uint64_t size = std::filesystem::file_size(path, ec);
-  if (!file || ec || f.format.empty()) return;  // read_whole_file and read_mesh_bytes say why
-  std::string head(static_cast<std::size_t>(std::min<std::uint64_t>(size, 4096)), '\0');
-  head.resize(std::fread(head.data(), 1, head.size(), file.get()));
+// UTF-16 text: it starts with a UTF-16 byte-order mark (Windows tools write it).
+bool starts_with_utf16_bom(std::string_view b) {
+  return b.size() >= 2 && ((b[0] == '\xFF' && b[1] == '\xFE') || (b[0] == '\xFE' && b[1] == '\xFF'));
+}
+
+// What the first 4 KiB (`head`) of a file of `size` bytes already rule out, refused before the
+// whole file is read (a sparse 2 GB file of zeros cost 3.6 GB before its error): gzip without
+// its magic bytes, a binary STL whose size does not match its count, NUL bytes in OBJ or OFF
+// text. UTF-16 text is left to read_mesh_bytes, which names it.
+void check_start(std::string_view head, std::uint64_t size, const std::string& name, const FormatName& f, const ReadOptions& options) {
   ReadInfo info;
   const ReadContext ctx{name, options, info};
-  if (f.gz) {
-    if (!looks_like_gzip(head)) throw Error(ExitCode::InvalidInput, name + ": byte 0", "not gzip data (no gzip magic bytes 1f 8b)");
-    return;
-  }
-  const bool utf16 = head.size() >= 2 && ((head[0] == '\xFF' && head[1] == '\xFE') || (head[0] == '\xFE' && head[1] == '\xFF'));
+  if (f.gz) return check_gzip_magic(head, name);
+  if (starts_with_utf16_bom(head)) return;
   if (f.format == "stl") {
-    if (!utf16) check_stl_start(head, size, ctx);
-  } else if ((f.format == "obj" || f.format == "off") && !utf16) {
+    check_stl_start(head, size, ctx);
+  } else if (f.format == "obj" || f.format == "off") {
     if (const std::size_t nul = head.find('\0'); nul != std::string::npos)
       ctx.fail_byte(nul, "a NUL byte in " + f.format + " text (a binary or zero-filled file?)");
   }
 }
 
-std::string read_whole_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
+// The file's bytes; its first 4 KiB pass check_start before the rest is read.
+std::string read_whole_file(const std::filesystem::path& path, const FormatName& format, const ReadOptions& options) {
   const std::string name = path.string();
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw Error(ExitCode::InvalidInput, name, "cannot open file for reading");
@@ -70,11 +66,18 @@ std::string read_whole_file(const std::filesystem::path& path, std::uint64_t max
   if (std::filesystem::is_directory(path, ec)) throw Error(ExitCode::InvalidInput, name, "is a directory");
   const std::uint64_t size = std::filesystem::file_size(path, ec);
   if (ec) throw Error(ExitCode::InvalidInput, name, "cannot determine file size: " + ec.message());
+  std::string head(static_cast<std::size_t>(std::min<std::uint64_t>(size, 4096)), '\0');
+  if (std::fread(head.data(), 1, head.size(), f.get()) != head.size())
+    throw Error(ExitCode::InvalidInput, name, "read error (file changed or I/O failure)");
+  check_start(head, size, name, format, options);
+  const std::uint64_t max_bytes = options.max_file_bytes;
   if (size > max_bytes)
     throw Error(ExitCode::ResourceLimit, name + ": byte " + std::to_string(max_bytes),
                 "file is " + std::to_string(size) + " bytes, over max_file_bytes = " + std::to_string(max_bytes));
   std::string data(size, '\0');
-  if (size > 0 && std::fread(data.data(), 1, size, f.get()) != size)
+  std::copy(head.begin(), head.end(), data.begin());
+  const std::uint64_t rest = size - head.size();
+  if (rest > 0 && std::fread(data.data() + head.size(), 1, rest, f.get()) != rest)
     throw Error(ExitCode::InvalidInput, name, "read error (file changed or I/O failure)");
   return data;
 }
@@ -103,8 +106,7 @@ TriangleSoup read_mesh_bytes(std::string_view bytes, const std::string& name, co
   // UTF-16 text (a byte-order mark; Windows tools write it) is not read: say so, rather than
   // report it as a cut-off binary file. A binary STL of the right size is binary whatever its
   // header's first bytes.
-  const bool utf16 = bytes.size() >= 2 && ((bytes[0] == '\xFF' && bytes[1] == '\xFE') || (bytes[0] == '\xFE' && bytes[1] == '\xFF'));
-  if (utf16 && !(f.format == "stl" && looks_like_binary_stl(bytes)))
+  if (starts_with_utf16_bom(bytes) && !(f.format == "stl" && looks_like_binary_stl(bytes)))
     ctx.fail_byte(0, "the file is UTF-16 text (it starts with a UTF-16 byte-order mark); save it as UTF-8 or ASCII" +
                          std::string(f.format == "stl" ? " (or binary) STL" : ""));
   TriangleSoup soup;
@@ -117,12 +119,12 @@ TriangleSoup read_mesh_bytes(std::string_view bytes, const std::string& name, co
 }
 
 TriangleSoup read_mesh(const std::filesystem::path& path, const ReadOptions& options, ReadInfo* info) {
-  if (format_of(path.filename().string()).format.empty())
+  const FormatName format = format_of(path.filename().string());
+  if (format.format.empty())
     throw Error(ExitCode::InvalidInput, path.string(),
                 "unsupported mesh format (expected .stl .obj .ply .off, optional .gz)");
   // Compressed input is capped again after inflating, inside read_mesh_bytes.
-  check_start(path, options);
-  const std::string data = read_whole_file(path, options.max_file_bytes);
+  const std::string data = read_whole_file(path, format, options);
   return read_mesh_bytes(data, path.string(), options, info);
 }
 

@@ -188,9 +188,14 @@ std::array<double, 3> face_normal(const TriangleSoup& soup, std::size_t t) {
 
 }  // namespace
 
-bool looks_like_binary_stl(std::string_view bytes) {
-  return bytes.size() >= kHeader && kHeader + kRecord * std::uint64_t{le32(bytes.data() + 80)} == bytes.size();
+namespace {
+// A binary STL of `size` bytes whose header (in `head`) counts exactly its records.
+bool binary_stl_size_matches(std::string_view head, std::uint64_t size) {
+  return size >= kHeader && head.size() >= kHeader && kHeader + kRecord * std::uint64_t{le32(head.data() + 80)} == size;
 }
+}  // namespace
+
+bool looks_like_binary_stl(std::string_view bytes) { return binary_stl_size_matches(bytes, bytes.size()); }
 
 TriangleSoup read_stl(std::string_view bytes, const ReadContext& ctx) {
   const std::uint64_t size = bytes.size();
@@ -224,7 +229,7 @@ void fail_binary_size(std::string_view head, std::uint64_t size, const ReadConte
 }
 
 void check_stl_start(std::string_view head, std::uint64_t size, const ReadContext& ctx) {
-  if (size >= kHeader && head.size() >= kHeader && kHeader + kRecord * std::uint64_t{le32(head.data() + 80)} == size) return;
+  if (binary_stl_size_matches(head, size)) return;
   if (starts_with_solid(head)) return;  // ASCII (or a binary one whose header says solid: read_stl tells)
   fail_binary_size(head, size, ctx);
 }

@@ -97,6 +97,8 @@ void append_uint(std::string& out, std::uint64_t v);
 
 // gzip (zlib's gzip mode). Decompression stops with ResourceLimit past `max_bytes`.
 bool looks_like_gzip(std::string_view bytes);
+// Error(InvalidInput) at byte 0 unless `bytes` starts with the gzip magic.
+void check_gzip_magic(std::string_view bytes, const std::string& name);
 // max_ratio > 0: also stop once the output passes max(64 MiB, max_ratio x the input's size).
 std::string gunzip(std::string_view bytes, std::uint64_t max_bytes, const std::string& name, double max_ratio = 0);
 std::string gzip(std::string_view bytes);

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "pipeline/core/error.h"
+#include "pipeline/core/text.h"
 
 namespace meshprep::io {
 
@@ -154,12 +155,11 @@ class TextScanner {
   // At most 40 bytes of the token at b, printable ASCII as it is and every other byte as \xNN:
   // an error quotes the file without passing on binary content (or a secret's bytes) verbatim.
   std::string show(const char* b) const {
-    static constexpr char kHex[] = "0123456789ABCDEF";
     std::string out;
     for (const char* e = b; e < eol_ && !is_space(*e) && e - b < 40; ++e) {
       const auto c = static_cast<unsigned char>(*e);
       if (c >= 0x20 && c < 0x7F) out += *e;
-      else out += {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
+      else append_escaped_byte(out, c);
     }
     return out;
   }

@@ -57,9 +57,13 @@ std::string utf8_or_latin1(std::string_view s, bool* converted) {
   return out;
 }
 
+void append_escaped_byte(std::string& out, unsigned char c) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  out += {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
+}
+
 std::string escape_invalid_utf8(std::string_view s) {
   if (is_valid_utf8(s)) return std::string(s);
-  static constexpr char kHex[] = "0123456789ABCDEF";
   std::string out;
   out.reserve(s.size() + 16);
   for (std::size_t i = 0; i < s.size();) {
@@ -68,10 +72,7 @@ std::string escape_invalid_utf8(std::string_view s) {
       out.append(s.substr(i, n));
       i += n;
     } else {
-      const auto c = static_cast<std::uint8_t>(s[i++]);
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 15];
+      append_escaped_byte(out, static_cast<unsigned char>(s[i++]));
     }
   }
   return out;

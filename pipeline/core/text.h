@@ -20,4 +20,8 @@ std::string utf8_or_latin1(std::string_view s, bool* converted = nullptr);
 // \xNN: for messages that quote bytes of unknown encoding (file content, file names).
 std::string escape_invalid_utf8(std::string_view s);
 
+// Appends byte c as the four characters \xNN (upper-case hex), the one escape of bytes that
+// cannot be shown.
+void append_escaped_byte(std::string& out, unsigned char c);
+
 }  // namespace meshprep
