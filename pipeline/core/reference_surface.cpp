@@ -6,6 +6,7 @@
 // distance is then re-evaluated in double on the hit triangle's plane.
 #include "pipeline/core/reference_surface.h"
 
+#include "pipeline/core/context.h"
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
 
@@ -287,6 +288,11 @@ RayHit ReferenceSurface::intersect(const Vec3& origin, const Vec3& dir, double t
 std::shared_ptr<const ReferenceSurface> target_surface(const Mesh& mesh) {
   OpenMesh::MPropHandleT<std::shared_ptr<const ReferenceSurface>> h;
   return mesh.get_property_handle(h, kTargetSurface) ? mesh.property(h) : nullptr;
+}
+
+std::shared_ptr<const ReferenceSurface> surface_to_follow(const Mesh& mesh, const Context& ctx) {
+  std::shared_ptr<const ReferenceSurface> target = target_surface(mesh);
+  return target ? target : ctx.reference_ptr();
 }
 
 void set_target_surface(Mesh& mesh, std::shared_ptr<const ReferenceSurface> surface) {

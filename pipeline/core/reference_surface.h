@@ -16,6 +16,8 @@ struct RTCSceneTy;  // Embree's opaque scene (RTCScene is RTCSceneTy*)
 
 namespace meshprep {
 
+class Context;
+
 struct ClosestPoint {
   Vec3 point{0, 0, 0};
   Vec3 normal{0, 0, 0};     // unit normal of the reference face that holds `point`
@@ -87,5 +89,8 @@ class ReferenceSurface {
 // quality report still measures against the job's. Null when the mesh carries none.
 std::shared_ptr<const ReferenceSurface> target_surface(const Mesh& mesh);
 void set_target_surface(Mesh& mesh, std::shared_ptr<const ReferenceSurface> surface);
+// What a stage that projects or bounds distances follows: the mesh's target surface, else the
+// job's reference (ctx); null when there is neither (the stage then uses its own input).
+std::shared_ptr<const ReferenceSurface> surface_to_follow(const Mesh& mesh, const Context& ctx);
 
 }  // namespace meshprep

@@ -160,10 +160,10 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   const double plane_tol = params.max_plane_distance_rel * diagonal;
   s.plane_tol2 = plane_tol * plane_tol;
   r.max_error_bound = s.max_error;
-  // The mesh's target surface (a shape a stage changed on purpose) wins over the job's reference.
-  const std::shared_ptr<const ReferenceSurface> target = target_surface(mesh);
-  if (s.max_error > 0 || ctx.reference() || target) {
-    s.reference = target ? target.get() : ctx.reference();
+  // The mesh's target surface (a shape a stage changed on purpose), else the job's reference.
+  const std::shared_ptr<const ReferenceSurface> followed = surface_to_follow(mesh, ctx);
+  if (s.max_error > 0 || followed) {
+    s.reference = followed.get();
     if (!s.reference) {
       std::vector<double> flat(3 * s.pos.size());
       for (std::size_t v = 0; v < s.pos.size(); ++v)

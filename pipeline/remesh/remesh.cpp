@@ -497,15 +497,12 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   r.target_edge_length = L;
   check_memory(mesh, params, L);
 
-  // Reference for the distance measure (the target surface, else ctx's, else the input) and for projection.
-  // A target surface (a shape a stage changed on purpose, e.g. resample_blends' profile
-  // replacement) is followed and measured instead.
-  std::shared_ptr<const ReferenceSurface> measure = target_surface(mesh);
-  const bool follows_target = measure != nullptr;
-  if (!measure) measure = ctx.reference_ptr();
+  // Reference for the distance measure and for projection: the target surface (a shape a stage
+  // changed on purpose, e.g. resample_blends' profile replacement), else ctx's, else the input.
+  std::shared_ptr<const ReferenceSurface> measure = surface_to_follow(mesh, ctx);
+  bool hints_are_indices = !measure;  // projecting onto this mesh itself: its face indices
   if (!measure) measure = std::make_shared<const ReferenceSurface>(mesh);
   std::shared_ptr<const ReferenceSurface> projection = measure;
-  bool hints_are_indices = !follows_target && !ctx.reference_ptr();
 
   State s(mesh, params);
   s.result = &r;
