@@ -398,16 +398,20 @@ class CellPass {
   const std::vector<std::uint8_t>& signs_;
 };
 
+// A surface over max_faces (`faces`: how many, or how many at least).
+[[noreturn]] void too_many_faces(const std::string& faces, std::size_t max_faces) {
+  throw Error(ExitCode::ResourceLimit, "grid.max_faces",
+              faces + " faces, over max_faces = " + std::to_string(max_faces) +
+                  "; use a coarser grid (larger voxel_size / lower resolution) or raise max_faces");
+}
+
 // First face of every chunk (tfirst[nchunks]: the face count), within max_faces.
 std::vector<std::size_t> face_offsets(const std::vector<Chunk>& chunks, std::size_t max_faces) {
   const std::size_t nchunks = chunks.size();
   std::vector<std::size_t> tfirst(nchunks + 1, 0);
   for (std::size_t ci = 0; ci < nchunks; ++ci) tfirst[ci + 1] = tfirst[ci] + chunks[ci].tag.size();
   const std::size_t ttotal = tfirst[nchunks];
-  if (ttotal > max_faces)
-    throw Error(ExitCode::ResourceLimit, "grid.max_faces",
-                "the surface has " + std::to_string(ttotal) + " faces, over max_faces = " + std::to_string(max_faces) +
-                    "; use a coarser grid (larger voxel_size / lower resolution) or raise max_faces");
+  if (ttotal > max_faces) too_many_faces("the surface has " + std::to_string(ttotal), max_faces);
   return tfirst;
 }
 
@@ -532,10 +536,9 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   // 12 edges cut, each cut edge is in 4 cells, and each such cell gives a face, so there are at
   // least crossings / 3 faces.
   if (const std::size_t at_least = d.crossing_count() / 3; at_least > params.max_faces)
-    throw Error(ExitCode::ResourceLimit, "grid.max_faces",
-                "the surface crosses the grid " + std::to_string(d.crossing_count()) + " times, so it has at least " +
-                    std::to_string(at_least) + " faces, over max_faces = " + std::to_string(params.max_faces) +
-                    "; use a coarser grid (larger voxel_size / lower resolution) or raise max_faces");
+    too_many_faces("the surface crosses the grid " + std::to_string(d.crossing_count()) + " times, so it has at least " +
+                       std::to_string(at_least),
+                   params.max_faces);
 
   // Band.
   const CellKeys ck(grid);
