@@ -516,11 +516,13 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
   return r;
 }
 
-// Crossing face pairs of the mesh (only: those with a marked face, by face index).
-std::size_t crossing_pairs(const Mesh& mesh, std::size_t max_examples, SelfIntersections* out = nullptr,
+// Crossing face pairs of the mesh (only: those with a marked face, by face index); the search
+// stops at a cancellation, which then throws.
+std::size_t crossing_pairs(const Context& ctx, const Mesh& mesh, std::size_t max_examples, SelfIntersections* out = nullptr,
                            const std::vector<std::uint8_t>* only = nullptr) {
   const TriangleSoup soup = to_soup(mesh);
-  SelfIntersections si = find_self_intersections(soup.positions, soup.triangles, max_examples, only);
+  SelfIntersections si = find_self_intersections(soup.positions, soup.triangles, max_examples, only, ctx.cancel_flag());
+  ctx.check_cancel();
   const std::size_t pairs = si.pairs;
   if (out) *out = std::move(si);
   return pairs;
@@ -566,10 +568,10 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
         any = any || changed[static_cast<std::size_t>(f.idx())];
       }
       SelfIntersections si;
-      r.crossings_made = any ? crossing_pairs(mesh, 0, nullptr, &changed) : 0;
+      r.crossings_made = any ? crossing_pairs(ctx, mesh, 0, nullptr, &changed) : 0;
       const bool crossing = r.crossings_made > 0;
-      if (crossing && !before_known) before = crossing_pairs(input, 0), before_known = true;
-      if (crossing && crossing_pairs(mesh, std::size_t{1} << 20, &si) > before && attempt < 2) {
+      if (crossing && !before_known) before = crossing_pairs(ctx, input, 0), before_known = true;
+      if (crossing && crossing_pairs(ctx, mesh, std::size_t{1} << 20, &si) > before && attempt < 2) {
         excluded.resize(r.blends.size(), 0);
         for (const auto& [f0, f1] : si.examples)
           for (const std::uint32_t f : {f0, f1})
