@@ -96,6 +96,11 @@ struct ResampleBlendsParams {
   // profile (input units; replace_max_radius 0 = no upper bound); the others are resampled.
   double replace_min_radius = 0;
   double replace_max_radius = 0;
+  // Sharp and chamfer replace only fillets whose neighbours turn by at most this (deg) along the
+  // whole spine: a rounded end (a lobe, a plate's rounded edge) turns more, and its extended
+  // walls would meet far out (a spike, not an edge). Such fillets are resampled and keep their
+  // profile; the report says why.
+  double replace_max_turn_deg = 120;
   // No self-intersection introduced: blends whose new faces cross the mesh where the input did
   // not are kept as they were (the output's crossing pairs counted against the input's).
   bool check_self_intersections = true;
@@ -113,6 +118,7 @@ struct BlendReport {
   std::string profile = "keep";  // the profile it got: keep, sharp, chamfer, radius
   int fishbone = -1;             // index into params.fishbones when listed by the job, else -1
   std::string skipped_because;  // empty when resampled
+  std::string profile_kept_because;  // why a chosen new profile was not given (empty otherwise)
   std::size_t faces_in = 0, faces_out = 0;
   std::size_t strip_faces = 0;  // of faces_out: the grid and its fair rim stitches (kept by remesh)
   double radius = 0, radius_min = 0, radius_max = 0;  // fitted |r|: median, min, max along the spine
@@ -131,6 +137,7 @@ struct BlendReport {
     v("profile", profile, "", "the profile it got: keep (resampled as it is), sharp, chamfer or radius (profile replacement)");
     v("fishbone", fishbone, "", "index into the stage's fishbones when the job listed it, else -1 (detected)");
     v("skipped_because", skipped_because, "", "why it was kept as it was (empty when resampled)");
+    v("profile_kept_because", profile_kept_because, "", "why the stage's new profile was not given to it though its radius passed the filter (empty otherwise)");
     v("faces_in", faces_in, "", "faces of the detected strip");
     v("faces_out", faces_out, "", "faces of the fishbone (faces_in when skipped)");
     v("strip_faces", strip_faces, "", "of faces_out: the grid and its fair rim stitches (angles >= 15°, within 15° of the fitted normal), which a later remesh keeps; the other stitches are remeshed");

@@ -475,6 +475,60 @@ TEST(ResampleBlends, SharpProfileOnVariableAndConcaveFillets) {
   }
 }
 
+// A rounded end is not an edge: on a prism over a thin triangle (apex 49°, so the walls turn by
+// 131° around it; 114.5° at the base corners), sharp and chamfer replace the base fillets and
+// keep the apex's (resampled, with the reason), unless replace_max_turn_deg allows it. Sharp's
+// volume gain is exactly the two base corners' r^2 (tan(turn/2) - turn/2) h. Two radii, two poses.
+TEST(ResampleBlends, SharpAndChamferKeepRoundedEnds) {
+  const double half_apex = 24.5 / kDeg, height = 4, b = height * std::tan(half_apex), h = 1.5;
+  const double base_turn = std::numbers::pi / 2 + half_apex;  // 114.5°
+  for (const double r : {0.2, 0.35})
+    for (const double angle : {0.0, 0.7}) {
+      const Vec3 axis = Vec3(1, 2, 3).normalized(), shift(0.3, -0.2, 0.1);
+      auto shape = [&] {
+        TriangleSoup s = test::rounded_prism({{-b, 0}, {b, 0}, {0, height}}, r, 8, h, 0.05);
+        test::transform(s, axis, angle, shift);
+        return test::to_mesh(s);
+      };
+      for (const char* profile : {"sharp", "chamfer"})
+        for (const double max_turn : {120.0, 140.0}) {
+          Mesh mesh = shape();
+          const double vol_in = signed_volume(mesh);
+          ResampleBlendsParams p;
+          p.size = 0.05;
+          p.max_radius = 2 * r;
+          p.profile = profile;
+          p.replace_max_turn_deg = max_turn;
+          const ResampleBlendsResult res = run(mesh, p);
+          std::size_t kept_rounded = 0;
+          for (const BlendReport& bl : res.blends) {
+            std::printf("  %s turn<=%g r %.3f: %s %s resampled %d %s%s\n", profile, max_turn, bl.radius, bl.kind.c_str(), bl.profile.c_str(),
+                        bl.resampled, bl.profile_kept_because.c_str(), bl.skipped_because.c_str());
+            if (!bl.profile_kept_because.empty()) {
+              ++kept_rounded;
+              EXPECT_TRUE(bl.resampled);
+              EXPECT_EQ(bl.profile, "keep");
+              EXPECT_NE(bl.profile_kept_because.find("131"), std::string::npos) << bl.profile_kept_because;
+            }
+          }
+          const double gain = signed_volume(mesh) - vol_in, want = 2 * r * r * (std::tan(base_turn / 2) - base_turn / 2) * h;
+          std::printf("%s r %g pose %g max turn %g: %zu replaced, %zu rounded ends kept, volume gain %.6f (two base corners %.6f)\n", profile,
+                      r, angle, max_turn, res.profiles_replaced, kept_rounded, gain, want);
+          EXPECT_TRUE(test::check_surface(mesh).closed_manifold());
+          EXPECT_EQ(res.crossings_made, 0u);
+          EXPECT_EQ(kept_rounded, max_turn < 131 ? 1u : 0u);
+          // Chamfer cuts into the caps, whose inner vertices near the corners lie beyond the
+          // chamfer's plane: the crossing guard keeps those fillets (the caps are not cut yet).
+          if (std::string(profile) == "sharp") {
+            EXPECT_EQ(res.profiles_replaced, max_turn < 131 ? 2u : 3u);
+            if (max_turn < 131) {
+              EXPECT_NEAR(gain, want, 0.02 * want);
+            }
+          }
+        }
+    }
+}
+
 // {"radius": R}, smaller and larger than the fillet's own (the 2r): a bar whose edge is
 // rounded with r and runs into flat ends becomes the bar rounded with R (for R > r the strip
 // grows over both planes to the new tangent lines). Against the exact surface: under 0.1% of the

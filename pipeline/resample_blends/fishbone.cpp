@@ -945,11 +945,11 @@ BlendPatch build_once(const Blend& b, const Spine& spine, const BlendFrame& fram
 
 }  // namespace
 
-bool mid_profile(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos, const ProfileTarget& target,
-                 NewProfile& out, std::string& why) {
+bool profile_at(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos, const ProfileTarget& target,
+                double fraction, NewProfile& out, std::string& why) {
   double s0 = 0, s1 = 0;
   Arc a;
-  if (!spine_range(spine, frame, pos, s0, s1) || !rib_arc(spine, frame, pos, 0.5 * (s0 + s1), wants_long_arc(b), a)) {
+  if (!spine_range(spine, frame, pos, s0, s1) || !rib_arc(spine, frame, pos, s0 + fraction * (s1 - s0), wants_long_arc(b), a)) {
     why = "a rib does not reach both rims on the fitted circle";
     return false;
   }

@@ -67,10 +67,10 @@ struct BlendPatch {
 // Rib spacing and profile segments for the blend (before its rims are split to the spacing).
 void plan_fishbone(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,
                    const FishboneParams& params, BlendPatch& out);
-// The new profile of the rib in the middle of the blend's spine range (false, why set, when it
-// cannot be made).
-bool mid_profile(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos, const ProfileTarget& target,
-                 NewProfile& out, std::string& why);
+// The new profile of the rib at `fraction` (0 = start, 0.5 = the middle, 1 = end) of the blend's
+// spine range (false, why set, when it cannot be made).
+bool profile_at(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos, const ProfileTarget& target,
+                double fraction, NewProfile& out, std::string& why);
 // The new profiles (target != Keep) at the first and last rib of `plan`, for the end chains;
 // false (why set) when one cannot be made.
 bool end_profiles(const Blend& b, const Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos,

@@ -39,6 +39,8 @@ const ParamTable<ResampleBlendsParams>& resample_blends_param_table() {
                 "only blends with a fitted radius at least this get the new profile")
         .number("replace_max_radius", &P::replace_max_radius, kInputUnits, at_least(0),
                 "... and at most this (0 = no upper bound)")
+        .number("replace_max_turn_deg", &P::replace_max_turn_deg, kDegrees, in(1, 170),
+                "sharp and chamfer replace only fillets whose neighbours turn by at most this (a rounded end turns more; its walls extended would make a spike)")
         .flag("check_self_intersections", &P::check_self_intersections,
               "blends whose new faces would cross the mesh where the input did not are kept as they were")
         .rule("profile_radius", "must be > 0 when profile is radius",

@@ -214,7 +214,7 @@ void grow_to_new_radius(Mesh& mesh, Work& w, const blends::Spine& spine, const s
     rep.skipped_because = "a radius larger than the fillet's own needs both its ends on planes (vertex blends do not grow yet)";
     return;
   }
-  if (!blends::mid_profile(w.blend, spine, w.frame, pos, {blends::ProfileMode::Sharp, 0}, mid, why)) {
+  if (!blends::profile_at(w.blend, spine, w.frame, pos, {blends::ProfileMode::Sharp, 0}, 0.5, mid, why)) {
     rep.skipped_because = why;
     return;
   }
@@ -229,6 +229,19 @@ void grow_to_new_radius(Mesh& mesh, Work& w, const blends::Spine& spine, const s
   }
   blends::trim_rim_jogs(w.blend, spine, w.frame, pos, jog_angle);
   set_rim_normals(mesh, w.frame, work, id);
+}
+
+// The largest turn between a fillet's neighbours (deg), over five ribs along its spine (0 when
+// no rib reaches both rims; the plan then says why; over 170° counts too). The frame's rim normals must be set.
+double largest_turn(const blends::Blend& b, const blends::Spine& spine, const BlendFrame& frame, const std::vector<Vec3>& pos) {
+  double turn = 0;
+  std::string why;
+  for (const double at : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+    blends::NewProfile p;
+    blends::profile_at(b, spine, frame, pos, {blends::ProfileMode::Sharp, 0}, at, p, why);
+    turn = std::max(turn, p.turn());  // set before a refusal of nearly parallel planes, else 0
+  }
+  return turn * 180 / std::numbers::pi;
 }
 
 void sync_positions(const Mesh& mesh, std::vector<Vec3>& pos, std::vector<Vec3>& nrm) {
@@ -334,6 +347,17 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
       if (own.mode == blends::ProfileMode::Radius && !(own.radius > 0)) own.mode = blends::ProfileMode::Keep;
       w.replace = own.mode != blends::ProfileMode::Keep && fillet && chosen;
       blends::FishboneParams fpb = fp;
+      if (w.replace && (own.mode == blends::ProfileMode::Sharp || own.mode == blends::ProfileMode::Chamfer)) {
+        set_rim_normals(mesh, w.frame, work, static_cast<int>(i));
+        const double turn = largest_turn(w.blend, spine, w.frame, pos);
+        if (turn > params.replace_max_turn_deg) {
+          rep.profile_kept_because = "its neighbours turn by " + std::to_string(static_cast<int>(std::lround(turn))) +
+                                     "°, more than replace_max_turn_deg: a rounded end, not an edge";
+          w.replace = false;
+          w.frame.rim_normal0.clear();
+          w.frame.rim_normal1.clear();
+        }
+      }
       if (w.replace) {
         fpb.target = own;
         set_rim_normals(mesh, w.frame, work, static_cast<int>(i));

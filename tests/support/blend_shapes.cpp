@@ -150,6 +150,48 @@ TriangleSoup variable_fillet_bar(double len, double w, double r0, double r1, int
   return closed_tube(grid, np, Vec3(0, -w / 2, -w / 2), Vec3(len, -w / 2, -w / 2));
 }
 
+TriangleSoup rounded_prism(const std::vector<std::array<double, 2>>& polygon, double r, int k, double h, double seg) {
+  const std::size_t nc = polygon.size();
+  std::vector<std::array<double, 2>> outline;
+  double cx = 0, cy = 0;
+  for (const auto& c : polygon) cx += c[0] / static_cast<double>(nc), cy += c[1] / static_cast<double>(nc);
+  auto edge_normal = [&](std::size_t i) {  // outward unit normal of the edge from corner i to i + 1
+    const auto& a = polygon[i];
+    const auto& b = polygon[(i + 1) % nc];
+    const double dx = b[0] - a[0], dy = b[1] - a[1], l = std::hypot(dx, dy);
+    return std::array<double, 2>{dy / l, -dx / l};
+  };
+  for (std::size_t i = 0; i < nc; ++i) {
+    const auto n0 = edge_normal((i + nc - 1) % nc), n1 = edge_normal(i);
+    const double phi0 = std::atan2(n0[1], n0[0]);
+    double turn = std::atan2(n1[1], n1[0]) - phi0;
+    while (turn < 0) turn += 2 * kPi;
+    const int m = std::max(1, static_cast<int>(std::ceil(turn / (kPi / 2) * k)));
+    for (int j = 0; j <= m; ++j) {
+      const double phi = phi0 + turn * j / m;
+      outline.push_back({polygon[i][0] + r * std::cos(phi), polygon[i][1] + r * std::sin(phi)});
+    }
+    const auto& a = polygon[i];
+    const auto& b = polygon[(i + 1) % nc];
+    const int runs = std::max(2, static_cast<int>(std::ceil(std::hypot(b[0] - a[0], b[1] - a[1]) / seg)));
+    for (int j = 1; j < runs; ++j) {
+      const double t = static_cast<double>(j) / runs;
+      outline.push_back({a[0] + t * (b[0] - a[0]) + r * n1[0], a[1] + t * (b[1] - a[1]) + r * n1[1]});
+    }
+  }
+  double extent = 0;
+  for (const auto& q : outline) extent = std::max(extent, std::hypot(q[0] - cx, q[1] - cy));
+  const int caps = std::max(2, static_cast<int>(std::ceil(extent / seg))), sides = std::max(2, static_cast<int>(std::ceil(h / seg)));
+  std::vector<Vec3> grid;
+  auto ring = [&](double scale, double z) {
+    for (const auto& q : outline) grid.emplace_back(cx + scale * (q[0] - cx), cy + scale * (q[1] - cy), z);
+  };
+  for (int q = 1; q <= caps; ++q) ring(static_cast<double>(q) / caps, 0);
+  for (int q = 1; q <= sides; ++q) ring(1, h * q / sides);
+  for (int q = caps - 1; q >= 1; --q) ring(static_cast<double>(q) / caps, h);
+  return closed_tube(grid, static_cast<int>(outline.size()), Vec3(cx, cy, 0), Vec3(cx, cy, h));
+}
+
 ExactSurface rounded_box_surface(double a) {
   return {[a](const Vec3& p) {
             Vec3 c = p;

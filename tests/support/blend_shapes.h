@@ -6,6 +6,7 @@
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/soup.h"
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <vector>
@@ -31,6 +32,12 @@ double fillet_radius(double x, double len, double r0, double r1);
 // A bar [0, L] x [-w, 0] x [-w, 0] whose edge along x at y = z = 0 is rounded with radius
 // fillet_radius(x) (an exact quarter circle of k segments per slice), nx slices.
 TriangleSoup variable_fillet_bar(double len, double w, double r0, double r1, int nx, int k);
+
+// A convex polygon (counter-clockwise corners in the xy plane) grown by r, extruded over
+// z in [0, h]: exact fillets of radius r on its vertical edges (turning by each corner's exterior
+// angle, k segments per quarter), sharp edges top and bottom; flat runs of about `seg`, caps of
+// concentric rings. Its volume is h (A + P r + pi r^2) for the polygon's area A and perimeter P.
+TriangleSoup rounded_prism(const std::vector<std::array<double, 2>>& polygon, double r, int k, double h, double seg);
 
 // An exact surface for deviation measures: its unit normal near a point, and the point's class
 // (rounded box: how many coordinates lie outside the inner box, 1 flat, 2 fillet, 3 corner; torus:
