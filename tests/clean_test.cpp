@@ -2,6 +2,7 @@
 #include "pipeline/clean.h"
 #include "pipeline/core/error.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/core/mesh_crossings.h"
 #include "tests/support/shapes.h"
 
 #include <gtest/gtest.h>
@@ -564,6 +565,30 @@ TEST(CleanRealData, MotorBike) {
   EXPECT_EQ(again.nonmanifold_vertices_split, r.nonmanifold_vertices_split);
   EXPECT_EQ(again.faces_reoriented, 0u);
   EXPECT_EQ(again.faces_out, r.faces_out);
+}
+
+// Issue 16: the degenerate repair moved the wheel part's needles across the crack beside them
+// (0.008 to 0.08 wide, under a change bound of 0.12) and made 23 self-intersecting pairs. On every
+// shared CAD part, scan and dirty export: the repair makes no crossing (those between faces that
+// both touch one of the input's own crossings are the input's), and the output crosses itself no
+// more than the input.
+TEST(CleanRealData, DegenerateRepairMakesNoCrossing) {
+  const std::filesystem::path dir(MESHPREP_SHARED_MESHES);
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not found";
+  for (const char* name : {"091_wheel_assembly_part.stl", "abc3.stl", "abc8.stl", "block.off", "flange.stl.gz", "rocker-arm.off",
+                           "joint.off", "fandisk.off", "thingi10k_1038439.stl", "ahmed_body.stl"}) {
+    if (!std::filesystem::exists(dir / name)) continue;
+    Mesh m = build_mesh(io::read_mesh(dir / name));
+    const std::size_t in = find_mesh_crossings(m).pairs;
+    Context ctx;
+    const CleanResult r = clean(m, CleanParams{}, ctx);
+    const std::size_t out = find_mesh_crossings(m).pairs;
+    std::printf("%s: crossing pairs %zu -> %zu; degenerate %zu found, %zu remaining, %zu vertices frozen, %zu repairs undone\n", name, in,
+                out, r.degenerate_faces_found, r.degenerate_faces_remaining, r.degenerate_vertices_frozen, r.degenerate_attempts_undone);
+    EXPECT_EQ(r.degenerate_crossings_made, 0u) << name;
+    EXPECT_LE(out, in) << name;
+    for (auto v : m.vertices()) ASSERT_TRUE(m.is_manifold(v)) << name;
+  }
 }
 #endif
 

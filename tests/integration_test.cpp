@@ -228,9 +228,13 @@ TEST(BrokenPrint, CleanClosesItAndReportsSelfIntersections) {
   EXPECT_EQ(run.report["topology"]["boundary_edges"], 0);
   EXPECT_EQ(run.report["topology"]["components"], 6);
   EXPECT_GT(clean["degenerate_faces_removed"].get<int>(), 1000);
-  EXPECT_LE(clean["degenerate_faces_remaining"].get<int>(), 5);
+  // Repairs that would make new crossings are not done (issue 16): 74 of 1370 degenerate faces
+  // stay (2 before), and the output has 482 crossing pairs (578 before; 796 in the input).
+  EXPECT_LE(clean["degenerate_faces_remaining"].get<int>(), 100);
+  EXPECT_EQ(clean["degenerate_crossings_made"], 0);
   // Self-intersections are reported, not hidden.
   EXPECT_GT(run.report["topology"]["self_intersecting_pairs"].get<int>(), 100);
+  EXPECT_LT(run.report["topology"]["self_intersecting_pairs"].get<int>(), 796);
 }
 
 TEST(RawScan, BunnyScanKeepsItsOutlineAndFillsSmallHoles) {

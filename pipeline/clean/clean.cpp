@@ -161,6 +161,9 @@ CleanResult clean(Mesh& mesh, const CleanParams& params, Context& ctx) {
     r.needles_collapsed = d.collapses;
     r.caps_flipped = d.flips;
     r.degenerate_faces_remaining = d.remaining;
+    r.degenerate_vertices_frozen = d.frozen_vertices;
+    r.degenerate_attempts_undone = d.attempts_undone;
+    r.degenerate_crossings_made = d.crossings_made;
   } else {
     r.degenerate_faces_found = r.degenerate_faces_remaining =
         clean_detail::count_degenerate_faces(out, params.degenerate_angle_deg);

@@ -5,17 +5,29 @@
 // a cap flip changes the surface by at most the cap's height. We try first the operation whose
 // change is smaller, guard both (topology: is_collapse_ok / is_flip_ok; no neighbour normal
 // turns over; a flip must raise the pair's smallest angle), and iterate until nothing changes.
+// No repair may make the surface cross itself: needles of a CAD export run along cracks and thin
+// blades narrower than the change a repair may make (the wheel part's needles lie beside a crack
+// 0.008 to 0.08 wide, under a bound of 0.12), so after the passes the faces the repair changed are
+// searched for crossings; the vertices of crossing faces are frozen (no repair touches them) and
+// the repair runs again on the input, until it makes no crossing (at most kMaxAttempts times).
+// Crossings between faces that both touch one of the input's own crossings count as the input's.
 #include "pipeline/clean/passes.h"
+
+#include "pipeline/core/mesh_crossings.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <vector>
 
 namespace meshprep::clean_detail {
 
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+// Repairs of the whole mesh tried before the one that makes no crossing is taken (or the last).
+constexpr int kMaxAttempts = 10;
 // A collapse may turn a (non-degenerate) neighbour's normal by at most this much.
 const double kCosMaxNormalTurn = std::cos(30.0 / kRadToDeg);
 
@@ -53,8 +65,11 @@ bool is_degenerate(const Shape& s, double angle_deg_limit) {
 
 class Repair {
  public:
-  Repair(Mesh& mesh, const CleanParams& params, double max_change)
-      : mesh_(mesh), params_(params), max_change_(max_change), region_(region_property(mesh)) {}
+  // frozen: one flag per vertex, vertices no repair may move or reconnect; touched (out, one
+  // flag per vertex): the vertices whose faces a repair changed.
+  Repair(Mesh& mesh, const CleanParams& params, double max_change, const std::vector<std::uint8_t>& frozen,
+         std::vector<std::uint8_t>& touched)
+      : mesh_(mesh), params_(params), max_change_(max_change), region_(region_property(mesh)), frozen_(frozen), touched_(touched) {}
 
   // One attempt on face f; true when the mesh changed.
   bool fix(FaceHandle f, DegenerateCounts& counts) {
@@ -116,8 +131,12 @@ class Repair {
     return d;
   }
 
+  bool frozen(VertexHandle v) const { return frozen_[static_cast<std::size_t>(v.idx())] != 0; }
+  void touch(VertexHandle v) { touched_[static_cast<std::size_t>(v.idx())] = 1; }
+
   bool try_collapse(HalfedgeHandle h, DegenerateCounts& counts) {
     const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
+    if (frozen(a) || frozen(b)) return false;
     const int ca = curve_edges(a), cb = curve_edges(b);
     Vec3 p;
     if (ca == 0 && cb == 0) {
@@ -141,6 +160,7 @@ class Repair {
       if (std::min(change, mesh_.calc_edge_length(h)) > max_change_) continue;
       if (!normals_kept(from, h, p) || (midpoint && !normals_kept(to, h, p))) continue;
       const std::size_t faces = mesh_.face_handle(h).is_valid() + mesh_.opposite_face_handle(h).is_valid();
+      touch(to);  // the faces around it after the collapse are the ones that changed
       mesh_.collapse(h);
       mesh_.set_point(to, p);
       counts.faces_removed += faces;
@@ -158,6 +178,10 @@ class Repair {
     const Vec3& b = mesh_.point(mesh_.to_vertex_handle(h));
     const Vec3& c = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
     const Vec3& d = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o)));
+    const VertexHandle quad[4] = {mesh_.from_vertex_handle(h), mesh_.to_vertex_handle(h), mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)),
+                                  mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))};
+    for (const VertexHandle v : quad)
+      if (frozen(v)) return false;
     // The flip moves the surface by the distance of c from the neighbour's plane (a,b,d), which
     // is at most the cap height; coplanar pairs flip freely.
     const Vec3 ng = OpenMesh::cross(a - b, d - b);
@@ -171,6 +195,7 @@ class Repair {
     const Vec3 n1 = OpenMesh::cross(d - a, c - a), n2 = OpenMesh::cross(b - d, c - d);
     const Vec3 ref = ng.sqrnorm() > 0 ? ng : n1;
     if (OpenMesh::dot(n1, ref) <= 0 || OpenMesh::dot(n2, ref) <= 0) return false;
+    for (const VertexHandle v : quad) touch(v);
     mesh_.flip(e);
     ++counts.flips;
     return true;
@@ -180,7 +205,22 @@ class Repair {
   const CleanParams& params_;
   double max_change_;
   OpenMesh::FPropHandleT<int> region_;
+  const std::vector<std::uint8_t>& frozen_;
+  std::vector<std::uint8_t>& touched_;
 };
+
+// The passes of one attempt (until a pass changes nothing).
+void run_passes(Mesh& mesh, Repair& repair, const CleanParams& params, DegenerateCounts& counts, Context& ctx) {
+  for (int pass = 0; pass < params.degenerate_max_passes; ++pass) {
+    ctx.check_cancel();
+    std::size_t changed = 0;
+    for (std::size_t i = 0; i < mesh.n_faces(); ++i) {
+      const FaceHandle f(static_cast<int>(i));
+      if (!mesh.status(f).deleted() && repair.fix(f, counts)) ++changed;
+    }
+    if (changed == 0) break;
+  }
+}
 
 }  // namespace
 
@@ -194,15 +234,47 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
   DegenerateCounts counts;
   counts.found = count_degenerate_faces(mesh, params.degenerate_angle_deg);
   if (counts.found > 0) {
-    Repair repair(mesh, params, max_change);
-    for (int pass = 0; pass < params.degenerate_max_passes; ++pass) {
+    const Mesh input = mesh;  // vertex handles stay valid: nothing is compacted until the end
+    std::vector<std::uint8_t> frozen(mesh.n_vertices(), 0), touched(mesh.n_vertices(), 0), changed(mesh.n_faces(), 0);
+    // Where the input crosses itself already (a broken print, a dirty export), a crossing after
+    // the repair between two faces that both touch such a place is the input's, not the repair's.
+    std::vector<std::uint8_t> crossed_in(mesh.n_vertices(), 0);
+    for (const FaceHandle f : find_mesh_crossings(mesh, nullptr, ctx.cancel_flag()).faces)
+      for (auto v : mesh.fv_range(f)) crossed_in[static_cast<std::size_t>(v.idx())] = 1;
+    ctx.check_cancel();
+    auto touches_input_crossing = [&](FaceHandle f) {
+      for (auto v : mesh.fv_range(f))
+        if (crossed_in[static_cast<std::size_t>(v.idx())]) return true;
+      return false;
+    };
+    std::size_t frozen_vertices = 0, undone = 0;
+    for (int attempt = 0;; ++attempt) {
+      DegenerateCounts c;
+      c.found = counts.found;
+      std::fill(touched.begin(), touched.end(), 0);
+      Repair repair(mesh, params, max_change, frozen, touched);
+      run_passes(mesh, repair, params, c, ctx);
+      counts = c;
+      counts.frozen_vertices = frozen_vertices;
+      counts.attempts_undone = undone;
+      // The faces the repair changed: those around a touched vertex (a collapse's fan, a flip's quad).
+      std::fill(changed.begin(), changed.end(), 0);
+      for (auto f : mesh.faces())
+        for (auto v : mesh.fv_range(f)) changed[static_cast<std::size_t>(f.idx())] |= touched[static_cast<std::size_t>(v.idx())];
+      const MeshCrossings x = find_mesh_crossings(mesh, &changed, ctx.cancel_flag());
       ctx.check_cancel();
-      std::size_t changed = 0;
-      for (std::size_t i = 0; i < mesh.n_faces(); ++i) {
-        const FaceHandle f(static_cast<int>(i));
-        if (!mesh.status(f).deleted() && repair.fix(f, counts)) ++changed;
-      }
-      if (changed == 0) break;
+      std::vector<FaceHandle> made;
+      for (const auto& [f, g] : x.pair_faces)
+        if (!(touches_input_crossing(f) && touches_input_crossing(g))) made.push_back(f), made.push_back(g);
+      counts.crossings_made = made.size() / 2;
+      if (made.empty() || attempt + 1 == kMaxAttempts) break;
+      for (const FaceHandle f : made)
+        for (auto v : mesh.fv_range(f)) {
+          frozen_vertices += !frozen[static_cast<std::size_t>(v.idx())];
+          frozen[static_cast<std::size_t>(v.idx())] = 1;
+        }
+      mesh = input;
+      ++undone;
     }
   }
   counts.remaining = count_degenerate_faces(mesh, params.degenerate_angle_deg);

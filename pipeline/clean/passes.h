@@ -30,6 +30,9 @@ OrientCounts orient_faces(TriangleSoup& soup);
 // --- halfedge passes ---
 struct DegenerateCounts {
   std::size_t found = 0, faces_removed = 0, collapses = 0, flips = 0, remaining = 0;
+  std::size_t frozen_vertices = 0;  // vertices left alone because a repair there made a crossing
+  std::size_t attempts_undone = 0;  // repairs of the whole mesh undone for that
+  std::size_t crossings_made = 0;   // crossing pairs the kept repair still made (0 unless all attempts did)
 };
 // clean_degenerate.cpp
 DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, double max_change, Context& ctx);
