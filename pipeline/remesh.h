@@ -19,10 +19,14 @@
 // creates a face under 1° (collapses, flips) or 0.05° (relaxation) unless it replaces a worse one.
 // Narrow strips between feature lines (chamfers, fillet run-outs under a quarter of the size)
 // are folded onto one line and corners closer than that merged (feature_gap_ratio), so the
-// surface may move by up to that gap there. Not guaranteed: freedom from self-intersections
-// where the input has sheets closer than L; the projection is a local walk from the last face
-// (remesh_project.cpp), Embree's closest point unless the reference comes back within 5% of a
-// face's smallest altitude of the walk's answer (a sheet that close can capture the walk).
+// surface may move by up to that gap there. The projection is a local walk from the last face
+// (remesh/project.cpp), Embree's closest point unless the reference comes back within 5% of a
+// face's smallest altitude of the walk's answer, and only onto faces facing the vertex's way (the
+// other wall of a thin plate or a crack is no target). Self-intersections: after the rounds the
+// output is searched for crossing pairs; where sheets lie closer than the chords of L sag, the
+// sizes at the crossing faces are halved and the rounds run again while the count falls
+// (untangle_rounds; remesh/untangle.cpp). Not guaranteed: no crossing where halving down to L/64
+// does not remove it (the report's crossings_left).
 #pragma once
 
 #include "pipeline/core/context.h"
@@ -102,6 +106,11 @@ struct RemeshParams {
   bool project = true;
   // Tangential relaxation step (1 = move to the area-weighted centroid).
   double relaxation = 1;
+  // After the rounds and the polish, faces of self-intersecting pairs (two sheets closer than the
+  // chords sag, as thin walls and blades) get half their size, with their neighbours, and the
+  // rounds run twice more; repeated while the count of pairs falls, up to untangle_rounds times
+  // (a round that does not lower it is undone). 0 = no search.
+  int untangle_rounds = 5;
 };
 
 // Names, units, ranges and docs of RemeshParams' fields (remesh/params.cpp).
@@ -128,11 +137,14 @@ struct RemeshResult {
   std::size_t strip_sized_vertices = 0;
   std::size_t polish_operations = 0;
   std::size_t locked_faces = 0;
+  std::size_t crossings_found = 0, crossings_left = 0;
+  int untangle_rounds = 0;
+  std::size_t untangle_shrunk_vertices = 0;
   double min_angle_deg = 0;
   double min_angle_non_corner_deg = 0;
   double valence6_share = 0;
   double max_distance = 0;
-  double setup_time_s = 0, recover_time_s = 0, split_time_s = 0, collapse_time_s = 0, flip_time_s = 0, relax_time_s = 0, polish_time_s = 0, time_s = 0;
+  double setup_time_s = 0, recover_time_s = 0, split_time_s = 0, collapse_time_s = 0, flip_time_s = 0, relax_time_s = 0, polish_time_s = 0, untangle_time_s = 0, time_s = 0;
 
   // The report's fields (pipeline/core/results.h): v(name, value, unit, doc) once per member.
   template <class V>
@@ -163,6 +175,10 @@ struct RemeshResult {
     v("strip_sized_vertices", strip_sized_vertices, "", "size caps at 1.5 × a strip's gap (strips narrower than the size)");
     v("polish_operations", polish_operations, "", "flips and vertex moves of the final angle polish");
     v("locked_faces", locked_faces, "", "faces of resampled blends (f:blend), kept as they are");
+    v("crossings_found", crossings_found, "", "self-intersecting face pairs after the rounds and the polish (untangle_rounds > 0)");
+    v("crossings_left", crossings_left, "", "self-intersecting face pairs of the output (after untangling; those of the input stay)");
+    v("untangle_rounds", untangle_rounds, "", "untangling rounds kept (smaller sizes at crossings, two more rounds; one that did not lower the count is undone and not counted)");
+    v("untangle_shrunk_vertices", untangle_shrunk_vertices, "", "vertex sizes halved by the kept untangling rounds");
     v("min_angle_deg", min_angle_deg, "deg", "smallest interior angle of the output");
     v("min_angle_non_corner_deg", min_angle_non_corner_deg, "deg", "smallest angle of faces without a corner / line end");
     v("valence6_share", valence6_share, "", "interior vertices of valence 6 / interior vertices");
@@ -174,6 +190,7 @@ struct RemeshResult {
     v("flip_time_s", flip_time_s, "s", "edge flips");
     v("relax_time_s", relax_time_s, "s", "tangential relaxation and projection");
     v("polish_time_s", polish_time_s, "s", "final angle polish");
+    v("untangle_time_s", untangle_time_s, "s", "crossing searches and untangling rounds");
     v("time_s", time_s, "s", "wall time of the stage");
   }
 };

@@ -474,6 +474,9 @@ void remesh_real(const char* name, double rel, bool cad_quality) {
   EXPECT_TRUE(qo.topology.closed);
   EXPECT_EQ(qo.topology.nonmanifold_edges, 0u);
   EXPECT_EQ(qo.triangle_quality.degenerate_faces, 0u);
+  // No crossing made (untangle_rounds): the input's own may stay.
+  EXPECT_LE(qo.topology.self_intersecting_pairs, qi.topology.self_intersecting_pairs);
+  EXPECT_EQ(r.crossings_left, qo.topology.self_intersecting_pairs);
   if (cad_quality) {
     EXPECT_EQ(qo.topology.self_intersecting_pairs, 0u);
     EXPECT_GT(r.min_angle_non_corner_deg, 20.0);
@@ -487,6 +490,52 @@ void remesh_real(const char* name, double rel, bool cad_quality) {
 
 TEST(Remesh, FandiskJob) { remesh_real("fandisk.off", 0.01, true); }
 TEST(Remesh, WheelPartJob) { remesh_real("091_wheel_assembly_part.stl", 0.01, false); }
+// Where the chords of L cross another sheet (fandisk at half the default size had 1 crossing
+// pair, the wheel part 6 after clean and 45 before clean stopped making 23): untangled.
+TEST(Remesh, HalfSizeJobsMakeNoCrossing) {
+  remesh_real("fandisk.off", 0.005, false);
+  remesh_real("flange.stl.gz", 0.005, false);
+}
+
+// A hollow ball (two concentric spheres, the inner one facing inwards) whose wall is thinner than
+// the chords of L sag (L^2 / 8R): the outer sphere's faces cut the inner's until untangling halves
+// the sizes there. Three walls and sizes; no crossing is left, and the faces stay within the wall's
+// reach of the spheres.
+TEST(Remesh, ThinWallIsUntangled) {
+  for (const auto& [wall, L] : {std::pair{0.002, 0.2}, std::pair{0.004, 0.3}, std::pair{0.001, 0.15}}) {
+    TriangleSoup inner = test::sphere({0, 0, 0}, 1 - wall, 5);
+    for (std::size_t t = 0; t < inner.triangle_count(); ++t) std::swap(inner.triangles[3 * t + 1], inner.triangles[3 * t + 2]);
+    Mesh m = build_mesh(test::concat(test::sphere({0, 0, 0}, 1, 5), inner));
+    const Mesh input = m;
+    Context ctx;
+    RemeshParams p;
+    p.target_edge_length = L;
+    const RemeshResult r = remesh(m, p, ctx);
+    const QualityReport q = quality(m, input);
+    std::printf("wall %g at L %g: %zu crossing pairs after the rounds, %zu left after %d untangle rounds (%zu sizes halved); "
+                "%zu faces, min angle %.1f\n", wall, L, r.crossings_found, r.crossings_left, r.untangle_rounds,
+                r.untangle_shrunk_vertices, r.faces_out, r.min_angle_deg);
+    EXPECT_GT(r.crossings_found, 0u);  // the case is what it is meant to be
+    EXPECT_EQ(r.crossings_left, 0u);
+    EXPECT_EQ(q.topology.self_intersecting_pairs, 0u);
+    EXPECT_TRUE(q.topology.closed && q.topology.manifold);
+    EXPECT_EQ(q.topology.components, 2u);
+    EXPECT_EQ(q.triangle_quality.degenerate_faces, 0u);
+    EXPECT_GT(r.min_angle_deg, 10.0);
+  }
+  // untangle_rounds 0: no search, the crossings stay (the case needs the fix).
+  TriangleSoup inner = test::sphere({0, 0, 0}, 0.998, 5);
+  for (std::size_t t = 0; t < inner.triangle_count(); ++t) std::swap(inner.triangles[3 * t + 1], inner.triangles[3 * t + 2]);
+  Mesh m = build_mesh(test::concat(test::sphere({0, 0, 0}, 1, 5), inner));
+  const Mesh input = m;
+  Context ctx;
+  RemeshParams p;
+  p.target_edge_length = 0.2;
+  p.untangle_rounds = 0;
+  const RemeshResult r = remesh(m, p, ctx);
+  EXPECT_EQ(r.crossings_found, 0u);
+  EXPECT_GT(quality(m, input).topology.self_intersecting_pairs, 0u);
+}
 
 }  // namespace
 }  // namespace meshprep

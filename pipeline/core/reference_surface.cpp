@@ -49,6 +49,7 @@ struct QueryState {
   double tie;         // equal-distance window (only used with a preferred normal)
   double margin;      // float rounding margin added to the Embree radius
   const Vec3* preferred;
+  double min_dot;     // faces facing away from *preferred by more than this are skipped
   double best_d = std::numeric_limits<double>::infinity();
   Vec3 best_point{0, 0, 0};
   std::uint32_t best_face = ~0u;
@@ -59,6 +60,7 @@ Vec3 corner(const ReferenceSurface& s, std::uint32_t f, int k) { return s.vertex
 // Offers face f to the query; returns true if it became the answer.
 bool offer(QueryState& st, std::uint32_t f) {
   const ReferenceSurface& s = *st.surface;
+  if (st.min_dot >= -1 && OpenMesh::dot(s.face_normal(f), *st.preferred) < st.min_dot) return false;
   // The distance to the face's plane is a lower bound of the distance to the face: most
   // candidates Embree hands over are rejected here without the region test.
   const double plane = std::abs(OpenMesh::dot(s.face_normal(f), st.p - corner(s, f, 0)));
@@ -218,7 +220,8 @@ ClosestPoint ReferenceSurface::closest_point(const Vec3& p, const QueryOptions& 
   if (face_count() == 0) return out;
   QueryState st{this, p,
                 options.max_distance < 0 ? std::numeric_limits<double>::infinity() : options.max_distance,
-                options.preferred_normal ? tie_tolerance_ : 0.0, float_margin_, options.preferred_normal};
+                options.preferred_normal ? tie_tolerance_ : 0.0, float_margin_, options.preferred_normal,
+                options.preferred_normal ? options.min_normal_dot : -2.0};
   if (options.hint_face < face_count()) offer(st, options.hint_face);
 
   RTCPointQuery query;

@@ -53,6 +53,10 @@ class ReferenceSurface {
     double max_distance = -1;               // search radius; < 0 = unbounded
     std::uint32_t hint_face = ~0u;          // ~0u = no hint
     const Vec3* preferred_normal = nullptr; // null = plain nearest
+    // With preferred_normal: faces whose unit normal has a dot product with it below this are
+    // skipped (the nearest point on a sheet facing the same way; the other wall of a thin plate
+    // or a crack is not a projection target). Below -1 = no filter.
+    double min_normal_dot = -2;
   };
   ClosestPoint closest_point(const Vec3& p, const QueryOptions& options) const;
   // Distance window inside which two candidate faces count as equally close (1e-9 · bbox diagonal).

@@ -51,6 +51,10 @@ struct ReferenceWalk {
   // walk's face (exact: the same answer as ReferenceSurface::closest_point), or the walk alone
   // when walk_only and its certificate holds.
   ClosestPoint closest_point(const Vec3& p, std::uint32_t hint, const Vec3* preferred) const;
+  // The closest point on a face whose normal is within acos(min_dot) of `normal`: closest_point,
+  // and when its face turns further away (the other wall of a thin plate or a crack, or the other
+  // side of a sharp edge), Embree's nearest among the faces that do not.
+  ClosestPoint closest_point_facing(const Vec3& p, std::uint32_t hint, const Vec3& normal, double min_dot) const;
 };
 
 // Per-round arrays of relax_and_project, kept across rounds.
@@ -167,6 +171,10 @@ std::size_t flip_to_valence(State& s);
 std::size_t flip_slivers(State& s);
 // Tangential relaxation + projection (Jacobi, parallel); returns moves undone by the flip check.
 std::size_t relax_and_project(State& s);
+
+// Untangling (remesh/untangle.cpp): sizes of the faces' vertices and of their neighbours times
+// `factor` (not under floor_size); returns the vertices whose size fell.
+std::size_t shrink_sizes_at(State& s, const std::vector<FaceHandle>& faces, double factor, double floor_size);
 
 // Chamfer recovery on the mesh (before remeshing); fills the recovery counts of the result,
 // the vertices snapped to rank-3 (corner) points, and returns the number of vertices moved.

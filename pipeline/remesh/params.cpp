@@ -52,7 +52,10 @@ const ParamTable<RemeshParams>& remesh_param_table() {
                 "tangential relaxation step, 1 = to the area-weighted centroid")
         .number("polish_angle_deg", &P::polish_angle_deg, kDegrees, in(0, 60),
                 "after the rounds, flip edges and move smooth vertices of faces under this angle that touch no "
-                "corner, when that raises the smallest angle; 0 = off");
+                "corner, when that raises the smallest angle; 0 = off")
+        .integer("untangle_rounds", &P::untangle_rounds, in(0, 20),
+                 "after the polish, faces of self-intersecting pairs (sheets closer than the chords sag) get half their "
+                 "size and the rounds run twice more, while the pairs fall, up to this many times; 0 = no search");
     return p;
   }();
   return t;

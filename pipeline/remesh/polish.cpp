@@ -94,7 +94,7 @@ bool move_if_better(State& s, VertexHandle v, double target) {
   Vec3 q = apex - OpenMesh::dot(apex - p, normal) * normal;
   std::uint32_t hint = m.property(s.hint_face, v);
   if (s.params.project && s.ref) {
-    const ClosestPoint cp = s.walk.closest_point(q, hint, &normal);
+    const ClosestPoint cp = s.walk.closest_point_facing(q, hint, normal, 0.5);
     if (!cp.found || OpenMesh::dot(cp.normal, normal) < 0.5) return false;
     q = cp.point;
     hint = cp.face;

@@ -111,4 +111,13 @@ ClosestPoint ReferenceWalk::closest_point(const Vec3& p, std::uint32_t hint, con
   return ref->closest_point(p, o);
 }
 
+ClosestPoint ReferenceWalk::closest_point_facing(const Vec3& p, std::uint32_t hint, const Vec3& normal, double min_dot) const {
+  const ClosestPoint cp = closest_point(p, hint, &normal);
+  if (!cp.found || OpenMesh::dot(cp.normal, normal) >= min_dot) return cp;
+  ReferenceSurface::QueryOptions o;
+  o.preferred_normal = &normal;
+  o.min_normal_dot = min_dot;
+  return ref->closest_point(p, o);
+}
+
 }  // namespace meshprep::remesh_detail

@@ -169,9 +169,10 @@ std::size_t relax_and_project(State& s) {
     const Vec3 d = centroid / area - p;
     Vec3 q = p + lambda * (d - OpenMesh::dot(d, normal) * normal);
     if (project) {
-      const ClosestPoint cp = s.walk.closest_point(q, m.property(s.hint_face, v), &normal);
       // A closest point on a sheet facing away (the other side of a thin wall) is no projection
-      // of this vertex: it stays where it is.
+      // of this vertex: the nearest on a sheet facing its way is (a split's midpoint that sags
+      // past the other wall comes back to its own); none: it stays where it is.
+      const ClosestPoint cp = s.walk.closest_point_facing(q, m.property(s.hint_face, v), normal, 0.5);
       if (cp.found && OpenMesh::dot(cp.normal, normal) < 0.5) return;
       if (cp.found) {
         q = cp.point;

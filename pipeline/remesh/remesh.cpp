@@ -6,6 +6,7 @@
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/huge_buffer.h"
+#include "pipeline/core/mesh_crossings.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/core/timer.h"
@@ -398,8 +399,45 @@ class Rounds {
 
   void polish() {
     const Timer t;
-    if (p_.polish_angle_deg > 0) r_.polish_operations = polish_angles(s_, p_.polish_angle_deg, 5);
-    r_.polish_time_s = t.elapsed_s();
+    if (p_.polish_angle_deg > 0) r_.polish_operations += polish_angles(s_, p_.polish_angle_deg, 5);
+    r_.polish_time_s += t.elapsed_s();
+  }
+
+  // Crossings (remesh/untangle.cpp): half the size at the faces of self-intersecting pairs, two
+  // more rounds and the polish, while the count falls; a round that does not lower it is undone
+  // (the mesh as before it, with its properties). Sizes go down to L/64 there.
+  void untangle(Context& ctx, double L) {
+    if (p_.untangle_rounds <= 0) return;
+    const Timer t;
+    MeshCrossings c = find_mesh_crossings(m_, nullptr, ctx.cancel_flag());
+    ctx.check_cancel();
+    r_.crossings_found = c.pairs;
+    for (int round = 0; round < p_.untangle_rounds && c.pairs > 0; ++round) {
+      const Mesh before = m_;
+      const std::size_t shrunk = shrink_sizes_at(s_, c.faces, 0.5, L / 64);
+      if (shrunk == 0) break;
+      grade_sizes(s_);
+      for (int it = 0; it < 2; ++it) {
+        ctx.check_cancel();
+        split();
+        collapse();
+        flip();
+        relax();
+      }
+      if (deleted_vertices_ > 0) m_.garbage_collection(), deleted_vertices_ = 0;
+      polish();
+      MeshCrossings next = find_mesh_crossings(m_, nullptr, ctx.cancel_flag());
+      ctx.check_cancel();
+      if (next.pairs >= c.pairs) {
+        m_ = before;
+        break;
+      }
+      r_.untangle_shrunk_vertices += shrunk;
+      ++r_.untangle_rounds;
+      c = std::move(next);
+    }
+    r_.crossings_left = c.pairs;
+    r_.untangle_time_s = t.elapsed_s();
   }
 
  private:
@@ -528,6 +566,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   rounds.collapse_needles();
   rounds.run(ctx);
   rounds.polish();
+  rounds.untangle(ctx, L);
   finish(s, fh, *measure, measure == projection, r);
   r.time_s = timer.elapsed_s();
   ctx.log().info("remesh: {} -> {} faces in {} iterations (L {:.4g}), {} splits, {} collapses, {} flips, min angle {:.2f} deg, "
