@@ -94,12 +94,12 @@ Row run_meshprep(const TriangleSoup& in, double L, int iterations, const Referen
   const double t0 = now_s();
   const RemeshResult res = remesh(m, p, ctx);
   const double t = now_s() - t0;
-  std::printf("    meshprep phases: setup %.2f recover %.2f split %.2f collapse %.2f flip %.2f relax %.2f polish %.2f, "
-              "stats and distance %.2f s; recovered %zu%s\n",
+  std::printf("    meshprep phases: setup %.2f recover %.2f split %.2f collapse %.2f flip %.2f relax %.2f polish %.2f "
+              "untangle %.2f, stats and distance %.2f s; recovered %zu%s\n",
               res.setup_time_s, res.recover_time_s, res.split_time_s, res.collapse_time_s, res.flip_time_s,
-              res.relax_time_s, res.polish_time_s,
+              res.relax_time_s, res.polish_time_s, res.untangle_time_s,
               res.time_s - res.setup_time_s - res.recover_time_s - res.split_time_s - res.collapse_time_s -
-                  res.flip_time_s - res.relax_time_s - res.polish_time_s,
+                  res.flip_time_s - res.relax_time_s - res.polish_time_s - res.untangle_time_s,
               res.recovered_feature_vertices, res.recovery_rejected ? " (rejected)" : "");
   return judge("meshprep", t, iterations, m, ref, box);
 }
