@@ -197,7 +197,10 @@ TEST(Remesh, NeedleCylinderBecomesRegularWithExactCapsAndRims) {
   const ReferenceSurface ref(input);
   for (auto v : m.vertices()) vertex_distance = std::max(vertex_distance, ref.closest_point(m.point(v)).distance);
   EXPECT_LT(vertex_distance, 1e-9);  // every vertex projected onto the input prism
-  EXPECT_LT(r.max_distance, 2e-3);   // centroids: chords of ~0.1 across the prism's 64 edges
+  // Centroids: a face of ~0.1 across one of the prism's 64 edges (turning 5.6°) sags by up to
+  // 0.05 sin 2.8° = 2.4e-3 (measured 2.04e-3 since the first round flips slivers between its
+  // split passes; 1.9e-3 before).
+  EXPECT_LT(r.max_distance, 2.5e-3);
   const QualityReport qo = quality(m, input);
   expect_same_topology(qo, qi);
   EXPECT_LT(qo.distance->hausdorff, 2.5e-3);
@@ -495,6 +498,35 @@ TEST(Remesh, WheelPartJob) { remesh_real("091_wheel_assembly_part.stl", 0.01, fa
 TEST(Remesh, HalfSizeJobsMakeNoCrossing) {
   remesh_real("fandisk.off", 0.005, false);
   remesh_real("flange.stl.gz", 0.005, false);
+}
+
+// CAD tessellations of caps and needles at half the default size: split to L in one go, their
+// new edges to the far corners were split again and again (abc3: 5.7M splits for 176k output
+// faces, 67 s; abc8: 3.7M for 144k, 40 s; the wheel part 0.93M for 131k). The first round flips
+// slivers between its split passes: the work stays a small multiple of the output (measured
+// 4.2x, 1.7x, 2.1x over all ten rounds), and the outputs are the same kind of mesh.
+TEST(Remesh, NeedleCadInputsAreNotOverSplit) {
+  for (const char* name : {"abc3.stl", "abc8.stl", "091_wheel_assembly_part.stl"}) {
+    if (!std::filesystem::exists(shared(name))) GTEST_SKIP() << "shared meshes absent";
+    Context ctx;
+    Mesh m = build_mesh(io::read_mesh(shared(name)));
+    clean(m, CleanParams{}, ctx);
+    detect_features(m, FeaturesParams{}, ctx);
+    const Mesh input = m;
+    RemeshParams p;
+    p.target_edge_length_rel = 0.005;
+    const RemeshResult r = remesh(m, p, ctx);
+    const QualityReport q = quality(m, input);
+    std::printf("%s at 0.005: %zu splits, %zu collapses for %zu faces (%.1f splits per face); min angle %.2f (non-corner %.2f), "
+                "valence-6 %.3f, %zu crossing pairs\n", name, r.splits, r.collapses, r.faces_out,
+                static_cast<double>(r.splits) / static_cast<double>(r.faces_out), r.min_angle_deg, r.min_angle_non_corner_deg,
+                r.valence6_share, q.topology.self_intersecting_pairs);
+    EXPECT_LT(r.splits, 6 * r.faces_out) << name;
+    EXPECT_GT(r.min_angle_non_corner_deg, 25.0) << name;
+    EXPECT_GT(r.valence6_share, 0.75) << name;
+    EXPECT_EQ(q.topology.self_intersecting_pairs, 0u) << name;
+    EXPECT_TRUE(q.topology.closed && q.topology.manifold) << name;
+  }
 }
 
 // A hollow ball (two concentric spheres, the inner one facing inwards) whose wall is thinner than

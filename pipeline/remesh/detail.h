@@ -159,7 +159,9 @@ std::size_t polish_angles(State& s, double target_deg, int rounds);
 void build_segments(State& s);
 
 // One pass each; return the number of operations done.
-std::size_t split_long_edges(State& s);
+// At most max_passes passes over the long edges (each pass splits the halves and new edges of
+// the one before).
+std::size_t split_long_edges(State& s, int max_passes = 32);
 // The vertices the first split would add (Σ over edges of length / L − 1) per vertex of the
 // target mesh (area / equilateral face of edge L, halved): ≫ 1 for a needle tessellation whose
 // long edges lie side by side closer than L.

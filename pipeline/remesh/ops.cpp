@@ -28,7 +28,7 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
 
 }  // namespace
 
-std::size_t split_long_edges(State& s) {
+std::size_t split_long_edges(State& s, int max_passes) {
   Mesh& m = s.mesh;
   std::size_t total = 0;
   // A split changes no other existing edge, so the long edges of a pass are known up front: all
@@ -45,7 +45,7 @@ std::size_t split_long_edges(State& s) {
   std::vector<int> todo, split_now;
   for (std::size_t i = 0; i < flag.size(); ++i)
     if (flag[i]) todo.push_back(int(i));
-  for (int pass = 0; pass < 32 && !todo.empty(); ++pass) {
+  for (int pass = 0; pass < max_passes && !todo.empty(); ++pass) {
     std::size_t done = 0;
     const std::size_t ne = m.n_edges();
     split_now.clear();

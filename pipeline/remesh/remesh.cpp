@@ -362,6 +362,27 @@ void set_projection_hints(State& s, bool hints_are_indices) {
   });
 }
 
+// Share of the faces with an angle under min_deg.
+double sliver_share(const Mesh& m, double min_deg) {
+  if (m.n_faces() == 0) return 0;
+  const double limit = geom::deg_to_rad(min_deg);
+  const std::size_t slivers = parallel_reduce_range(
+      m.n_faces(), std::size_t(0),
+      [&](std::size_t begin, std::size_t end) {
+        std::size_t n = 0;
+        for (std::size_t i = begin; i < end; ++i) {
+          const FaceHandle f(static_cast<int>(i));
+          if (m.status(f).deleted()) continue;
+          auto it = m.cfv_iter(f);
+          const Vec3 a = m.point(*it), b = m.point(*++it), c = m.point(*++it);
+          n += geom::triangle_angles(a, b, c).min() < limit;
+        }
+        return n;
+      },
+      [](std::size_t x, std::size_t y) { return x + y; });
+  return static_cast<double>(slivers) / static_cast<double>(m.n_faces());
+}
+
 // The Botsch-Kobbelt rounds on the set-up state, read as pmp's uniform_remeshing: split long
 // edges, collapse short ones, flip toward valence 6, relax and project; then the final polish.
 // Each phase's time is added to the result.
@@ -443,6 +464,19 @@ class Rounds {
  private:
   void split() {
     const Timer t;
+    // A CAD tessellation of caps and needles (long edges over a tiny width): splitting it to L
+    // in one go splits the new edges to the far corners again and again (abc8 at half the
+    // default size: 3.7M splits for a 144k-face output, 40 s). The first round on such an input
+    // (over 1% of its faces under 5°) flips slivers after each split pass instead: 0.23M, 2 s.
+    if (first_split_ && sliver_input_) {
+      for (int pass = 0; pass < 64; ++pass) {
+        const std::size_t n = split_long_edges(s_, 1);
+        r_.splits += n;
+        if (n == 0) break;
+        r_.flips += flip_slivers(s_);
+      }
+    }
+    first_split_ = false;
     r_.splits += split_long_edges(s_);
     // After the splits, as they cut the strips' long CAD edges to size.
     const StripResult strips = resolve_narrow_strips(s_, p_.feature_gap_ratio, p_.corner_angle_deg, floor_size_);
@@ -490,6 +524,8 @@ class Rounds {
   const std::vector<VertexHandle>& recovered_corners_;
   const double floor_size_;
   std::size_t deleted_vertices_ = 0;
+  bool first_split_ = true;
+  const bool sliver_input_ = sliver_share(s_.mesh, 5.0) > 0.01;
 };
 
 // The achieved numbers (the distance with the projection's walk when it is over the measure's
