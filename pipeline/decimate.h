@@ -69,7 +69,10 @@ struct DecimateParams {
   // vertex is one of the two endpoints, so the line's vertices stay input line vertices; a line's
   // end may move in along it, a corner never moves).
   bool lock_features = false;
-  // Refuse collapses whose new fan would cross a face of the surrounding 2-ring.
+  // Refuse collapses whose new fan would cross a face of the surrounding 2-ring, and search the
+  // output: where it crosses itself beyond the 2-ring (and not at the input's own crossings), the
+  // vertices of those faces are frozen and the decimation runs again from the input (up to 4
+  // times).
   bool check_self_intersections = true;
   // Weight of the constraint planes along feature and boundary edges, relative to the area weight
   // of face planes (both scale as length² · distance²).
@@ -103,6 +106,9 @@ struct DecimateResult {
   std::size_t refused_by_quality = 0;
   std::size_t refused_by_feature = 0;
   std::size_t refused_by_self_intersection = 0;
+  std::size_t crossings_made = 0;     // new crossing pairs of the output (0 unless every attempt made some)
+  std::size_t attempts_undone = 0;    // decimations undone because their output crossed itself
+  std::size_t frozen_vertices = 0;    // vertices never collapsed because a collapse there made a crossing
   double max_quadric_error = 0;
   double max_error_bound = 0;
   double achieved_max_error = -1;
@@ -133,6 +139,9 @@ struct DecimateResult {
     v("refused_by_quality", refused_by_quality, "", "min_triangle_quality / max_aspect_ratio");
     v("refused_by_feature", refused_by_feature, "", "locked feature, corner, or an edge across two feature lines");
     v("refused_by_self_intersection", refused_by_self_intersection, "", "new faces would cross the surrounding 2-ring");
+    v("crossings_made", crossings_made, "", "self-intersecting pairs of the output not both at one of the input's own (0 unless every attempt made some)");
+    v("attempts_undone", attempts_undone, "", "decimations undone because the output crossed itself beyond the 2-ring (run again with those vertices frozen)");
+    v("frozen_vertices", frozen_vertices, "", "vertices never collapsed because a collapse there made the output cross itself");
     v("max_quadric_error", max_quadric_error, "", "largest quadric error of a done collapse (area · length²)");
     v("max_error_bound", max_error_bound, "input units", "the enforced absolute distance bound (0 = none)");
     v("achieved_max_error", null_if_negative(achieved_max_error), "input units", "largest distance measured from the output (vertices, edge midpoints, centroids) to the reference, and with a bound also from every input vertex and face sample to the output; null when there was neither a reference nor a bound");

@@ -8,6 +8,7 @@
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/core/mesh_crossings.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/decimate/detail.h"
 #include "pipeline/quality.h"
@@ -618,6 +619,31 @@ TEST(Decimate, EmptyMeshIsANoOp) {
   const DecimateResult r = decimate(m, DecimateParams{}, ctx);
   EXPECT_EQ(r.faces_out, 0u);
   EXPECT_TRUE(r.reached_target);
+}
+
+// Issue 16: the collapse check sees the 2-ring only; at 10% of a thin CAD part, faces farther
+// apart crossed (abc8: 19 pairs at 374 faces). The output is searched and decimated again with
+// the vertices of new crossings frozen: no crossing on any shared part (the input's own may stay),
+// at the cost of more faces where it was needed (abc8: 564 instead of the 305 asked for).
+TEST(DecimateRealData, TenPercentMakesNoCrossing) {
+  bool any = false;
+  for (const char* name : {"abc8.stl", "abc3.stl", "091_wheel_assembly_part.stl", "fandisk.off", "flange.stl.gz", "block.off", "joint.off"}) {
+    std::optional<Mesh> m = shared_mesh(name);
+    if (!m) continue;
+    any = true;
+    Context ctx;
+    const std::size_t in = find_mesh_crossings(*m).pairs;
+    DecimateParams p;
+    p.target_ratio = 0.1;
+    const DecimateResult r = decimate(*m, p, ctx);
+    const std::size_t out = find_mesh_crossings(*m).pairs;
+    std::printf("%s at 10%%: %zu -> %zu faces (target %zu), crossing pairs %zu -> %zu, %zu decimations undone, %zu vertices frozen\n",
+                name, r.faces_in, r.faces_out, r.target_faces, in, out, r.attempts_undone, r.frozen_vertices);
+    EXPECT_EQ(r.crossings_made, 0u) << name;
+    EXPECT_LE(out, in) << name;
+    EXPECT_LT(r.faces_out, r.faces_in / 4) << name;  // still a decimation
+  }
+  if (!any) GTEST_SKIP() << "shared meshes absent";
 }
 
 }  // namespace

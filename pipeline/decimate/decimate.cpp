@@ -16,6 +16,7 @@
 
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/core/mesh_crossings.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/core/timer.h"
@@ -72,7 +73,8 @@ void build_adjacency(State& s) {
   reserve_huge(s.adj_faces, 3 * m);
   build_vertex_faces(s.tri.data(), m, n, s.adj_offset, s.adj_faces, s.face_alive.data());
   s.merged_from.assign(n, kNone);
-  s.locked.assign(n, 0);
+  if (s.frozen.empty()) s.locked.assign(n, 0);
+  else s.locked = s.frozen;  // frozen vertices stay locked in every pass
 }
 
 // Is there a face walking b → a (the twin of a → b)?
@@ -138,13 +140,17 @@ bool prepare_state(State& s, const Mesh& mesh) {
 
 }  // namespace decimate_detail
 
-DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) {
+namespace {
+
+// One decimation of `mesh` into `out` with the vertices flagged in `frozen` (state indices = the
+// mesh's live vertices in order) never collapsed; `state_of`: each output vertex's state index.
+DecimateResult decimate_once(const Mesh& mesh, const DecimateParams& params, Context& ctx, const std::vector<std::uint8_t>& frozen,
+                             Mesh& out, std::vector<std::uint32_t>& state_of) {
   Timer timer;
-  check_params(decimate_param_table(), params, "decimate");
-  ctx.check_cancel();
   DecimateResult r;
   State s;
   s.params = &params;
+  s.frozen = frozen;
   r.features_from_property = prepare_state(s, mesh);
   r.faces_in = s.live_faces;
   r.vertices_in = s.pos.size();
@@ -197,14 +203,13 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   ctx.check_cancel();
 
   timer.lap_s();
-  Mesh out = rebuild_decimated(s, mesh, params.write_feature_properties, ctx);
+  out = rebuild_decimated(s, mesh, params.write_feature_properties, ctx, &state_of);
   const double output_s = timer.lap_s();
   r.faces_out = out.n_faces();
   r.vertices_out = out.n_vertices();
   r.reached_target = r.faces_out <= r.target_faces;
   r.feature_edges_out = s.features.size();
   if (s.reference) r.achieved_max_error = std::max(measure_forward_error(out, *s.reference), s.max_point_distance);
-  mesh = std::move(out);
   r.time_s = timer.elapsed_s();
   ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses ({} concurrent), {:.3f} s (setup {:.3f}, "
                  "plan {:.3f}, commit {:.3f}, output {:.3f}); refused flip {} fold {} link {} "
@@ -212,6 +217,64 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
                  r.faces_in, r.faces_out, r.target_faces, r.passes, r.collapses, r.concurrent_collapses, r.time_s, setup_s, plan_s, commit_s, output_s, r.refused_by_flip,
                  r.refused_by_fold, r.refused_by_link, r.refused_by_degenerate, r.refused_by_normal, r.refused_by_error,
                  r.refused_by_quality, r.refused_by_feature, r.refused_by_self_intersection);
+  return r;
+}
+
+}  // namespace
+
+DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) {
+  Timer timer;
+  check_params(decimate_param_table(), params, "decimate");
+  ctx.check_cancel();
+  // No new self-intersection: the collapse check sees the 2-ring only, so the output is searched;
+  // the vertices of faces in new crossing pairs (not both touching one of the input's own) are
+  // frozen and the decimation runs again from the input, up to kMaxAttempts times.
+  constexpr int kMaxAttempts = 8;
+  std::vector<std::uint8_t> frozen, crossed_in;
+  std::vector<std::uint32_t> state_of;
+  std::size_t frozen_count = 0, undone = 0;
+  DecimateResult r;
+  Mesh out;
+  for (int attempt = 0;; ++attempt) {
+    r = decimate_once(mesh, params, ctx, frozen, out, state_of);
+    if (!params.check_self_intersections) break;
+    const MeshCrossings x = find_mesh_crossings(out, nullptr, ctx.cancel_flag());
+    ctx.check_cancel();
+    r.crossings_made = 0;
+    if (x.pairs == 0) break;
+    if (crossed_in.empty()) {  // the input's own crossings, by state index (= live vertex order)
+      crossed_in.assign(mesh.n_vertices(), 0);
+      std::vector<std::uint32_t> index(mesh.n_vertices(), 0);
+      std::uint32_t next = 0;
+      for (auto v : mesh.vertices()) index[static_cast<std::size_t>(v.idx())] = next++;
+      for (const FaceHandle f : find_mesh_crossings(mesh, nullptr, ctx.cancel_flag()).faces)
+        for (auto v : mesh.fv_range(f)) crossed_in[index[static_cast<std::size_t>(v.idx())]] = 1;
+      ctx.check_cancel();
+    }
+    auto touches_input_crossing = [&](FaceHandle f) {
+      for (auto v : out.fv_range(f))
+        if (crossed_in[state_of[static_cast<std::size_t>(v.idx())]]) return true;
+      return false;
+    };
+    std::vector<FaceHandle> made;
+    for (const auto& [f, g] : x.pair_faces)
+      if (!(touches_input_crossing(f) && touches_input_crossing(g))) made.push_back(f), made.push_back(g);
+    r.crossings_made = made.size() / 2;
+    if (made.empty() || attempt + 1 == kMaxAttempts) break;
+    if (frozen.empty()) frozen.assign(mesh.n_vertices(), 0);
+    for (const FaceHandle f : made)
+      for (auto v : out.fv_range(f)) {
+        std::uint8_t& fz = frozen[state_of[static_cast<std::size_t>(v.idx())]];
+        frozen_count += !fz;
+        fz = 1;
+      }
+    ++undone;
+    ctx.log().info("decimate: {} new crossing pairs; again with {} vertices frozen", made.size() / 2, frozen_count);
+  }
+  r.frozen_vertices = frozen_count;
+  r.attempts_undone = undone;
+  mesh = std::move(out);
+  r.time_s = timer.elapsed_s();
   return r;
 }
 

@@ -156,6 +156,7 @@ struct State {
   std::vector<std::uint32_t> adj_offset, adj_faces;  // vertex → faces (CSR) at pass start
   std::vector<std::uint32_t> merged_from;            // vertex merged into this one during the pass
   std::vector<std::uint8_t> locked;
+  std::vector<std::uint8_t> frozen;                  // for the run: never collapsed (empty = none)
   std::vector<std::uint8_t> near_cut;                // within kCutRings of another slab's vertex
   bool concurrent_pass = false;                      // false: every candidate in kSerialGroup
 
@@ -262,7 +263,9 @@ std::size_t run_pass(State& s, const std::vector<Candidate>& cand, const Ranking
 // decimate_output.cpp
 // The halfedge mesh of the alive faces, with the input's region names and, when asked, the
 // feature properties.
-Mesh rebuild_decimated(const State& s, const Mesh& input, bool write_properties, Context& ctx);
+// state_of (when given): each output vertex's state index.
+Mesh rebuild_decimated(const State& s, const Mesh& input, bool write_properties, Context& ctx,
+                       std::vector<std::uint32_t>* state_of_out = nullptr);
 // Largest distance from the output (vertices, edge midpoints, centroids) to the reference.
 double measure_forward_error(const Mesh& out, const ReferenceSurface& ref);
 

@@ -10,7 +10,7 @@
 
 namespace meshprep::decimate_detail {
 
-Mesh rebuild_decimated(const State& s, const Mesh& input, bool write_properties, Context& ctx) {
+Mesh rebuild_decimated(const State& s, const Mesh& input, bool write_properties, Context& ctx, std::vector<std::uint32_t>* state_of_out) {
   TriangleSoup soup;
   std::vector<std::uint32_t> index(s.pos.size(), kNone), state_of;
   const std::size_t m = s.tri.size() / 3;
@@ -35,7 +35,6 @@ Mesh rebuild_decimated(const State& s, const Mesh& input, bool write_properties,
   if (stats.vertices_split || stats.faces_isolated || stats.invalid_faces_skipped)
     ctx.log().warn("decimate: rebuilding the mesh split {} vertices, isolated {} faces, skipped {} faces",
                    stats.vertices_split, stats.faces_isolated, stats.invalid_faces_skipped);
-  if (!write_properties) return out;
   if (out.n_vertices() > state_of.size()) {  // copies made by the builder map back by position
     std::map<std::array<double, 3>, std::uint32_t> by_position;
     for (std::uint32_t v : state_of) by_position.emplace(std::array<double, 3>{s.pos[v][0], s.pos[v][1], s.pos[v][2]}, v);
@@ -44,7 +43,8 @@ Mesh rebuild_decimated(const State& s, const Mesh& input, bool write_properties,
       state_of.push_back(by_position.at({p[0], p[1], p[2]}));
     }
   }
-  write_features(s, out, state_of);
+  if (write_properties) write_features(s, out, state_of);
+  if (state_of_out) *state_of_out = std::move(state_of);
   return out;
 }
 

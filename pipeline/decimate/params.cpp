@@ -35,7 +35,7 @@ const ParamTable<DecimateParams>& decimate_param_table() {
               "feature edges never collapse; otherwise they collapse only along their own line, whose ends may "
               "move in along it")
         .flag("check_self_intersections", &P::check_self_intersections,
-              "refuse collapses whose new faces cross the surrounding 2-ring")
+              "refuse collapses whose new faces cross the surrounding 2-ring, and where the output still crosses itself (not at the input's own crossings) decimate again with those vertices frozen")
         .number("feature_plane_weight", &P::feature_plane_weight, "", at_least(0),
                 "weight of the constraint planes along features")
         .integer("max_passes", &P::max_passes, in(1, 100000), "upper bound on collapse passes")
