@@ -431,12 +431,18 @@ std::filesystem::path shared(const char* name) { return std::filesystem::path(ME
 
 // `cad_quality`: also no self-intersections and the minimum angle away from corners above 20°
 // (the wheel part does not meet these yet: see the printed counts).
-void remesh_real(const char* name, double rel, bool cad_quality) {
-  if (!std::filesystem::exists(shared(name))) GTEST_SKIP() << "shared meshes absent";
-  Context ctx;
+// A shared mesh as a job's remesh stage gets it: read, cleaned, its features detected.
+Mesh cleaned_with_features(const char* name, Context& ctx) {
   Mesh m = build_mesh(io::read_mesh(shared(name)));
   clean(m, CleanParams{}, ctx);
   detect_features(m, FeaturesParams{}, ctx);
+  return m;
+}
+
+void remesh_real(const char* name, double rel, bool cad_quality) {
+  if (!std::filesystem::exists(shared(name))) GTEST_SKIP() << "shared meshes absent";
+  Context ctx;
+  Mesh m = cleaned_with_features(name, ctx);
   const Mesh input = m;
   const QualityReport qi = quality(input, input);
   RemeshParams p;
@@ -509,9 +515,7 @@ TEST(Remesh, NeedleCadInputsAreNotOverSplit) {
   for (const char* name : {"abc3.stl", "abc8.stl", "091_wheel_assembly_part.stl"}) {
     if (!std::filesystem::exists(shared(name))) GTEST_SKIP() << "shared meshes absent";
     Context ctx;
-    Mesh m = build_mesh(io::read_mesh(shared(name)));
-    clean(m, CleanParams{}, ctx);
-    detect_features(m, FeaturesParams{}, ctx);
+    Mesh m = cleaned_with_features(name, ctx);
     const Mesh input = m;
     RemeshParams p;
     p.target_edge_length_rel = 0.005;

@@ -242,11 +242,6 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
     for (const FaceHandle f : find_mesh_crossings(mesh, nullptr, ctx.cancel_flag()).faces)
       for (auto v : mesh.fv_range(f)) crossed_in[static_cast<std::size_t>(v.idx())] = 1;
     ctx.check_cancel();
-    auto touches_input_crossing = [&](FaceHandle f) {
-      for (auto v : mesh.fv_range(f))
-        if (crossed_in[static_cast<std::size_t>(v.idx())]) return true;
-      return false;
-    };
     std::size_t frozen_vertices = 0, undone = 0;
     for (int attempt = 0;; ++attempt) {
       DegenerateCounts c;
@@ -263,9 +258,8 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
         for (auto v : mesh.fv_range(f)) changed[static_cast<std::size_t>(f.idx())] |= touched[static_cast<std::size_t>(v.idx())];
       const MeshCrossings x = find_mesh_crossings(mesh, &changed, ctx.cancel_flag());
       ctx.check_cancel();
-      std::vector<FaceHandle> made;
-      for (const auto& [f, g] : x.pair_faces)
-        if (!(touches_input_crossing(f) && touches_input_crossing(g))) made.push_back(f), made.push_back(g);
+      const std::vector<FaceHandle> made =
+          new_crossing_faces(mesh, x, [&](VertexHandle v) { return crossed_in[static_cast<std::size_t>(v.idx())] != 0; });
       counts.crossings_made = made.size() / 2;
       if (made.empty() || attempt + 1 == kMaxAttempts) break;
       for (const FaceHandle f : made)

@@ -24,4 +24,20 @@ struct MeshCrossings {
 MeshCrossings find_mesh_crossings(const Mesh& m, const std::vector<std::uint8_t>* only = nullptr,
                                   const std::atomic<bool>* cancel = nullptr);
 
+// The faces of x's pairs that a stage made (each pair counted twice in the list, once per face):
+// all but the pairs whose two faces both touch a vertex for which at_input_crossing(v) holds
+// (one of the faces of the input's own crossings had it).
+template <class AtInputCrossing>
+std::vector<FaceHandle> new_crossing_faces(const Mesh& m, const MeshCrossings& x, AtInputCrossing&& at_input_crossing) {
+  auto touches = [&](FaceHandle f) {
+    for (auto v : m.fv_range(f))
+      if (at_input_crossing(v)) return true;
+    return false;
+  };
+  std::vector<FaceHandle> made;
+  for (const auto& [f, g] : x.pair_faces)
+    if (!(touches(f) && touches(g))) made.push_back(f), made.push_back(g);
+  return made;
+}
+
 }  // namespace meshprep

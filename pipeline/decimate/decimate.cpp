@@ -251,14 +251,8 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
         for (auto v : mesh.fv_range(f)) crossed_in[index[static_cast<std::size_t>(v.idx())]] = 1;
       ctx.check_cancel();
     }
-    auto touches_input_crossing = [&](FaceHandle f) {
-      for (auto v : out.fv_range(f))
-        if (crossed_in[state_of[static_cast<std::size_t>(v.idx())]]) return true;
-      return false;
-    };
-    std::vector<FaceHandle> made;
-    for (const auto& [f, g] : x.pair_faces)
-      if (!(touches_input_crossing(f) && touches_input_crossing(g))) made.push_back(f), made.push_back(g);
+    const std::vector<FaceHandle> made =
+        new_crossing_faces(out, x, [&](VertexHandle v) { return crossed_in[state_of[static_cast<std::size_t>(v.idx())]] != 0; });
     r.crossings_made = made.size() / 2;
     if (made.empty() || attempt + 1 == kMaxAttempts) break;
     if (frozen.empty()) frozen.assign(mesh.n_vertices(), 0);
