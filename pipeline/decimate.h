@@ -71,7 +71,7 @@ struct DecimateParams {
   bool lock_features = false;
   // Refuse collapses whose new fan would cross a face of the surrounding 2-ring, and search the
   // output: where it crosses itself beyond the 2-ring (and not at the input's own crossings), the
-  // vertices of those faces are frozen and the decimation runs again from the input (up to 4
+  // vertices of those faces are frozen and the decimation runs again from the input (up to 8
   // times).
   bool check_self_intersections = true;
   // Weight of the constraint planes along feature and boundary edges, relative to the area weight

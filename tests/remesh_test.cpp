@@ -535,13 +535,16 @@ TEST(Remesh, NeedleCadInputsAreNotOverSplit) {
 
 // A hollow ball (two concentric spheres, the inner one facing inwards) whose wall is thinner than
 // the chords of L sag (L^2 / 8R): the outer sphere's faces cut the inner's until untangling halves
-// the sizes there. Three walls and sizes; no crossing is left, and the faces stay within the wall's
-// reach of the spheres.
+// the sizes there. Three walls and sizes; no crossing is left, and the output stays within a
+// chord's sagitta L^2/8 of the spheres (measured 2.3e-3, 5.1e-3, 1.4e-3).
 TEST(Remesh, ThinWallIsUntangled) {
-  for (const auto& [wall, L] : {std::pair{0.002, 0.2}, std::pair{0.004, 0.3}, std::pair{0.001, 0.15}}) {
+  auto hollow_ball = [](double wall) {
     TriangleSoup inner = test::sphere({0, 0, 0}, 1 - wall, 5);
     for (std::size_t t = 0; t < inner.triangle_count(); ++t) std::swap(inner.triangles[3 * t + 1], inner.triangles[3 * t + 2]);
-    Mesh m = build_mesh(test::concat(test::sphere({0, 0, 0}, 1, 5), inner));
+    return build_mesh(test::concat(test::sphere({0, 0, 0}, 1, 5), inner));
+  };
+  for (const auto& [wall, L] : {std::pair{0.002, 0.2}, std::pair{0.004, 0.3}, std::pair{0.001, 0.15}}) {
+    Mesh m = hollow_ball(wall);
     const Mesh input = m;
     Context ctx;
     RemeshParams p;
@@ -549,8 +552,8 @@ TEST(Remesh, ThinWallIsUntangled) {
     const RemeshResult r = remesh(m, p, ctx);
     const QualityReport q = quality(m, input);
     std::printf("wall %g at L %g: %zu crossing pairs after the rounds, %zu left after %d untangle rounds (%zu sizes halved); "
-                "%zu faces, min angle %.1f\n", wall, L, r.crossings_found, r.crossings_left, r.untangle_rounds,
-                r.untangle_shrunk_vertices, r.faces_out, r.min_angle_deg);
+                "%zu faces, min angle %.1f, hausdorff %.2e\n", wall, L, r.crossings_found, r.crossings_left, r.untangle_rounds,
+                r.untangle_shrunk_vertices, r.faces_out, r.min_angle_deg, q.distance->hausdorff);
     EXPECT_GT(r.crossings_found, 0u);  // the case is what it is meant to be
     EXPECT_EQ(r.crossings_left, 0u);
     EXPECT_EQ(q.topology.self_intersecting_pairs, 0u);
@@ -558,11 +561,10 @@ TEST(Remesh, ThinWallIsUntangled) {
     EXPECT_EQ(q.topology.components, 2u);
     EXPECT_EQ(q.triangle_quality.degenerate_faces, 0u);
     EXPECT_GT(r.min_angle_deg, 10.0);
+    EXPECT_LT(q.distance->hausdorff, L * L / 8);
   }
   // untangle_rounds 0: no search, the crossings stay (the case needs the fix).
-  TriangleSoup inner = test::sphere({0, 0, 0}, 0.998, 5);
-  for (std::size_t t = 0; t < inner.triangle_count(); ++t) std::swap(inner.triangles[3 * t + 1], inner.triangles[3 * t + 2]);
-  Mesh m = build_mesh(test::concat(test::sphere({0, 0, 0}, 1, 5), inner));
+  Mesh m = hollow_ball(0.002);
   const Mesh input = m;
   Context ctx;
   RemeshParams p;

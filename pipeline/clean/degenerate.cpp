@@ -237,11 +237,9 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
     const Mesh input = mesh;  // vertex handles stay valid: nothing is compacted until the end
     std::vector<std::uint8_t> frozen(mesh.n_vertices(), 0), touched(mesh.n_vertices(), 0), changed(mesh.n_faces(), 0);
     // Where the input crosses itself already (a broken print, a dirty export), a crossing after
-    // the repair between two faces that both touch such a place is the input's, not the repair's.
-    std::vector<std::uint8_t> crossed_in(mesh.n_vertices(), 0);
-    for (const FaceHandle f : find_mesh_crossings(mesh, nullptr, ctx.cancel_flag()).faces)
-      for (auto v : mesh.fv_range(f)) crossed_in[static_cast<std::size_t>(v.idx())] = 1;
-    ctx.check_cancel();
+    // the repair between two faces that both touch such a place is the input's, not the repair's
+    // (searched on the input only once a repair's faces cross something).
+    std::vector<std::uint8_t> crossed_in;
     std::size_t frozen_vertices = 0, undone = 0;
     for (int attempt = 0;; ++attempt) {
       DegenerateCounts c;
@@ -258,6 +256,12 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
         for (auto v : mesh.fv_range(f)) changed[static_cast<std::size_t>(f.idx())] |= touched[static_cast<std::size_t>(v.idx())];
       const MeshCrossings x = find_mesh_crossings(mesh, &changed, ctx.cancel_flag());
       ctx.check_cancel();
+      if (x.pairs > 0 && crossed_in.empty()) {
+        crossed_in.assign(input.n_vertices(), 0);
+        for (const FaceHandle f : find_mesh_crossings(input, nullptr, ctx.cancel_flag()).faces)
+          for (auto v : input.fv_range(f)) crossed_in[static_cast<std::size_t>(v.idx())] = 1;
+        ctx.check_cancel();
+      }
       const std::vector<FaceHandle> made =
           new_crossing_faces(mesh, x, [&](VertexHandle v) { return crossed_in[static_cast<std::size_t>(v.idx())] != 0; });
       counts.crossings_made = made.size() / 2;

@@ -1,6 +1,6 @@
 // Self-intersecting face pairs of a half-edge mesh (find_self_intersections, core/triangle_bvh.h,
 // over its live faces), with the faces in them: for the stages that check their own work
-// (clean's degenerate repair, remesh's untangling).
+// (clean's degenerate repair, remesh's untangling, decimate, resample_blends' crossing guard).
 #pragma once
 
 #include "pipeline/core/mesh.h"
@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -15,14 +16,15 @@ namespace meshprep {
 
 struct MeshCrossings {
   std::size_t pairs = 0;
-  std::vector<std::pair<FaceHandle, FaceHandle>> pair_faces;  // every pair
-  std::vector<FaceHandle> faces;  // the faces of all crossing pairs, sorted, each once
+  std::vector<std::pair<FaceHandle, FaceHandle>> pair_faces;  // the first max_pairs pairs
+  std::vector<FaceHandle> faces;  // the faces of those pairs, sorted, each once
 };
 
 // `only` (one flag per face index, when given): just the pairs with at least one flagged face.
-// `cancel`: as find_self_intersections' (a partial result once set).
+// `cancel`: as find_self_intersections' (a partial result once set). `max_pairs`: how many pairs
+// are listed (all are counted; 0 = count only).
 MeshCrossings find_mesh_crossings(const Mesh& m, const std::vector<std::uint8_t>* only = nullptr,
-                                  const std::atomic<bool>* cancel = nullptr);
+                                  const std::atomic<bool>* cancel = nullptr, std::size_t max_pairs = std::numeric_limits<std::size_t>::max());
 
 // The faces of x's pairs that a stage made (each pair counted twice in the list, once per face):
 // all but the pairs whose two faces both touch a vertex for which at_input_crossing(v) holds

@@ -95,7 +95,7 @@ bool move_if_better(State& s, VertexHandle v, double target) {
   std::uint32_t hint = m.property(s.hint_face, v);
   if (s.params.project && s.ref) {
     const ClosestPoint cp = s.walk.closest_point_facing(q, hint, normal, 0.5);
-    if (!cp.found || OpenMesh::dot(cp.normal, normal) < 0.5) return false;
+    if (!cp.found) return false;  // found: a face within 60° of the normal
     q = cp.point;
     hint = cp.face;
   }

@@ -173,11 +173,9 @@ std::size_t relax_and_project(State& s) {
       // of this vertex: the nearest on a sheet facing its way is (a split's midpoint that sags
       // past the other wall comes back to its own); none: it stays where it is.
       const ClosestPoint cp = s.walk.closest_point_facing(q, m.property(s.hint_face, v), normal, 0.5);
-      if (cp.found && OpenMesh::dot(cp.normal, normal) < 0.5) return;
-      if (cp.found) {
-        q = cp.point;
-        m.property(s.hint_face, v) = cp.face;
-      }
+      if (!cp.found) return;
+      q = cp.point;
+      m.property(s.hint_face, v) = cp.face;
     }
     pos[i] = q;
   });

@@ -6,9 +6,8 @@
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
-#include "pipeline/core/mesh_build.h"
+#include "pipeline/core/mesh_crossings.h"
 #include "pipeline/core/timer.h"
-#include "pipeline/core/triangle_bvh.h"
 #include "pipeline/features.h"
 #include "pipeline/resample_blends/detect.h"
 #include "pipeline/resample_blends/fishbone.h"
@@ -540,16 +539,12 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
   return r;
 }
 
-// Crossing face pairs of the mesh (only: those with a marked face, by face index); the search
-// stops at a cancellation, which then throws.
-std::size_t crossing_pairs(const Context& ctx, const Mesh& mesh, std::size_t max_examples, SelfIntersections* out = nullptr,
-                           const std::vector<std::uint8_t>* only = nullptr) {
-  const TriangleSoup soup = to_soup(mesh);
-  SelfIntersections si = find_self_intersections(soup.positions, soup.triangles, max_examples, only, ctx.cancel_flag());
+// Crossing face pairs of the mesh (only: those with a marked face, by face index), the first
+// max_pairs listed; the search stops at a cancellation, which then throws.
+MeshCrossings crossings(const Context& ctx, const Mesh& mesh, std::size_t max_pairs, const std::vector<std::uint8_t>* only = nullptr) {
+  MeshCrossings x = find_mesh_crossings(mesh, only, ctx.cancel_flag(), max_pairs);
   ctx.check_cancel();
-  const std::size_t pairs = si.pairs;
-  if (out) *out = std::move(si);
-  return pairs;
+  return x;
 }
 
 }  // namespace
@@ -591,17 +586,18 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
         for (auto v : mesh.fv_range(f)) changed[static_cast<std::size_t>(f.idx())] |= mesh.property(touch, v) >= 0;
         any = any || changed[static_cast<std::size_t>(f.idx())];
       }
-      SelfIntersections si;
-      r.crossings_made = any ? crossing_pairs(ctx, mesh, 0, nullptr, &changed) : 0;
+      r.crossings_made = any ? crossings(ctx, mesh, 0, &changed).pairs : 0;
       const bool crossing = r.crossings_made > 0;
-      if (crossing && !before_known) before = crossing_pairs(ctx, input, 0), before_known = true;
-      if (crossing && crossing_pairs(ctx, mesh, std::size_t{1} << 20, &si) > before && attempt < 2) {
-        excluded.resize(r.blends.size(), 0);
-        for (const auto& [f0, f1] : si.examples)
-          for (const std::uint32_t f : {f0, f1})
-            for (auto v : mesh.fv_range(FaceHandle(static_cast<int>(f))))
+      if (crossing && !before_known) before = crossings(ctx, input, 0).pairs, before_known = true;
+      if (crossing && attempt < 2) {
+        const MeshCrossings all = crossings(ctx, mesh, std::size_t{1} << 20);
+        if (all.pairs > before) {
+          excluded.resize(r.blends.size(), 0);
+          for (const FaceHandle f : all.faces)
+            for (auto v : mesh.fv_range(f))
               if (const int t = mesh.property(touch, v); t >= 0 && !excluded[static_cast<std::size_t>(t)])
                 excluded[static_cast<std::size_t>(t)] = 1, again = true;
+        }
       }
     }
     mesh.remove_property(touch);
