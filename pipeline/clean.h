@@ -66,6 +66,9 @@ struct CleanResult {
   std::size_t degenerate_vertices_frozen = 0;
   std::size_t degenerate_attempts_undone = 0;
   std::size_t degenerate_crossings_made = 0;
+  std::size_t degenerate_vertices_frozen_for_distance = 0;
+  std::size_t degenerate_faces_beyond_bound = 0;
+  double degenerate_max_distance = 0;
   std::size_t nonmanifold_edges_found = 0;
   std::size_t nonmanifold_vertices_split = 0;
   std::size_t faces_isolated = 0;
@@ -100,9 +103,12 @@ struct CleanResult {
     v("needles_collapsed", needles_collapsed, "", "edge collapses done");
     v("caps_flipped", caps_flipped, "", "edge flips done");
     v("degenerate_faces_remaining", degenerate_faces_remaining, "", "degenerate faces no allowed operation could fix");
-    v("degenerate_vertices_frozen", degenerate_vertices_frozen, "", "vertices the repair leaves alone because a repair there made the surface cross itself");
-    v("degenerate_attempts_undone", degenerate_attempts_undone, "", "repairs of the whole mesh undone because they made a crossing (then run again with those vertices frozen)");
+    v("degenerate_vertices_frozen", degenerate_vertices_frozen, "", "vertices the repair leaves alone because a repair there made the surface cross itself or move past degenerate_max_change_rel");
+    v("degenerate_attempts_undone", degenerate_attempts_undone, "", "repairs of the whole mesh undone because they made a crossing or moved the surface past the bound (then run again with those vertices frozen)");
     v("degenerate_crossings_made", degenerate_crossings_made, "", "self-intersecting pairs with a repaired face in the kept repair (0 unless every attempt made some)");
+    v("degenerate_vertices_frozen_for_distance", degenerate_vertices_frozen_for_distance, "", "of degenerate_vertices_frozen: those frozen because the repairs there together moved the surface past the bound");
+    v("degenerate_faces_beyond_bound", degenerate_faces_beyond_bound, "", "faces of the kept repair (output and input side) farther than the bound from the other side (0 unless every attempt had some)");
+    v("degenerate_max_distance", degenerate_max_distance, "input units", "largest distance between the repaired and the unrepaired surface, measured on the changed faces both ways (capped at twice the bound)");
     v("nonmanifold_edges_found", nonmanifold_edges_found, "", "edges with > 2 faces or 2 faces walking it the same way");
     v("nonmanifold_vertices_split", nonmanifold_vertices_split, "", "extra vertex copies made when building the mesh");
     v("faces_isolated", faces_isolated, "", "faces that needed their own vertices to be added");

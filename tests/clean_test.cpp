@@ -3,6 +3,8 @@
 #include "pipeline/core/error.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/mesh_crossings.h"
+#include "pipeline/core/reference_surface.h"
+#include "pipeline/quality.h"
 #include "tests/support/shapes.h"
 
 #include <gtest/gtest.h>
@@ -588,6 +590,41 @@ TEST(CleanRealData, DegenerateRepairMakesNoCrossing) {
     EXPECT_EQ(r.degenerate_crossings_made, 0u) << name;
     EXPECT_LE(out, in) << name;
     for (auto v : m.vertices()) ASSERT_TRUE(m.is_manifold(v)) << name;
+  }
+}
+
+// Issue 16: each repair kept to the bound, but repairs one after another walked the wheel part's
+// needle vertices along a crack by 0.55 with a bound of 0.12 (7.3e-3 of the diagonal), which the
+// report hid while the reference was the cleaned mesh. Against the file as read, at several
+// bounds, on the shared CAD parts and dirty exports: the two-sided distance stays within the bound.
+TEST(CleanRealData, DegenerateRepairStaysWithinItsBoundAgainstTheFileAsRead) {
+  const std::filesystem::path dir(MESHPREP_SHARED_MESHES);
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not found";
+  struct Case { const char* name; double bound_rel; };
+  std::vector<Case> cases;
+  for (const char* name : {"091_wheel_assembly_part.stl", "abc3.stl", "abc8.stl", "block.off", "flange.stl.gz", "rocker-arm.off",
+                           "joint.off", "thingi10k_1038439.stl", "ahmed_body.stl"})
+    cases.push_back({name, 1e-3});
+  for (const char* name : {"091_wheel_assembly_part.stl", "abc8.stl", "thingi10k_1038439.stl"})
+    for (double b : {2e-4, 4e-3}) cases.push_back({name, b});
+  for (const Case& c : cases) {
+    if (!std::filesystem::exists(dir / c.name)) continue;
+    TriangleSoup soup = io::read_mesh(dir / c.name);
+    Mesh m = build_mesh(soup);
+    const ReferenceSurface as_read(soup.positions, soup.triangles);
+    Context ctx;
+    CleanParams p;
+    p.degenerate_max_change_rel = c.bound_rel;
+    const CleanResult r = clean(m, p, ctx);
+    const QualityReport q = compute_quality(m, QualityParams{}, &as_read, ctx);
+    const double bound = c.bound_rel * as_read.bbox_diagonal();
+    std::printf("%s bound %g: hausdorff %.3g of the bound (repair's own measure %.3g), %zu of %zu degenerate faces left\n", c.name,
+                c.bound_rel, q.distance->hausdorff / bound, r.degenerate_max_distance / bound, r.degenerate_faces_remaining,
+                r.degenerate_faces_found);
+    EXPECT_LE(r.degenerate_max_distance, bound) << c.name;
+    EXPECT_EQ(r.degenerate_faces_beyond_bound, 0u) << c.name;
+    // The report samples other points than the repair's check: 5% slack.
+    EXPECT_LE(q.distance->hausdorff, 1.05 * bound) << c.name << " bound " << c.bound_rel;
   }
 }
 #endif

@@ -228,10 +228,15 @@ TEST(BrokenPrint, CleanClosesItAndReportsSelfIntersections) {
   EXPECT_EQ(run.report["topology"]["boundary_edges"], 0);
   EXPECT_EQ(run.report["topology"]["components"], 6);
   EXPECT_GT(clean["degenerate_faces_removed"].get<int>(), 1000);
-  // Repairs that would make new crossings are not done (issue 16): 74 of 1370 degenerate faces
-  // stay (2 before), and the output has 482 crossing pairs (578 before; 796 in the input).
-  EXPECT_LE(clean["degenerate_faces_remaining"].get<int>(), 100);
+  // Repairs that would make new crossings are not done, and the repairs together stay within
+  // their bound, 1e-3 of the diagonal, against the input as read (issue 16): 175 of 1370
+  // degenerate faces stay (74 with crossings checked but not the sum of the changes, 2 with
+  // neither), and the output has 488 crossing pairs (796 in the input).
+  EXPECT_LE(clean["degenerate_faces_remaining"].get<int>(), 200);
   EXPECT_EQ(clean["degenerate_crossings_made"], 0);
+  EXPECT_EQ(clean["degenerate_faces_beyond_bound"], 0);
+  EXPECT_EQ(run.report["reference"]["source"], "input as read");
+  EXPECT_LE(run.report["distance"]["hausdorff_rel"].get<double>(), 1e-3);
   // Self-intersections are reported, not hidden.
   EXPECT_GT(run.report["topology"]["self_intersecting_pairs"].get<int>(), 100);
   EXPECT_LT(run.report["topology"]["self_intersecting_pairs"].get<int>(), 796);

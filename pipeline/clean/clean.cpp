@@ -164,6 +164,9 @@ CleanResult clean(Mesh& mesh, const CleanParams& params, Context& ctx) {
     r.degenerate_vertices_frozen = d.frozen_vertices;
     r.degenerate_attempts_undone = d.attempts_undone;
     r.degenerate_crossings_made = d.crossings_made;
+    r.degenerate_vertices_frozen_for_distance = d.frozen_for_distance;
+    r.degenerate_faces_beyond_bound = d.faces_beyond_bound;
+    r.degenerate_max_distance = d.max_distance;
   } else {
     r.degenerate_faces_found = r.degenerate_faces_remaining =
         clean_detail::count_degenerate_faces(out, params.degenerate_angle_deg);

@@ -11,9 +11,15 @@
 // searched for crossings; the vertices of crossing faces are frozen (no repair touches them) and
 // the repair runs again on the input, until it makes no crossing (at most kMaxAttempts times).
 // Crossings between faces that both touch one of the input's own crossings count as the input's.
+// The bound holds for the whole repair, not only for each operation: operations one after another
+// can walk a vertex along a crack by many bounds (the wheel part: 0.55 with a bound of 0.12). So
+// the changed faces are also measured against the input (points of each changed face to the
+// input, points of each input face that changed to the repaired mesh), and the vertices of faces
+// farther than the bound are frozen the same way.
 #include "pipeline/clean/passes.h"
 
 #include "pipeline/core/mesh_crossings.h"
+#include "pipeline/core/reference_surface.h"
 
 #include <algorithm>
 #include <cmath>
@@ -69,7 +75,8 @@ class Repair {
   // flag per vertex): the vertices whose faces a repair changed.
   Repair(Mesh& mesh, const CleanParams& params, double max_change, const std::vector<std::uint8_t>& frozen,
          std::vector<std::uint8_t>& touched)
-      : mesh_(mesh), params_(params), max_change_(max_change), region_(region_property(mesh)), frozen_(frozen), touched_(touched) {}
+      : mesh_(mesh), params_(params), max_change_(max_change), region_(region_property(mesh)), frozen_(frozen), touched_(touched),
+        moved_(mesh.n_vertices(), 0.0) {}
 
   // One attempt on face f; true when the mesh changed.
   bool fix(FaceHandle f, DegenerateCounts& counts) {
@@ -132,6 +139,7 @@ class Repair {
   }
 
   bool frozen(VertexHandle v) const { return frozen_[static_cast<std::size_t>(v.idx())] != 0; }
+  double moved(VertexHandle v) const { return moved_[static_cast<std::size_t>(v.idx())]; }
   void touch(VertexHandle v) { touched_[static_cast<std::size_t>(v.idx())] = 1; }
 
   bool try_collapse(HalfedgeHandle h, DegenerateCounts& counts) {
@@ -156,13 +164,16 @@ class Repair {
     for (int attempt = 0; attempt < (midpoint ? 2 : 1); ++attempt, h = mesh_.opposite_halfedge_handle(h)) {
       if (!mesh_.is_collapse_ok(h)) continue;
       const VertexHandle from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
-      const double change = std::max(plane_distance(from, p), midpoint ? plane_distance(to, p) : 0.0);
-      if (std::min(change, mesh_.calc_edge_length(h)) > max_change_) continue;
+      const double change = std::min(std::max(plane_distance(from, p), midpoint ? plane_distance(to, p) : 0.0), mesh_.calc_edge_length(h));
+      // The changes at a place add up: the surface around `to` may be this far from the input.
+      const double total = std::max(moved(from), moved(to)) + change;
+      if (total > max_change_) continue;
       if (!normals_kept(from, h, p) || (midpoint && !normals_kept(to, h, p))) continue;
       const std::size_t faces = mesh_.face_handle(h).is_valid() + mesh_.opposite_face_handle(h).is_valid();
       touch(to);  // the faces around it after the collapse are the ones that changed
       mesh_.collapse(h);
       mesh_.set_point(to, p);
+      moved_[static_cast<std::size_t>(to.idx())] = total;
       counts.faces_removed += faces;
       ++counts.collapses;
       return true;
@@ -187,7 +198,9 @@ class Repair {
     const Vec3 ng = OpenMesh::cross(a - b, d - b);
     const double cap_height = s.len[0] + s.len[1] + s.len[2] > 0 ? s.area2 / std::max({s.len[0], s.len[1], s.len[2]}) : 0;
     const double change = ng.sqrnorm() > 0 ? std::abs(OpenMesh::dot(c - a, ng)) / ng.norm() : cap_height;
-    if (std::min(change, cap_height) > max_change_) return false;
+    double total = std::min(change, cap_height);
+    for (const VertexHandle v : quad) total = std::max(total, moved(v) + std::min(change, cap_height));
+    if (total > max_change_) return false;
     // Before: (a,b,c) and (b,a,d); after: (a,d,c) and (d,b,c).
     const double old_min = std::min(s.min_angle, min_angle_deg(b, a, d));
     const double new_min = std::min(min_angle_deg(a, d, c), min_angle_deg(d, b, c));
@@ -195,7 +208,10 @@ class Repair {
     const Vec3 n1 = OpenMesh::cross(d - a, c - a), n2 = OpenMesh::cross(b - d, c - d);
     const Vec3 ref = ng.sqrnorm() > 0 ? ng : n1;
     if (OpenMesh::dot(n1, ref) <= 0 || OpenMesh::dot(n2, ref) <= 0) return false;
-    for (const VertexHandle v : quad) touch(v);
+    for (const VertexHandle v : quad) {
+      touch(v);
+      moved_[static_cast<std::size_t>(v.idx())] = total;
+    }
     mesh_.flip(e);
     ++counts.flips;
     return true;
@@ -207,6 +223,9 @@ class Repair {
   OpenMesh::FPropHandleT<int> region_;
   const std::vector<std::uint8_t>& frozen_;
   std::vector<std::uint8_t>& touched_;
+  // Per vertex: the sum of the changes of the repairs that made its faces (a bound on how far
+  // they are from the input), so that repairs one after another stay within max_change together.
+  std::vector<double> moved_;
 };
 
 // The passes of one attempt (until a pass changes nothing).
@@ -220,6 +239,78 @@ void run_passes(Mesh& mesh, Repair& repair, const CleanParams& params, Degenerat
     }
     if (changed == 0) break;
   }
+}
+
+// A surface over a mesh's live faces whose vertex indices are the mesh's vertex handles (deleted
+// vertices stay as unused points), so that answers map back to handles of the mesh and its copy.
+struct HandleSurface {
+  std::vector<FaceHandle> face;  // surface face index -> face handle
+  std::unique_ptr<ReferenceSurface> surface;
+  explicit HandleSurface(const Mesh& mesh) {
+    std::vector<double> positions;
+    positions.reserve(3 * mesh.n_vertices());
+    for (std::size_t i = 0; i < mesh.n_vertices(); ++i) {
+      const Vec3& p = mesh.point(VertexHandle(static_cast<int>(i)));
+      positions.insert(positions.end(), {p[0], p[1], p[2]});
+    }
+    std::vector<std::uint32_t> triangles;
+    triangles.reserve(3 * mesh.n_faces());
+    for (auto f : mesh.faces()) {
+      face.push_back(f);
+      for (auto v : mesh.fv_range(f)) triangles.push_back(static_cast<std::uint32_t>(v.idx()));
+    }
+    surface = std::make_unique<ReferenceSurface>(std::move(positions), std::move(triangles));
+  }
+};
+
+// Corners, edge midpoints, the centroid and the points halfway between it and the corners.
+template <class Fn>
+void for_face_points(const Mesh& mesh, FaceHandle f, Fn&& fn) {
+  Vec3 p[3];
+  int k = 0;
+  for (auto v : mesh.fv_range(f)) p[k++] = mesh.point(v);
+  const Vec3 c = (p[0] + p[1] + p[2]) / 3.0;
+  for (int i = 0; i < 3; ++i) {
+    fn(p[i]);
+    fn(0.5 * (p[i] + p[(i + 1) % 3]));
+    fn(0.5 * (p[i] + c));
+  }
+  fn(c);
+}
+
+// The largest distance of a point of f from `to`, searched no farther than limit (beyond it: limit·2).
+double face_distance(const Mesh& mesh, FaceHandle f, const ReferenceSurface& to, double limit) {
+  double d = 0;
+  for_face_points(mesh, f, [&](const Vec3& x) {
+    const ClosestPoint cp = to.closest_point(x, 2 * limit);
+    d = std::max(d, cp.found ? cp.distance : 2 * limit);
+  });
+  return d;
+}
+
+// Faces of the repaired mesh farther than max_change from the input, and faces of the input
+// that changed (deleted, or around a touched vertex) farther than that from the repaired mesh.
+// Returns the largest distance measured (at most 2·max_change).
+double faces_beyond_bound(const Mesh& input, const HandleSurface& input_surface, const Mesh& mesh,
+                          const std::vector<std::uint8_t>& changed, const std::vector<std::uint8_t>& touched,
+                          double max_change, std::vector<FaceHandle>& out_far, std::vector<FaceHandle>& in_far) {
+  const HandleSurface repaired(mesh);
+  double worst = 0;
+  for (auto f : mesh.faces()) {
+    if (!changed[static_cast<std::size_t>(f.idx())]) continue;
+    const double d = face_distance(mesh, f, *input_surface.surface, max_change);
+    worst = std::max(worst, d);
+    if (d > max_change) out_far.push_back(f);
+  }
+  for (auto f : input.faces()) {
+    bool gone = mesh.status(f).deleted();
+    for (auto v : input.fv_range(f)) gone = gone || touched[static_cast<std::size_t>(v.idx())];
+    if (!gone) continue;
+    const double d = face_distance(input, f, *repaired.surface, max_change);
+    worst = std::max(worst, d);
+    if (d > max_change) in_far.push_back(f);
+  }
+  return worst;
 }
 
 }  // namespace
@@ -240,7 +331,8 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
     // the repair between two faces that both touch such a place is the input's, not the repair's
     // (searched on the input only once a repair's faces cross something).
     std::vector<std::uint8_t> crossed_in;
-    std::size_t frozen_vertices = 0, undone = 0;
+    std::unique_ptr<HandleSurface> input_surface;  // built once a repair changed something
+    std::size_t frozen_vertices = 0, undone = 0, far_faces = 0;
     for (int attempt = 0;; ++attempt) {
       DegenerateCounts c;
       c.found = counts.found;
@@ -265,12 +357,43 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
       const std::vector<FaceHandle> made =
           new_crossing_faces(mesh, x, [&](VertexHandle v) { return crossed_in[static_cast<std::size_t>(v.idx())] != 0; });
       counts.crossings_made = made.size() / 2;
-      if (made.empty() || attempt + 1 == kMaxAttempts) break;
-      for (const FaceHandle f : made)
-        for (auto v : mesh.fv_range(f)) {
-          frozen_vertices += !frozen[static_cast<std::size_t>(v.idx())];
-          frozen[static_cast<std::size_t>(v.idx())] = 1;
+      std::vector<FaceHandle> out_far, in_far;
+      if (c.collapses + c.flips > 0) {
+        if (!input_surface) input_surface = std::make_unique<HandleSurface>(input);
+        counts.max_distance = faces_beyond_bound(input, *input_surface, mesh, changed, touched, max_change, out_far, in_far);
+        ctx.check_cancel();
+      }
+      counts.faces_beyond_bound = out_far.size() + in_far.size();
+      counts.frozen_for_distance = far_faces;
+      if ((made.empty() && out_far.empty() && in_far.empty()) || attempt + 1 == kMaxAttempts) break;
+      auto freeze = [&](const Mesh& m, const std::vector<FaceHandle>& faces) {
+        for (const FaceHandle f : faces)
+          for (auto v : m.fv_range(f)) {
+            frozen_vertices += !frozen[static_cast<std::size_t>(v.idx())];
+            frozen[static_cast<std::size_t>(v.idx())] = 1;
+          }
+      };
+      freeze(mesh, made);
+      // Past the bound: the corners a collapse moved or removed (those of a flip when none did).
+      const std::size_t before_far = frozen_vertices;
+      for (std::vector<FaceHandle>* faces : {&out_far, &in_far}) {
+        const Mesh& m = faces == &out_far ? mesh : input;
+        std::vector<FaceHandle> flipped;
+        for (const FaceHandle f : *faces) {
+          bool moved = false;
+          for (auto v : m.fv_range(f)) {
+            const auto i = static_cast<std::size_t>(v.idx());
+            if (mesh.status(v).deleted() || mesh.point(v) != input.point(v)) {
+              moved = true;
+              frozen_vertices += !frozen[i];
+              frozen[i] = 1;
+            }
+          }
+          if (!moved) flipped.push_back(f);
         }
+        freeze(m, flipped);
+      }
+      far_faces += frozen_vertices - before_far;
       mesh = input;
       ++undone;
     }

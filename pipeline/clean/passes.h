@@ -6,6 +6,7 @@
 #include "pipeline/core/soup.h"
 
 #include <cstddef>
+#include <memory>
 
 namespace meshprep::clean_detail {
 
@@ -33,6 +34,9 @@ struct DegenerateCounts {
   std::size_t frozen_vertices = 0;  // vertices left alone because a repair there made a crossing
   std::size_t attempts_undone = 0;  // repairs of the whole mesh undone for that
   std::size_t crossings_made = 0;   // crossing pairs the kept repair still made (0 unless all attempts did)
+  std::size_t frozen_for_distance = 0;  // of frozen_vertices, those frozen because a repair there went past the bound
+  std::size_t faces_beyond_bound = 0;   // faces of the kept repair still farther than the bound (0 unless all attempts had some)
+  double max_distance = 0;              // largest distance the kept repair moved the surface (measured, capped at twice the bound)
 };
 // clean_degenerate.cpp
 DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, double max_change, Context& ctx);
