@@ -144,15 +144,11 @@ struct Run {
   std::size_t locked = 0;
 };
 
-// As a job runs it: the reference is the input as it enters (the cleaned input), and remesh
-// projects onto it unless a stage left a target surface (profile replacement).
-void set_job_reference(Context& ctx, const Mesh& input) { ctx.set_reference(std::make_shared<const ReferenceSurface>(input)); }
-
+// As a job runs it: remesh projects onto its input, or onto the target surface resample_blends left.
 Run run_remesh(const TriangleSoup& in, double L, int iterations) {
   Run r;
   r.mesh = build_mesh(in);
   Context ctx;
-  set_job_reference(ctx, r.mesh);
   RemeshParams rp;
   rp.target_edge_length = L;
   rp.iterations = iterations;
@@ -167,7 +163,6 @@ Run run_chain(const TriangleSoup& in, double L, int iterations) {
   Run r;
   r.mesh = build_mesh(in);
   Context ctx;
-  set_job_reference(ctx, r.mesh);
   ResampleBlendsParams p;
   p.size = L;
   if (const char* a = std::getenv("MESHPREP_BENCH_ASPECT")) p.max_aspect_ratio = std::atof(a);  // the trade-off sweep

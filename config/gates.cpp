@@ -13,6 +13,7 @@ const std::vector<Gate>& gate_catalogue() {
       {"max_normal_deviation_mean_deg", "/normal_deviation/mean_deg", K::Max, 0, true},
       {"max_area_fraction_over_5deg", "/normal_deviation/area_fraction_over_5deg", K::Max, 0, true},
       {"max_area_fraction_over_10deg", "/normal_deviation/area_fraction_over_10deg", K::Max, 0, true},
+      {"max_opposed_area_fraction", "/normal_deviation/opposed_area_fraction", K::Max, 0, true},
       {"max_hausdorff", "/distance/hausdorff", K::Max, 0, true},
       {"max_hausdorff_rel", "/distance/hausdorff_rel", K::Max, 0, true},
       {"max_rms_distance_rel", "/distance/rms_rel", K::Max, 0, true},

@@ -127,7 +127,7 @@ json job_schema() {
             {"version", {{"const", kJobVersion}}},
             {"name", {{"type", "string"}, {"description", "job name (default: the job file's stem)"}}},
             {"input", input_schema()},
-            {"reference", path_schema("reference surface for deviation metrics (default: the cleaned input)")},
+            {"reference", path_schema("reference surface for deviation metrics, read as is (default: the input as read)")},
             {"stages", {{"type", "array"}, {"items", stage_schemas()}, {"description", "stages, run in this order"}}},
             {"quality", quality_schema()},
             {"output", output},

@@ -23,11 +23,14 @@ struct DecimateParams {
   // Target as a fraction of the input face count, used when target_faces == 0.
   double target_ratio = 0.1;
   // Enforced bound on the two-sided distance to the reference surface (the mesh's target surface
-  // when a stage left one, else ctx.reference(), else the input), in input units; 0 = no bound
-  // (then max_error_rel decides).
+  // when a stage left one, else the input, or ctx.reference() with project_onto "reference"), in
+  // input units; 0 = no bound (then max_error_rel decides).
   double max_error = 0;
   // The same bound as a fraction of the input's bbox diagonal, used when max_error == 0; 0 = none.
   double max_error_rel = 0;
+  // The surface the bound (and achieved_max_error) is measured against when the mesh carries no
+  // target surface: "input" (this stage's input) or "reference" (the job's reference).
+  std::string project_onto = "input";
   // Refuse a collapse whose kept vertex lies farther than this fraction of the bbox diagonal from
   // the planes of the faces merged into it, as their area-weighted RMS (the quadric's own distance
   // estimate: no reference surface, no cost). Stops a face-count target from flattening a crease

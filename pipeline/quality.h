@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -65,10 +66,32 @@ struct DeviationStats {
 // Region classes of the reference at the closest point.
 enum class RegionClass : std::uint8_t { Flat = 0, Blend = 1, Feature = 2 };
 
+// How the reference's triangles fit together (its edges grouped by end points): what decides
+// whether its normals have a meaningful sign.
+struct ReferenceOrientation {
+  std::size_t boundary_edges = 0;      // edges of one face
+  std::size_t nonmanifold_edges = 0;   // edges of more than two faces
+  std::size_t inconsistent_edges = 0;  // edges whose two faces run the same way along them
+  double volume = 0;                   // signed enclosed volume (meaningful when closed)
+  // Closed, manifold, consistently oriented and outward: normals can be compared with their sign.
+  bool oriented() const { return boundary_edges == 0 && nonmanifold_edges == 0 && inconsistent_edges == 0 && volume > 0; }
+  // Its faces agree with each other (open or closed), so a result facing against it is wrong.
+  bool consistent() const { return nonmanifold_edges == 0 && inconsistent_edges == 0; }
+  std::string describe() const;
+};
+
 struct NormalDeviationReport {
   DeviationStats all;
   DeviationStats flat, blend, feature;  // split by the class of the reference face hit
   double flat_angle_deg = 1;
+  // Against a reference that is not oriented() the angle is between lines, min(a, 180° - a), at
+  // most 90°: a face of an inconsistently wound or open reference has no outside.
+  bool orientation_free = false;
+  std::string reference_orientation;  // ReferenceOrientation::describe()
+  bool reference_consistent = true;   // ReferenceOrientation::consistent()
+  // Area share of the output whose normal is more than 90° from the reference's (before any
+  // folding): near 1 means the result faces the other way.
+  double opposed_area_fraction = 0;
 };
 
 struct DistanceReport {

@@ -10,7 +10,8 @@
 // adjacent tangent planes, edges are flipped along the new line, and the features are re-detected
 // on the recovered mesh, which becomes the projection target (a recovery that leaves a fold is
 // undone). The projection reference is the mesh's target surface when a stage left one
-// (resample_blends' profile replacement: the new shape), else the job's reference, else the input.
+// (resample_blends: the surface it resampled, or the new shape of a profile replacement), else
+// the stage's own input; the job's reference only with project_onto "reference".
 // Resampled blends (f:blend > 0, from resample_blends) are kept exactly: their faces are
 // never split, flipped or collapsed, their vertices never move, and the sizes next to them are
 // their strip's own edge lengths, graded (gradation) into the surroundings. Guarantees: manifold output with the input's topology (link condition on every
@@ -104,6 +105,10 @@ struct RemeshParams {
   double polish_angle_deg = 30;
   // Project the vertices back to the reference surface after each relaxation.
   bool project = true;
+  // What to project onto (and measure max_distance against) when the mesh carries no target
+  // surface: "input" (this stage's input mesh) or "reference" (the job's reference, e.g. a
+  // finer original; remeshing onto a ground truth hides what earlier stages did).
+  std::string project_onto = "input";
   // Tangential relaxation step (1 = move to the area-weighted centroid).
   double relaxation = 1;
   // After the rounds and the polish, faces of self-intersecting pairs (two sheets closer than the

@@ -20,7 +20,8 @@
 // (resample_blends/profile.h), carries its end chains onto the new profile and replaces the
 // vertex blends its ends enclose (resample_blends/replace.h); the new shape is left on the mesh as
 // its target surface (m:target_surface, resample_blends/target.h), which a later remesh or
-// decimate follows instead of the job's reference (the input). Blends the job lists (`fishbones`)
+// decimate follows instead of its own input; without a replacement the target surface is the
+// stage's input (the surface the grids sample). Blends the job lists (`fishbones`)
 // join the detected ones. No self-intersection is introduced: a blend whose new faces cross the
 // mesh where the input did not is kept, and the stage runs again.
 #pragma once

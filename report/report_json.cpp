@@ -137,6 +137,10 @@ json quality_to_json(const QualityReport& r) {
     const NormalDeviationReport& d = *r.normal_deviation;
     json nd = deviation_json(d.all);
     nd["flat_angle_deg"] = d.flat_angle_deg;
+    nd["orientation_free"] = d.orientation_free;
+    nd["reference_orientation"] = d.reference_orientation;
+    nd["reference_consistent"] = d.reference_consistent;
+    nd["opposed_area_fraction"] = finite_or_null(d.opposed_area_fraction);
     nd["by_class"] = {{"flat", deviation_json(d.flat)}, {"blend", deviation_json(d.blend)}, {"feature", deviation_json(d.feature)}};
     j["normal_deviation"] = std::move(nd);
   } else {

@@ -151,6 +151,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     Mesh mesh;
     std::string input_sha256;
     std::optional<SolidInput> solid;
+    std::shared_ptr<const ReferenceSurface> reference;
     if (has_solid_input(spec)) {
       solid = load_solid(spec, ctx);
       report["input"] = solid->info;
@@ -160,32 +161,32 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       report["input"] = input.info;
       input_sha256 = input.info.value("sha256", "");
       mesh = std::move(input.mesh);
+      // The default reference: the input as read (bit-identical vertices merged, nothing else),
+      // so the report measures every stage, clean included.
+      if (!spec.reference) {
+        reference = take_surface_as_read(input);
+        report["reference"] = {{"source", "input as read"}, {"faces", reference->face_count()}};
+      }
     }
 
-    std::shared_ptr<const ReferenceSurface> reference;
     std::string reference_sha256;
     if (spec.reference) {
       LoadedMesh ref = load_mesh(*spec.reference, ctx);
-      reference = std::make_shared<ReferenceSurface>(ref.mesh);
+      reference = take_surface_as_read(ref);
       reference_sha256 = ref.info.value("sha256", "");
       report["reference"] = ref.info;
     }
     report["job"] = {{"name", spec.name}, {"file", spec.job_file.string()},
                      {"hash", job_hash(spec.canonical_json, input_sha256, reference_sha256)}};
 
-    // The default reference: the mesh as it is now (the cleaned input, or the extracted surface).
+    // A solid's default reference: the extracted surface, once the leading isosurface stages are done.
     const auto reference_from_mesh = [&] {
       reference = std::make_shared<ReferenceSurface>(mesh);
-      report["reference"] = {{"source", solid ? "extracted surface" : "cleaned input"}, {"faces", mesh.n_faces()}};
+      report["reference"] = {{"source", "extracted surface"}, {"faces", mesh.n_faces()}};
     };
     json stages = json::array();
-    bool leading_clean = true;
     for (const auto& stage : spec.stages) {
-      // The reference is the cleaned input (for a solid: the extracted surface), fixed once the
-      // leading `isosurface` and `clean` stages are done.
-      const bool leading = stage.type == "clean" || stage.type == "isosurface";
-      if (!reference && !leading && leading_clean) reference_from_mesh();
-      leading_clean = leading_clean && leading;
+      if (!reference && stage.type != "isosurface" && mesh.n_faces() > 0) reference_from_mesh();
       ctx.set_reference(reference);
       ctx.check_cancel();
       const Timer stage_timer;

@@ -3,6 +3,7 @@
 #include "io/mesh_io.h"
 #include "pipeline/core/text.h"
 #include "pipeline/core/mesh_build.h"
+#include "pipeline/core/reference_surface.h"
 #include "pipeline/core/timer.h"
 #include "service/sha256.h"
 
@@ -14,10 +15,10 @@ LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
   if (!std::filesystem::is_regular_file(path, ec))
     throw Error(ExitCode::InvalidInput, path.string(), "no such file (or not a regular file)");
   io::ReadInfo read;
-  const TriangleSoup soup = io::read_mesh(path, {}, &read);
+  TriangleSoup soup = io::read_mesh(path, {}, &read);
   const std::string sha = sha256_file(path);
   BuildStats build;
-  LoadedMesh out{build_mesh(soup, &build), {}};
+  LoadedMesh out{build_mesh(soup, &build), {}, {}};
   const double dt = timer.elapsed_s();
   out.info = {{"path", escape_invalid_utf8(path.string())},
               {"format", read.format},
@@ -44,7 +45,14 @@ LoadedMesh load_mesh(const std::filesystem::path& path, Context& ctx) {
   if (build.nonmanifold_edges || build.invalid_faces_skipped || build.faces_isolated)
     ctx.log().info("built halfedge mesh: {} non-manifold edges split ({} vertex copies), {} invalid faces skipped",
                    build.nonmanifold_edges, build.vertices_split, build.invalid_faces_skipped);
+  out.soup = std::move(soup);
   return out;
+}
+
+std::shared_ptr<const ReferenceSurface> take_surface_as_read(LoadedMesh& loaded) {
+  auto surface = std::make_shared<const ReferenceSurface>(std::move(loaded.soup.positions), std::move(loaded.soup.triangles));
+  loaded.soup = {};
+  return surface;
 }
 
 }  // namespace meshprep::service

@@ -21,7 +21,7 @@ nlohmann::json make_report(const ReportRequest& request, Context& ctx) {
   std::shared_ptr<const ReferenceSurface> reference;
   if (!request.reference.empty()) {
     LoadedMesh ref = load_mesh(request.reference, ctx);
-    reference = std::make_shared<ReferenceSurface>(ref.mesh);
+    reference = take_surface_as_read(ref);
     report["reference"] = ref.info;
   }
   const QualityReport quality = compute_quality(input.mesh, QualityParams{}, reference.get(), ctx);

@@ -127,6 +127,7 @@ TEST(Decimate, SphereReachesTargetClosedManifoldNoFlips) {
   Mesh m = input;
   DecimateParams p;
   p.target_ratio = 0.1;
+  p.project_onto = "reference";  // measured against the job's reference (without a bound: only then)
   const DecimateResult r = decimate(m, p, ctx);
   EXPECT_EQ(r.faces_in, 20480u);
   EXPECT_EQ(r.target_faces, 2048u);

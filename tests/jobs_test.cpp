@@ -34,12 +34,7 @@ const fs::path kShared = MESHPREP_SHARED_MESHES;
 const fs::path kRepo = fs::path(MESHPREP_TEST_DATA).parent_path().parent_path();
 
 // Runs `job` in `dir` as <name>.json; its outputs are set to <name>.stl and <name>.report.json.
-JobRun run_job(const TempDir& dir, const std::string& name, json job) {
-  job["version"] = 1;
-  job["output"] = {{"mesh", name + ".stl"}, {"report", name + ".report.json"}};
-  write_text(dir / (name + ".json"), job.dump(2));
-  return run_job_file(MESHPREP_BINARY, dir / (name + ".json"), dir / (name + ".report.json"), dir / (name + ".stl"));
-}
+JobRun run_job(const TempDir& dir, const std::string& name, json job) { return meshprep::test::run_job_in(MESHPREP_BINARY, dir.path(), name, std::move(job)); }
 
 void expect_closed_manifold(const json& report) {
   EXPECT_EQ(report["topology"]["closed"], true);
@@ -229,13 +224,15 @@ TEST(Remesh, WheelPartJobKeepsTopologyAndSurfaceCheckAcceptsIt) {
   EXPECT_GT(run.report["valence"]["valence6_share"].get<double>(),
             before.report["valence"]["valence6_share"].get<double>() + 0.25);
   // Measured: min angle 28.8 deg away from corners (was 0.38 before the narrow chamfers and
-  // fillet run-outs were folded and close corners merged). Overall 4.4 deg: the angle between
+  // fillet run-outs were folded and close corners merged). Overall 3.95 deg: the angle between
   // two feature lines (dihedral 40 and 49 deg) leaving one corner, which the corner's face has to
-  // take (10.0 before the first round flipped slivers between its split passes, which moved the
-  // lines' vertices; 0.37 before the folding).
+  // take (4.4 before clean's repairs were bounded together, which leaves that corner's slivers
+  // as exported; 10.0 before the first round flipped slivers between its split passes, which
+  // moved the lines' vertices; 0.37 before the folding). Hausdorff against the file as read:
+  // 1.3e-3 (8.4e-3 before clean's bound held for its repairs together).
   const json& r = run.report["stages"][2]["details"];
   EXPECT_GT(r["min_angle_non_corner_deg"].get<double>(), 25);
-  EXPECT_GT(r["min_angle_deg"].get<double>(), 4);
+  EXPECT_GT(r["min_angle_deg"].get<double>(), 3.5);
   EXPECT_GT(r["released_feature_edges"].get<int>(), 0);
   EXPECT_GT(r["merged_fixed_vertices"].get<int>(), 0);
   EXPECT_LT(run.report["distance"]["hausdorff_rel"].get<double>(), 0.003);

@@ -162,9 +162,9 @@ TEST(ResampleBlends, RoundedBoxChainHalvesTheBlendDeviationOfRemesh) {
   for (const Case c : {Case{1, 0.2, 8, 16, 0.05}, Case{1, 0.3, 8, 16, 0.03}, Case{1, 0.5, 8, 20, 0.08}, Case{2, 0.2, 16, 40, 0.06}}) {
     Mesh plain = test::to_mesh(test::rounded_box(c.a, c.r, c.k, c.m));
     Mesh chain = plain;
-    // As a job runs it: the reference is the input (remesh projects onto it).
+    const std::size_t plain_faces = plain.n_faces();
+    // As a job runs it: remesh projects onto its input, the chain's remesh onto the surface resample_blends sampled.
     Context ctx;
-    ctx.set_reference(std::make_shared<const ReferenceSurface>(plain));
     RemeshParams rp;
     rp.target_edge_length = c.size;
     detect_features(plain, FeaturesParams{});
@@ -172,7 +172,9 @@ TEST(ResampleBlends, RoundedBoxChainHalvesTheBlendDeviationOfRemesh) {
     ResampleBlendsParams p;
     p.size = c.size;
     const ResampleBlendsResult r = run(chain, p);
-    EXPECT_EQ(target_surface(chain), nullptr);  // no profile replaced: the input is the target
+    // No profile replaced: the target surface is the input, the surface the grids sample.
+    ASSERT_NE(target_surface(chain), nullptr);
+    EXPECT_EQ(target_surface(chain)->face_count(), plain_faces);
     const RemeshResult rr = remesh(chain, rp, ctx);
     const test::ExactSurface box = test::rounded_box_surface(c.a);
     const test::CurvedDeviation dp = test::curved_deviation(plain, box), dc = test::curved_deviation(chain, box);
@@ -288,7 +290,7 @@ TEST(ResampleBlends, SharpProfileGivesTheSharpBox) {
   }
 }
 
-// In a job the reference is the cleaned input, the rounded box: a profile replacement leaves
+// In a job the remesh follows its input, the rounded box: a profile replacement leaves
 // its new shape on the mesh as the target surface, which a later remesh and a bounded decimate
 // follow instead (remesh projected onto the rounded input and put 5.6-17% of the area back more
 // than 5° off the sharp box before). Sizes, radii and a turned pose.

@@ -40,7 +40,8 @@ class Context {
     if (cancel_requested()) throw Cancelled();
   }
 
-  // The reference surface (the cleaned input unless the job names one); null until set.
+  // The reference surface the report measures against (the input as read unless the job names
+  // one); stages follow it only when asked (project_onto). Null until set.
   void set_reference(std::shared_ptr<const ReferenceSurface> ref) { reference_ = std::move(ref); }
   const ReferenceSurface* reference() const { return reference_.get(); }
   std::shared_ptr<const ReferenceSurface> reference_ptr() const { return reference_; }

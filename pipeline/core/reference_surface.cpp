@@ -293,9 +293,9 @@ std::shared_ptr<const ReferenceSurface> target_surface(const Mesh& mesh) {
   return mesh.get_property_handle(h, kTargetSurface) ? mesh.property(h) : nullptr;
 }
 
-std::shared_ptr<const ReferenceSurface> surface_to_follow(const Mesh& mesh, const Context& ctx) {
+std::shared_ptr<const ReferenceSurface> surface_to_follow(const Mesh& mesh, const Context& ctx, bool job_reference) {
   std::shared_ptr<const ReferenceSurface> target = target_surface(mesh);
-  return target ? target : ctx.reference_ptr();
+  return target ? target : job_reference ? ctx.reference_ptr() : nullptr;
 }
 
 void set_target_surface(Mesh& mesh, std::shared_ptr<const ReferenceSurface> surface) {

@@ -1,6 +1,6 @@
 // The reference surface: an immutable copy of a triangle mesh held in an Embree BVH (built on the first query that needs it), answering
-// closest-point queries (rtcPointQuery) and rays. It is built once per job from the cleaned
-// input (or the job's `reference` file) and shared read-only by every stage and metric; all
+// closest-point queries (rtcPointQuery) and rays. A job builds one from its input as read (or
+// its `reference` file) and shares it read-only with every stage and metric; all
 // query methods are thread-safe.
 #pragma once
 
@@ -93,8 +93,9 @@ class ReferenceSurface {
 // quality report still measures against the job's. Null when the mesh carries none.
 std::shared_ptr<const ReferenceSurface> target_surface(const Mesh& mesh);
 void set_target_surface(Mesh& mesh, std::shared_ptr<const ReferenceSurface> surface);
-// What a stage that projects or bounds distances follows: the mesh's target surface, else the
-// job's reference (ctx); null when there is neither (the stage then uses its own input).
-std::shared_ptr<const ReferenceSurface> surface_to_follow(const Mesh& mesh, const Context& ctx);
+// What a stage that projects or bounds distances follows: the mesh's target surface, else (with
+// job_reference, the stage's project_onto "reference") the job's reference (ctx); null when there
+// is neither (the stage then uses its own input).
+std::shared_ptr<const ReferenceSurface> surface_to_follow(const Mesh& mesh, const Context& ctx, bool job_reference);
 
 }  // namespace meshprep

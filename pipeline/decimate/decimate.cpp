@@ -166,8 +166,8 @@ DecimateResult decimate_once(const Mesh& mesh, const DecimateParams& params, Con
   const double plane_tol = params.max_plane_distance_rel * diagonal;
   s.plane_tol2 = plane_tol * plane_tol;
   r.max_error_bound = s.max_error;
-  // The mesh's target surface (a shape a stage changed on purpose), else the job's reference.
-  const std::shared_ptr<const ReferenceSurface> followed = surface_to_follow(mesh, ctx);
+  // The mesh's target surface (what an earlier stage left), else (project_onto "reference") the job's.
+  const std::shared_ptr<const ReferenceSurface> followed = surface_to_follow(mesh, ctx, params.project_onto == "reference");
   if (s.max_error > 0 || followed) {
     s.reference = followed.get();
     if (!s.reference) {

@@ -15,6 +15,9 @@ const ParamTable<DecimateParams>& decimate_param_table() {
                 "enforced bound on the distance to the reference surface; 0 = use max_error_rel")
         .number("max_error_rel", &P::max_error_rel, kDiagonalFraction, in(0, 1),
                 "the same bound when max_error is 0; 0 = no bound")
+        .choice("project_onto", &P::project_onto, {"input", "reference"},
+                "the surface the distance bound is measured against when the mesh carries no target surface from an "
+                "earlier stage: this stage's input, or the job's reference")
         .number("max_normal_deviation_deg", &P::max_normal_deviation_deg, kDegrees, in(0, 90),
                 "refuse collapses that turn a face normal more than this; 0 = only flips")
         .number("max_plane_distance_rel", &P::max_plane_distance_rel, kDiagonalFraction, in(0, 1),

@@ -54,8 +54,9 @@ std::vector<std::uint32_t> vertex_owner_faces(const std::vector<std::uint32_t>& 
 
 // Region class of every reference face: feature neighbourhood (a vertex on a feature, boundary or
 // non-manifold edge), else flat or blend by its scaled bend (see quality_reference.cpp).
+// With `orientation`, also how the reference's faces fit together along its edges.
 std::vector<RegionClass> reference_face_classes(const ReferenceSurface& reference, double feature_angle_deg,
-                                                double flat_angle_deg);
+                                                double flat_angle_deg, ReferenceOrientation* orientation = nullptr);
 
 // Per-sample results of the forward pass (output faces → reference).
 struct ForwardSamples {
@@ -63,10 +64,13 @@ struct ForwardSamples {
   std::vector<std::uint8_t> region;       // RegionClass per sample
   double sum_wd = 0, sum_wd2 = 0, weight = 0, max_distance = 0;  // distance accumulators (vertices in max only)
   double max_deviation_deg = 0;
+  double opposed_weight = 0;  // weight of samples more than 90° from the reference normal (unfolded)
   std::size_t samples = 0;
 };
+// orientation_free: angles between lines, min(a, 180° - a).
 ForwardSamples sample_forward(const FlatMesh& mesh, const ReferenceSurface& reference,
-                              const std::vector<RegionClass>& classes, const QualityParams& params);
+                              const std::vector<RegionClass>& classes, const QualityParams& params,
+                              bool orientation_free);
 
 NormalJumpReport normal_jump(const Mesh& mesh, const FlatMesh& flat, const QualityParams& params);
 NormalDeviationReport normal_deviation(ForwardSamples& forward, const QualityParams& params);

@@ -71,14 +71,27 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
   report.topology = topology(mesh, flat, params, ctx);
   pass_done("topology", 0.35);
   if (reference) {
+    ReferenceOrientation orientation;
     const std::vector<RegionClass> classes =
-        reference_face_classes(*reference, params.feature_angle_deg, params.flat_angle_deg);
+        reference_face_classes(*reference, params.feature_angle_deg, params.flat_angle_deg, &orientation);
     pass_done("reference classes", 0.4);
-    ForwardSamples forward = sample_forward(flat, *reference, classes, params);
+    const bool orientation_free = !orientation.oriented();
+    ForwardSamples forward = sample_forward(flat, *reference, classes, params, orientation_free);
     pass_done("forward sampling", 0.65);
     report.distance = distance(flat, *reference, forward, params);
     pass_done("backward sampling", 0.9);
     report.normal_deviation = normal_deviation(forward, params);
+    NormalDeviationReport& nd = *report.normal_deviation;
+    nd.orientation_free = orientation_free;
+    nd.reference_orientation = orientation.describe();
+    nd.reference_consistent = orientation.consistent();
+    nd.opposed_area_fraction = forward.weight > 0 ? forward.opposed_weight / forward.weight : 0.0;
+    if (orientation_free)
+      ctx.log().info("quality: the reference is not closed and outward ({}): normal deviation is orientation-free",
+                     nd.reference_orientation);
+    if (orientation.consistent() && nd.opposed_area_fraction > 0.5)
+      ctx.log().warn("quality: {:.0f}% of the output's area faces against the reference's normals (reference: {})",
+                     100 * nd.opposed_area_fraction, nd.reference_orientation);
     pass_done("deviation statistics", 0.95);
   }
   report.time_s = timer.elapsed_s();

@@ -16,6 +16,24 @@
 #include <algorithm>
 #include <cmath>
 
+namespace meshprep {
+
+std::string ReferenceOrientation::describe() const {
+  if (nonmanifold_edges || inconsistent_edges || boundary_edges) {
+    std::string s;
+    auto part = [&](std::size_t n, const char* what) {
+      if (n) s += (s.empty() ? "" : ", ") + std::to_string(n) + what;
+    };
+    part(inconsistent_edges, " edges whose faces are wound the same way");
+    part(nonmanifold_edges, " non-manifold edges");
+    part(boundary_edges, " boundary edges");
+    return s;
+  }
+  return volume > 0 ? "closed, consistently oriented, outward" : "closed, consistently oriented, inward (negative volume)";
+}
+
+}  // namespace meshprep
+
 namespace meshprep::quality_detail {
 
 namespace {
@@ -23,14 +41,15 @@ namespace {
 // Edges of the reference as (face, face) pairs: bucket half-edges by their smaller vertex (a
 // counting sort, O(F)), then match the larger vertex inside each small bucket.
 struct RefEdge {
-  std::uint32_t a, b;   // vertices
+  std::uint32_t a, b;   // vertices, a < b
   std::uint32_t face;
+  bool forward;         // the face runs a → b
 };
 
 }  // namespace
 
 std::vector<RegionClass> reference_face_classes(const ReferenceSurface& reference, double feature_angle_deg,
-                                                double flat_angle_deg) {
+                                                double flat_angle_deg, ReferenceOrientation* orientation) {
   const auto& tris = reference.triangles();
   const std::size_t nf = reference.face_count(), nv = reference.vertex_count();
   std::vector<std::uint32_t> start(nv + 1, 0);
@@ -44,13 +63,14 @@ std::vector<RegionClass> reference_face_classes(const ReferenceSurface& referenc
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (std::size_t i = 0; i < tris.size(); ++i) {
       const std::uint32_t a = tris[i], b = tris[3 * (i / 3) + (i % 3 + 1) % 3];
-      edges[fill[std::min(a, b)]++] = {std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(i / 3)};
+      edges[fill[std::min(a, b)]++] = {std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(i / 3), a < b};
     }
   }
   // Bend of a face: the largest normal turn across its edges, scaled from the local spacing
   // (centroid distance) to a fixed length, 1% of the bbox diagonal, so that the class does not
   // depend on the tessellation density: a finely tessellated cylinder is a blend, not flat.
   std::vector<double> max_bend(nf, 0.0);
+  ReferenceOrientation orient;
   std::vector<std::uint8_t> feature_vertex(nv, 0);
   const double feature_rad = geom::deg_to_rad(feature_angle_deg);
   const double scale_length = 0.01 * reference.bbox_diagonal();
@@ -65,6 +85,11 @@ std::vector<RegionClass> reference_face_classes(const ReferenceSurface& referenc
       auto* g_end = g;
       while (g_end != last && g_end->b == g->b) ++g_end;
       bool feature = g_end - g != 2;  // boundary and non-manifold edges bound a feature neighbourhood
+      if (g->a != g->b) {  // a collapsed triangle's zero-length edge counts for nothing
+        if (g_end - g == 1) ++orient.boundary_edges;
+        if (g_end - g > 2) ++orient.nonmanifold_edges;
+        if (g_end - g == 2 && g[0].forward == g[1].forward) ++orient.inconsistent_edges;
+      }
       if (!feature) {
         const double bend = geom::angle_between(reference.face_normal(g[0].face), reference.face_normal(g[1].face));
         feature = bend > feature_rad;
@@ -76,6 +101,13 @@ std::vector<RegionClass> reference_face_classes(const ReferenceSurface& referenc
       g = g_end;
     }
   }
+  if (orientation) {
+    for (std::size_t f = 0; f < nf; ++f) {
+      const Vec3 p0 = reference.vertex(tris[3 * f]), p1 = reference.vertex(tris[3 * f + 1]), p2 = reference.vertex(tris[3 * f + 2]);
+      orient.volume += OpenMesh::dot(p0, OpenMesh::cross(p1, p2)) / 6.0;
+    }
+    *orientation = orient;
+  }
   std::vector<RegionClass> classes(nf);
   parallel_for_each_index(nf, [&](std::size_t f) {
     const bool touches = feature_vertex[tris[3 * f]] || feature_vertex[tris[3 * f + 1]] || feature_vertex[tris[3 * f + 2]];
@@ -85,7 +117,8 @@ std::vector<RegionClass> reference_face_classes(const ReferenceSurface& referenc
 }
 
 ForwardSamples sample_forward(const FlatMesh& mesh, const ReferenceSurface& reference,
-                              const std::vector<RegionClass>& classes, const QualityParams& params) {
+                              const std::vector<RegionClass>& classes, const QualityParams& params,
+                              bool orientation_free) {
   const auto bary = sample_barycentrics(params.samples_per_face);
   const std::size_t ns = bary.size(), nf = mesh.face_count();
   const std::vector<std::uint32_t> owner = vertex_owner_faces(mesh.triangles, mesh.vertex_count());
@@ -94,7 +127,7 @@ ForwardSamples sample_forward(const FlatMesh& mesh, const ReferenceSurface& refe
   out.deviation.resize(out.samples);
   out.region.resize(out.samples);
   struct Acc {
-    double sum_wd = 0, sum_wd2 = 0, weight = 0, max_d = 0, max_dev = 0;
+    double sum_wd = 0, sum_wd2 = 0, weight = 0, max_d = 0, max_dev = 0, opposed = 0;
   };
   const Acc acc = parallel_reduce_range(
       nf, Acc{},
@@ -118,7 +151,9 @@ ForwardSamples sample_forward(const FlatMesh& mesh, const ReferenceSurface& refe
               continue;
             }
             opt.hint_face = previous = cp.face;
-            const double dev = geom::rad_to_deg(geom::angle_between(n, cp.normal));
+            const double raw = geom::rad_to_deg(geom::angle_between(n, cp.normal));
+            const double dev = orientation_free ? std::min(raw, 180.0 - raw) : raw;
+            a.opposed += raw > 90 ? w : 0;
             out.deviation[k] = {static_cast<float>(dev), static_cast<float>(w)};
             out.region[k] = static_cast<std::uint8_t>(classes[cp.face]);
             a.sum_wd += w * cp.distance;
@@ -143,6 +178,7 @@ ForwardSamples sample_forward(const FlatMesh& mesh, const ReferenceSurface& refe
         x.weight += y.weight;
         x.max_d = std::max(x.max_d, y.max_d);
         x.max_dev = std::max(x.max_dev, y.max_dev);
+        x.opposed += y.opposed;
         return x;
       },
       64);
@@ -151,6 +187,7 @@ ForwardSamples sample_forward(const FlatMesh& mesh, const ReferenceSurface& refe
   out.weight = acc.weight;
   out.max_distance = acc.max_d;
   out.max_deviation_deg = acc.max_dev;
+  out.opposed_weight = acc.opposed;
   return out;
 }
 

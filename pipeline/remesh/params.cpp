@@ -48,6 +48,9 @@ const ParamTable<RemeshParams>& remesh_param_table() {
         .number("recovery_max_move", &P::recovery_max_move, "local mean edge lengths", above_to(0, 10),
                 "largest recovery move")
         .flag("project", &P::project, "project the vertices back to the reference surface")
+        .choice("project_onto", &P::project_onto, {"input", "reference"},
+                "the surface projected onto when the mesh carries no target surface from an earlier stage: this "
+                "stage's input, or the job's reference")
         .number("relaxation", &P::relaxation, "", above_to(0, 1),
                 "tangential relaxation step, 1 = to the area-weighted centroid")
         .number("polish_angle_deg", &P::polish_angle_deg, kDegrees, in(0, 60),

@@ -571,9 +571,9 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   r.target_edge_length = L;
   check_memory(mesh, params, L);
 
-  // Reference for the distance measure and for projection: the target surface (a shape a stage
-  // changed on purpose, e.g. resample_blends' profile replacement), else ctx's, else the input.
-  std::shared_ptr<const ReferenceSurface> measure = surface_to_follow(mesh, ctx);
+  // Reference for the distance measure and for projection: the target surface (what an earlier
+  // stage left, e.g. resample_blends), else the input, or ctx's with project_onto "reference".
+  std::shared_ptr<const ReferenceSurface> measure = surface_to_follow(mesh, ctx, params.project_onto == "reference");
   bool hints_are_indices = !measure;  // projecting onto this mesh itself: its face indices
   if (!measure) measure = std::make_shared<const ReferenceSurface>(mesh);
   std::shared_ptr<const ReferenceSurface> projection = measure;

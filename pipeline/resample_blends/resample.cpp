@@ -7,6 +7,7 @@
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/mesh_crossings.h"
+#include "pipeline/core/reference_surface.h"
 #include "pipeline/core/timer.h"
 #include "pipeline/features.h"
 #include "pipeline/resample_blends/detect.h"
@@ -563,6 +564,10 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
   // take part in a new one are kept as they were and the stage runs again from the input (at
   // most twice more). Usually no new face crosses and the input is never counted.
   Mesh input;  // filled by the first pass when check_self_intersections
+  // The surface resampled: what a later remesh or decimate projects onto (and measures against)
+  // where no profile was replaced, unless an earlier stage left one.
+  const std::shared_ptr<const ReferenceSurface> sampled =
+      target_surface(mesh) ? nullptr : std::make_shared<const ReferenceSurface>(mesh);
   std::size_t before = 0;
   bool before_known = false;
   std::vector<std::uint8_t> excluded;
@@ -602,6 +607,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     }
     mesh.remove_property(touch);
     if (!again) {
+      if (sampled && r.blends_resampled > 0 && !target_surface(mesh)) set_target_surface(mesh, sampled);
       r.time_s = timer.elapsed_s();
       return r;
     }

@@ -24,6 +24,13 @@ JobRun run_job_file(const std::string& binary, const std::filesystem::path& job_
   return run_with(binary + " run " + job_file.string(), report, mesh);
 }
 
+JobRun run_job_in(const std::string& binary, const std::filesystem::path& dir, const std::string& name, nlohmann::json job) {
+  job["version"] = 1;
+  job["output"] = {{"mesh", name + ".stl"}, {"report", name + ".report.json"}};
+  write_text(dir / (name + ".json"), job.dump(2));
+  return run_job_file(binary, dir / (name + ".json"), dir / (name + ".report.json"), dir / (name + ".stl"));
+}
+
 JobRun run_example(const std::string& binary, const std::filesystem::path& job_file, const std::filesystem::path& out_dir,
                    const std::string& stem) {
   return run_with(binary + " run --output-dir " + out_dir.string() + " " + job_file.string(),

@@ -19,6 +19,9 @@ struct JobRun {
 // Runs `binary run job_file`; `report` and `mesh` are where the job writes them.
 JobRun run_job_file(const std::string& binary, const std::filesystem::path& job_file,
                     const std::filesystem::path& report, const std::filesystem::path& mesh);
+// Writes `job` (version 1 added, outputs set to <name>.stl and <name>.report.json) as
+// dir/<name>.json and runs it.
+JobRun run_job_in(const std::string& binary, const std::filesystem::path& dir, const std::string& name, nlohmann::json job);
 // A bundled example (examples/<stem>.json writes out/<stem>.stl and out/<stem>.report.json) run
 // with `--output-dir out_dir`, so the repository stays untouched.
 JobRun run_example(const std::string& binary, const std::filesystem::path& job_file, const std::filesystem::path& out_dir,
