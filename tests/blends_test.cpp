@@ -5,10 +5,14 @@
 #include "pipeline/resample_blends/fit.h"
 
 #include "io/mesh_io.h"
+#include "pipeline/clean.h"
 #include "pipeline/core/error.h"
+#include "pipeline/core/geometry.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/timer.h"
 #include "pipeline/features.h"
+#include "pipeline/remesh.h"
+#include "pipeline/resample_blends.h"
 #include "tests/support/blend_shapes.h"
 #include "tests/support/shapes.h"
 
@@ -240,6 +244,40 @@ TEST(Blends, RealFilletedParts) {
       EXPECT_LT(x.radius, max_r);
     }
     EXPECT_GE(fitted, 1u) << file;
+  }
+}
+
+// The mission's chain (clean → features → resample_blends → remesh, defaults) on real parts with
+// blends: the propeller's thin open blades gave 412 faces under 1° (min 1e-14) after remesh,
+// fans of collinear points split from a CAD cap beside the grids, over and over; remesh alone
+// gave none. No face under 1° is left, and no more than remesh alone leaves.
+TEST(BlendsRealData, ChainLeavesNoFlatFaces) {
+  auto flat_faces = [](const Mesh& m) {
+    std::size_t n = 0;
+    for (auto f : m.faces()) {
+      Vec3 q[3];
+      int k = 0;
+      for (auto v : m.fv_range(f)) q[k++] = m.point(v);
+      n += geom::triangle_angles(q[0], q[1], q[2]).min() < geom::deg_to_rad(1.0);
+    }
+    return n;
+  };
+  for (const char* file : {"propeller.obj.gz", "091_wheel_assembly_part.stl", "abc3.stl", "flange.stl.gz"}) {
+    std::optional<Mesh> mesh = shared_mesh(file);
+    if (!mesh) GTEST_SKIP() << "shared meshes absent";
+    Context ctx;
+    clean(*mesh, CleanParams{}, ctx);
+    FeaturesParams fp;
+    fp.curvature = true;
+    detect_features(*mesh, fp, ctx);
+    Mesh plain = *mesh;
+    const ResampleBlendsResult b = resample_blends(*mesh, ResampleBlendsParams{}, ctx);
+    remesh(*mesh, RemeshParams{}, ctx);
+    remesh(plain, RemeshParams{}, ctx);
+    const std::size_t chain = flat_faces(*mesh), alone = flat_faces(plain);
+    std::printf("%s: %zu blends resampled; faces under 1 deg: chain %zu, remesh alone %zu\n", file, b.blends_resampled, chain, alone);
+    EXPECT_LE(chain, alone) << file;
+    EXPECT_EQ(chain, 0u) << file;
   }
 }
 

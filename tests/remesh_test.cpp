@@ -19,6 +19,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -530,6 +531,60 @@ TEST(Remesh, NeedleCadInputsAreNotOverSplit) {
     EXPECT_GT(r.valence6_share, 0.75) << name;
     EXPECT_EQ(q.topology.self_intersecting_pairs, 0u) << name;
     EXPECT_TRUE(q.topology.closed && q.topology.manifold) << name;
+  }
+}
+
+// A face of nearly collinear corners (a CAD cap) whose short side is long for the size: split at
+// its midpoint, the new edge to the far corner is as long again and is split in turn, pass after
+// pass (the propeller beside its resampled blends: 2 splits a pass for 64 passes, a fan of 412
+// zero-area faces). Here the cap's long side is a resampled grid's (locked: never split or
+// flipped), so the cap itself stays. Planar fans around such caps, at several positions, heights
+// and sizes: the splits stay under 3 per output face (measured 1.7-2.7; 3.1-7.7 before, the
+// runaway), and at most a few flat faces are left at the cap (0-4; 0-3 before).
+TEST(Remesh, CollinearCapIsNotSplitIntoAFan) {
+  for (double x : {0.2, 0.35, 0.5}) {
+    for (double height : {1e-9, 1e-7, 1e-6}) {
+      for (double L : {0.05, 0.12}) {
+        // The cap (a, b, c) with c just above ab; a ring of outer points closes the fan.
+        TriangleSoup s;
+        auto add = [&](double px, double py) {
+          s.positions.push_back(px);
+          s.positions.push_back(py);
+          s.positions.push_back(0.0);
+          return static_cast<std::uint32_t>(s.vertex_count() - 1);
+        };
+        const std::uint32_t a = add(0, 0), b = add(1, 0), c = add(x, height), t = add(0.5, 1), u = add(0.5, -1);
+        const std::uint32_t l = add(-0.5, 0), r = add(1.5, 0);
+        for (const auto& f : {std::array<std::uint32_t, 3>{a, u, b}, {a, b, c}, {a, c, t}, {c, b, t}, {l, u, a}, {l, a, t},
+                              {b, u, r}, {b, r, t}})
+          for (const std::uint32_t i : f) s.triangles.push_back(i);
+        Mesh m = build_mesh(s);
+        // The faces below ab form a locked grid strip, as resample_blends marks it.
+        OpenMesh::FPropHandleT<int> grid;
+        m.add_property(grid, kFaceBlend);
+        for (auto f : m.faces()) {
+          bool below = true;
+          for (auto v : m.fv_range(f)) below = below && m.point(v)[1] <= 0;
+          m.property(grid, f) = below ? 1 : 0;
+        }
+        const Mesh input = m;
+        Context ctx;
+        RemeshParams p;
+        p.target_edge_length = L;
+        const RemeshResult res = remesh(m, p, ctx);
+        std::size_t collinear = 0;
+        for (auto f : m.faces()) {
+          Vec3 q[3];
+          int k = 0;
+          for (auto v : m.fv_range(f)) q[k++] = m.point(v);
+          collinear += geom::rad_to_deg(geom::triangle_angles(q[0], q[1], q[2]).min()) < 0.05;
+        }
+        std::printf("x %.2f height %g L %.2f: %zu faces under 0.05 deg, %zu splits for %zu faces\n", x, height, L, collinear, res.splits, res.faces_out);
+        EXPECT_LE(collinear, 4u) << "x " << x << " height " << height << " L " << L;
+        EXPECT_LT(res.splits, 3 * res.faces_out) << "x " << x << " height " << height << " L " << L;
+        EXPECT_TRUE(m.n_faces() > input.n_faces());
+      }
+    }
   }
 }
 

@@ -1,5 +1,5 @@
 // Topological operations of the remesh stage (Botsch & Kobbelt 2004 §3): split edges longer than
-// 4/3 L at their midpoint, collapse edges shorter than 4/5 L into one endpoint (never creating an
+// 4/3 L at their midpoint (not the short sides of a face with collinear corners), collapse edges shorter than 4/5 L into one endpoint (never creating an
 // edge longer than 4/3 L, except in the needle pre-pass where the edge it replaces already was;
 // link condition, no flipped or degenerate face, feature rules), and flip
 // edges when that brings the four vertices closer to valence 6 (4 on the boundary); then flip
@@ -19,6 +19,7 @@ namespace meshprep::remesh_detail {
 namespace {
 
 constexpr double kMinAngleRad = 1.0 * M_PI / 180.0;  // a new face below this counts as degenerate
+constexpr double kCollinearRad = 0.05 * M_PI / 180.0;  // a face below this has (nearly) collinear corners
 
 bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 n = geom::triangle_normal_unnormalized(a, b, c);
@@ -37,8 +38,20 @@ std::size_t split_long_edges(State& s, int max_passes) {
   auto is_long = [&](EdgeHandle e) {
     if (m.status(e).deleted() || s.locked(e)) return false;
     const HalfedgeHandle h = m.halfedge_handle(e, 0);
-    const double len = (m.point(m.from_vertex_handle(h)) - m.point(m.to_vertex_handle(h))).norm();
-    return len > 4.0 / 3.0 * s.edge_target(h);
+    const Vec3 pa = m.point(m.from_vertex_handle(h)), pb = m.point(m.to_vertex_handle(h));
+    const double len = (pa - pb).norm();
+    if (!(len > 4.0 / 3.0 * s.edge_target(h))) return false;
+    // Not a short side of a face of (nearly) collinear corners: its midpoint lies on the line
+    // too, so both new faces are as flat, and the new edge to the far corner is as long as the
+    // one split and split in turn, pass after pass (a CAD cap of 0.001° beside a resampled blend
+    // on a propeller blade: 2 splits a pass for 64 passes, a fan of 412 zero-area faces). Its
+    // long side may be split (the new edges are shorter), or a flip takes the cap.
+    for (const HalfedgeHandle g : {h, m.opposite_halfedge_handle(h)}) {
+      if (!m.face_handle(g).is_valid()) continue;
+      const Vec3 pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(g)));
+      if (std::max((pa - pc).norm(), (pb - pc).norm()) > len && geom::triangle_angles(pa, pb, pc).min() < kCollinearRad) return false;
+    }
+    return true;
   };
   std::vector<std::uint8_t> flag(m.n_edges());
   parallel_for_each_index(m.n_edges(), [&](std::size_t i) { flag[i] = is_long(EdgeHandle(static_cast<int>(i))); });
