@@ -2,9 +2,11 @@
 // Polygon_mesh_processing::isotropic_remeshing (5.5; detect_sharp_edges at the same 30° feeding
 // edge_is_constrained_map, same target edge length and iteration count). Same input soup for both;
 // every output is judged by the same quality report against a reference surface of the input.
-// Inputs: a torus made in code (~1M faces by default), fandisk and 091_wheel_assembly_part
-// (shared meshes), and an aliased box (marching tetrahedra, chamfered edges; there also the area
-// share whose normal is more than 5° off the exact box normals).
+// Inputs: a torus made in code (~1M faces by default), the shared CAD parts (fandisk, the wheel
+// part, abc3, abc8, block, flange, joint, rocker-arm) at 1% and 0.5% of the diagonal, judged
+// against the file as read (self-intersecting pairs beside the input's), and an aliased box
+// (marching tetrahedra, chamfered edges; there also the area share whose normal is more than 5°
+// off the exact box normals).
 // Usage: remesh_bench [torus_nu=1000 (torus of nu x nu/2 quads)] [iterations=5] [skip_cgal=0 (1: not on the torus, 2: nowhere)]
 //                     [only=(all): run only the inputs whose name contains this, e.g. wheel]
 
@@ -44,6 +46,7 @@ struct Row {
   std::size_t faces = 0;
   double min_angle_deg = 0, normal_p95_deg = 0, hausdorff_rel = 0, valence6 = 0, off_axis_5deg = -1;
   std::size_t degenerate = 0;
+  long long pairs = -1;  // self-intersecting face pairs (-1 = not searched)
   bool closed = false, manifold = false;
 };
 
@@ -66,7 +69,7 @@ double off_axis_share(const Mesh& m) {
 Row judge(const std::string& tool, double t, int iterations, const Mesh& m, const ReferenceSurface& ref, bool box) {
   Context ctx;
   QualityParams qp;
-  qp.self_intersections = false;
+  qp.self_intersections = !box && m.n_faces() < 2000000;
   const QualityReport q = compute_quality(m, qp, &ref, ctx);
   Row r;
   r.tool = tool;
@@ -80,6 +83,7 @@ Row judge(const std::string& tool, double t, int iterations, const Mesh& m, cons
   r.degenerate = q.triangle_quality.degenerate_faces;
   r.closed = q.topology.closed;
   r.manifold = q.topology.manifold;
+  if (q.topology.self_intersections_checked) r.pairs = static_cast<long long>(q.topology.self_intersecting_pairs);
   if (box) r.off_axis_5deg = off_axis_share(m);
   return r;
 }
@@ -114,6 +118,7 @@ void print(const Row& r) {
               "degenerate %zu  %s%s",
               r.tool.c_str(), r.time_s, r.per_iteration_s, r.faces, r.min_angle_deg, r.normal_p95_deg, r.hausdorff_rel,
               r.valence6, r.degenerate, r.closed ? "closed" : "open", r.manifold ? "" : " NON-MANIFOLD");
+  if (r.pairs >= 0) std::printf("  crossing pairs %lld", r.pairs);
   if (r.off_axis_5deg >= 0) std::printf("  area >5deg off box normals %.3f%%", 100 * r.off_axis_5deg);
   std::printf("\n");
 }
@@ -122,6 +127,11 @@ void bench(const std::string& name, const TriangleSoup& in, double L, int iterat
   std::printf("%s: %zu faces, L = %.4g, %d iterations (distances relative to the bbox diagonal)\n", name.c_str(),
               in.triangle_count(), L, iterations);
   const ReferenceSurface ref(in.positions, in.triangles);
+  if (!box) {
+    Context ctx;
+    const QualityReport q = compute_quality(build_mesh(in), QualityParams{}, nullptr, ctx);
+    std::printf("  input: min angle %.2f, crossing pairs %zu\n", q.triangle_quality.min_angle_deg, q.topology.self_intersecting_pairs);
+  }
   const Row mp = run_meshprep(in, L, iterations, ref, box);
   print(mp);
   if (!cgal) std::printf("  per 1M output faces: meshprep %.3f s/it\n", mp.per_iteration_s * 1e6 / double(mp.faces));
@@ -156,7 +166,8 @@ int main(int argc, char** argv) {
     bench("aliased box (marching tetrahedra, 48^3 cells)", box, 0.02, iterations, cgal_others, true);
   }
   const std::filesystem::path dir(MESHPREP_SHARED_MESHES_DIR);
-  for (const char* name : {"fandisk.off", "091_wheel_assembly_part.stl"}) {
+  for (const char* name : {"fandisk.off", "091_wheel_assembly_part.stl", "abc3.stl", "abc8.stl", "block.off", "flange.stl.gz",
+                           "joint.off", "rocker-arm.off"}) {
     if (!wanted(name)) continue;
     const std::filesystem::path path = dir / name;
     if (!std::filesystem::exists(path)) {
@@ -164,7 +175,7 @@ int main(int argc, char** argv) {
       continue;
     }
     const TriangleSoup s = io::read_mesh(path);
-    bench(name, s, 0.01 * diagonal(s), iterations, cgal_others);
+    for (double rel : {0.01, 0.005}) bench(std::string(name) + " at " + std::to_string(rel), s, rel * diagonal(s), iterations, cgal_others);
   }
   return 0;
 }
