@@ -95,6 +95,7 @@ Row run_meshprep(const TriangleSoup& in, double L, int iterations, const Referen
   RemeshParams p;
   p.target_edge_length = L;
   p.iterations = iterations;
+  p.recover_features = box;  // the aliased box; CAD chamfers are shape (off by default)
   const double t0 = now_s();
   const RemeshResult res = remesh(m, p, ctx);
   const double t = now_s() - t0;

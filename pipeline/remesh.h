@@ -86,8 +86,12 @@ struct RemeshParams {
   // A vertex where a feature line turns by more than this is a corner (deg); used with
   // feature_angle_deg.
   double corner_angle_deg = 60;
-  // Recover chamfered sharp edges before remeshing (see the header comment).
-  bool recover_features = true;
+  // Recover chamfered sharp edges before remeshing (see the header comment). Off by default: the
+  // bands it recovers are aliasing only on sampled surfaces (marching cubes or tetrahedra from
+  // another tool); on a CAD tessellation a designed chamfer or a one-segment fillet looks the
+  // same, and recovering it changes the shape (abc3: the surface moved by 1.2e-2 of the diagonal,
+  // flange by 2.6e-3, against 6e-4 and 1.1e-3 without). Turn it on for aliased input.
+  bool recover_features = false;
   // Two flat normal clusters in a face's 2-ring form a chamfered sharp edge when they differ by at
   // least this (deg).
   double recovery_edge_angle_deg = 40;

@@ -328,6 +328,7 @@ TEST(Remesh, AliasedBoxGetsItsSharpEdgesBack) {
   Mesh m = input;
   RemeshParams p;
   p.target_edge_length = 0.04;
+  p.recover_features = true;  // aliased input (off by default: CAD chamfers look the same)
   const RemeshResult r = remesh(m, p, ctx);
   const double after = area_share_off_axis(m, 5);
   std::printf("aliased box: %zu faces, %.2f%% of the area > 5 deg off; recovered %zu points (%zu corners), %zu flips, "
@@ -360,6 +361,81 @@ TEST(Remesh, AliasedBoxGetsItsSharpEdgesBack) {
     worst = std::max(worst, d);
   }
   EXPECT_LT(worst, 1e-9);
+}
+
+// A designed chamfer one tessellation row wide along an edge of a box (the edge x = y = 1 cut at
+// x + y = 2 - w) looks like an aliased band; remeshing keeps it by default (recovery would cut it
+// back to the sharp edge: abc3's chamfers moved the surface by 1.2e-2 of the diagonal, here up to
+// 0.18 w). Three tessellations and widths, two sizes: every output vertex lies on the chamfered
+// box; with recover_features on, the detector takes the chamfer for aliasing (8-32 points).
+TEST(Remesh, CadChamferIsKeptByDefault) {
+  for (int n : {8, 12, 20}) {
+    const double w = 1.0 / n;
+    // The prism over the square with the corner (1, 1) cut: its ring sampled every 1/n, the cut one
+    // segment; sides in rows of quads (split), caps fanned from the centre (long CAD fans).
+    std::vector<std::array<double, 2>> ring;
+    for (int i = 0; i < n; ++i) ring.push_back({double(i) / n, 0});
+    for (int i = 0; i < n; ++i) ring.push_back({1, double(i) / n});
+    // (1, 1 - w) is the last point of the side x = 1 already (w = 1/n).
+    for (int i = n - 1; i > 0; --i) ring.push_back({double(i) / n, 1});
+    for (int i = n; i > 0; --i) ring.push_back({0, double(i) / n});
+    // ring now runs (0,0) .. (1, 1 - w), (1 - w, 1) .. (0, 1/n): the cut is the segment between.
+    TriangleSoup s;
+    auto add = [&](double x, double y, double z) {
+      s.positions.push_back(x);
+      s.positions.push_back(y);
+      s.positions.push_back(z);
+      return static_cast<std::uint32_t>(s.vertex_count() - 1);
+    };
+    auto tri = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+      s.triangles.push_back(a);
+      s.triangles.push_back(b);
+      s.triangles.push_back(c);
+    };
+    const std::size_t R = ring.size();
+    std::vector<std::uint32_t> id((n + 1) * R);
+    for (int k = 0; k <= n; ++k)
+      for (std::size_t i = 0; i < R; ++i) id[k * R + i] = add(ring[i][0], ring[i][1], double(k) / n);
+    for (int k = 0; k < n; ++k)
+      for (std::size_t i = 0; i < R; ++i) {
+        const std::size_t j = (i + 1) % R;
+        tri(id[k * R + i], id[k * R + j], id[(k + 1) * R + j]);
+        tri(id[k * R + i], id[(k + 1) * R + j], id[(k + 1) * R + i]);
+      }
+    const std::uint32_t c0 = add(0.5, 0.5, 0), c1 = add(0.5, 0.5, 1);
+    for (std::size_t i = 0; i < R; ++i) {
+      const std::size_t j = (i + 1) % R;
+      tri(c0, id[j], id[i]);
+      tri(c1, id[n * R + i], id[n * R + j]);
+    }
+    // Distance to the chamfered box (every point of the surface is within the unit box).
+    auto off = [&](const Vec3& q) {
+      const double faces = std::min({std::abs(q[0]), std::abs(q[1]), std::abs(q[2]), std::abs(q[0] - 1), std::abs(q[1] - 1),
+                                     std::abs(q[2] - 1)});
+      return std::min(faces, std::abs(q[0] + q[1] - (2 - w)) / std::sqrt(2.0));
+    };
+    for (double cells : {0.7, 1.5}) {
+      for (bool recover : {false, true}) {
+        Mesh m = test::to_mesh(s);
+        ASSERT_TRUE(m.n_faces() == s.triangle_count());
+        Context ctx;
+        RemeshParams p;
+        p.target_edge_length = cells / n;
+        p.recover_features = recover;
+        const RemeshResult r = remesh(m, p, ctx);
+        double worst = 0;
+        for (auto v : m.vertices()) worst = std::max(worst, off(m.point(v)));
+        std::printf("chamfered box n %d, L %.2f cells, recovery %d: %zu points recovered, largest distance from the chamfered box %.2e (w %.3f)\n",
+                    n, cells, int(recover), r.recovered_feature_vertices, worst, w);
+        if (!recover) {
+          EXPECT_EQ(r.recovered_feature_vertices, 0u);
+          EXPECT_LT(worst, 1e-9) << "n " << n << " L " << cells;
+        } else {
+          EXPECT_GT(r.recovered_feature_vertices, 0u) << "n " << n << " L " << cells;  // the detector takes it for aliasing
+        }
+      }
+    }
+  }
 }
 
 TEST(Remesh, RejectsBadParams) {

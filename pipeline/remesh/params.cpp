@@ -40,7 +40,9 @@ const ParamTable<RemeshParams>& remesh_param_table() {
         .number("corner_angle_deg", &P::corner_angle_deg, kDegrees, in(0, 180),
                 "corner angle when no features stage ran")
         .flag("recover_features", &P::recover_features,
-              "recover chamfered (aliased) sharp edges first: band vertices onto the tangent-plane intersection")
+              "recover chamfered (aliased) sharp edges first: band vertices onto the tangent-plane intersection; for "
+              "sampled surfaces (marching cubes or tetrahedra from another tool), off by default because on a CAD "
+              "tessellation it also takes designed chamfers and one-segment fillets for aliasing")
         .number("recovery_edge_angle_deg", &P::recovery_edge_angle_deg, kDegrees, {0, 180, true, true},
                 "two normal clusters at least this far apart form a chamfered sharp edge")
         .number("recovery_cluster_angle_deg", &P::recovery_cluster_angle_deg, kDegrees, above_to(0, 45),
