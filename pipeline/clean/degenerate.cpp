@@ -242,26 +242,20 @@ void run_passes(Mesh& mesh, Repair& repair, const CleanParams& params, Degenerat
 }
 
 // A surface over a mesh's live faces whose vertex indices are the mesh's vertex handles (deleted
-// vertices stay as unused points), so that answers map back to handles of the mesh and its copy.
-struct HandleSurface {
-  std::vector<FaceHandle> face;  // surface face index -> face handle
-  std::unique_ptr<ReferenceSurface> surface;
-  explicit HandleSurface(const Mesh& mesh) {
-    std::vector<double> positions;
-    positions.reserve(3 * mesh.n_vertices());
-    for (std::size_t i = 0; i < mesh.n_vertices(); ++i) {
-      const Vec3& p = mesh.point(VertexHandle(static_cast<int>(i)));
-      positions.insert(positions.end(), {p[0], p[1], p[2]});
-    }
-    std::vector<std::uint32_t> triangles;
-    triangles.reserve(3 * mesh.n_faces());
-    for (auto f : mesh.faces()) {
-      face.push_back(f);
-      for (auto v : mesh.fv_range(f)) triangles.push_back(static_cast<std::uint32_t>(v.idx()));
-    }
-    surface = std::make_unique<ReferenceSurface>(std::move(positions), std::move(triangles));
+// vertices stay as unused points): the mesh and its copy before the repair index it alike.
+std::unique_ptr<ReferenceSurface> surface_by_handle(const Mesh& mesh) {
+  std::vector<double> positions;
+  positions.reserve(3 * mesh.n_vertices());
+  for (std::size_t i = 0; i < mesh.n_vertices(); ++i) {
+    const Vec3& p = mesh.point(VertexHandle(static_cast<int>(i)));
+    positions.insert(positions.end(), {p[0], p[1], p[2]});
   }
-};
+  std::vector<std::uint32_t> triangles;
+  triangles.reserve(3 * mesh.n_faces());
+  for (auto f : mesh.faces())
+    for (auto v : mesh.fv_range(f)) triangles.push_back(static_cast<std::uint32_t>(v.idx()));
+  return std::make_unique<ReferenceSurface>(std::move(positions), std::move(triangles));
+}
 
 // Corners, edge midpoints, the centroid and the points halfway between it and the corners.
 template <class Fn>
@@ -291,14 +285,14 @@ double face_distance(const Mesh& mesh, FaceHandle f, const ReferenceSurface& to,
 // Faces of the repaired mesh farther than max_change from the input, and faces of the input
 // that changed (deleted, or around a touched vertex) farther than that from the repaired mesh.
 // Returns the largest distance measured (at most 2·max_change).
-double faces_beyond_bound(const Mesh& input, const HandleSurface& input_surface, const Mesh& mesh,
+double faces_beyond_bound(const Mesh& input, const ReferenceSurface& input_surface, const Mesh& mesh,
                           const std::vector<std::uint8_t>& changed, const std::vector<std::uint8_t>& touched,
                           double max_change, std::vector<FaceHandle>& out_far, std::vector<FaceHandle>& in_far) {
-  const HandleSurface repaired(mesh);
+  const std::unique_ptr<ReferenceSurface> repaired = surface_by_handle(mesh);
   double worst = 0;
   for (auto f : mesh.faces()) {
     if (!changed[static_cast<std::size_t>(f.idx())]) continue;
-    const double d = face_distance(mesh, f, *input_surface.surface, max_change);
+    const double d = face_distance(mesh, f, input_surface, max_change);
     worst = std::max(worst, d);
     if (d > max_change) out_far.push_back(f);
   }
@@ -306,7 +300,7 @@ double faces_beyond_bound(const Mesh& input, const HandleSurface& input_surface,
     bool gone = mesh.status(f).deleted();
     for (auto v : input.fv_range(f)) gone = gone || touched[static_cast<std::size_t>(v.idx())];
     if (!gone) continue;
-    const double d = face_distance(input, f, *repaired.surface, max_change);
+    const double d = face_distance(input, f, *repaired, max_change);
     worst = std::max(worst, d);
     if (d > max_change) in_far.push_back(f);
   }
@@ -331,7 +325,7 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
     // the repair between two faces that both touch such a place is the input's, not the repair's
     // (searched on the input only once a repair's faces cross something).
     std::vector<std::uint8_t> crossed_in;
-    std::unique_ptr<HandleSurface> input_surface;  // built once a repair changed something
+    std::unique_ptr<ReferenceSurface> input_surface;  // built once a repair changed something
     std::size_t frozen_vertices = 0, undone = 0, far_faces = 0;
     for (int attempt = 0;; ++attempt) {
       DegenerateCounts c;
@@ -359,7 +353,7 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
       counts.crossings_made = made.size() / 2;
       std::vector<FaceHandle> out_far, in_far;
       if (c.collapses + c.flips > 0) {
-        if (!input_surface) input_surface = std::make_unique<HandleSurface>(input);
+        if (!input_surface) input_surface = surface_by_handle(input);
         counts.max_distance = faces_beyond_bound(input, *input_surface, mesh, changed, touched, max_change, out_far, in_far);
         ctx.check_cancel();
       }
