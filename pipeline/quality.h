@@ -124,8 +124,9 @@ struct ValenceReport {
 
 struct TopologyReport {
   std::size_t vertices = 0, edges = 0, faces = 0;  // non-deleted
-  std::size_t components = 0;                      // face-connected components
-  std::size_t boundary_edges = 0, boundary_loops = 0;
+  std::size_t components = 0;                      // face-connected components, cut at non-manifold edges (surfaceCheck's zones)
+  std::size_t connected_parts = 0;                 // faces connected through any edge (surfaceCheck's unconnected parts)
+  std::size_t boundary_edges = 0, boundary_loops = 0;  // edges with one face (by end positions); loops of the halfedge mesh (cut non-manifold edges included)
   std::size_t nonmanifold_edges = 0;     // geometric: edges (by endpoint positions) shared by > 2 faces
   std::size_t nonmanifold_vertices = 0;  // vertices whose one-ring has more than one fan
   std::size_t isolated_vertices = 0;
@@ -136,7 +137,7 @@ struct TopologyReport {
   long long euler_characteristic = 0;    // V - E + F over non-isolated elements
   std::size_t closed_components = 0;
   long long genus = 0;                   // sum of genera of the closed components
-  bool closed = false;                   // no boundary edges (and at least one face)
+  bool closed = false;                   // every edge has two faces (no boundary or non-manifold edge; at least one face), as surfaceCheck's "closed"
   bool manifold = true;                  // no non-manifold edges or vertices
   std::optional<double> volume;          // signed enclosed volume, closed meshes only
 };

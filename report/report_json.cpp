@@ -63,6 +63,7 @@ json topology_json(const TopologyReport& t) {
           {"edges", t.edges},
           {"faces", t.faces},
           {"components", t.components},
+          {"connected_parts", t.connected_parts},
           {"boundary_edges", t.boundary_edges},
           {"boundary_loops", t.boundary_loops},
           {"nonmanifold_edges", t.nonmanifold_edges},

@@ -191,6 +191,42 @@ INSTANTIATE_TEST_SUITE_P(RealMeshes, CadExport,
                            return s;
                          });
 
+// Issue 16: our topology figures are OpenFOAM's. surfaceCheck counts edges by the positions of
+// their ends; the halfedge mesh cuts a non-manifold edge into copies, which the report counted as
+// boundary edges (motorBike after clean: 5487 against surfaceCheck's 2662) and as separate
+// components (30 against 4 parts). On cleaned shared meshes, open, non-manifold and closed:
+// boundary edges, edges of more than two faces, parts, zones and closedness agree.
+class SurfaceCheckAgreement : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SurfaceCheckAgreement, TopologyOfTheCleanedMesh) {
+  REQUIRE_SHARED(GetParam());
+  if (!have_surface_check()) GTEST_SKIP() << "OpenFOAM's surfaceCheck not installed";
+  const JobRun run = run_clean_job(shared_mesh(GetParam()));
+  ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << run.err;
+  const json& t = run.report["topology"];
+  const FoamVerdict sc = foam_surface_check(run.mesh);
+  std::printf("%s: boundary %d / %lld, >2 faces %d / %lld, parts %d / %lld, zones %d / %lld, closed %d / %d (ours / surfaceCheck); "
+              "surfaceCheck min quality %.3g\n", GetParam(), t["boundary_edges"].get<int>(), sc.one_face_edges,
+              t["nonmanifold_edges"].get<int>(), sc.multi_face_edges, t["connected_parts"].get<int>(), sc.parts,
+              t["components"].get<int>(), sc.zones, int(t["closed"].get<bool>()), int(sc.closed), sc.min_quality);
+  EXPECT_EQ(t["closed"].get<bool>(), sc.closed);
+  EXPECT_EQ(t["boundary_edges"].get<long long>(), sc.one_face_edges);
+  EXPECT_EQ(t["nonmanifold_edges"].get<long long>(), sc.multi_face_edges);
+  EXPECT_EQ(t["connected_parts"].get<long long>(), sc.parts);
+  EXPECT_EQ(t["components"].get<long long>(), sc.zones);
+  EXPECT_TRUE(sc.no_illegal) << sc.log;
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedMeshes, SurfaceCheckAgreement,
+                         ::testing::Values("motorBike.obj.gz", "propeller.obj.gz", "bunny000.ply", "thingi10k_1038439.stl",
+                                           "091_wheel_assembly_part.stl", "elk.off"),
+                         [](const auto& param_info) {
+                           std::string s = param_info.param;
+                           for (auto& c : s)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return s;
+                         });
+
 TEST(MotorBike, CleanFinishesAndReportsDuplicatesAndNonManifoldEdges) {
   REQUIRE_SHARED("motorBike.obj.gz");
   const JobRun run = run_clean_job(shared_mesh("motorBike.obj.gz"));

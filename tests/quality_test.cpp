@@ -207,12 +207,22 @@ TEST(TriangleQuality, EquilateralAndNeedle) {
 
 TEST(Quality, SelfIntersectionsAndComponents) {
   const TriangleSoup a = test::box({0, 0, 0}, {1, 1, 1}, 2);
-  const QualityReport two = quality(mesh_of(test::concat(a, test::box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}, 2))));
+  const QualityReport two = quality(mesh_of(test::concat(a, test::box({0.45, 0.45, 0.45}, {1.45, 1.45, 1.45}, 2))));
   EXPECT_GT(two.topology.self_intersecting_pairs, 0u);
   EXPECT_EQ(two.topology.components, 2u);
+  EXPECT_EQ(two.topology.connected_parts, 2u);
   EXPECT_EQ(two.topology.closed_components, 2u);
+  EXPECT_TRUE(two.topology.closed);
   EXPECT_NEAR(*two.topology.volume, 2.0, 1e-12);
   EXPECT_EQ(two.topology.euler_characteristic, 4);
+  // Offset by half a box, their tessellations share edges (4 faces each), as surfaceCheck counts
+  // them: not closed, one connected part of two zones (components), no boundary edge.
+  const QualityReport sharing = quality(mesh_of(test::concat(a, test::box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}, 2))));
+  EXPECT_GT(sharing.topology.nonmanifold_edges, 0u);
+  EXPECT_EQ(sharing.topology.boundary_edges, 0u);
+  EXPECT_FALSE(sharing.topology.closed);
+  EXPECT_EQ(sharing.topology.components, 2u);
+  EXPECT_EQ(sharing.topology.connected_parts, 1u);
   TriangleSoup grid = test::grid(4, 4, 4, 4);
   grid.positions[3 * 6] = 2.6;  // drag vertex (1,1) across its neighbours: the grid folds over
   grid.positions[3 * 6 + 1] = 2.4;

@@ -4,8 +4,10 @@
 // that intersect (BVH, pipeline/core/triangle_bvh.h).
 //
 // A halfedge mesh cannot hold an edge with three faces, so mesh building splits such edges and
-// vertices into copies at the same position. Non-manifold configurations are therefore counted
-// geometrically as well: an edge is non-manifold when its endpoint *positions* are shared by
+// vertices into copies at the same position. Edges are therefore counted by the positions of
+// their ends, as OpenFOAM's surfaceCheck does: boundary edges have one face, and the parts are
+// the faces connected through any edge (the halfedge mesh's components, cut at non-manifold
+// edges, are surfaceCheck's zones); an edge is non-manifold when its endpoint *positions* are shared by
 // more than two faces; a vertex is non-manifold when its one-ring has more than one boundary
 // gap (several fans), and every position held by several vertices counts once as a
 // non-manifold vertex (split fans, or an unwelded seam — both illegal for CFD).
@@ -55,8 +57,11 @@ std::size_t count_boundary_loops(const Mesh& mesh) {
 }
 
 struct GeometricCounts {
+  bool computed = false;             // false: no coincident vertices, the halfedge mesh is the truth
   std::size_t shared_positions = 0;  // positions held by more than one vertex
   std::size_t nonmanifold_edges = 0; // edges (by position) with more than two faces
+  std::size_t boundary_edges = 0;    // edges (by position) with one face
+  std::size_t parts = 0;             // faces connected through edges (by position), whatever their number of faces
 };
 
 // See the file comment.
@@ -79,19 +84,28 @@ GeometricCounts geometric_nonmanifold(const FlatMesh& flat) {
     canon[order[i]] = static_cast<std::uint32_t>(distinct);
   }
   if (nv == 0 || distinct + 1 == nv) return out;  // no coincident vertices: the halfedge mesh is the truth
-  std::vector<std::uint64_t> keys;
+  out.computed = true;
+  struct Key {
+    std::uint64_t edge;
+    std::uint32_t face;
+  };
+  std::vector<Key> keys;
   keys.reserve(flat.triangles.size());
   for (std::size_t i = 0; i < flat.triangles.size(); ++i) {
     const std::uint32_t a = canon[flat.triangles[i]], b = canon[flat.triangles[3 * (i / 3) + (i % 3 + 1) % 3]];
-    keys.push_back((std::uint64_t{std::min(a, b)} << 32) | std::max(a, b));
+    if (a == b) continue;  // a collapsed triangle's zero-length edge
+    keys.push_back({(std::uint64_t{std::min(a, b)} << 32) | std::max(a, b), static_cast<std::uint32_t>(i / 3)});
   }
-  std::sort(keys.begin(), keys.end());
+  std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) { return x.edge < y.edge; });
+  UnionFind uf(flat.face_count());
   for (std::size_t i = 0; i < keys.size();) {
     std::size_t j = i;
-    while (j < keys.size() && keys[j] == keys[i]) ++j;
+    while (j < keys.size() && keys[j].edge == keys[i].edge) uf.unite(keys[i].face, keys[j].face), ++j;
     out.nonmanifold_edges += j - i > 2;
+    out.boundary_edges += j - i == 1;
     i = j;
   }
+  for (std::uint32_t f = 0; f < flat.face_count(); ++f) out.parts += uf.find(f) == f;
   return out;
 }
 
@@ -165,7 +179,10 @@ TopologyReport topology(const Mesh& mesh, const FlatMesh& flat, const QualityPar
   r.nonmanifold_edges = geo.nonmanifold_edges;
   r.nonmanifold_vertices += geo.shared_positions;
   components_and_euler(mesh, flat, r);
-  r.closed = r.faces > 0 && r.boundary_edges == 0;
+  // By position, as surfaceCheck counts: the cut copies of a non-manifold edge are not boundary.
+  r.connected_parts = r.components;
+  if (geo.computed) r.boundary_edges = geo.boundary_edges, r.connected_parts = geo.parts;
+  r.closed = r.faces > 0 && r.boundary_edges == 0 && r.nonmanifold_edges == 0;
   r.manifold = r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0;
   if (r.closed) r.volume = enclosed_volume(flat);
   ctx.check_cancel();
