@@ -24,6 +24,7 @@ const std::vector<Gate>& gate_catalogue() {
       {"min_angle_deg", "/triangle_quality/min_angle_deg", K::Min, 0, true},
       {"max_angle_deg", "/triangle_quality/max_angle_deg", K::Max, 0, true},
       {"max_aspect_ratio", "/triangle_quality/max_aspect_ratio", K::Max, 0, true},
+      {"min_triangle_quality", "/triangle_quality/min_quality", K::Min, 0, true},
       {"max_degenerate_faces", "/triangle_quality/degenerate_faces", K::Max, 0, true},
       {"min_valence6_share", "/valence/valence6_share", K::Min, 0, true},
       {"max_self_intersections", "/topology/self_intersecting_pairs", K::Max, 0, true},

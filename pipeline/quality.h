@@ -111,6 +111,10 @@ struct TriangleQualityReport {
   std::size_t count_min_angle_below_10deg = 0, count_min_angle_below_20deg = 0;
   std::size_t count_max_angle_above_160deg = 0, count_max_angle_above_170deg = 0;
   std::size_t count_aspect_above_10 = 0, count_aspect_above_100 = 0;  // degenerate faces included
+  // OpenFOAM's triangle quality (surfaceCheck): area / (3·sqrt(3)/4 · circumradius²), 1 for an
+  // equilateral triangle, 0 collapsed; CFD meshing wants it at 0.1 or more.
+  double min_quality = 0;
+  std::size_t count_quality_below_0_1 = 0;
   Histogram min_angle_histogram;  // 0..60 deg, 5 deg bins
   Histogram max_angle_histogram;  // 60..180 deg, 5 deg bins
 };

@@ -114,6 +114,8 @@ json triangle_json(const TriangleQualityReport& q) {
           {"count_max_angle_above_170deg", q.count_max_angle_above_170deg},
           {"count_aspect_above_10", q.count_aspect_above_10},
           {"count_aspect_above_100", q.count_aspect_above_100},
+          {"min_quality", finite_or_null(q.min_quality)},
+          {"count_quality_below_0_1", q.count_quality_below_0_1},
           {"min_angle_histogram", histogram_json(q.min_angle_histogram)},
           {"max_angle_histogram", histogram_json(q.max_angle_histogram)}};
 }

@@ -195,7 +195,8 @@ INSTANTIATE_TEST_SUITE_P(RealMeshes, CadExport,
 // their ends; the halfedge mesh cuts a non-manifold edge into copies, which the report counted as
 // boundary edges (motorBike after clean: 5487 against surfaceCheck's 2662) and as separate
 // components (30 against 4 parts). On cleaned shared meshes, open, non-manifold and closed:
-// boundary edges, edges of more than two faces, parts, zones and closedness agree.
+// boundary edges, edges of more than two faces, parts, zones and closedness agree, and so does
+// the smallest triangle quality (OpenFOAM's measure, which CFD meshing wants at 0.1 or more).
 class SurfaceCheckAgreement : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SurfaceCheckAgreement, TopologyOfTheCleanedMesh) {
@@ -215,6 +216,10 @@ TEST_P(SurfaceCheckAgreement, TopologyOfTheCleanedMesh) {
   EXPECT_EQ(t["connected_parts"].get<long long>(), sc.parts);
   EXPECT_EQ(t["components"].get<long long>(), sc.zones);
   EXPECT_TRUE(sc.no_illegal) << sc.log;
+  // OpenFOAM's triangle quality, as surfaceCheck prints it (6 digits, from the STL's rounded points).
+  const double q = run.report["triangle_quality"]["min_quality"].get<double>();
+  std::printf("  min triangle quality: ours %.6g, surfaceCheck %.6g\n", q, sc.min_quality);
+  EXPECT_NEAR(q, sc.min_quality, 1e-3 * sc.min_quality + 1e-12);
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedMeshes, SurfaceCheckAgreement,

@@ -238,6 +238,9 @@ TEST(Quality, OpenGridBoundary) {
   const QualityReport q = quality(mesh_of(test::grid(1, 1, n, n)));
   EXPECT_EQ(q.topology.boundary_loops, 1u);
   EXPECT_EQ(q.topology.boundary_edges, 4u * n);
+  // Right isosceles triangles: OpenFOAM's quality area / (3 sqrt(3)/4 R²), R half the hypotenuse.
+  EXPECT_NEAR(q.triangle_quality.min_quality, 4.0 / (3.0 * std::sqrt(3.0)), 1e-12);
+  EXPECT_EQ(q.triangle_quality.count_quality_below_0_1, 0u);
   EXPECT_FALSE(q.topology.closed);
   EXPECT_FALSE(q.topology.volume.has_value());
   EXPECT_EQ(q.topology.closed_components, 0u);

@@ -2,6 +2,8 @@
 // (1 for an equilateral triangle; the normalisation of Shewchuk, "What is a good linear
 // element?", 2002), with counts under the thresholds solvers' mesh checkers use; and vertex
 // valence regularity (6 inside, 4 on a boundary), the remeshing literature's regularity measure.
+// Also OpenFOAM's triangle quality (surfaceCheck's "equilateral=1, collapsed=0"): the area over
+// that of the equilateral triangle inscribed in the same circumcircle, 3·sqrt(3)/4 · R².
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
 #include "pipeline/quality/detail.h"
@@ -15,7 +17,7 @@ namespace {
 
 struct TriAcc {
   double min_angle = std::numeric_limits<double>::infinity(), max_angle = 0, sum_min_angle = 0;
-  double max_aspect = 0, sum_aspect = 0;
+  double max_aspect = 0, sum_aspect = 0, min_quality = std::numeric_limits<double>::infinity();
   std::size_t faces = 0, finite_aspect = 0;
   TriangleQualityReport counts;  // only the count fields and histograms are used here
 };
@@ -30,6 +32,7 @@ void add_counts(TriangleQualityReport& a, const TriangleQualityReport& b) {
   a.count_max_angle_above_170deg += b.count_max_angle_above_170deg;
   a.count_aspect_above_10 += b.count_aspect_above_10;
   a.count_aspect_above_100 += b.count_aspect_above_100;
+  a.count_quality_below_0_1 += b.count_quality_below_0_1;
   for (std::size_t i = 0; i < a.min_angle_histogram.counts.size(); ++i)
     a.min_angle_histogram.counts[i] += b.min_angle_histogram.counts[i];
   for (std::size_t i = 0; i < a.max_angle_histogram.counts.size(); ++i)
@@ -50,7 +53,13 @@ void add_face(TriAcc& a, const Vec3& p0, const Vec3& p1, const Vec3& p2) {
   const double area = geom::triangle_area(p0, p1, p2);
   const bool degenerate = !(area > 1e-14 * longest * longest);
   const double aspect = degenerate ? std::numeric_limits<double>::infinity() : geom::aspect_ratio(p0, p1, p2);
+  // OpenFOAM's quality: R = abc / (4 area); 0 for a collapsed face.
+  const double abc = (p1 - p0).norm() * (p2 - p1).norm() * (p0 - p2).norm();
+  const double R = area > 0 ? abc / (4 * area) : 0;
+  const double quality = R > 0 ? area / (0.75 * std::sqrt(3.0) * R * R) : 0;
+  a.min_quality = std::min(a.min_quality, quality);
   TriangleQualityReport& c = a.counts;
+  c.count_quality_below_0_1 += quality < 0.1;
   ++a.faces;
   a.min_angle = std::min(a.min_angle, mn);
   a.max_angle = std::max(a.max_angle, mx);
@@ -88,6 +97,7 @@ TriangleQualityReport triangle_quality(const FlatMesh& mesh) {
         x.max_angle = std::max(x.max_angle, y.max_angle);
         x.sum_min_angle += y.sum_min_angle;
         x.max_aspect = std::max(x.max_aspect, y.max_aspect);
+        x.min_quality = std::min(x.min_quality, y.min_quality);
         x.sum_aspect += y.sum_aspect;
         x.faces += y.faces;
         x.finite_aspect += y.finite_aspect;
@@ -99,6 +109,7 @@ TriangleQualityReport triangle_quality(const FlatMesh& mesh) {
     r.min_angle_deg = acc.min_angle;
     r.max_angle_deg = acc.max_angle;
     r.mean_min_angle_deg = acc.sum_min_angle / static_cast<double>(acc.faces);
+    r.min_quality = acc.min_quality;
   }
   if (acc.finite_aspect > 0) {
     r.max_aspect_ratio = acc.max_aspect;
