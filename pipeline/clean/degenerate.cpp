@@ -241,22 +241,6 @@ void run_passes(Mesh& mesh, Repair& repair, const CleanParams& params, Degenerat
   }
 }
 
-// A surface over a mesh's live faces whose vertex indices are the mesh's vertex handles (deleted
-// vertices stay as unused points): the mesh and its copy before the repair index it alike.
-std::unique_ptr<ReferenceSurface> surface_by_handle(const Mesh& mesh) {
-  std::vector<double> positions;
-  positions.reserve(3 * mesh.n_vertices());
-  for (std::size_t i = 0; i < mesh.n_vertices(); ++i) {
-    const Vec3& p = mesh.point(VertexHandle(static_cast<int>(i)));
-    positions.insert(positions.end(), {p[0], p[1], p[2]});
-  }
-  std::vector<std::uint32_t> triangles;
-  triangles.reserve(3 * mesh.n_faces());
-  for (auto f : mesh.faces())
-    for (auto v : mesh.fv_range(f)) triangles.push_back(static_cast<std::uint32_t>(v.idx()));
-  return std::make_unique<ReferenceSurface>(std::move(positions), std::move(triangles));
-}
-
 // Corners, edge midpoints, the centroid and the points halfway between it and the corners.
 template <class Fn>
 void for_face_points(const Mesh& mesh, FaceHandle f, Fn&& fn) {
@@ -288,7 +272,7 @@ double face_distance(const Mesh& mesh, FaceHandle f, const ReferenceSurface& to,
 double faces_beyond_bound(const Mesh& input, const ReferenceSurface& input_surface, const Mesh& mesh,
                           const std::vector<std::uint8_t>& changed, const std::vector<std::uint8_t>& touched,
                           double max_change, std::vector<FaceHandle>& out_far, std::vector<FaceHandle>& in_far) {
-  const std::unique_ptr<ReferenceSurface> repaired = surface_by_handle(mesh);
+  const ReferenceSurface repaired(mesh);
   double worst = 0;
   for (auto f : mesh.faces()) {
     if (!changed[static_cast<std::size_t>(f.idx())]) continue;
@@ -300,7 +284,7 @@ double faces_beyond_bound(const Mesh& input, const ReferenceSurface& input_surfa
     bool gone = mesh.status(f).deleted();
     for (auto v : input.fv_range(f)) gone = gone || touched[static_cast<std::size_t>(v.idx())];
     if (!gone) continue;
-    const double d = face_distance(input, f, *repaired, max_change);
+    const double d = face_distance(input, f, repaired, max_change);
     worst = std::max(worst, d);
     if (d > max_change) in_far.push_back(f);
   }
@@ -326,7 +310,7 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
     // (searched on the input only once a repair's faces cross something).
     std::vector<std::uint8_t> crossed_in;
     std::unique_ptr<ReferenceSurface> input_surface;  // built once a repair changed something
-    std::size_t frozen_vertices = 0, undone = 0, far_faces = 0;
+    std::size_t frozen_vertices = 0, undone = 0, frozen_for_distance = 0;
     for (int attempt = 0;; ++attempt) {
       DegenerateCounts c;
       c.found = counts.found;
@@ -353,41 +337,32 @@ DegenerateCounts remove_degenerate_faces(Mesh& mesh, const CleanParams& params, 
       counts.crossings_made = made.size() / 2;
       std::vector<FaceHandle> out_far, in_far;
       if (c.collapses + c.flips > 0) {
-        if (!input_surface) input_surface = surface_by_handle(input);
+        if (!input_surface) input_surface = std::make_unique<ReferenceSurface>(input);
         counts.max_distance = faces_beyond_bound(input, *input_surface, mesh, changed, touched, max_change, out_far, in_far);
         ctx.check_cancel();
       }
       counts.faces_beyond_bound = out_far.size() + in_far.size();
-      counts.frozen_for_distance = far_faces;
+      counts.frozen_for_distance = frozen_for_distance;
       if ((made.empty() && out_far.empty() && in_far.empty()) || attempt + 1 == kMaxAttempts) break;
-      auto freeze = [&](const Mesh& m, const std::vector<FaceHandle>& faces) {
-        for (const FaceHandle f : faces)
-          for (auto v : m.fv_range(f)) {
-            frozen_vertices += !frozen[static_cast<std::size_t>(v.idx())];
-            frozen[static_cast<std::size_t>(v.idx())] = 1;
-          }
+      auto freeze = [&](VertexHandle v) {
+        frozen_vertices += !frozen[static_cast<std::size_t>(v.idx())];
+        frozen[static_cast<std::size_t>(v.idx())] = 1;
       };
-      freeze(mesh, made);
+      for (const FaceHandle f : made)
+        for (auto v : mesh.fv_range(f)) freeze(v);
       // Past the bound: the corners a collapse moved or removed (those of a flip when none did).
       const std::size_t before_far = frozen_vertices;
       for (std::vector<FaceHandle>* faces : {&out_far, &in_far}) {
         const Mesh& m = faces == &out_far ? mesh : input;
-        std::vector<FaceHandle> flipped;
         for (const FaceHandle f : *faces) {
           bool moved = false;
-          for (auto v : m.fv_range(f)) {
-            const auto i = static_cast<std::size_t>(v.idx());
-            if (mesh.status(v).deleted() || mesh.point(v) != input.point(v)) {
-              moved = true;
-              frozen_vertices += !frozen[i];
-              frozen[i] = 1;
-            }
-          }
-          if (!moved) flipped.push_back(f);
+          for (auto v : m.fv_range(f))
+            if (mesh.status(v).deleted() || mesh.point(v) != input.point(v)) moved = true, freeze(v);
+          if (!moved)
+            for (auto v : m.fv_range(f)) freeze(v);
         }
-        freeze(m, flipped);
       }
-      far_faces += frozen_vertices - before_far;
+      frozen_for_distance += frozen_vertices - before_far;
       mesh = input;
       ++undone;
     }
