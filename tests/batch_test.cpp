@@ -161,6 +161,15 @@ TEST(BatchPlan, ManifestAndTemplate) {
   EXPECT_EQ(t[1].spec["output"]["mesh"], "body1.stl");
   EXPECT_EQ(t[1].spec["output"]["report"], "reports/body1.json");
   EXPECT_EQ(t[1].spec["input"]["path"], fs::absolute(dir / "body1.stl").string());
+  // Every output path gets the name, not only mesh and report ({name}.eMesh was written once).
+  json with_features = json::parse(job_json("tmpl", "unused.stl", "{name}.stl", "{name}.json"));
+  with_features["output"]["features"] = "lines/{name}.eMesh";
+  with_features["output"]["html"] = "{name}/{name}.html";
+  write_text(dir / "tf.json", with_features.dump());
+  const auto tf = batch::plan_jobs({{}, {}, dir / "tf.json", (dir / "body*.stl").string()});
+  ASSERT_EQ(tf.size(), 3u);
+  EXPECT_EQ(tf[2].spec["output"]["features"], "lines/body2.eMesh");
+  EXPECT_EQ(tf[2].spec["output"]["html"], "body2/body2.html");
   EXPECT_THROW(batch::plan_jobs({{}, {}, dir / "t.json", (dir / "nothing*.stl").string()}), meshprep::Error);
   EXPECT_THROW(batch::plan_jobs({{}, {}, {}, {}}), meshprep::Error);
 }

@@ -170,9 +170,10 @@ std::vector<PlannedJob> from_template(const fs::path& template_job, const std::s
     job.spec["name"] = job.name;
     const auto output = job.spec.find("output");
     if (output == job.spec.end() || !output->is_object()) continue;  // the parser reports it, per job
-    for (const char* key : {"mesh", "report", "html"}) {
-      auto it = output->find(key);
-      if (it == output->end() || !it->is_string()) continue;
+    // Every output path, whatever its key (output.features wrote "{name}.eMesh" for every job
+    // when the keys were listed here).
+    for (auto it = output->begin(); it != output->end(); ++it) {
+      if (!it->is_string()) continue;
       std::string s = it->get<std::string>();
       replace_all(s, "{name}", job.name);
       *it = s;
