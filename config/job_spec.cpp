@@ -305,7 +305,7 @@ class JobParser {
 
   void output(const json& v, const std::string& at) {
     if (!v.is_object()) return diag_.error(at, "must be an object, not " + type_name(v));
-    static const std::vector<std::string> keys = {"mesh", "report", "html", "features", "format"};
+    static const std::vector<std::string> keys = {"mesh", "report", "html", "features", "vtp", "format"};
     static const std::vector<std::string> formats = {"auto", "stl", "stl_ascii", "obj", "ply", "off"};
     for (auto it = v.begin(); it != v.end(); ++it) {
       const std::string k = it.key(), a = at + "/" + escape_pointer(k);
@@ -317,19 +317,36 @@ class JobParser {
       } else if (k == "features") {
         fs::path p;
         if (output_path(it.value(), a, p)) spec_.output.features = p;
+      } else if (k == "vtp") {
+        fs::path p;
+        if (output_path(it.value(), a, p)) spec_.output.vtp = p;
       } else if (k == "format") {
         choice(it.value(), a, formats, spec_.output.format);
       } else diag_.unknown_key(a, k, keys);
     }
-    for (const char* required : {"mesh", "report"})
-      if (!v.contains(required)) diag_.error(at, std::string("missing required key '") + required + "'");
+    // A job that only measures writes just its report; a report left out goes next to the mesh.
+    if (!v.contains("mesh") && !v.contains("report"))
+      diag_.error(at, "needs 'mesh' or 'report' (a job that only measures writes just its report)");
+    else if (!v.contains("report") && !spec_.output.mesh.empty())
+      spec_.output.report = default_report_path(spec_.output.mesh);
     check_outputs(at);
+  }
+
+  // x.stl, x.stl.gz → x.report.json beside it.
+  static fs::path default_report_path(const fs::path& mesh) {
+    fs::path stem = mesh.filename();
+    if (stem.extension() == ".gz") stem = stem.stem();
+    return mesh.parent_path() / (stem.stem().string() + ".report.json");
   }
 
   // The mesh extension names a format we write; `format` agrees with it; no two outputs collide.
   void check_outputs(const std::string& at) {
     const OutputSpec& o = spec_.output;
-    if (o.mesh.empty()) return;
+    check_vtp(at);
+    if (o.mesh.empty()) {
+      if (o.format != "auto") diag_.error(at + "/format", "there is no /output/mesh to give a format to");
+      return;
+    }
     std::string ext = o.mesh.extension().string();
     if (ext == ".gz") ext = o.mesh.stem().extension().string();
     for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -345,11 +362,19 @@ class JobParser {
       diag_.error(at + "/html", "is the same file as another output");
     if (o.features) {
       const std::string fext = o.features->extension().string();
-      if (fext != ".eMesh" && fext != ".obj")
-        diag_.error(at + "/features", "unknown feature-line extension '" + fext + "'; use .eMesh (OpenFOAM) or .obj");
+      if (fext != ".eMesh" && fext != ".obj" && fext != ".vtp")
+        diag_.error(at + "/features", "unknown feature-line extension '" + fext + "'; use .eMesh (OpenFOAM), .obj or .vtp (ParaView)");
       if (*o.features == o.mesh || *o.features == o.report || (o.html && *o.features == *o.html))
         diag_.error(at + "/features", "is the same file as another output");
     }
+  }
+
+  void check_vtp(const std::string& at) {
+    const OutputSpec& o = spec_.output;
+    if (!o.vtp) return;
+    if (o.vtp->extension() != ".vtp") diag_.error(at + "/vtp", "must end in .vtp (VTK XML PolyData)");
+    if (*o.vtp == o.mesh || *o.vtp == o.report || (o.html && *o.vtp == *o.html) || (o.features && *o.vtp == *o.features))
+      diag_.error(at + "/vtp", "is the same file as another output");
   }
 
   // Outputs that need a stage: feature lines exist only once a features stage has run.

@@ -24,10 +24,11 @@ inline constexpr std::size_t kMaxJobBytes = 1 << 20;  // a job spec larger than 
 inline constexpr int kMaxJobDepth = 64;               // nesting deeper than this is refused
 
 struct OutputSpec {
-  std::filesystem::path mesh;                 // resolved, inside the output root
-  std::filesystem::path report;               // JSON report
+  std::filesystem::path mesh;                 // resolved, inside the output root; empty: a job that only measures
+  std::filesystem::path report;               // JSON report (default: <mesh stem>.report.json beside the mesh)
   std::optional<std::filesystem::path> html;  // self-contained HTML report
-  std::optional<std::filesystem::path> features;  // feature lines: .eMesh (OpenFOAM) or .obj polylines
+  std::optional<std::filesystem::path> features;  // feature lines: .eMesh (OpenFOAM), .obj or .vtp polylines
+  std::optional<std::filesystem::path> vtp;   // the output mesh with per-face quality arrays, for ParaView
   std::string format = "auto";                // auto (from the extension) | stl | stl_ascii | obj | ply | off
 };
 

@@ -107,16 +107,25 @@ json job_schema() {
   const json output = {
       {"type", "object"},
       {"properties",
-       {{"mesh", {{"type", "string"}, {"description", "output mesh (.stl .obj .ply .off, optional .gz), relative to the output root"}}},
-        {"report", {{"type", "string"}, {"description", "JSON quality report, relative to the output root"}}},
+       {{"mesh", {{"type", "string"},
+                  {"description", "output mesh (.stl .obj .ply .off, optional .gz), relative to the output root; leave it out "
+                                  "for a job that only measures"}}},
+        {"report", {{"type", "string"},
+                    {"description", "JSON quality report, relative to the output root; default <mesh stem>.report.json "
+                                    "beside the mesh"}}},
         {"html", {{"type", "string"}, {"description", "self-contained HTML report, relative to the output root"}}},
         {"features", {{"type", "string"},
-                      {"description", "feature lines of the output mesh: .eMesh (OpenFOAM edgeMesh, for snappyHexMesh) "
-                                      "or .obj polylines; needs a features stage"}}},
+                      {"description", "feature lines of the output mesh: .eMesh (OpenFOAM edgeMesh, for snappyHexMesh), "
+                                      ".obj polylines or .vtp polylines (ParaView); needs a features stage"}}},
+        {"vtp", {{"type", "string"},
+                 {"description", "the output mesh as VTK XML PolyData for ParaView, with cell arrays region, "
+                                 "normal_deviation_deg, min_angle_deg, triangle_quality, feature_edges, self_intersecting "
+                                 "(and blend after resample_blends), point arrays kmin/kmax and vertex_class where known, "
+                                 "field data region_names"}}},
         {"format", {{"enum", {"auto", "stl", "stl_ascii", "obj", "ply", "off"}},
                     {"default", "auto"},
                     {"description", "mesh format; auto = from the extension; stl_ascii writes one solid per region"}}}}},
-      {"required", {"mesh", "report"}},
+      {"anyOf", json::array({{{"required", {"mesh"}}}, {{"required", {"report"}}}})},
       {"additionalProperties", false}};
   return {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
           {"$id", "meshprep.job/1"},

@@ -5,6 +5,7 @@
 
 #include "io/atomic_file.h"
 #include "io/detail/formats.h"
+#include "io/vtp.h"
 #include "pipeline/core/error.h"
 
 #include <algorithm>
@@ -150,6 +151,26 @@ std::string feature_lines_obj_text(const std::vector<FeatureLine>& lines) {
   return out;
 }
 
+VtpPolyData feature_lines_vtp(const std::vector<FeatureLine>& lines) {
+  const Indexed ix = index_lines(lines);
+  VtpPolyData d;
+  d.points.reserve(3 * ix.points.size());
+  for (const Vec3& p : ix.points) d.points.insert(d.points.end(), {p[0], p[1], p[2]});
+  std::vector<std::int32_t> id;
+  std::vector<std::uint8_t> closed;
+  for (std::size_t i = 0; i < ix.lines.size(); ++i) {
+    std::vector<std::uint32_t> l = ix.lines[i];
+    if (l.size() < 2) continue;
+    if (lines[i].closed && l.size() > 2) l.push_back(l.front());  // a VTK polyline closes by repeating its first point
+    d.lines.push_back(std::move(l));
+    id.push_back(lines[i].id);
+    closed.push_back(lines[i].closed ? 1 : 0);
+  }
+  d.cell_data.push_back({"line_id", 1, std::move(id)});
+  d.cell_data.push_back({"closed", 1, std::move(closed)});
+  return d;
+}
+
 void write_feature_lines_emesh(const std::vector<FeatureLine>& lines, const std::filesystem::path& path) {
   write_file_atomic(path, feature_lines_emesh_text(lines, path.filename().string()));
 }
@@ -160,15 +181,16 @@ void write_feature_lines_obj(const std::vector<FeatureLine>& lines, const std::f
 
 bool is_supported_feature_lines_path(const std::filesystem::path& path) {
   const std::string ext = lower_extension(path);
-  return ext == ".emesh" || ext == ".obj";
+  return ext == ".emesh" || ext == ".obj" || ext == ".vtp";
 }
 
 void write_feature_lines(const std::vector<FeatureLine>& lines, const std::filesystem::path& path) {
   const std::string ext = lower_extension(path);
   if (ext == ".emesh") return write_feature_lines_emesh(lines, path);
   if (ext == ".obj") return write_feature_lines_obj(lines, path);
+  if (ext == ".vtp") return write_vtp(feature_lines_vtp(lines), path);
   throw Error(ExitCode::InvalidJob, path.string(),
-              "unknown feature line format '" + path.extension().string() + "' (use .eMesh or .obj)");
+              "unknown feature line format '" + path.extension().string() + "' (use .eMesh, .obj or .vtp)");
 }
 
 }  // namespace meshprep::io

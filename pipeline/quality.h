@@ -146,7 +146,18 @@ struct TopologyReport {
   std::optional<double> volume;          // signed enclosed volume, closed meshes only
 };
 
+// One region (CFD patch) of the output: what an engineer compares patch by patch.
+struct RegionQuality {
+  int id = 0;
+  std::size_t faces = 0;
+  double min_angle_deg = 0;                         // over the region's faces (0 without faces)
+  std::optional<double> normal_deviation_p95_deg;   // area-weighted, as the whole report's; with a reference
+  std::optional<double> normal_deviation_max_deg;
+  std::optional<double> area_fraction_over_5deg;
+};
+
 struct QualityReport {
+  std::vector<RegionQuality> regions;  // by region id (0 .. the largest a face has)
   TopologyReport topology;
   NormalJumpReport normal_jump;
   std::optional<NormalDeviationReport> normal_deviation;  // only with a reference
@@ -156,9 +167,23 @@ struct QualityReport {
   double time_s = 0;
 };
 
+// Per-face values of the report for a viewer (service/vtk_output.h writes them into a .vtp), one
+// per non-deleted face in the mesh's face order.
+struct QualityFaceFields {
+  std::vector<float> normal_deviation_deg;      // largest over the face's samples; empty without a reference
+  std::vector<float> min_angle_deg;             // smallest interior angle
+  std::vector<float> triangle_quality;          // OpenFOAM's (1 equilateral, 0 collapsed)
+  std::vector<std::uint8_t> self_intersecting;  // 1: the face is in a crossing pair; empty when not checked
+  // Faces are flagged from the first kMaxFlaggedPairs pairs; more crossed (a fan-like soup): the
+  // flags are a subset.
+  static constexpr std::size_t kMaxFlaggedPairs = std::size_t{1} << 20;
+  bool self_intersections_complete = true;
+};
+
 // Computes the report. `reference` may be null (no deviation / distance). Throws
-// Error(InvalidJob) on out-of-range params, Cancelled when ctx is cancelled.
+// Error(InvalidJob) on out-of-range params, Cancelled when ctx is cancelled. `fields` (when
+// given) also receives the per-face values; the report is the same either way.
 QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, const ReferenceSurface* reference,
-                              Context& ctx);
+                              Context& ctx, QualityFaceFields* fields = nullptr);
 
 }  // namespace meshprep

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "pipeline/core/mesh.h"
+#include "pipeline/quality.h"
 
 #include <nlohmann/json.hpp>
 
@@ -17,8 +18,9 @@ namespace meshprep::report {
 nlohmann::json stage_entry(const std::string& type, double time_s, std::size_t faces_in, std::size_t faces_out,
                            nlohmann::json details);
 
-// `regions`: [{id, name, faces}] per region (CFD patch) of the mesh, so a region that lost all
-// its faces is visible.
-nlohmann::json region_summary(const Mesh& mesh);
+// `regions`: [{id, name, faces, min_angle_deg, normal_deviation_p95_deg, normal_deviation_max_deg,
+// area_fraction_over_5deg}] per region (CFD patch) of the mesh, so a region that lost all its
+// faces, or one much worse than the rest, is visible (the quality figures from `quality`).
+nlohmann::json region_summary(const Mesh& mesh, const std::vector<RegionQuality>& quality = {});
 
 }  // namespace meshprep::report

@@ -217,6 +217,41 @@ std::string valence_html(const json& r) {
   return "<div class=\"pair\">" + s + "</div>" + scalar_table(*va);
 }
 
+// Any JSON value as a readable table: an object's members as rows (nested values as sub-tables),
+// an array of objects as rows under the union of their keys (the first kMaxRows), other arrays
+// as lists.
+std::string value_html(const json& v, int depth = 0) {
+  constexpr std::size_t kMaxRows = 50, kMaxList = 24;
+  if (v.is_object()) {
+    if (v.empty()) return "&mdash;";
+    std::string s = "<table class=\"kv\">";
+    for (auto it = v.begin(); it != v.end(); ++it) s += "<tr><th>" + html_escape(it.key()) + "</th><td>" + value_html(*it, depth + 1) + "</td></tr>";
+    return s + "</table>";
+  }
+  if (!v.is_array()) return text(v);
+  if (v.empty()) return "&mdash;";
+  const bool rows = std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_object(); });
+  if (!rows || depth > 3) {
+    std::string s;
+    for (std::size_t i = 0; i < v.size() && i < kMaxList; ++i) s += (i ? ", " : "") + (v[i].is_structured() ? html_escape(json_text(v[i])) : text(v[i]));
+    return v.size() > kMaxList ? s + ", &hellip; (" + std::to_string(v.size()) + " in all)" : s;
+  }
+  std::vector<std::string> keys;
+  for (const json& e : v)
+    for (auto it = e.begin(); it != e.end(); ++it)
+      if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) keys.push_back(it.key());
+  std::string s = "<table><tr>";
+  for (const auto& k : keys) s += "<th>" + html_escape(k) + "</th>";
+  s += "</tr>";
+  for (std::size_t i = 0; i < v.size() && i < kMaxRows; ++i) {
+    s += "<tr>";
+    for (const auto& k : keys) s += "<td>" + (v[i].contains(k) ? value_html(v[i][k], depth + 1) : std::string()) + "</td>";
+    s += "</tr>";
+  }
+  if (v.size() > kMaxRows) s += "<tr><td colspan=\"" + std::to_string(keys.size()) + "\">&hellip; " + std::to_string(v.size() - kMaxRows) + " more</td></tr>";
+  return s + "</table>";
+}
+
 std::string stages_html(const json& r) {
   const json* stages = find(r, "stages");
   if (!stages || !stages->is_array() || stages->empty()) return "";
@@ -226,10 +261,44 @@ std::string stages_html(const json& r) {
     if (!st.is_object()) continue;
     std::string details;
     if (const json* d = find(st, "details"); d && d->is_object())
-      for (auto it = d->begin(); it != d->end(); ++it) details += html_escape(it.key()) + "=" + text(*it) + " ";
+      details = "<details><summary>" + std::to_string(d->size()) + " values</summary>" + value_html(*d) + "</details>";
     s += "<tr><td>" + std::to_string(i++) + "</td><td>" + text(st.value("type", json())) + "</td><td>" +
          text(st.value("time_s", json())) + "</td><td>" + text(st.value("faces_in", json())) + "</td><td>" +
          text(st.value("faces_out", json())) + "</td><td class=\"details\">" + details + "</td></tr>";
+  }
+  return s + "</table>";
+}
+
+// The key figures of the input as loaded beside the output's.
+std::string input_output_html(const json& r) {
+  const json* in = find(r, "input_quality");
+  if (!in || !in->is_object()) return "";
+  const json empty = json::object();
+  const json* topo = find(r, "topology");
+  const json* tri = find(r, "triangle_quality");
+  std::string s = "<table><tr><th></th><th>input</th><th>output</th></tr>";
+  for (auto it = in->begin(); it != in->end(); ++it) {
+    const json& section = tri && tri->contains(it.key()) ? *tri : (topo ? *topo : empty);
+    const json out = section.contains(it.key()) ? section[it.key()] : json();
+    const bool changed = out != *it;
+    s += std::string("<tr") + (changed ? " class=\"changed\"" : "") + "><th>" + html_escape(it.key()) + "</th><td>" + text(*it) +
+         "</td><td>" + text(out) + "</td></tr>";
+  }
+  return s + "</table>";
+}
+
+// Per region (CFD patch): faces and the quality figures, so one bad patch stands out.
+std::string regions_html(const json& r) {
+  const json* regions = find(r, "regions");
+  if (!regions || !regions->is_array() || regions->empty()) return "";
+  std::string s = "<table><tr><th>id</th><th>name</th><th>faces</th><th>min angle (&deg;)</th><th>normal deviation p95 (&deg;)</th>"
+                  "<th>max (&deg;)</th><th>area &gt; 5&deg;</th></tr>";
+  for (const json& g : *regions) {
+    if (!g.is_object()) continue;
+    s += "<tr><td>" + text(g.value("id", json())) + "</td><td>" + text(g.value("name", json())) + "</td><td>" +
+         text(g.value("faces", json())) + "</td><td>" + text(g.value("min_angle_deg", json())) + "</td><td>" +
+         text(g.value("normal_deviation_p95_deg", json())) + "</td><td>" + text(g.value("normal_deviation_max_deg", json())) +
+         "</td><td>" + text(g.value("area_fraction_over_5deg", json())) + "</td></tr>";
   }
   return s + "</table>";
 }
@@ -238,18 +307,25 @@ constexpr const char* kStyle =
     "body{font-family:system-ui,sans-serif;margin:2em;color:#222;max-width:1400px}"
     "h1{font-size:1.5em}h2{font-size:1.2em;border-bottom:1px solid #ccc;margin-top:1.6em}"
     "table{border-collapse:collapse;margin:.5em 0}th,td{border:1px solid #ddd;padding:2px 8px;text-align:left;font-size:.9em}"
-    "table.kv th{background:#f4f6f7;font-weight:normal}tr.fail td{background:#fadbd8}tr.pass td{background:#d5f5e3}"
+    "table.kv th{background:#f4f6f7;font-weight:normal}tr.fail td{background:#fadbd8}tr.changed td{font-weight:bold}tr.pass td{background:#d5f5e3}"
     ".summary{font-weight:bold;padding:.4em}.summary.fail{color:#922b21}.summary.pass{color:#1e8449}"
     ".pair{display:flex;flex-wrap:wrap;gap:1.5em;align-items:flex-start}figure{margin:0}"
-    "figcaption{font-size:.85em;color:#555}.ax{font-size:10px;fill:#555}td.details{font-family:monospace;font-size:.8em}";
+    "figcaption{font-size:.85em;color:#555}.ax{font-size:10px;fill:#555}td.details{font-size:.85em}td.details table{margin:.2em 0}"
+    "#view-canvas{width:960px;height:600px;max-width:100%;border:1px solid #ccc}.note{font-size:.85em;color:#555}"
+    ".legend span{display:inline-block;vertical-align:middle;margin:0 .3em}.legend .ramp{width:160px;height:12px;"
+    "background:linear-gradient(90deg,#0026ff,#ffffff,#ff2600)}.legend .ramp.inv{background:linear-gradient(90deg,#ff2600,#ffffff,#0026ff)}"
+    ".legend .swatch{width:12px;height:12px}table.worst caption{text-align:left;font-weight:bold}";
 
 }  // namespace
 
-std::string render_report_html(const json& report) {
+std::string render_report_html(const json& report, const std::string& view_html) {
   const json empty = json::object();
   const json& r = report.is_object() ? report : empty;
   std::string body = header_html(r);
   body += section("Quality gates", gates_html(r));
+  body += section("The output mesh", view_html);
+  body += section("Input and output", input_output_html(r));
+  body += section("Regions", regions_html(r));
   if (const json* t = find(r, "topology")) body += section("Topology", scalar_table(*t));
   body += section("Normal jump", normal_jump_html(r));
   body += section("Normal deviation against the reference", deviation_html(r));

@@ -3,6 +3,7 @@
 #include "io/atomic_file.h"
 #include "io/feature_lines.h"
 #include "io/mesh_io.h"
+#include "io/vtp.h"
 #include "pipeline/core/mesh_build.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/core/version.h"
@@ -12,10 +13,12 @@
 #include "report/job_report.h"
 #include "report/report_html.h"
 #include "report/report_json.h"
+#include "report/report_view.h"
 #include "service/mesh_loading.h"
 #include "service/sha256.h"
 #include "service/solid_input.h"
 #include "service/stage_runner.h"
+#include "service/vtk_output.h"
 
 #include "pipeline/core/timer.h"
 #include "report/json_text.h"
@@ -38,6 +41,9 @@ class OutputSet {
     fs::path path = out.mesh;
     opts.stl_ascii = out.format == "stl_ascii";
     guard(path, [&] { io::write_mesh(to_soup(m), path, opts); });
+  }
+  void vtp(const Mesh& m, const QualityFaceFields& fields, const fs::path& path) {
+    guard(path, [&] { io::write_vtp(mesh_vtp(m, fields), path); });
   }
   void features(const Mesh& m, const fs::path& path) {
     guard(path, [&] { io::write_feature_lines(feature_lines(m), path); });
@@ -74,6 +80,29 @@ class OutputSet {
   std::vector<fs::path> written_;
   std::vector<fs::path> made_;  // folders made for the outputs, outermost first
 };
+
+// The key figures of the input as loaded, to compare the output's against (no reference).
+json input_quality(const Mesh& mesh, const QualityParams& params, Context& ctx) {
+  const QualityReport q = compute_quality(mesh, params, nullptr, ctx);
+  const json all = report::quality_to_json(q);
+  json out;
+  for (const char* k : {"faces", "vertices", "closed", "manifold", "boundary_edges", "nonmanifold_edges", "connected_parts",
+                        "self_intersecting_pairs"})
+    out[k] = all["topology"][k];
+  for (const char* k : {"min_angle_deg", "max_angle_deg", "min_quality", "count_quality_below_0_1", "degenerate_faces"})
+    out[k] = all["triangle_quality"][k];
+  return out;
+}
+
+// The HTML report's 3D view, or why there is none.
+std::string view_html(const Mesh& mesh, const QualityFaceFields& fields, Context& ctx) {
+  std::string three, orbit, why;
+  if (!report::load_three_js(three, orbit, why)) {
+    ctx.log().warn("html report without its 3D view: {}", why);
+    return "<p class=\"note\">No 3D view: " + report::html_escape(why) + ".</p>";
+  }
+  return report::report_view_html(report::make_report_view(mesh, fields), three, orbit);
+}
 
 }  // namespace
 
@@ -161,6 +190,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       report["input"] = input.info;
       input_sha256 = input.info.value("sha256", "");
       mesh = std::move(input.mesh);
+      report["input_quality"] = input_quality(mesh, spec.quality, ctx);
       // The default reference: the input as read (bit-identical vertices merged, nothing else),
       // so the report measures every stage, clean included.
       if (!spec.reference) {
@@ -200,10 +230,12 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     if (!reference) reference_from_mesh();
     ctx.set_reference(reference);
 
-    report["regions"] = report::region_summary(mesh);
     const Timer quality_timer;
-    const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx);
+    QualityFaceFields face_fields;  // for the .vtp and the HTML report's 3D view
+    const bool per_face = spec.output.vtp || spec.output.html;
+    const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx, per_face ? &face_fields : nullptr);
     report.update(report::quality_to_json(quality));
+    report["regions"] = report::region_summary(mesh, quality.regions);
     if (solid && solid->csg) {  // against the exact analytic surface
       report["exact_deviation"] = report::exact_deviation_to_json(measure_against_csg(mesh, *solid->csg));
     }
@@ -225,10 +257,11 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     report["exit_code"] = static_cast<int>(outcome.code);
     report["time_s"] = job_timer.elapsed_s();
 
-    outputs.mesh(mesh, spec.output);
+    if (!spec.output.mesh.empty()) outputs.mesh(mesh, spec.output);
     outputs.text(spec.output.report, report::json_text(report, 2) + "\n");
-    if (spec.output.html) outputs.text(*spec.output.html, report::render_report_html(report));
+    if (spec.output.html) outputs.text(*spec.output.html, report::render_report_html(report, view_html(mesh, face_fields, ctx)));
     if (spec.output.features) outputs.features(mesh, *spec.output.features);
+    if (spec.output.vtp) outputs.vtp(mesh, face_fields, *spec.output.vtp);
     outcome.outputs = outputs.written();
   } catch (const std::exception& e) {
     outputs.rollback();

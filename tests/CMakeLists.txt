@@ -54,6 +54,7 @@ meshprep_add_test(volume_test meshprep_pipeline meshprep_io)
 meshprep_add_test(csg_parse_test meshprep_config meshprep_pipeline)
 meshprep_add_test(jobs_test meshprep_service)
 meshprep_add_test(measurement_test meshprep_service)
+meshprep_add_test(outputs_test meshprep_service)
 if(MESHPREP_SERVICE)
   add_subdirectory(slurm)  # the Slurm array test; skipped unless MESHPREP_SLURM_TEST=1
 endif()

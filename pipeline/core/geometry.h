@@ -102,4 +102,13 @@ inline double aspect_ratio(const Vec3& a, const Vec3& b, const Vec3& c) {
   return std::max({la, lb, lc}) / (2 * std::sqrt(3.0) * inradius);
 }
 
+// OpenFOAM's triangle quality (surfaceCheck's "equilateral=1, collapsed=0"): the area over that
+// of the equilateral triangle in the same circumcircle, 3·sqrt(3)/4 · R² with R = abc / (4 area).
+inline double openfoam_quality(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+  const double area = triangle_area(p0, p1, p2);
+  const double abc = (p1 - p0).norm() * (p2 - p1).norm() * (p0 - p2).norm();
+  const double R = area > 0 ? abc / (4 * area) : 0;
+  return R > 0 ? area / (0.75 * std::sqrt(3.0) * R * R) : 0;
+}
+
 }  // namespace meshprep::geom

@@ -1,5 +1,6 @@
 #include "pipeline/core/mesh.h"
 
+#include <algorithm>
 #include <limits>
 
 namespace meshprep {
@@ -37,6 +38,16 @@ std::vector<std::string> region_names(const Mesh& mesh) {
   OpenMesh::MPropHandleT<std::vector<std::string>> h;
   if (!mesh.get_property_handle(h, kRegionNames)) return {};
   return mesh.property(h);
+}
+
+std::vector<std::string> region_labels(const Mesh& mesh) {
+  std::vector<std::string> labels = region_names(mesh);
+  std::size_t n = labels.size();
+  for (auto f : mesh.faces()) n = std::max(n, static_cast<std::size_t>(std::max(face_region(mesh, f), -1) + 1));
+  labels.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (labels[i].empty()) labels[i] = "region" + std::to_string(i);
+  return labels;
 }
 
 double bbox_diagonal(const Mesh& mesh) {

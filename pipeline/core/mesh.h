@@ -61,6 +61,9 @@ int face_region(const Mesh& mesh, FaceHandle f);          // 0 when the mesh has
 void set_face_region(Mesh& mesh, FaceHandle f, int region);
 std::vector<std::string>& region_names(Mesh& mesh);       // index = region id
 std::vector<std::string> region_names(const Mesh& mesh);
+// A name for every region id a face uses or a name is given for (0 .. n-1): its name, or
+// "region<id>" when it has none (as the report and the .vtp list them).
+std::vector<std::string> region_labels(const Mesh& mesh);
 
 // Diagonal of the axis-aligned bounding box of the non-deleted vertices (0 for an empty mesh).
 double bbox_diagonal(const Mesh& mesh);

@@ -8,8 +8,10 @@
 #include "pipeline/core/parallel.h"
 #include "pipeline/core/reference_surface.h"
 #include "pipeline/core/timer.h"
+#include "pipeline/core/triangle_bvh.h"
 #include "pipeline/quality/detail.h"
 
+#include <algorithm>
 #include <limits>
 #include <cmath>
 #include <string>
@@ -43,10 +45,91 @@ FlatMesh flatten(const Mesh& mesh) {
   return flat;
 }
 
+namespace {
+
+// Before normal_deviation(forward) reorders the samples: they are face by face.
+std::vector<float> largest_per_face(const ForwardSamples& forward, std::size_t faces) {
+  std::vector<float> out(faces, 0.f);
+  if (faces == 0) return out;
+  const std::size_t ns = forward.deviation.size() / faces;
+  parallel_for_each_index(faces, [&](std::size_t f) {
+    float m = 0.f;
+    for (std::size_t s = 0; s < ns; ++s) m = std::max(m, forward.deviation[f * ns + s].angle_deg);
+    out[f] = m;
+  });
+  return out;
+}
+
+void shape_per_face(const FlatMesh& flat, QualityFaceFields& fields) {
+  fields.min_angle_deg.resize(flat.face_count());
+  fields.triangle_quality.resize(flat.face_count());
+  parallel_for_each_index(flat.face_count(), [&](std::size_t f) {
+    const Vec3 a = flat.corner(f, 0), b = flat.corner(f, 1), c = flat.corner(f, 2);
+    fields.min_angle_deg[f] = static_cast<float>(geom::rad_to_deg(geom::triangle_angles(a, b, c).min()));
+    fields.triangle_quality[f] = static_cast<float>(geom::openfoam_quality(a, b, c));
+  });
+}
+
+// Faces and smallest angle per region; `forward` (with a reference): the deviation samples of
+// each region's faces, weighted as the whole report's (before normal_deviation reorders them).
+std::vector<RegionQuality> region_quality(const Mesh& mesh, const FlatMesh& flat, const ForwardSamples* forward) {
+  std::vector<int> region;
+  region.reserve(flat.face_count());
+  int top = -1;
+  for (auto f : mesh.faces()) top = std::max(top, region.emplace_back(std::max(face_region(mesh, f), 0)));
+  std::vector<RegionQuality> out(static_cast<std::size_t>(top + 1));
+  for (std::size_t r = 0; r < out.size(); ++r) out[r].id = static_cast<int>(r), out[r].min_angle_deg = 180;
+  for (std::size_t f = 0; f < flat.face_count(); ++f) {
+    RegionQuality& q = out[static_cast<std::size_t>(region[f])];
+    ++q.faces;
+    const Vec3 a = flat.corner(f, 0), b = flat.corner(f, 1), c = flat.corner(f, 2);
+    q.min_angle_deg = std::min(q.min_angle_deg, geom::rad_to_deg(geom::triangle_angles(a, b, c).min()));
+  }
+  for (RegionQuality& q : out)
+    if (q.faces == 0) q.min_angle_deg = 0;
+  if (!forward || flat.face_count() == 0) return out;
+  const std::size_t ns = forward->deviation.size() / flat.face_count();
+  std::vector<std::vector<WeightedAngle>> samples(out.size());
+  for (std::size_t f = 0; f < flat.face_count(); ++f) {
+    auto& v = samples[static_cast<std::size_t>(region[f])];
+    v.insert(v.end(), forward->deviation.begin() + static_cast<std::ptrdiff_t>(f * ns),
+             forward->deviation.begin() + static_cast<std::ptrdiff_t>((f + 1) * ns));
+  }
+  for (std::size_t r = 0; r < out.size(); ++r) {
+    auto& v = samples[r];
+    if (v.empty()) continue;
+    double total = 0, over5 = 0, mx = 0;
+    for (const WeightedAngle& w : v) {
+      total += w.weight;
+      over5 += w.angle_deg > 5 ? w.weight : 0;
+      mx = std::max(mx, static_cast<double>(w.angle_deg));
+    }
+    out[r].normal_deviation_max_deg = mx;
+    out[r].area_fraction_over_5deg = total > 0 ? over5 / total : 0;
+    out[r].normal_deviation_p95_deg = weighted_percentile(v, 0.95);
+  }
+  return out;
+}
+
+// The report lists a few pairs; the flags need them all (up to the cap), so a mesh that crosses
+// is searched once more with room for them.
+void flag_self_intersecting_faces(const FlatMesh& flat, const TopologyReport& topology, Context& ctx, QualityFaceFields& fields) {
+  if (!topology.self_intersections_checked) return;
+  fields.self_intersecting.assign(flat.face_count(), 0);
+  if (topology.self_intersecting_pairs == 0) return;
+  const SelfIntersections all =
+      find_self_intersections(flat.positions, flat.triangles, QualityFaceFields::kMaxFlaggedPairs, nullptr, ctx.cancel_flag());
+  ctx.check_cancel();
+  for (const auto& [a, b] : all.examples) fields.self_intersecting[a] = fields.self_intersecting[b] = 1;
+  fields.self_intersections_complete = all.examples.size() == all.pairs;
+}
+
+}  // namespace
+
 }  // namespace quality_detail
 
 QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, const ReferenceSurface* reference,
-                              Context& ctx) {
+                              Context& ctx, QualityFaceFields* fields) {
   using namespace quality_detail;
   check_params(quality_param_table(), params, "quality");
   Timer timer;
@@ -65,10 +148,12 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
   report.normal_jump = normal_jump(mesh, flat, params);
   pass_done("normal jump", 0.08);
   report.triangle_quality = triangle_quality(flat);
+  if (fields) shape_per_face(flat, *fields);
   pass_done("triangle quality", 0.1);
   report.valence = valence(mesh);
   pass_done("valence", 0.15);
   report.topology = topology(mesh, flat, params, ctx);
+  if (fields) flag_self_intersecting_faces(flat, report.topology, ctx, *fields);
   pass_done("topology", 0.35);
   if (reference) {
     ReferenceOrientation orientation;
@@ -77,6 +162,8 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
     pass_done("reference classes", 0.4);
     const bool orientation_free = !orientation.oriented();
     ForwardSamples forward = sample_forward(flat, *reference, classes, params, orientation_free);
+    if (fields) fields->normal_deviation_deg = largest_per_face(forward, flat.face_count());
+    report.regions = region_quality(mesh, flat, &forward);
     pass_done("forward sampling", 0.65);
     report.distance = distance(flat, *reference, forward, params);
     pass_done("backward sampling", 0.9);
@@ -94,6 +181,7 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
                      100 * nd.opposed_area_fraction, nd.reference_orientation);
     pass_done("deviation statistics", 0.95);
   }
+  if (!reference) report.regions = region_quality(mesh, flat, nullptr);
   report.time_s = timer.elapsed_s();
   ctx.progress(kStage, 1.0);
   ctx.log().info("quality: {} faces, {} self-intersecting pairs, {:.3f} s", report.topology.faces,

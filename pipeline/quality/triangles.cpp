@@ -53,10 +53,7 @@ void add_face(TriAcc& a, const Vec3& p0, const Vec3& p1, const Vec3& p2) {
   const double area = geom::triangle_area(p0, p1, p2);
   const bool degenerate = !(area > 1e-14 * longest * longest);
   const double aspect = degenerate ? std::numeric_limits<double>::infinity() : geom::aspect_ratio(p0, p1, p2);
-  // OpenFOAM's quality: R = abc / (4 area); 0 for a collapsed face.
-  const double abc = (p1 - p0).norm() * (p2 - p1).norm() * (p0 - p2).norm();
-  const double R = area > 0 ? abc / (4 * area) : 0;
-  const double quality = R > 0 ? area / (0.75 * std::sqrt(3.0) * R * R) : 0;
+  const double quality = geom::openfoam_quality(p0, p1, p2);
   a.min_quality = std::min(a.min_quality, quality);
   TriangleQualityReport& c = a.counts;
   c.count_quality_below_0_1 += quality < 0.1;

@@ -167,7 +167,7 @@ Prepared BatchRun::prepare(const PlannedJob& job) {
   const json recorded = read_json_file(dir / "result.json");
   std::error_code ec;
   if (!o_.force && recorded.is_object() && recorded.value("status", "") == "succeeded" && recorded.value("key", "") == row.key &&
-      fs::exists(spec.output.report, ec) && fs::exists(spec.output.mesh, ec)) {
+      fs::exists(spec.output.report, ec) && (spec.output.mesh.empty() || fs::exists(spec.output.mesh, ec))) {
     SummaryRow reused = row_from_json(recorded);
     reused.status = "skipped";
     reused.result_status = "succeeded";

@@ -26,7 +26,8 @@ JobRun run_job_file(const std::string& binary, const std::filesystem::path& job_
 
 JobRun run_job_in(const std::string& binary, const std::filesystem::path& dir, const std::string& name, nlohmann::json job) {
   job["version"] = 1;
-  job["output"] = {{"mesh", name + ".stl"}, {"report", name + ".report.json"}};
+  job["output"]["mesh"] = name + ".stl";  // other outputs the job names are kept
+  job["output"]["report"] = name + ".report.json";
   write_text(dir / (name + ".json"), job.dump(2));
   return run_job_file(binary, dir / (name + ".json"), dir / (name + ".report.json"), dir / (name + ".stl"));
 }

@@ -19,7 +19,8 @@ struct JobRun {
 // Runs `binary run job_file`; `report` and `mesh` are where the job writes them.
 JobRun run_job_file(const std::string& binary, const std::filesystem::path& job_file,
                     const std::filesystem::path& report, const std::filesystem::path& mesh);
-// Writes `job` (version 1 added, outputs set to <name>.stl and <name>.report.json) as
+// Writes `job` (version 1 added, output mesh and report set to <name>.stl and <name>.report.json,
+// its other outputs kept) as
 // dir/<name>.json and runs it.
 JobRun run_job_in(const std::string& binary, const std::filesystem::path& dir, const std::string& name, nlohmann::json job);
 // A bundled example (examples/<stem>.json writes out/<stem>.stl and out/<stem>.report.json) run
