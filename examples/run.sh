@@ -14,4 +14,5 @@ bash scripts/build.sh -DMESHPREP_TESTS=OFF
 ./build/service/meshprep run examples/bracket_clean.json
 ./build/service/meshprep run examples/milling.json
 echo "meshes:  examples/out/filleted_block.stl, examples/out/filleted_block_sharp.stl, examples/out/bracket_clean.stl, examples/out/milling.stl"
-echo "reports: examples/out/filleted_block.report.json, examples/out/filleted_block_sharp.report.json, examples/out/bracket_clean.report.json, examples/out/milling.report.json (and .report.html)"
+echo "reports: examples/out/filleted_block.report.json, examples/out/filleted_block_sharp.report.json, examples/out/bracket_clean.report.json, examples/out/milling.report.json (and .report.html, with the mesh in 3D)"
+echo "ParaView: examples/out/filleted_block.vtp (the output mesh with its per-face quality arrays)"
