@@ -362,6 +362,12 @@ std::string report_view_html(const ReportView& v, const std::string& three_js, c
   return s;
 }
 
+std::string view_section_html(const Mesh& mesh, const QualityFaceFields& fields, std::string& why) {
+  std::string three, orbit;
+  if (!load_three_js(three, orbit, why)) return "<p class=\"note\">No 3D view: " + html_escape(why) + ".</p>";
+  return report_view_html(make_report_view(mesh, fields), three, orbit);
+}
+
 bool load_three_js(std::string& three_js, std::string& orbit_controls_js, std::string& why) {
   const char* env = std::getenv("MESHPREP_THREE_JS_DIR");
   const std::string dir = env && *env ? env : "/usr/share/javascript/three";

@@ -43,6 +43,10 @@ ReportView make_report_view(const Mesh& mesh, const QualityFaceFields& fields, s
 // load_three_js).
 std::string report_view_html(const ReportView& view, const std::string& three_js, const std::string& orbit_controls_js);
 
+// The page's 3D section for `mesh`: the view, or (three.js absent) a sentence saying why there is
+// none, with `why` set for the caller's log.
+std::string view_section_html(const Mesh& mesh, const QualityFaceFields& fields, std::string& why);
+
 // three.min.js and OrbitControls.js from libjs-three (or $MESHPREP_THREE_JS_DIR, holding
 // build/three.min.js and examples/js/controls/OrbitControls.js); false when absent, with `why`.
 bool load_three_js(std::string& three_js, std::string& orbit_controls_js, std::string& why);

@@ -96,12 +96,10 @@ json input_quality(const Mesh& mesh, const QualityParams& params, Context& ctx) 
 
 // The HTML report's 3D view, or why there is none.
 std::string view_html(const Mesh& mesh, const QualityFaceFields& fields, Context& ctx) {
-  std::string three, orbit, why;
-  if (!report::load_three_js(three, orbit, why)) {
-    ctx.log().warn("html report without its 3D view: {}", why);
-    return "<p class=\"note\">No 3D view: " + report::html_escape(why) + ".</p>";
-  }
-  return report::report_view_html(report::make_report_view(mesh, fields), three, orbit);
+  std::string why;
+  std::string html = report::view_section_html(mesh, fields, why);
+  if (!why.empty()) ctx.log().warn("html report without its 3D view: {}", why);
+  return html;
 }
 
 }  // namespace
