@@ -165,6 +165,20 @@ TEST(VtkOutput, ParaViewReadsEveryArrayAsTheReportCountsIt) {
       cases.push_back({fs::path(part).stem().string(), kShared / part,
                        json::array({{{"type", "clean"}}, {{"type", "features"}}, {{"type", "remesh"}}})});
   for (const Case& c : cases) expect_vtp_matches_report(c, dir.path());
+
+  // Curvature where the mesh still carries it (features alone): a sphere of radius 2 has both
+  // principal curvatures 1/2, convex.
+  write_text(dir / "ball.stl", named_stl(meshprep::test::sphere({0, 0, 0}, 2, 4), [](const meshprep::Vec3&) { return std::string("ball"); }));
+  const JobRun run = meshprep::test::run_job_in(MESHPREP_BINARY, dir.path(), "ball",
+                                                {{"input", {{"path", "ball.stl"}}}, {"stages", json::array({{{"type", "features"}}})},
+                                                 {"output", {{"vtp", "ball.vtp"}}}});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json ball = read_vtp({dir / "ball.vtp"}).at(0);
+  for (const char* k : {"kmin", "kmax"}) {
+    ASSERT_TRUE(ball["point_data"].contains(k)) << ball["point_data"].dump();
+    EXPECT_GT(ball["point_data"][k]["range"][0].get<double>(), 0.45) << k;
+    EXPECT_LT(ball["point_data"][k]["range"][1].get<double>(), 0.55) << k;
+  }
 }
 
 TEST(VtkOutput, WriterRefusesArraysThatDoNotFitTheCells) {
