@@ -39,4 +39,15 @@ const std::vector<Gate>& gate_catalogue() {
   return gates;
 }
 
+const char* gate_comparison(Gate::Kind kind) {
+  switch (kind) {
+    case Gate::Kind::Max: return "<=";
+    case Gate::Kind::Min: return ">=";
+    case Gate::Kind::True: return "== true";
+  }
+  return "";
+}
+
+nlohmann::json gate_limit(const Gate& gate) { return gate.kind == Gate::Kind::True ? nlohmann::json(true) : nlohmann::json(gate.limit); }
+
 }  // namespace meshprep::config

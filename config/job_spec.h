@@ -42,6 +42,11 @@ struct Gate {
   bool required = true; // for True: the value must be true (a gate "closed": false is no gate)
 };
 
+// How a gate compares, as the report writes it: "<=", ">=" or "== true".
+const char* gate_comparison(Gate::Kind kind);
+// The gate's limit as the report writes it: the number, or true for a True gate.
+nlohmann::json gate_limit(const Gate& gate);
+
 // A sampled volume as input (`input.volume`): the solid is where the trilinear interpolant of the
 // samples is above (or below) `iso`; an `isosurface` stage turns it into a mesh.
 struct VolumeInputSpec {

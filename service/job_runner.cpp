@@ -100,22 +100,14 @@ std::vector<GateResult> evaluate_gates(const std::vector<config::Gate>& gates, c
     GateResult r;
     r.name = g.name;
     r.pointer = g.pointer;
-    r.limit = g.limit;
+    r.limit = config::gate_limit(g);
+    r.comparison = config::gate_comparison(g.kind);
     const json::json_pointer ptr(g.pointer);
     r.value = report.contains(ptr) ? report.at(ptr) : json();
     switch (g.kind) {
-      case config::Gate::Kind::Max:
-        r.comparison = "<=";
-        r.passed = r.value.is_number() && r.value.get<double>() <= g.limit;
-        break;
-      case config::Gate::Kind::Min:
-        r.comparison = ">=";
-        r.passed = r.value.is_number() && r.value.get<double>() >= g.limit;
-        break;
-      case config::Gate::Kind::True:
-        r.comparison = "== true";
-        r.passed = r.value.is_boolean() && r.value.get<bool>();
-        break;
+      case config::Gate::Kind::Max: r.passed = r.value.is_number() && r.value.get<double>() <= g.limit; break;
+      case config::Gate::Kind::Min: r.passed = r.value.is_number() && r.value.get<double>() >= g.limit; break;
+      case config::Gate::Kind::True: r.passed = r.value.is_boolean() && r.value.get<bool>(); break;
     }
     out.push_back(std::move(r));
   }
@@ -132,8 +124,7 @@ json JobOutcome::summary() const {
   json failed = json::array();
   for (const auto& g : gates)
     if (!g.passed)
-      failed.push_back({{"name", g.name}, {"value", g.value}, {"comparison", g.comparison},
-                        {"limit", g.comparison == "== true" ? json(true) : json(g.limit)}});
+      failed.push_back({{"name", g.name}, {"value", g.value}, {"comparison", g.comparison}, {"limit", g.limit}});
   s["gates_failed"] = failed;
   if (error) s["error"] = {{"code", static_cast<int>(error->code)}, {"where", error->where}, {"message", error->message}};
   return s;
@@ -213,11 +204,11 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     json gates = json::array();
     bool all_passed = true;
     for (const auto& g : outcome.gates) {
-      const json limit = g.comparison == "== true" ? json(true) : json(g.limit);
       gates.push_back({{"name", g.name}, {"pointer", g.pointer}, {"value", g.value}, {"comparison", g.comparison},
-                       {"limit", limit}, {"passed", g.passed}});
+                       {"limit", g.limit}, {"passed", g.passed}});
       all_passed = all_passed && g.passed;
-      if (!g.passed) ctx.log().warn("gate {} failed: {} {} {} is false", g.name, report::json_text(g.value), g.comparison, g.limit);
+      if (!g.passed) ctx.log().warn("gate {} failed: {} {} {} is false", g.name, report::json_text(g.value), g.comparison,
+                                 report::json_text(g.limit));
     }
     report["gates"] = gates;
     outcome.code = all_passed ? ExitCode::Ok : ExitCode::GatesFailed;

@@ -19,7 +19,7 @@ struct GateResult {
   std::string pointer;      // into the report
   nlohmann::json value;     // the report value (null when the report has none)
   std::string comparison;   // "<=", ">=", "== true"
-  double limit = 0;
+  nlohmann::json limit;     // the number, or true
   bool passed = false;
 };
 
