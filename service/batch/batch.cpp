@@ -103,8 +103,27 @@ void write_outputs(const fs::path& root, std::vector<SummaryRow> rows, const fs:
 struct Prepared {
   bool run = false;
   SummaryRow row;
-  fs::path report;  // where the child's report will be
+  fs::path report;                   // where the child's report will be
+  std::optional<fs::path> html;      // and its HTML report, when the job writes one
 };
+
+// The job's log, when its child ran.
+std::string log_of(const SummaryRow& row) {
+  std::error_code ec;
+  const fs::path log = fs::path(row.dir) / "log.txt";
+  return fs::exists(log, ec) ? log.string() : "";
+}
+
+// What the job's report says, and where its reports are; the row is left as it was when the
+// report is missing or unreadable.
+void record_report(SummaryRow& row, const Prepared& p) {
+  const json report = read_json_file(p.report);
+  if (!report.is_object()) return;
+  fill_metrics(row, report);
+  row.report = p.report.string();
+  std::error_code ec;
+  if (p.html && fs::exists(*p.html, ec)) row.html = p.html->string();
+}
 
 class BatchRun {
  public:
@@ -164,6 +183,8 @@ Prepared BatchRun::prepare(const PlannedJob& job) {
     return fail(e.code(), e.where() + ": " + e.reason());
   }
   p.report = spec.output.report;
+  p.html = spec.output.html;
+  for (const auto& g : spec.gates) row.gates.push_back({g.name, config::gate_comparison(g.kind), config::gate_limit(g), nullptr, {}});
   const json recorded = read_json_file(dir / "result.json");
   std::error_code ec;
   if (!o_.force && recorded.is_object() && recorded.value("status", "") == "succeeded" && recorded.value("key", "") == row.key &&
@@ -174,6 +195,11 @@ Prepared BatchRun::prepare(const PlannedJob& job) {
     reused.shard = o_.shard_index, reused.shard_count = o_.shard_count;
     reused.dir = row.dir;  // the batch root may have been moved since
     reused.input = row.input;
+    reused.gates = row.gates;
+    // The recorded values, as the report has them (also for a result.json older than a field).
+    reused.log = log_of(reused);
+    reused.report.clear(), reused.html.clear();  // recorded where the root was then
+    record_report(reused, p);
     p.row = std::move(reused);
     return p;
   }
@@ -220,10 +246,10 @@ void BatchRun::finish(std::size_t index, const ChildExit& exit) {
   row.wall_s = exit.wall_s;
   row.max_rss_mb = exit.max_rss_mb;
   row.finished_at = utc_now();
+  row.log = log_of(row);
   if (v.exit_code <= 1) {
-    const json report = read_json_file(prepared_[index].report);
-    if (report.is_object()) fill_metrics(row, report);
-    else row.status = "failed", row.exit_code = 4, row.error = "the job's report is missing or unreadable";
+    record_report(row, prepared_[index]);
+    if (row.report.empty()) row.status = "failed", row.exit_code = 4, row.error = "the job's report is missing or unreadable";
   }
   record(index, std::move(row), true);
 }

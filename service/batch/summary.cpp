@@ -71,15 +71,39 @@ int severity(const std::string& status) {
   return 2;
 }
 
+json gate_json(const SummaryGate& g) {
+  return {{"name", g.name}, {"comparison", g.comparison}, {"limit", g.limit}, {"value", g.value}, {"passed", opt(g.passed)}};
+}
+
+SummaryGate gate_from_json(const json& j) {
+  SummaryGate g;
+  g.name = j.value("name", "");
+  g.comparison = j.value("comparison", "");
+  g.limit = j.value("limit", json());
+  g.value = j.value("value", json());
+  g.passed = get_opt<bool>(j, "passed");
+  return g;
+}
+
+std::vector<SummaryGate> gates_from_json(const json& j) {
+  std::vector<SummaryGate> gates;
+  if (j.is_array())
+    for (const auto& g : j)
+      if (g.is_object()) gates.push_back(gate_from_json(g));
+  return gates;
+}
+
 std::string fmt(double v) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
+  std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
 }
 
 }  // namespace
 
 json to_json(const SummaryRow& r) {
+  json gates = json::array();
+  for (const auto& g : r.gates) gates.push_back(gate_json(g));
   return {{"name", r.name},
           {"status", r.status},
           {"result_status", r.result_status.empty() ? json() : json(r.result_status)},
@@ -98,6 +122,13 @@ json to_json(const SummaryRow& r) {
           {"min_angle_deg", opt(r.min_angle_deg)},
           {"hausdorff_rel", opt(r.hausdorff_rel)},
           {"closed", opt(r.closed)},
+          {"manifold", opt(r.manifold)},
+          {"nonmanifold_edges", opt(r.nonmanifold_edges)},
+          {"self_intersecting_pairs", opt(r.self_intersecting_pairs)},
+          {"gates", gates},
+          {"report", r.report},
+          {"html", r.html},
+          {"log", r.log},
           {"error", r.error},
           {"shard", r.shard},
           {"shard_count", r.shard_count}};
@@ -125,6 +156,13 @@ SummaryRow row_from_json(const json& j) {
   r.min_angle_deg = get_opt<double>(j, "min_angle_deg");
   r.hausdorff_rel = get_opt<double>(j, "hausdorff_rel");
   r.closed = get_opt<bool>(j, "closed");
+  r.manifold = get_opt<bool>(j, "manifold");
+  r.nonmanifold_edges = get_opt<long long>(j, "nonmanifold_edges");
+  r.self_intersecting_pairs = get_opt<long long>(j, "self_intersecting_pairs");
+  if (j.contains("gates")) r.gates = gates_from_json(j["gates"]);
+  r.report = str("report");
+  r.html = str("html");
+  r.log = str("log");
   r.error = str("error");
   r.shard = static_cast<int>(num("shard"));
   r.shard_count = std::max(1, static_cast<int>(get_opt<double>(j, "shard_count").value_or(1)));
@@ -138,6 +176,10 @@ void fill_metrics(SummaryRow& row, const json& report) {
   row.min_angle_deg = at_pointer<double>(report, "/triangle_quality/min_angle_deg");
   row.hausdorff_rel = at_pointer<double>(report, "/distance/hausdorff_rel");
   row.closed = at_pointer<bool>(report, "/topology/closed");
+  row.manifold = at_pointer<bool>(report, "/topology/manifold");
+  row.nonmanifold_edges = at_pointer<long long>(report, "/topology/nonmanifold_edges");
+  row.self_intersecting_pairs = at_pointer<long long>(report, "/topology/self_intersecting_pairs");
+  if (report.contains("gates")) row.gates = gates_from_json(report["gates"]);
   row.job_time_s = at_pointer<double>(report, "/time_s").value_or(0.0);
 }
 
@@ -166,7 +208,9 @@ const std::vector<std::string>& csv_columns() {
   static const std::vector<std::string> cols = {
       "name", "status", "result_status", "exit_code", "wall_s", "job_time_s", "max_rss_mb", "faces_in", "faces_out",
       "normal_deviation_p95_deg", "min_angle_deg", "hausdorff_rel", "closed", "error", "input", "dir",
-      "started_at", "finished_at", "shard", "key"};
+      "started_at", "finished_at", "shard", "key",
+      // added in issue 19, after the older columns so that spreadsheets reading by position still work
+      "manifold", "nonmanifold_edges", "self_intersecting_pairs", "report", "html", "log"};
   return cols;
 }
 
@@ -213,6 +257,10 @@ Comparison compare_summaries(const std::vector<SummaryRow>& previous, const std:
     compare(was.hausdorff_rel, now.hausdorff_rel, 1e-9, true, "hausdorff_rel");
     if (was.closed && now.closed && *was.closed && !*now.closed) reg.reasons.push_back("closed → open");
     if (was.closed && now.closed && !*was.closed && *now.closed) better = true;
+    if (was.manifold && now.manifold && *was.manifold && !*now.manifold) reg.reasons.push_back("manifold → not manifold");
+    if (was.manifold && now.manifold && !*was.manifold && *now.manifold) better = true;
+    const auto count = [](const std::optional<long long>& v) { return v ? std::optional<double>(double(*v)) : std::nullopt; };
+    compare(count(was.self_intersecting_pairs), count(now.self_intersecting_pairs), 0.5, true, "self-intersecting pairs");
     if (!reg.reasons.empty()) c.worse.push_back(std::move(reg));
     else if (better) ++c.improved;
     else ++c.unchanged;

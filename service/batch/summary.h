@@ -12,6 +12,15 @@
 
 namespace meshprep::service::batch {
 
+// A quality gate of a job: its threshold from the job spec, its value and verdict from the report.
+struct SummaryGate {
+  std::string name;            // the spec's key, e.g. "max_normal_deviation_p95_deg"
+  std::string comparison;      // "<=", ">=", "== true"
+  nlohmann::json limit;        // the number, or true
+  nlohmann::json value;        // the report's value; null before the job ran or when the report has none
+  std::optional<bool> passed;  // unset when the job has no report
+};
+
 struct SummaryRow {
   std::string name;
   std::string status;                   // succeeded | gates_failed | failed | oom | timeout | skipped
@@ -29,6 +38,14 @@ struct SummaryRow {
   std::optional<double> min_angle_deg;                   // /triangle_quality/min_angle_deg
   std::optional<double> hausdorff_rel;                   // /distance/hausdorff_rel
   std::optional<bool> closed;                            // /topology/closed
+  std::optional<bool> manifold;                          // /topology/manifold
+  std::optional<long long> nonmanifold_edges;            // /topology/nonmanifold_edges
+  std::optional<long long> self_intersecting_pairs;      // /topology/self_intersecting_pairs (unset: not checked)
+  std::vector<SummaryGate> gates;                        // the spec's gates; value and verdict from /gates
+  // Absolute paths of what the job wrote for people to read; empty when it wrote none.
+  std::string report;                                    // the JSON report
+  std::string html;                                      // the HTML report (with its 3D view)
+  std::string log;                                       // the child's stderr (log.txt)
   std::string error;
   int shard = 0, shard_count = 1;
 };
@@ -36,7 +53,7 @@ struct SummaryRow {
 nlohmann::json to_json(const SummaryRow& row);
 SummaryRow row_from_json(const nlohmann::json& j);  // missing keys keep their defaults
 
-// Copies the key metrics of a job report into the row.
+// Copies the key metrics and the gates (with their values and verdicts) of a job report into the row.
 void fill_metrics(SummaryRow& row, const nlohmann::json& report);
 
 // Rows of a summary.jsonl; throws Error(InvalidInput) naming the line when one is not JSON.
@@ -59,7 +76,8 @@ struct Comparison {
 };
 
 // Rules: p95 up by more than 1e-6 deg, min angle down by more than 1e-6 deg, Hausdorff up by
-// more than 1e-9 (relative), closed → open, a succeeded/skipped job now failing in any way.
+// more than 1e-9 (relative), closed → open, manifold → not, more self-intersecting pairs, a
+// succeeded/skipped job now failing in any way.
 Comparison compare_summaries(const std::vector<SummaryRow>& previous, const std::vector<SummaryRow>& current);
 
 // A self-contained page (inline CSS, SVG, and a small script that sorts the table).
