@@ -2,9 +2,13 @@
 // night-to-night comparison) directly, and the contract through the real binary: a bad mesh
 // fails alone, a job over its memory limit ends oom, a job past its deadline ends timeout, a
 // batch killed half way loses nothing on rerun, shards partition the list and merge lists every
-// job once, same input + spec give byte-identical outputs, the dashboard shows every job.
+// job once, same input + spec give byte-identical outputs, the dashboard shows every job, links
+// to its reports and flags the absurd one (in headless Chromium), an all-skipped rerun keeps the
+// recorded values.
 #include "io/mesh_io.h"
 #include "pipeline/core/error.h"
+#include "service/batch/histogram.h"
+#include "service/batch/metrics.h"
 #include "service/batch/plan.h"
 #include "service/batch/summary.h"
 #include "service/batch/worker.h"
@@ -23,6 +27,8 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <regex>
+#include <stdexcept>
 #include <set>
 #include <thread>
 
@@ -105,10 +111,114 @@ void write_boxes(const fs::path& dir, int count, const std::string& ext = ".stl"
     write_mesh_to(meshprep::test::box({0, 0, 0}, {1.0 + i, 1, 1}, 4), dir / ("body" + std::to_string(i) + ext));
 }
 
+// A box whose faces point inward: every triangle's winding reversed.
+meshprep::TriangleSoup inverted(meshprep::TriangleSoup soup) {
+  for (std::size_t t = 0; t + 2 < soup.triangles.size(); t += 3) std::swap(soup.triangles[t + 1], soup.triangles[t + 2]);
+  return soup;
+}
+
+batch::SummaryRow row_with_p95(const std::string& name, double p95) {
+  batch::SummaryRow r;
+  r.name = name;
+  r.status = "succeeded";
+  r.normal_deviation_p95_deg = p95;
+  r.min_angle_deg = 30;
+  r.closed = true;
+  return r;
+}
+
+const batch::Metric& metric(const std::string& key) {
+  for (const auto& m : batch::row_metrics())
+    if (m.key == key) return m;
+  throw std::runtime_error("no metric " + key);
+}
+
+std::vector<batch::Fence> fences_of(const std::vector<batch::SummaryRow>& rows) {
+  std::vector<batch::Fence> fences;
+  for (const auto& m : batch::row_metrics()) fences.push_back(batch::fence_of(rows, m));
+  return fences;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
 // Pure parts.
+
+// The motorBike case of issue 19: a p95 normal deviation of 180° among ~5° is flagged, the
+// ~5° jobs are not, whatever the absurd value does to a mean; the robust fence stays at the
+// median ± 3.5 scaled MADs (floor 1°).
+TEST(BatchFlags, AbsurdNormalDeviationIsFlaggedTheUsualSpreadIsNot) {
+  std::vector<batch::SummaryRow> rows;
+  const double p95[] = {4.6, 5.3, 4.9, 5.1, 5.8, 4.4, 180.0};
+  for (int i = 0; i < 7; ++i) rows.push_back(row_with_p95("body" + std::to_string(i), p95[i]));
+  const batch::Metric& m = metric("normal_deviation_p95_deg");
+  const batch::Fence f = batch::fence_of(rows, m);
+  EXPECT_TRUE(f.defined);
+  EXPECT_DOUBLE_EQ(f.median, 5.1);
+  EXPECT_NEAR(f.mad, 0.5, 1e-12);  // |x - 5.1|: 0.5 0.2 0.2 0 0.7 0.7 174.9
+  EXPECT_NEAR(f.high(), 5.1 + 3.5 * 1.4826 * 0.5, 1e-12);
+  const auto flags = batch::flag_rows(rows, fences_of(rows));
+  for (int i = 0; i < 6; ++i) EXPECT_TRUE(flags[i].empty()) << rows[i].name << ": " << flags[i].front().why;
+  ASSERT_EQ(flags[6].size(), 1u);
+  EXPECT_EQ(flags[6][0].metric, &m);
+  EXPECT_NE(flags[6][0].why.find("p95 normal deviation 180 deg is above the batch's usual range"), std::string::npos)
+      << flags[6][0].why;
+  // Low values of a metric whose bad side is high are not news.
+  rows[6].normal_deviation_p95_deg = 0.0;
+  EXPECT_TRUE(batch::flag_rows(rows, fences_of(rows))[6].empty());
+}
+
+// Identical boxes have MAD 0: the floors keep float noise unflagged, a real change is flagged;
+// yes/no values and counts follow the same rule; fewer than three values check nothing; a failed
+// gate flags its row with the value and the threshold.
+TEST(BatchFlags, FloorsYesNoGatesAndSmallBatches) {
+  std::vector<batch::SummaryRow> rows;
+  for (int i = 0; i < 4; ++i) rows.push_back(row_with_p95("box" + std::to_string(i), 0.0));
+  rows[1].normal_deviation_p95_deg = 1e-9;
+  rows[2].min_angle_deg = 20;  // 10° under the others' 30°
+  rows[3].closed = false;
+  rows[3].self_intersecting_pairs = 12;
+  rows[0].self_intersecting_pairs = rows[1].self_intersecting_pairs = rows[2].self_intersecting_pairs = 0;
+  auto flags = batch::flag_rows(rows, fences_of(rows));
+  EXPECT_TRUE(flags[0].empty());
+  EXPECT_TRUE(flags[1].empty());  // 1e-9° over a median of 0: under the 1° floor
+  ASSERT_EQ(flags[2].size(), 1u);
+  EXPECT_EQ(flags[2][0].metric, &metric("min_angle_deg"));
+  ASSERT_EQ(flags[3].size(), 2u);
+  EXPECT_EQ(flags[3][0].why, "open, while most of the batch is closed");
+  EXPECT_EQ(flags[3][1].metric, &metric("self_intersecting_pairs"));
+
+  batch::SummaryGate gate{"max_normal_deviation_p95_deg", "<=", 10.0, 12.5, false};
+  rows[0].gates = {gate};
+  rows[0].status = "gates_failed";
+  flags = batch::flag_rows(rows, fences_of(rows));
+  ASSERT_EQ(flags[0].size(), 1u);
+  EXPECT_EQ(flags[0][0].metric, nullptr);
+  EXPECT_EQ(flags[0][0].why, "gate max_normal_deviation_p95_deg failed: 12.5 is not <= 10");
+
+  rows.resize(2);  // two jobs: no fence
+  rows[1].normal_deviation_p95_deg = 180;
+  EXPECT_FALSE(batch::fence_of(rows, metric("normal_deviation_p95_deg")).defined);
+  EXPECT_TRUE(batch::flag_rows(rows, fences_of(rows))[1].empty());
+}
+
+// Round tick steps (1, 2, 5 × 10^k) and a chart that labels its axes with several ticks.
+TEST(BatchHistogram, NiceStepsAndLabelledAxes) {
+  EXPECT_DOUBLE_EQ(batch::nice_step(180, 5), 50);
+  EXPECT_DOUBLE_EQ(batch::nice_step(9, 5), 2);
+  EXPECT_DOUBLE_EQ(batch::nice_step(0.003, 5), 5e-4);
+  EXPECT_DOUBLE_EQ(batch::nice_step(1, 5), 0.2);
+  batch::HistogramSpec h{"p95 normal deviation", "deg", {4.6, 5.3, 4.9, 5.1, 180}, 6.2, true, ""};
+  const std::string svg = batch::histogram_svg(h);
+  EXPECT_GE(count_of(svg, "class=\"tick\""), 8);  // x: 0 50 100 150 200, y: counts
+  for (const char* label : {">0<", ">50<", ">100<", ">150<", ">200<"}) EXPECT_NE(svg.find(label), std::string::npos) << label;
+  EXPECT_NE(svg.find("p95 normal deviation (deg)"), std::string::npos);  // the axis title with the unit
+  EXPECT_NE(svg.find(">jobs<"), std::string::npos);
+  EXPECT_NE(svg.find("class=\"bar out\""), std::string::npos);  // the 180 bar, beyond the fence
+  EXPECT_NE(svg.find("class=\"fence\""), std::string::npos);
+  EXPECT_NE(svg.find("(5 jobs)"), std::string::npos);
+  EXPECT_NE(batch::histogram_svg({"wall time", "s", {}, std::nullopt, true, ""}).find("no values"), std::string::npos);
+}
 
 TEST(BatchPlan, NamesStemsAndShards) {
   EXPECT_EQ(batch::mesh_stem("bodies/car_01.stl.gz"), "car_01");
@@ -308,7 +418,7 @@ TEST(BatchRun, BadMeshFailsAloneResumeAndDeterminism) {
   EXPECT_EQ(read_text(out / "jobs/body1/out.stl"), mesh_bytes);
   // The comparison sees body2's box change shape: its min angle dropped (atan(1/3) → atan(1/9)).
   const std::string page = read_text(out / "dashboard.html");
-  EXPECT_EQ(count_of(page, "<tr class=\"job "), 4);
+  EXPECT_EQ(count_of(page, "<tr id=\"job-"), 4);
   EXPECT_NE(page.find("<tr class=\"worse\"><td>body2</td>"), std::string::npos);
 }
 
@@ -507,31 +617,140 @@ TEST(BatchRun, ShardsPartitionAndMergeListsEveryJobOnce) {
   std::set<std::string> merged_names;
   for (const auto& row : merged) merged_names.insert(row["name"].get<std::string>());
   EXPECT_EQ(merged_names, seen);
-  EXPECT_EQ(count_of(read_text(dir / "merged/dashboard.html"), "<tr class=\"job "), 8);
+  EXPECT_EQ(count_of(read_text(dir / "merged/dashboard.html"), "<tr id=\"job-"), 8);
   // Merging a shard twice still lists each job once.
   const auto again = meshprep_cmd("batch --merge" + dirs + dirs + " --output-dir " + q(dir / "merged2"));
   EXPECT_EQ(read_jsonl(dir / "merged2/summary.jsonl").size(), 8u);
 }
 
-TEST(BatchDashboard, LoadsInHeadlessChromiumWithEveryJob) {
-  const fs::path chromium = "/usr/bin/chromium";
-  if (!fs::exists(chromium)) GTEST_SKIP() << "chromium not installed";
+namespace {
+
+// A job file of the dashboard tests: clean (orientation kept as read), the JSON and HTML
+// reports, two gates.
+std::string dashboard_job(const std::string& input, const std::string& reference = "") {
+  json j = {{"version", 1},
+            {"input", {{"path", input}}},
+            {"stages", json::array({{{"type", "clean"}, {"orient", false}}})},
+            {"output", {{"mesh", "out.stl"}, {"report", "report.json"}, {"html", "report.html"}}},
+            {"gates", {{"max_normal_deviation_p95_deg", 10}, {"closed", true}}}};
+  if (!reference.empty()) j["reference"] = {{"path", reference}};
+  return j.dump();
+}
+
+std::string dump_dom(const fs::path& page, std::string* log) {
+  TempDir profile("chromium_profile");
+  const auto r = run_command("timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-background-networking"
+                             " --disable-component-update --disable-sync --no-first-run --enable-logging=stderr --v=0"
+                             " --user-data-dir=" + q(profile.path()) + " --dump-dom 'file://" + page.string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  *log = r.err;
+  return r.out;
+}
+
+// The <tr> of job `name` in a page.
+std::string job_row_html(const std::string& page, const std::string& name) {
+  const std::size_t start = page.find("<tr id=\"job-" + name + "\"");
+  if (start == std::string::npos) return "";
+  return page.substr(start, page.find("</tr>", start) - start);
+}
+
+}  // namespace
+
+// A batch of four cubes (sizes 1 to 4: the same shape, p95 normal deviation 0), one absurd job
+// (an inside-out cube measured against an outward one: p95 180°, its gate fails) and a file that
+// is not a mesh, loaded in headless Chromium: every job is listed, each link of a row points at a
+// file that exists (relative to the page), the absurd row is flagged with a tooltip naming the
+// value and the normal rows are not, the gate thresholds are shown, the charts have labelled
+// ticks, and the page logs no error.
+TEST(BatchDashboard, LoadsInHeadlessChromiumLinksAndFlagsTheAbsurdJob) {
+  if (!fs::exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium not installed";
   TempDir dir("batch_dash");
-  write_boxes(dir / "bodies", 5);
+  for (int i = 0; i < 4; ++i) {
+    const double s = 1 + i;
+    write_mesh_to(meshprep::test::box({0, 0, 0}, {s, s, s}, 4), dir / ("bodies/cube" + std::to_string(i) + ".stl"));
+    write_text(dir / ("jobs/cube" + std::to_string(i) + ".json"), dashboard_job("../bodies/cube" + std::to_string(i) + ".stl"));
+  }
+  write_mesh_to(inverted(meshprep::test::box({0, 0, 0}, {1, 1, 1}, 4)), dir / "bodies/inside_out.stl");
+  write_text(dir / "jobs/absurd.json", dashboard_job("../bodies/inside_out.stl", "../bodies/cube0.stl"));
   write_text(dir / "bodies/bad.stl", "not a mesh");
+  write_text(dir / "jobs/bad.json", dashboard_job("../bodies/bad.stl"));
+  const fs::path out = dir / "out";
+  const auto run = meshprep_cmd("batch --jobs-dir " + q(dir / "jobs") + " --output-dir " + q(out));
+  EXPECT_EQ(run.exit_code, 3) << run.err;  // the bad input; the absurd job's gate failure is exit 1
+  const auto rows = by_name(read_jsonl(out / "summary.jsonl"));
+  ASSERT_EQ(rows.size(), 6u);
+  EXPECT_EQ(rows.at("absurd")["status"], "gates_failed");
+  EXPECT_NEAR(rows.at("absurd")["normal_deviation_p95_deg"].get<double>(), 180, 1e-6);
+  EXPECT_EQ(rows.at("absurd")["manifold"], true);
+  EXPECT_EQ(rows.at("absurd")["self_intersecting_pairs"], 0);
+
+  // The folder is moved before it is opened: the links are relative to the page.
+  const fs::path moved = dir / "moved";
+  fs::rename(out, moved);
+  std::string log;
+  const std::string page = dump_dom(moved / "dashboard.html", &log);
+  EXPECT_EQ(count_of(page, "<tr id=\"job-"), 6);
+  EXPECT_NE(page.find("data-ready=\"1\""), std::string::npos) << "the page's script did not run to its end";
+  EXPECT_NE(page.find("data-rows=\"6\""), std::string::npos);
+  EXPECT_EQ(log.find("Uncaught"), std::string::npos) << log;
+  EXPECT_EQ(log.find(":CONSOLE("), std::string::npos) << log;
+
+  const std::regex href("href=\"([^\"#]+)\"");
+  for (const char* name : {"cube0", "cube1", "cube2", "cube3", "absurd", "bad"}) {
+    const std::string row = job_row_html(page, name);
+    ASSERT_FALSE(row.empty()) << name;
+    std::set<std::string> links;
+    for (auto it = std::sregex_iterator(row.begin(), row.end(), href); it != std::sregex_iterator(); ++it) links.insert((*it)[1]);
+    for (const auto& l : links) {
+      EXPECT_FALSE(l.front() == '/' || l.find("://") != std::string::npos) << name << ": " << l << " is not relative";
+      EXPECT_TRUE(fs::exists(moved / l)) << name << ": " << l;
+    }
+    const bool reported = std::string(name) != "bad";
+    // The name opens the HTML report, "3D view" the same page, "JSON" the report; every job that ran has its log.
+    EXPECT_EQ(links.count("jobs/" + std::string(name) + "/report.html"), reported ? 1u : 0u) << name;
+    EXPECT_EQ(links.count("jobs/" + std::string(name) + "/report.json"), reported ? 1u : 0u) << name;
+    EXPECT_EQ(links.count("jobs/" + std::string(name) + "/log.txt"), 1u) << name;
+    EXPECT_EQ(row.find(">3D view</a>") != std::string::npos, reported) << name;
+    const bool flagged = row.find(" flagged\"") != std::string::npos;
+    EXPECT_EQ(flagged, std::string(name) == "absurd") << name << ": " << row;
+  }
+  const std::string absurd = job_row_html(page, "absurd");
+  EXPECT_NE(absurd.find("p95 normal deviation 180 deg is above the batch's usual range"), std::string::npos) << absurd;
+  EXPECT_NE(absurd.find("gate max_normal_deviation_p95_deg failed: 180"), std::string::npos) << absurd;
+  EXPECT_NE(absurd.find("class=\"out\""), std::string::npos);   // the p95 cell itself
+  EXPECT_NE(absurd.find("class=\"flag\""), std::string::npos);  // the visible marker
+  // The gate thresholds, with how many jobs set and failed each.
+  EXPECT_NE(page.find("<td>max_normal_deviation_p95_deg</td><td>≤ 10</td><td>6</td><td>1</td><td>1</td>"), std::string::npos);
+  EXPECT_NE(page.find("<td>closed</td><td>= true</td><td>6</td><td>0</td><td>1</td>"), std::string::npos);
+  // The rule is stated; six charts, each with ticks on both axes and its unit.
+  EXPECT_NE(page.find("modified z-score of Iglewicz &amp; Hoaglin"), std::string::npos);
+  EXPECT_EQ(count_of(page, "<figure class=\"chart\">"), 6);
+  EXPECT_GE(count_of(page, "class=\"tick\""), 6 * 6);
+  EXPECT_NE(page.find("p95 normal deviation (deg)</text>"), std::string::npos);
+}
+
+// An all-skipped rerun (every job's resume key matched) shows the recorded values: the summary
+// keeps each job's wall time, memory and report figures, and the time chart has them all.
+TEST(BatchDashboard, AllSkippedRerunKeepsTheRecordedValues) {
+  TempDir dir("batch_skipped");
+  write_boxes(dir / "bodies", 3);
   write_text(dir / "t.json", job_json("t", "x.stl"));
   const fs::path out = dir / "out";
-  meshprep_cmd("batch --template " + q(dir / "t.json") + " --inputs " + q(dir / "bodies/*.stl") + " --output-dir " + q(out));
-  ASSERT_TRUE(fs::exists(out / "dashboard.html"));
-  TempDir profile("chromium_profile");
-  const auto r = run_command("timeout 120 " + chromium.string() +
-                             " --headless --no-sandbox --disable-gpu --disable-background-networking"
-                             " --disable-component-update --disable-sync --no-first-run --enable-logging=stderr --v=0"
-                             " --user-data-dir=" + q(profile.path()) + " --dump-dom 'file://" + (out / "dashboard.html").string() + "'");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(count_of(r.out, "<tr class=\"job "), 6);
-  EXPECT_NE(r.out.find("data-ready=\"1\""), std::string::npos) << "the page's script did not run to its end";
-  EXPECT_NE(r.out.find("data-rows=\"6\""), std::string::npos);
-  EXPECT_EQ(r.err.find("Uncaught"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find(":CONSOLE("), std::string::npos) << r.err;
+  const std::string args = "batch --template " + q(dir / "t.json") + " --inputs " + q(dir / "bodies/*.stl") + " --output-dir " + q(out);
+  ASSERT_EQ(meshprep_cmd(args).exit_code, 0);
+  const auto first = by_name(read_jsonl(out / "summary.jsonl"));
+  ASSERT_EQ(meshprep_cmd(args).exit_code, 0);
+  const auto again = by_name(read_jsonl(out / "summary.jsonl"));
+  ASSERT_EQ(again.size(), 3u);
+  for (const auto& [name, row] : again) {
+    EXPECT_EQ(row["status"], "skipped") << name;
+    EXPECT_GT(row["wall_s"].get<double>(), 0) << name;
+    for (const char* key : {"wall_s", "max_rss_mb", "faces_out", "min_angle_deg", "closed", "manifold", "self_intersecting_pairs", "report"})
+      EXPECT_EQ(row[key], first.at(name)[key]) << name << " " << key;
+  }
+  const std::string page = read_text(out / "dashboard.html");
+  EXPECT_EQ(page.find("no values"), std::string::npos);
+  const std::size_t chart = page.find("<figcaption>wall time <span class=\"n\">(3 jobs)</span>");
+  ASSERT_NE(chart, std::string::npos);
+  EXPECT_NE(page.find("as recorded by the run that made their result", chart), std::string::npos);
 }

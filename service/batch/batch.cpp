@@ -97,7 +97,7 @@ void write_outputs(const fs::path& root, std::vector<SummaryRow> rows, const fs:
   }
   io::write_file_atomic(root / "summary.jsonl", summary_jsonl(rows));
   io::write_file_atomic(root / "summary.csv", summary_csv(rows));
-  io::write_file_atomic(root / "dashboard.html", render_dashboard(rows, cmp, title));
+  io::write_file_atomic(root / "dashboard.html", render_dashboard(rows, cmp, title, root));
 }
 
 struct Prepared {

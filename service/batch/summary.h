@@ -80,8 +80,10 @@ struct Comparison {
 // succeeded/skipped job now failing in any way.
 Comparison compare_summaries(const std::vector<SummaryRow>& previous, const std::vector<SummaryRow>& current);
 
-// A self-contained page (inline CSS, SVG, and a small script that sorts the table).
-std::string render_dashboard(const std::vector<SummaryRow>& rows, const Comparison& comparison,
-                             const std::string& title);
+// A self-contained page (inline CSS, SVG, and a small script that sorts the table) that will be
+// written into `page_dir`: its links to the jobs' reports and logs are relative to that folder,
+// so the folder can be moved or served as it is.
+std::string render_dashboard(const std::vector<SummaryRow>& rows, const Comparison& comparison, const std::string& title,
+                             const std::filesystem::path& page_dir);
 
 }  // namespace meshprep::service::batch
