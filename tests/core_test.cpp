@@ -1,5 +1,7 @@
 // Tests of the mesh core's geometric services: the Embree reference surface (closest points,
-// rays, tie-breaking at sharp edges, bad input) and the triangle BVH / self-intersection test.
+// rays, tie-breaking at sharp edges, bad input) and the triangle BVH / self-intersection test;
+// the Context's progress scopes and the parallel loop that reports from its calling thread.
+#include "pipeline/core/context.h"
 #include "pipeline/core/error.h"
 #include "pipeline/core/geometry.h"
 #include "pipeline/core/parallel.h"
@@ -10,9 +12,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
 
 using namespace meshprep;
 
@@ -261,4 +269,76 @@ TEST(Text, Utf8ValidityLatin1AndEscapes) {
   EXPECT_TRUE(is_valid_utf8(e.what()));
   EXPECT_EQ(e.where(), "Geh\\xE4use.stl: line 3");
   EXPECT_EQ(std::string(e.what()), "Geh\\xE4use.stl: line 3: bad token 'x\\xFF'");
+}
+
+// What a stage reports inside nested scopes reaches the callback mapped into the outer ranges
+// and under the outermost name (the job's stage, not the stage run inside it); reports that
+// would move the value by less than kProgressStep are dropped, the end of a range is not.
+TEST(ContextProgress, ScopesMapNestedReportsAndKeepTheOutermostName) {
+  Context ctx;
+  std::vector<std::pair<std::string, double>> seen;
+  ctx.set_progress_callback([&](std::string_view stage, double f) { seen.emplace_back(stage, f); });
+  ctx.progress("clean", 0.5);  // no scope: the stage's own name and fraction
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0], (std::pair<std::string, double>("clean", 0.5)));
+  seen.clear();
+  {
+    const ProgressScope step(ctx, 0.5, 0.75, "remesh");  // a job's third of four steps
+    ASSERT_EQ(seen.size(), 1u);                          // a named scope reports its start
+    EXPECT_EQ(seen[0], (std::pair<std::string, double>("remesh", 0.5)));
+    {
+      const ProgressScope inner(ctx, 0.0, 0.2, "features");  // remesh's feature detection: its start
+      ctx.progress("features", 0.5);                         // (0.5 again) is dropped
+    }
+    ctx.progress("remesh", 0.6);
+    ctx.progress("remesh", 0.6 + 1e-4);  // under kProgressStep of the callback's scale: dropped
+    ctx.progress("remesh", 1.0);
+  }
+  const std::vector<std::pair<std::string, double>> expected = {
+      {"remesh", 0.5}, {"remesh", 0.5 + 0.25 * 0.1}, {"remesh", 0.5 + 0.25 * 0.6}, {"remesh", 0.75}};
+  ASSERT_EQ(seen.size(), expected.size());
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].first, expected[i].first) << i;
+    EXPECT_NEAR(seen[i].second, expected[i].second, 1e-12) << i;
+  }
+  seen.clear();
+  ctx.progress("quality", 0.25);  // the scopes are gone: the stage's own range again
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0], (std::pair<std::string, double>("quality", 0.25)));
+}
+
+// The attempts of a retry loop fill the stage's range without overlap and never reach its end.
+TEST(ContextProgress, AttemptSharesRiseAndStayBelowOne) {
+  double previous_hi = 0;
+  for (int k = 0; k < 40; ++k) {
+    const auto [lo, hi] = attempt_share(k);
+    EXPECT_EQ(lo, previous_hi) << k;
+    EXPECT_GT(hi, lo) << k;
+    EXPECT_LT(hi, 1.0) << k;
+    previous_hi = hi;
+  }
+  EXPECT_EQ(attempt_share(0), (std::pair<double, double>(0.0, 0.7)));
+}
+
+// parallel_for_each_task with a report: every task runs once, every report comes from the
+// calling thread, and the counts it sees only rise.
+TEST(Parallel, TaskLoopReportsFromTheCallingThreadOnly) {
+  constexpr int kTasks = 64;
+  std::vector<std::atomic<int>> runs(kTasks);
+  std::vector<int> reported;
+  bool other_thread = false;
+  const auto caller = std::this_thread::get_id();
+  parallel_for_each_task(kTasks, [&](int i) {
+    volatile double x = 0;
+    for (int k = 0; k < 20000; ++k) x = x + std::sqrt(double(k + i));
+    runs[i].fetch_add(1);
+  }, [&](int done) {
+    other_thread = other_thread || std::this_thread::get_id() != caller;
+    reported.push_back(done);
+  });
+  for (int i = 0; i < kTasks; ++i) EXPECT_EQ(runs[i].load(), 1) << i;
+  EXPECT_FALSE(other_thread);
+  ASSERT_FALSE(reported.empty());  // TBB's caller always runs a part of the range itself
+  EXPECT_TRUE(std::is_sorted(reported.begin(), reported.end()));
+  EXPECT_LE(reported.back(), kTasks);
 }

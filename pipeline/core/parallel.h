@@ -11,7 +11,9 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <thread>
 
 namespace meshprep {
 
@@ -68,6 +70,21 @@ T parallel_reduce_range(std::size_t n, T identity, Chunk&& chunk, Join&& join, s
 template <class Index, class Fn>
 void parallel_for_each_task(Index n, Fn&& fn) {
   tbb::parallel_for(Index(0), n, fn);
+}
+
+// The same, calling report(done) on the calling thread after each task that thread ran itself
+// (TBB runs tasks on the waiting caller too), `done` counting the tasks all threads finished:
+// a loop's progress goes out through the thread that owns the Context, for one relaxed atomic
+// add a task.
+template <class Index, class Fn, class Report>
+void parallel_for_each_task(Index n, Fn&& fn, Report&& report) {
+  std::atomic<Index> done{0};
+  const std::thread::id caller = std::this_thread::get_id();
+  tbb::parallel_for(Index(0), n, [&](Index i) {
+    fn(i);
+    const Index finished = done.fetch_add(1, std::memory_order_relaxed) + 1;
+    if (std::this_thread::get_id() == caller) report(finished);
+  });
 }
 
 // Scratch per worker thread (tbb::enumerable_thread_specific): local() is the calling thread's
