@@ -197,7 +197,8 @@ DecimateResult decimate_once(const Mesh& mesh, const DecimateParams& params, Con
     commit_s += timer.lap_s();
     ++r.passes;
     r.collapses += done;
-    ctx.progress("decimate", double(r.faces_in - s.live_faces) / double(std::max<std::size_t>(1, r.faces_in - r.target_faces)));
+    // The passes are the first 90% of an attempt, the output the rest.
+    ctx.progress("decimate", 0.9 * double(r.faces_in - s.live_faces) / double(std::max<std::size_t>(1, r.faces_in - r.target_faces)));
     if (done == 0) break;
   }
   ctx.check_cancel();
@@ -211,6 +212,7 @@ DecimateResult decimate_once(const Mesh& mesh, const DecimateParams& params, Con
   r.feature_edges_out = s.features.size();
   if (s.reference) r.achieved_max_error = std::max(measure_forward_error(out, *s.reference), s.max_point_distance);
   r.time_s = timer.elapsed_s();
+  ctx.progress("decimate", 1.0);
   ctx.log().info("decimate: {} -> {} faces ({} target) in {} passes, {} collapses ({} concurrent), {:.3f} s (setup {:.3f}, "
                  "plan {:.3f}, commit {:.3f}, output {:.3f}); refused flip {} fold {} link {} "
                  "degenerate {} normal {} error {} quality {} feature {} self-intersection {}",
@@ -236,7 +238,11 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   DecimateResult r;
   Mesh out;
   for (int attempt = 0;; ++attempt) {
-    r = decimate_once(mesh, params, ctx, frozen, out, state_of);
+    {
+      const auto [lo, hi] = attempt_share(attempt);
+      const ProgressScope attempt_progress(ctx, lo, hi);
+      r = decimate_once(mesh, params, ctx, frozen, out, state_of);
+    }
     if (!params.check_self_intersections) break;
     const MeshCrossings x = find_mesh_crossings(out, nullptr, ctx.cancel_flag());
     ctx.check_cancel();
@@ -269,6 +275,7 @@ DecimateResult decimate(Mesh& mesh, const DecimateParams& params, Context& ctx) 
   r.attempts_undone = undone;
   mesh = std::move(out);
   r.time_s = timer.elapsed_s();
+  ctx.progress("decimate", 1.0);
   return r;
 }
 

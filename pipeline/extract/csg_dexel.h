@@ -44,7 +44,8 @@ struct Compiled;
 // (pre-order index of the leaf among the tree's primitives; milling segments count one each,
 // a ball-tool segment two). Lines run in parallel; each primitive is tested only on the lines
 // crossing its bounding box (a milling path is a balanced box tree over its segments).
-TriDexel csg_dexels(const CsgTree& tree, const Grid& grid);
+// `progress`: as TriDexel::build_axis's.
+TriDexel csg_dexels(const CsgTree& tree, const Grid& grid, const TriDexel::Progress& progress = {});
 
 // A CSG tree compiled once (flat primitive array with child-frame maps, boxes, mesh bins) for
 // many queries. Thread-safe queries. The tree's mesh soups are copied; the tree may go away.
@@ -56,7 +57,7 @@ class CsgSolid {
   CsgSolid& operator=(CsgSolid&&) noexcept;
   std::pair<Vec3, Vec3> bounds() const;
   bool contains(const Vec3& p) const;
-  TriDexel dexels(const Grid& grid) const;
+  TriDexel dexels(const Grid& grid, const TriDexel::Progress& progress = {}) const;
 
  private:
   std::unique_ptr<csg_detail::Compiled> c_;

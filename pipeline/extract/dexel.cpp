@@ -73,19 +73,21 @@ Vec3 TriDexel::point(int a, int ib, int ic, double s) const {
   return p;
 }
 
-void TriDexel::build_axis(int a, const FillFn& fill, std::size_t max_crossings) {
+void TriDexel::build_axis(int a, const FillFn& fill, const Progress& progress, std::size_t max_crossings) {
   const int nb = grid_.n[axis_b(a)], nc = grid_.n[axis_c(a)];
   auto& off = offsets_[a];
   off.assign(line_count(a) + 1, 0);
   // One buffer per ic slab, concatenated afterwards in order.
   std::vector<std::vector<Crossing>> slabs(static_cast<std::size_t>(std::max(nc, 0)));
-  parallel_for_each_task(nc, [&](int ic) {
+  const auto slab = [&](int ic) {
     auto& out = slabs[ic];
     for (int ib = 0; ib < nb; ++ib) {
       fill(ib, ic, out);
       off[line_index(a, ib, ic) + 1] = out.size();  // slab-local end, fixed up below
     }
-  });
+  };
+  if (progress) parallel_for_each_task(nc, slab, [&](int done) { progress((a + double(done) / nc) / 3); });
+  else parallel_for_each_task(nc, slab);
   std::vector<std::size_t> first(slabs.size() + 1, 0);
   for (std::size_t ic = 0; ic < slabs.size(); ++ic) first[ic + 1] = first[ic] + slabs[ic].size();
   const std::size_t total = first.back();

@@ -89,8 +89,11 @@ class TriDexel {
   // Fills all lines of axis a: fill(ib, ic, out) appends that line's crossings to `out` (sorted,
   // alternating, see above). Lines run in parallel over ic slabs; `fill` must be thread-safe.
   // Throws Error(ResourceLimit) when the axis would hold more than max_crossings crossings.
+  // `progress` (when set) gets the share of all three axes done, (a + slabs done / slabs) / 3,
+  // on the calling thread, as the slabs finish.
   using FillFn = std::function<void(int ib, int ic, std::vector<Crossing>& out)>;
-  void build_axis(int a, const FillFn& fill, std::size_t max_crossings = std::size_t(1) << 31);
+  using Progress = std::function<void(double fraction)>;
+  void build_axis(int a, const FillFn& fill, const Progress& progress = {}, std::size_t max_crossings = std::size_t(1) << 31);
 
   std::size_t crossing_count(int a) const { return count_[a]; }
   std::size_t crossing_count() const { return crossing_count(0) + crossing_count(1) + crossing_count(2); }

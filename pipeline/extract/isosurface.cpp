@@ -281,8 +281,10 @@ class CellPass {
            const std::vector<std::uint8_t>& signs)
       : d_(d), set_(set), ck_(ck), band_(band), signs_(signs) {}
 
-  // Every band cell emitted; vbase[q + 1] is cell q's vertex count.
-  std::vector<Chunk> run(std::vector<std::uint64_t>& vbase, IsosurfaceResult& res) const {
+  // Every band cell emitted; vbase[q + 1] is cell q's vertex count. `progress` gets the share of
+  // the chunks done, on the calling thread.
+  template <class Progress>
+  std::vector<Chunk> run(std::vector<std::uint64_t>& vbase, IsosurfaceResult& res, Progress&& progress) const {
     const std::size_t nb = band_.keys.size();
     const std::size_t nchunks = (nb + kChunk - 1) / kChunk;
     std::vector<Chunk> chunks(nchunks);
@@ -299,7 +301,7 @@ class CellPass {
       ch.ref.reserve(3 * 3 * (q1 - q0));
       ch.tag.reserve(3 * (q1 - q0));
       for (std::size_t q = q0; q < q1; ++q) emit_cell(q, ch, st, patch, vbase, band_defect);
-    });
+    }, [&](std::size_t done) { progress(double(done) / double(nchunks)); });
     if (band_defect) throw Error(ExitCode::Processing, "isosurface", "internal: the band misses the owner of an edge");
     stats.for_each([&](const CellStats& s) {
       res.surface_cells += s.surface, res.loops += s.loops, res.feature_loops += s.feature;
@@ -553,7 +555,8 @@ IsosurfaceResult extract_isosurface(const TriDexel& d, const IsosurfaceParams& p
   // Cells: patches into chunks, then one soup in global order.
   const Timer cells_timer;
   std::vector<std::uint64_t> vbase;
-  std::vector<Chunk> chunks = CellPass(d, set, ck, band, signs).run(vbase, res);
+  std::vector<Chunk> chunks =
+      CellPass(d, set, ck, band, signs).run(vbase, res, [&](double f) { ctx.progress("isosurface", 0.2 + 0.3 * f); });
   const std::vector<std::size_t> tfirst = face_offsets(chunks, params.max_faces);
   vertex_offsets(vbase);
   ctx.check_cancel();

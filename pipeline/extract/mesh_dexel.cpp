@@ -445,7 +445,7 @@ void rebuild_voted_line(const TriangleSoup& soup, const std::array<int, 3>& n, c
 // Every line rebuilt: a clean line that agrees with the vote keeps its hits, the others follow
 // the vote. Each axis' raw hits are freed once its lines are built.
 TriDexel rebuild_lines(const TriangleSoup& soup, const Grid& grid, std::array<RawAxis, 3>& raw, const Bits& M,
-                       const Disagreement& dis, MeshDexelStats& st) {
+                       const Disagreement& dis, MeshDexelStats& st, const TriDexel::Progress& progress) {
   const auto& n = grid.n;
   TriDexel out(grid);
   RebuildCounts counts;
@@ -464,7 +464,7 @@ TriDexel rebuild_lines(const TriangleSoup& soup, const Grid& grid, std::array<Ra
         return;
       }
       rebuild_voted_line(soup, n, M, a, v, h, end, cr, counts);
-    });
+    }, progress);
     raw[a].hits.reset();
   }
   st.lines_rebuilt = counts.rebuilt.load();
@@ -475,7 +475,10 @@ TriDexel rebuild_lines(const TriangleSoup& soup, const Grid& grid, std::array<Ra
 
 }  // namespace
 
-TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats* stats_out) {
+TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats* stats_out, const TriDexel::Progress& progress) {
+  const auto report = [&](double f) {
+    if (progress) progress(f);
+  };
   const Timer timer;
   MeshDexelStats st;
   const std::size_t nv = soup.vertex_count(), nt = soup.triangle_count();
@@ -489,6 +492,7 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
   std::array<RawAxis, 3> raw = fill_hits(soup, n, gp.get(), counts);
   for (const RawAxis& R : raw) st.raw_hits += R.size;
   sort_hits(raw);
+  report(0.4);
 
   std::array<Bits, 3> S{Bits(n), Bits(n), Bits(n)};
   inside_along_x(raw[0], n, S[0]);
@@ -498,8 +502,11 @@ TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats*
   const Disagreement dis = find_disagreement(S, M, n);
   st.disagreeing_vertices = dis.vertices;
   for (auto& s : S) s.w.reset();
+  report(0.5);
 
-  TriDexel out = rebuild_lines(soup, grid, raw, M, dis, st);
+  // The rebuild: the second half.
+  const TriDexel::Progress rebuild = [&](double f) { report(0.5 + 0.5 * f); };
+  TriDexel out = rebuild_lines(soup, grid, raw, M, dis, st, progress ? rebuild : TriDexel::Progress());
   st.crossings = out.crossing_count();
   st.memory_peak_bytes = out.memory_bytes() + st.raw_hits * sizeof(Hit) + 4 * M.size * 8 + nv * 24 + nt;
   st.time_s = timer.elapsed_s();

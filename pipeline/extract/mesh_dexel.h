@@ -19,6 +19,8 @@ namespace meshprep {
 // overlapping parts unite), else a hit oriented that way, else any hit in the edge (normal
 // flipped), else the edge midpoint with the axis normal. Crossing tags are face regions.
 // Throws Error(InvalidInput) on indices out of range, Error(ResourceLimit) past the dexel cap.
-TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats* stats = nullptr);
+// `progress` (when set) gets the share done, in [0, 1], on the calling thread.
+TriDexel mesh_dexels(const TriangleSoup& soup, const Grid& grid, MeshDexelStats* stats = nullptr,
+                     const TriDexel::Progress& progress = {});
 
 }  // namespace meshprep

@@ -301,7 +301,7 @@ class VolumeDexels {
 
 }  // namespace
 
-TriDexel volume_dexels(const Volume& volume, double iso, const Grid& grid, bool inside_above) {
+TriDexel volume_dexels(const Volume& volume, double iso, const Grid& grid, bool inside_above, const TriDexel::Progress& progress) {
   check_volume(volume);
   if (!std::isfinite(iso)) throw Error(ExitCode::InvalidJob, "iso", "iso value must be finite");
   if (!(grid.h > 0) || !std::isfinite(grid.h) || grid.n[0] < 1 || grid.n[1] < 1 || grid.n[2] < 1)
@@ -309,7 +309,7 @@ TriDexel volume_dexels(const Volume& volume, double iso, const Grid& grid, bool 
   const VolumeDexels vd(volume, iso, grid, inside_above);
   TriDexel dexels(grid);
   for (int a = 0; a < 3; ++a)
-    dexels.build_axis(a, [&](int ib, int ic, std::vector<Crossing>& out) { vd.fill(a, ib, ic, out); });
+    dexels.build_axis(a, [&](int ib, int ic, std::vector<Crossing>& out) { vd.fill(a, ib, ic, out); }, progress);
   return dexels;
 }
 

@@ -27,6 +27,8 @@ GridParams volume_grid_params(const Volume& volume);
 // interpolant, and exact for a linear field. Where it vanishes, the exact gradient of the
 // trilinear interpolant is used, and where that vanishes too, the line direction.
 // Tags are -1. Throws what check_volume throws, Error(ResourceLimit) past the crossing cap.
-TriDexel volume_dexels(const Volume& volume, double iso, const Grid& grid, bool inside_above = true);
+// `progress`: as TriDexel::build_axis's.
+TriDexel volume_dexels(const Volume& volume, double iso, const Grid& grid, bool inside_above = true,
+                       const TriDexel::Progress& progress = {});
 
 }  // namespace meshprep

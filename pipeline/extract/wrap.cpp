@@ -81,7 +81,7 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   ctx.check_cancel();
   ctx.progress("wrap", 0.05);
 
-  TriDexel dexels = mesh_dexels(soup, grid, &res.dexels);
+  TriDexel dexels = mesh_dexels(soup, grid, &res.dexels, [&](double f) { ctx.progress("wrap", 0.05 + 0.35 * f); });
   res.time_dexels_s = res.dexels.time_s;
   ctx.check_cancel();
   ctx.progress("wrap", 0.4);
@@ -89,7 +89,10 @@ WrapResult wrap(Mesh& mesh, const WrapParams& params, Context& ctx) {
   soup = TriangleSoup();
 
   // The input is in `soup` no more: extract straight into `mesh` (OpenMesh has no move).
-  res.surface = extract_isosurface(dexels, ip, mesh, ctx);
+  {
+    const ProgressScope extraction(ctx, 0.4, 1.0);
+    res.surface = extract_isosurface(dexels, ip, mesh, ctx);
+  }
   if (params.keep_regions) region_names(mesh) = names;
   res.faces_out = mesh.n_faces();
   res.vertices_out = mesh.n_vertices();

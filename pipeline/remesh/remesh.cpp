@@ -255,6 +255,7 @@ FeatureHandles setup_features(State& s, const std::vector<VertexHandle>& recover
     fp.angle_deg = params.feature_angle_deg;
     fp.corner_angle_deg = params.corner_angle_deg;
     fp.curvature = false;
+    const ProgressScope detection(ctx, 0.02, 0.1);  // a part of remesh's progress, under its name
     detect_features(mesh, fp, ctx);
     fh = find_feature_properties(mesh);
   }
@@ -405,15 +406,20 @@ class Rounds {
     }
   }
 
+  // The rounds are [0.1, 0.9] of the stage's progress, reported after each phase.
   void run(Context& ctx) {
+    const auto done = [&](int it, int phases) { ctx.progress("remesh", 0.1 + 0.8 * (it + phases / 4.0) / p_.iterations); };
     for (int it = 0; it < p_.iterations; ++it) {
       ctx.check_cancel();
       split();
+      done(it, 1);
       collapse();
+      done(it, 2);
       flip();
+      done(it, 3);
       relax();
       r_.iterations = it + 1;
-      ctx.progress("remesh", double(it + 1) / p_.iterations);
+      done(it, 4);
     }
     if (deleted_vertices_ > 0) m_.garbage_collection();
   }
@@ -456,6 +462,7 @@ class Rounds {
       r_.untangle_shrunk_vertices += shrunk;
       ++r_.untangle_rounds;
       c = std::move(next);
+      ctx.progress("remesh", 0.92 + 0.08 * (round + 1) / p_.untangle_rounds);
     }
     r_.crossings_left = c.pairs;
     r_.untangle_time_s = t.elapsed_s();
@@ -584,6 +591,7 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   const std::vector<VertexHandle> recovered_corners = recover_sharp_edges(mesh, params, r, projection, hints_are_indices);
   r.recover_time_s = recover_timer.elapsed_s();
   ctx.check_cancel();
+  ctx.progress("remesh", 0.02);
   FeatureHandles fh = setup_features(s, recovered_corners, r, ctx);
   r.locked_faces = 0;
   if (setup_locks(s))
@@ -597,14 +605,17 @@ RemeshResult remesh(Mesh& mesh, const RemeshParams& params, Context& ctx) {
   set_projection_hints(s, hints_are_indices);
   build_segments(s);
   r.setup_time_s = timer.elapsed_s() - r.recover_time_s;
+  ctx.progress("remesh", 0.1);
 
   Rounds rounds(s, recovered_corners, floor_size);
   rounds.collapse_needles();
   rounds.run(ctx);
   rounds.polish();
+  ctx.progress("remesh", 0.92);
   rounds.untangle(ctx, L);
   finish(s, fh, *measure, measure == projection, r);
   r.time_s = timer.elapsed_s();
+  ctx.progress("remesh", 1.0);
   ctx.log().info("remesh: {} -> {} faces in {} iterations (L {:.4g}), {} splits, {} collapses, {} flips, min angle {:.2f} deg, "
                  "valence-6 {:.1f}%, max distance {:.3g}, {:.3f} s",
                  r.faces_in, r.faces_out, r.iterations, L, r.splits, r.collapses, r.flips, r.min_angle_deg,

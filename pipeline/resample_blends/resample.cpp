@@ -296,6 +296,7 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
   r.blends_detected = found.size();
   r.size = resolve_length(params.size, params.size_rel, bbox_diagonal(mesh));
   ctx.check_cancel();
+  ctx.progress("resample_blends", 0.3);
 
   std::vector<Vec3> pos(mesh.n_vertices());
   for (auto v : mesh.vertices()) pos[static_cast<std::size_t>(v.idx())] = mesh.point(v);
@@ -408,6 +409,7 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
     }
   }
   ctx.check_cancel();
+  ctx.progress("resample_blends", 0.5);
 
   // Build and check every patch against the mesh before any is applied.
   std::vector<std::vector<int>> interior(works.size());
@@ -537,6 +539,7 @@ ResampleBlendsResult resample_once(Mesh& mesh, const ResampleBlendsParams& param
   r.vertices_out = mesh.n_vertices();
   r.resample_time_s = timer.lap_s();
   r.time_s = timer.elapsed_s();
+  ctx.progress("resample_blends", 1.0);
   return r;
 }
 
@@ -575,7 +578,12 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     OpenMesh::VPropHandleT<int> touch;
     mesh.add_property(touch);
     for (auto v : mesh.vertices()) mesh.property(touch, v) = -1;
-    ResampleBlendsResult r = resample_once(mesh, params, ctx, excluded, touch, params.check_self_intersections && attempt == 0 ? &input : nullptr);
+    ResampleBlendsResult r;
+    {
+      const auto [lo, hi] = attempt_share(attempt);
+      const ProgressScope attempt_progress(ctx, lo, hi);
+      r = resample_once(mesh, params, ctx, excluded, touch, params.check_self_intersections && attempt == 0 ? &input : nullptr);
+    }
     r.attempts = static_cast<std::size_t>(attempt + 1);
     bool again = false;
     if (params.check_self_intersections) {
@@ -609,6 +617,7 @@ ResampleBlendsResult resample_blends(Mesh& mesh, const ResampleBlendsParams& par
     if (!again) {
       if (sampled && r.blends_resampled > 0 && !target_surface(mesh)) set_target_surface(mesh, sampled);
       r.time_s = timer.elapsed_s();
+      ctx.progress("resample_blends", 1.0);
       return r;
     }
     mesh = input;

@@ -461,7 +461,7 @@ SurfacePoint prim_closest(const Compiled& c, int prim, const Vec3& xw, const Vec
 }  // namespace csg_detail
 
 namespace {
-TriDexel dexels_of(const Compiled& c, const Grid& grid) {
+TriDexel dexels_of(const Compiled& c, const Grid& grid, const TriDexel::Progress& progress) {
   TriDexel dx(grid);
   for (int a = 0; a < 3; ++a) {
     const int b = TriDexel::axis_b(a), cc = TriDexel::axis_c(a);
@@ -481,7 +481,7 @@ TriDexel dexels_of(const Compiled& c, const Grid& grid) {
         out.push_back({iv.in.t, iv.in.n, iv.in.tag});
         out.push_back({iv.out.t, iv.out.n, iv.out.tag});
       }
-    });
+    }, progress);
   }
   return dx;
 }
@@ -493,10 +493,12 @@ CsgSolid::CsgSolid(CsgSolid&&) noexcept = default;
 CsgSolid& CsgSolid::operator=(CsgSolid&&) noexcept = default;
 std::pair<Vec3, Vec3> CsgSolid::bounds() const { return {c_->ops[c_->root].lo, c_->ops[c_->root].hi}; }
 bool CsgSolid::contains(const Vec3& p) const { return eval_point(*c_, c_->root, p); }
-TriDexel CsgSolid::dexels(const Grid& grid) const { return dexels_of(*c_, grid); }
+TriDexel CsgSolid::dexels(const Grid& grid, const TriDexel::Progress& progress) const { return dexels_of(*c_, grid, progress); }
 
 std::pair<Vec3, Vec3> csg_bounds(const CsgTree& tree) { return CsgSolid(tree).bounds(); }
-TriDexel csg_dexels(const CsgTree& tree, const Grid& grid) { return CsgSolid(tree).dexels(grid); }
+TriDexel csg_dexels(const CsgTree& tree, const Grid& grid, const TriDexel::Progress& progress) {
+  return CsgSolid(tree).dexels(grid, progress);
+}
 bool csg_contains(const CsgTree& tree, const Vec3& p) { return CsgSolid(tree).contains(p); }
 
 }  // namespace meshprep
