@@ -91,7 +91,7 @@ int cmd_run(const Options& o, const std::shared_ptr<spdlog::logger>& logger) {
     const auto now = std::chrono::steady_clock::now();
     if (now - last < std::chrono::seconds(2)) return;
     last = now;
-    logger->info("{}: {:.0f}%", stage, 100 * f);
+    logger->info("{:.0f}% of the job ({})", 100 * f, stage);
   });
   g_running = &ctx;
   std::signal(SIGINT, on_signal);

@@ -175,8 +175,12 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       reference = std::make_shared<ReferenceSurface>(mesh);
       report["reference"] = {{"source", "extracted surface"}, {"faces", mesh.n_faces()}};
     };
+    // Progress: each stage and the quality report an equal share of the job, under its name.
+    const double steps = static_cast<double>(spec.stages.size() + 1);
     json stages = json::array();
-    for (const auto& stage : spec.stages) {
+    for (std::size_t i = 0; i < spec.stages.size(); ++i) {
+      const config::StageSpec& stage = spec.stages[i];
+      const ProgressScope step(ctx, static_cast<double>(i) / steps, static_cast<double>(i + 1) / steps, stage.type);
       if (!reference && stage.type != "isosurface" && mesh.n_faces() > 0) reference_from_mesh();
       ctx.set_reference(reference);
       ctx.check_cancel();
@@ -192,6 +196,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     ctx.set_reference(reference);
 
     report["regions"] = report::region_summary(mesh);
+    const ProgressScope quality_step(ctx, static_cast<double>(spec.stages.size()) / steps, 1.0, "quality");
     const Timer quality_timer;
     const QualityReport quality = compute_quality(mesh, spec.quality, reference.get(), ctx);
     report.update(report::quality_to_json(quality));

@@ -35,22 +35,20 @@ std::string DurationHistogram::render(const std::string& name, const std::string
 
 // One running job: its Context (cancellation, progress) and who asked it to stop.
 struct WorkerPool::Running {
-  explicit Running(std::shared_ptr<spdlog::logger> log, std::size_t step_count) : ctx(std::move(log)), steps(step_count) {}
+  explicit Running(std::shared_ptr<spdlog::logger> log) : ctx(std::move(log)) {}
   Context ctx;
-  std::size_t steps;                 // stages + the quality report
   std::atomic<bool> user_cancel{false};
   std::atomic<bool> timed_out{false};
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
-  mutable std::mutex mutex;          // guards the progress fields (callbacks may come from any thread)
+  mutable std::mutex mutex;          // guards the progress fields (read by the HTTP threads)
   std::string stage;
-  int stage_index = -1;
   double fraction = 0;
 
+  // run_job reports the job's share done under the name of its stage (job_runner.cpp).
   void on_progress(std::string_view s, double f) {
     std::lock_guard lock(mutex);
-    if (s != stage) stage = std::string(s), ++stage_index;
-    const double done = (std::min<double>(stage_index, double(steps) - 1) + std::clamp(f, 0.0, 1.0)) / double(steps);
-    fraction = std::max(fraction, std::min(1.0, done));
+    if (s != stage) stage = s;
+    fraction = std::max(fraction, std::clamp(f, 0.0, 1.0));
   }
 };
 
@@ -176,7 +174,7 @@ void WorkerPool::run_one(const JobRecord& job) {
   try {
     const config::JobSpec spec = resolve_served_job(job.spec, job.source, layout_.inputs(job.id), out_dir, data_root_, false);
     report_path = spec.output.report;
-    running = std::make_shared<Running>(log, spec.stages.size() + 1);
+    running = std::make_shared<Running>(log);
     {
       std::lock_guard lock(mutex_);
       running_[job.id] = running;

@@ -39,8 +39,8 @@ class DurationHistogram {
 };
 
 struct JobProgress {
-  double fraction = 0;  // estimated share of the job done, [0, 1]: (finished stages + stage fraction) / (stages + quality)
-  std::string stage;    // the stage reporting progress ("" before the first report)
+  double fraction = 0;  // estimated share of the job done, [0, 1]: each stage and the quality report an equal share
+  std::string stage;    // the job's stage running ("quality" for the report; "" before the first report)
 };
 
 class WorkerPool {
