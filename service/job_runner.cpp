@@ -83,6 +83,7 @@ class OutputSet {
 
 // The key figures of the input as loaded, to compare the output's against (no reference).
 json input_quality(const Mesh& mesh, const QualityParams& params, Context& ctx) {
+  const ProgressScope before_the_stages(ctx, 0, 0, "input");  // the job's progress stays at 0 meanwhile
   const QualityReport q = compute_quality(mesh, params, nullptr, ctx);
   const json all = report::quality_to_json(q);
   json out;
@@ -127,22 +128,14 @@ std::vector<GateResult> evaluate_gates(const std::vector<config::Gate>& gates, c
     GateResult r;
     r.name = g.name;
     r.pointer = g.pointer;
-    r.limit = g.limit;
+    r.limit = config::gate_limit(g);
+    r.comparison = config::gate_comparison(g.kind);
     const json::json_pointer ptr(g.pointer);
     r.value = report.contains(ptr) ? report.at(ptr) : json();
     switch (g.kind) {
-      case config::Gate::Kind::Max:
-        r.comparison = "<=";
-        r.passed = r.value.is_number() && r.value.get<double>() <= g.limit;
-        break;
-      case config::Gate::Kind::Min:
-        r.comparison = ">=";
-        r.passed = r.value.is_number() && r.value.get<double>() >= g.limit;
-        break;
-      case config::Gate::Kind::True:
-        r.comparison = "== true";
-        r.passed = r.value.is_boolean() && r.value.get<bool>();
-        break;
+      case config::Gate::Kind::Max: r.passed = r.value.is_number() && r.value.get<double>() <= g.limit; break;
+      case config::Gate::Kind::Min: r.passed = r.value.is_number() && r.value.get<double>() >= g.limit; break;
+      case config::Gate::Kind::True: r.passed = r.value.is_boolean() && r.value.get<bool>(); break;
     }
     out.push_back(std::move(r));
   }
@@ -159,8 +152,7 @@ json JobOutcome::summary() const {
   json failed = json::array();
   for (const auto& g : gates)
     if (!g.passed)
-      failed.push_back({{"name", g.name}, {"value", g.value}, {"comparison", g.comparison},
-                        {"limit", g.comparison == "== true" ? json(true) : json(g.limit)}});
+      failed.push_back({{"name", g.name}, {"value", g.value}, {"comparison", g.comparison}, {"limit", g.limit}});
   s["gates_failed"] = failed;
   if (error) s["error"] = {{"code", static_cast<int>(error->code)}, {"where", error->where}, {"message", error->message}};
   return s;
@@ -212,8 +204,12 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
       reference = std::make_shared<ReferenceSurface>(mesh);
       report["reference"] = {{"source", "extracted surface"}, {"faces", mesh.n_faces()}};
     };
+    // Progress: each stage and the quality report an equal share of the job, under its name.
+    const double steps = static_cast<double>(spec.stages.size() + 1);
     json stages = json::array();
-    for (const auto& stage : spec.stages) {
+    for (std::size_t i = 0; i < spec.stages.size(); ++i) {
+      const config::StageSpec& stage = spec.stages[i];
+      const ProgressScope step(ctx, static_cast<double>(i) / steps, static_cast<double>(i + 1) / steps, stage.type);
       if (!reference && stage.type != "isosurface" && mesh.n_faces() > 0) reference_from_mesh();
       ctx.set_reference(reference);
       ctx.check_cancel();
@@ -228,6 +224,7 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     if (!reference) reference_from_mesh();
     ctx.set_reference(reference);
 
+    const ProgressScope quality_step(ctx, static_cast<double>(spec.stages.size()) / steps, 1.0, "quality");
     const Timer quality_timer;
     QualityFaceFields face_fields;  // for the .vtp and the HTML report's 3D view
     const bool per_face = spec.output.vtp || spec.output.html;
@@ -243,11 +240,11 @@ JobOutcome run_job(const config::JobSpec& spec, Context& ctx) {
     json gates = json::array();
     bool all_passed = true;
     for (const auto& g : outcome.gates) {
-      const json limit = g.comparison == "== true" ? json(true) : json(g.limit);
       gates.push_back({{"name", g.name}, {"pointer", g.pointer}, {"value", g.value}, {"comparison", g.comparison},
-                       {"limit", limit}, {"passed", g.passed}});
+                       {"limit", g.limit}, {"passed", g.passed}});
       all_passed = all_passed && g.passed;
-      if (!g.passed) ctx.log().warn("gate {} failed: {} {} {} is false", g.name, report::json_text(g.value), g.comparison, g.limit);
+      if (!g.passed) ctx.log().warn("gate {} failed: {} {} {} is false", g.name, report::json_text(g.value), g.comparison,
+                                 report::json_text(g.limit));
     }
     report["gates"] = gates;
     outcome.code = all_passed ? ExitCode::Ok : ExitCode::GatesFailed;
