@@ -2,6 +2,9 @@
 # meshprep container: the service (`meshprep serve`, the default command) or any other
 # subcommand (`docker run IMAGE batch ...`). Build from the repository root:
 #   docker build -f docker/Dockerfile -t meshprep .
+# With podman (buildah) add --format docker: its default OCI format has no HEALTHCHECK and drops
+# it with a warning. docker/test.sh builds it that way from a debootstrapped base and checks it:
+#   podman build --format docker --build-arg DEBIAN_IMAGE=localhost/debian:bookworm -f docker/Dockerfile -t meshprep .
 # Two stages: the build stage installs exactly scripts/setup.sh's dependency list and builds;
 # the runtime stage gets only the shared libraries the binary links (found with ldd + dpkg -S in
 # the build stage, so the list cannot drift from the build), runs as a non-root user, and checks
@@ -12,7 +15,7 @@ ARG DEBIAN_IMAGE=debian:bookworm-slim
 FROM ${DEBIAN_IMAGE} AS build
 WORKDIR /src
 COPY scripts/setup.sh scripts/setup.sh
-RUN bash scripts/setup.sh && rm -rf /var/lib/apt/lists/*
+RUN bash scripts/setup.sh && apt-get clean && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMESHPREP_TESTS=OFF \
  && cmake --build /build --target meshprep \
@@ -27,9 +30,11 @@ RUN ldd /build/service/meshprep | awk '/=> \// {print $3}' | xargs -r realpath \
 
 FROM ${DEBIAN_IMAGE} AS runtime
 COPY --from=build /out/runtime-packages.txt /tmp/runtime-packages.txt
+# apt-get clean: a base without the official images' docker-clean apt hook (a debootstrapped one)
+# would keep the downloaded .debs and apt's package caches in this layer (~90 MB).
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive xargs -a /tmp/runtime-packages.txt apt-get install -y -qq --no-install-recommends \
- && rm -rf /var/lib/apt/lists/* /tmp/runtime-packages.txt \
+ && apt-get clean && rm -rf /var/lib/apt/lists/* /tmp/runtime-packages.txt \
  && groupadd --system --gid 10001 meshprep \
  && useradd --system --uid 10001 --gid meshprep --home-dir /data --shell /usr/sbin/nologin meshprep \
  && mkdir -p /data/input /data/state /data/batch \
