@@ -23,9 +23,10 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMESHPREP_TESTS=OF
  && /build/service/meshprep --version
 # The runtime packages: the Debian package of every shared library the binary loads.
 # (dpkg knows some of them under /lib only: usrmerge moved the files, not the database.)
-RUN ldd /build/service/meshprep | awk '/=> \// {print $3}' | xargs -r realpath \
-    | while read -r lib; do dpkg -S "$lib" 2>/dev/null || dpkg -S "${lib#/usr}"; done \
-    | cut -d: -f1 | sort -u > /out/runtime-packages.txt \
+# Plus the one data package the binary reads: libjs-three, which the HTML report's 3D view inlines.
+RUN { ldd /build/service/meshprep | awk '/=> \// {print $3}' | xargs -r realpath \
+      | while read -r lib; do dpkg -S "$lib" 2>/dev/null || dpkg -S "${lib#/usr}"; done \
+      | cut -d: -f1; echo libjs-three; } | sort -u > /out/runtime-packages.txt \
  && cat /out/runtime-packages.txt
 
 FROM ${DEBIAN_IMAGE} AS runtime

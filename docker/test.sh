@@ -221,7 +221,9 @@ mesh=$(find "$TMP/out" -name bracket_clean.stl)
 [[ -s $report && -s $mesh ]] || { ls -lR "$TMP/out" >&2; fail "run wrote no report or mesh into the volume"; }
 [[ $(report_status "$report") == succeeded ]] || { cat "$report" >&2; fail "run: report status is not succeeded"; }
 [[ $(stat -c %u "$mesh") == 10001 ]] || fail "the mesh is owned by uid $(stat -c %u "$mesh"), not 10001"
-say "run ok: ${report#"$TMP/out/"} says succeeded, ${mesh#"$TMP/out/"} $(stat -c %s "$mesh") bytes, owned by uid 10001"
+html=$(find "$TMP/out" -name bracket_clean.report.html)
+grep -q 'id="view-canvas"' "$html" || fail "the HTML report has no 3D view (libjs-three missing from the image?)"
+say "run ok: ${report#"$TMP/out/"} says succeeded, ${mesh#"$TMP/out/"} $(stat -c %s "$mesh") bytes, owned by uid 10001; the HTML report has its 3D view"
 
 # --- 5. serve, healthcheck, submit -------------------------------------------------------------
 head -c 32 /dev/urandom | od -An -tx1 | tr -d ' \n' > "$TMP/token"
