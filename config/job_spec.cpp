@@ -14,6 +14,16 @@ namespace meshprep::config {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+std::vector<std::pair<std::string, fs::path>> OutputSpec::files() const {
+  std::vector<std::pair<std::string, fs::path>> out;
+  if (!mesh.empty()) out.emplace_back("mesh", mesh);
+  if (!report.empty()) out.emplace_back("report", report);
+  if (html) out.emplace_back("html", *html);
+  if (features) out.emplace_back("features", *features);
+  if (vtp) out.emplace_back("vtp", *vtp);
+  return out;
+}
+
 namespace {
 
 // Nesting depth of the JSON text, found before parsing so a 100k-deep document costs one scan.
@@ -342,7 +352,17 @@ class JobParser {
   // The mesh extension names a format we write; `format` agrees with it; no two outputs collide.
   void check_outputs(const std::string& at) {
     const OutputSpec& o = spec_.output;
-    check_vtp(at);
+    const auto files = o.files();
+    for (std::size_t i = 0; i < files.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (files[i].second == files[j].second)
+          diag_.error(at + "/" + files[i].first, "is the same file as /output/" + files[j].first);
+    if (o.vtp && o.vtp->extension() != ".vtp") diag_.error(at + "/vtp", "must end in .vtp (VTK XML PolyData)");
+    if (o.features) {
+      const std::string fext = o.features->extension().string();
+      if (fext != ".eMesh" && fext != ".obj" && fext != ".vtp")
+        diag_.error(at + "/features", "unknown feature-line extension '" + fext + "'; use .eMesh (OpenFOAM), .obj or .vtp (ParaView)");
+    }
     if (o.mesh.empty()) {
       if (o.format != "auto") diag_.error(at + "/format", "there is no /output/mesh to give a format to");
       return;
@@ -357,24 +377,6 @@ class JobParser {
       const std::string want = o.format == "stl_ascii" ? ".stl" : "." + o.format;
       if (want != ext) diag_.error(at + "/format", "'" + o.format + "' does not match the mesh extension '" + ext + "'");
     }
-    if (!o.report.empty() && o.report == o.mesh) diag_.error(at + "/report", "is the same file as /output/mesh");
-    if (o.html && (*o.html == o.mesh || *o.html == o.report))
-      diag_.error(at + "/html", "is the same file as another output");
-    if (o.features) {
-      const std::string fext = o.features->extension().string();
-      if (fext != ".eMesh" && fext != ".obj" && fext != ".vtp")
-        diag_.error(at + "/features", "unknown feature-line extension '" + fext + "'; use .eMesh (OpenFOAM), .obj or .vtp (ParaView)");
-      if (*o.features == o.mesh || *o.features == o.report || (o.html && *o.features == *o.html))
-        diag_.error(at + "/features", "is the same file as another output");
-    }
-  }
-
-  void check_vtp(const std::string& at) {
-    const OutputSpec& o = spec_.output;
-    if (!o.vtp) return;
-    if (o.vtp->extension() != ".vtp") diag_.error(at + "/vtp", "must end in .vtp (VTK XML PolyData)");
-    if (*o.vtp == o.mesh || *o.vtp == o.report || (o.html && *o.vtp == *o.html) || (o.features && *o.vtp == *o.features))
-      diag_.error(at + "/vtp", "is the same file as another output");
   }
 
   // Outputs that need a stage: feature lines exist only once a features stage has run.

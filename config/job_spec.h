@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace meshprep {
@@ -30,6 +31,9 @@ struct OutputSpec {
   std::optional<std::filesystem::path> features;  // feature lines: .eMesh (OpenFOAM), .obj or .vtp polylines
   std::optional<std::filesystem::path> vtp;   // the output mesh with per-face quality arrays, for ParaView
   std::string format = "auto";                // auto (from the extension) | stl | stl_ascii | obj | ply | off
+
+  // Every file the job writes, with its key under /output: mesh (when set), report, html, features, vtp.
+  std::vector<std::pair<std::string, std::filesystem::path>> files() const;
 };
 
 // A quality gate: a report value compared with a limit. `pointer` is the JSON Pointer into the

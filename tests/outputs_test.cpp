@@ -260,6 +260,12 @@ TEST(OutputSpec, ReportDefaultsNextToTheMeshAndAJobMayOnlyMeasure) {
   EXPECT_NE(r.out.find("needs 'mesh' or 'report'"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir / "x.html"));
 
+  // Two outputs on one file are refused also when there is no mesh.
+  r = run("clash", {{"report", "same.json"}, {"html", "same.json"}});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("/output/html"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("is the same file as /output/report"), std::string::npos) << r.out;
+
   r = run("badvtp", {{"mesh", "m.stl"}, {"vtp", "m.vtk"}});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("/output/vtp"), std::string::npos) << r.out;

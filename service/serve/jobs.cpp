@@ -24,11 +24,8 @@ std::string path_text(const json& doc, const std::string& key) {
 
 void check_output_names(const config::JobSpec& spec, config::Diagnostics& diag) {
   // Artifacts are fetched by file name, so two outputs must not share one.
-  std::vector<std::pair<std::string, std::string>> names = {{spec.output.report.filename().string(), "/output/report"}};
-  if (!spec.output.mesh.empty()) names.emplace_back(spec.output.mesh.filename().string(), "/output/mesh");
-  if (spec.output.html) names.emplace_back(spec.output.html->filename().string(), "/output/html");
-  if (spec.output.features) names.emplace_back(spec.output.features->filename().string(), "/output/features");
-  if (spec.output.vtp) names.emplace_back(spec.output.vtp->filename().string(), "/output/vtp");
+  std::vector<std::pair<std::string, std::string>> names;
+  for (const auto& [key, path] : spec.output.files()) names.emplace_back(path.filename().string(), "/output/" + key);
   for (std::size_t i = 0; i < names.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (names[i].first == names[j].first)

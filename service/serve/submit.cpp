@@ -54,14 +54,8 @@ json upload_document(const fs::path& job_file, const config::JobSpec& spec, std:
     rename_path("input", spec.input, spec.input.filename().string());
   }
   if (spec.reference) rename_path("reference", *spec.reference, spec.reference->filename().string());
-  const auto relative_output = [&](const char* key, const fs::path& p) {
-    doc["output"][key] = fs::relative(p, fs::weakly_canonical(spec.output_root)).generic_string();
-  };
-  if (!spec.output.mesh.empty()) relative_output("mesh", spec.output.mesh);
-  relative_output("report", spec.output.report);
-  if (spec.output.html) relative_output("html", *spec.output.html);
-  if (spec.output.features) relative_output("features", *spec.output.features);
-  if (spec.output.vtp) relative_output("vtp", *spec.output.vtp);
+  for (const auto& [key, path] : spec.output.files())
+    doc["output"][key] = fs::relative(path, fs::weakly_canonical(spec.output_root)).generic_string();
   return doc;
 }
 
