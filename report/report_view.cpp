@@ -3,6 +3,7 @@
 #include "report/report_view.h"
 
 #include "pipeline/core/geometry.h"
+#include "pipeline/core/mesh_build.h"
 #include "report/json_text.h"
 #include "report/report_html.h"
 
@@ -18,28 +19,12 @@ namespace meshprep::report {
 
 namespace {
 
-struct Flat {
-  std::vector<Vec3> points;
-  std::vector<std::uint32_t> tris;
-  std::vector<std::uint16_t> region;
-};
+Vec3 point(const TriangleSoup& s, std::uint32_t i) { return {s.positions[3 * i], s.positions[3 * i + 1], s.positions[3 * i + 2]}; }
 
-Flat flatten(const Mesh& mesh) {
-  Flat f;
-  std::vector<std::uint32_t> compact(mesh.n_vertices(), ~0u);
-  for (auto v : mesh.vertices()) {
-    compact[static_cast<std::size_t>(v.idx())] = static_cast<std::uint32_t>(f.points.size());
-    f.points.push_back(mesh.point(v));
-  }
-  for (auto fh : mesh.faces()) {
-    for (auto v : mesh.fv_range(fh)) f.tris.push_back(compact[static_cast<std::size_t>(v.idx())]);
-    f.region.push_back(static_cast<std::uint16_t>(std::clamp(face_region(mesh, fh), 0, 65535)));
-  }
-  return f;
-}
+std::uint16_t region_of(const TriangleSoup& s, std::size_t t) { return static_cast<std::uint16_t>(std::clamp(s.region(t), 0, 65535)); }
 
 // The k faces with the largest (or smallest) value, worst first.
-std::vector<ReportView::Face> worst(const Flat& f, const std::vector<float>& values, bool largest) {
+std::vector<ReportView::Face> worst(const TriangleSoup& f, const std::vector<float>& values, bool largest) {
   std::vector<std::uint32_t> order(values.size());
   std::iota(order.begin(), order.end(), 0u);
   const std::size_t k = std::min(kWorstFaces, order.size());
@@ -51,7 +36,7 @@ std::vector<ReportView::Face> worst(const Flat& f, const std::vector<float>& val
   for (std::size_t i = 0; i < k; ++i) {
     ReportView::Face face{order[i], values[order[i]], {}};
     for (int c = 0; c < 3; ++c)
-      for (int a = 0; a < 3; ++a) face.corners[3 * c + a] = static_cast<float>(f.points[f.tris[3 * order[i] + c]][a]);
+      for (int a = 0; a < 3; ++a) face.corners[3 * c + a] = static_cast<float>(f.positions[3 * f.triangles[3 * order[i] + c] + a]);
     out.push_back(face);
   }
   return out;
@@ -59,12 +44,12 @@ std::vector<ReportView::Face> worst(const Flat& f, const std::vector<float>& val
 
 // Vertex clustering at cell h: every vertex goes to its grid cell's mean; faces whose three
 // cells differ survive, once per cell triple, with the worst values of the faces merged.
-void cluster(const Flat& f, const QualityFaceFields& fields, double h, const Vec3& lo, ReportView& v) {
-  const std::size_t nv = f.points.size(), nf = f.tris.size() / 3;
+void cluster(const TriangleSoup& f, const QualityFaceFields& fields, double h, const Vec3& lo, ReportView& v) {
+  const std::size_t nv = f.vertex_count(), nf = f.triangle_count();
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(nv);
   for (std::size_t i = 0; i < nv; ++i) {
     std::uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) key = (key << 21) | (static_cast<std::uint64_t>((f.points[i][a] - lo[a]) / h) & 0x1FFFFF);
+    for (int a = 0; a < 3; ++a) key = (key << 21) | (static_cast<std::uint64_t>((f.positions[3 * i + a] - lo[a]) / h) & 0x1FFFFF);
     keyed[i] = {key, static_cast<std::uint32_t>(i)};
   }
   std::sort(keyed.begin(), keyed.end());
@@ -75,7 +60,7 @@ void cluster(const Flat& f, const QualityFaceFields& fields, double h, const Vec
     if (i == 0 || keyed[i].first != keyed[i - 1].first) sum.insert(sum.end(), {0, 0, 0}), count.push_back(0);
     const std::size_t c = count.size() - 1;
     cell_of[keyed[i].second] = static_cast<std::uint32_t>(c);
-    for (int a = 0; a < 3; ++a) sum[3 * c + a] += f.points[keyed[i].second][a];
+    for (int a = 0; a < 3; ++a) sum[3 * c + a] += f.positions[3 * keyed[i].second + a];
     ++count[c];
   }
   v.positions.resize(sum.size());
@@ -85,14 +70,14 @@ void cluster(const Flat& f, const QualityFaceFields& fields, double h, const Vec
   std::unordered_map<std::uint64_t, std::uint32_t> seen;
   seen.reserve(nf);
   for (std::size_t t = 0; t < nf; ++t) {
-    std::uint32_t c[3] = {cell_of[f.tris[3 * t]], cell_of[f.tris[3 * t + 1]], cell_of[f.tris[3 * t + 2]]};
+    std::uint32_t c[3] = {cell_of[f.triangles[3 * t]], cell_of[f.triangles[3 * t + 1]], cell_of[f.triangles[3 * t + 2]]};
     if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;
     std::rotate(c, std::min_element(c, c + 3), c + 3);  // the same triple, orientation kept
     const std::uint64_t key = (static_cast<std::uint64_t>(c[0]) * 0x9E3779B97F4A7C15ull) ^ (static_cast<std::uint64_t>(c[1]) << 32 | c[2]);
     auto [it, fresh] = seen.try_emplace(key, static_cast<std::uint32_t>(v.region.size()));
     if (fresh) {
       v.triangles.insert(v.triangles.end(), {c[0], c[1], c[2]});
-      v.region.push_back(f.region[t]);
+      v.region.push_back(region_of(f, t));
       v.min_angle_deg.push_back(fields.min_angle_deg[t]);
       if (dev) v.normal_deviation_deg.push_back(fields.normal_deviation_deg[t]);
     } else {
@@ -273,25 +258,25 @@ std::string fixed(double x, const char* f = "%.4g") {
 }  // namespace
 
 ReportView make_report_view(const Mesh& mesh, const QualityFaceFields& fields, std::size_t max_faces) {
-  const Flat f = flatten(mesh);
-  const std::size_t nf = f.tris.size() / 3;
+  const TriangleSoup f = to_soup(mesh);  // the non-deleted elements in order: the order of `fields`
+  const std::size_t nf = f.triangle_count();
   ReportView v;
   v.faces = nf;
   v.region_names = region_labels(mesh);
   if (fields.normal_deviation_deg.size() == nf) v.worst_deviation = worst(f, fields.normal_deviation_deg, true);
   if (fields.min_angle_deg.size() == nf) v.worst_angle = worst(f, fields.min_angle_deg, false);
   if (nf <= max_faces || fields.min_angle_deg.size() != nf) {
-    for (const Vec3& p : f.points) v.positions.insert(v.positions.end(), {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])});
-    v.triangles = f.tris;
-    v.region = f.region;
+    v.positions.assign(f.positions.begin(), f.positions.end());
+    v.triangles = f.triangles;
+    for (std::size_t t = 0; t < nf; ++t) v.region.push_back(region_of(f, t));
     v.min_angle_deg = fields.min_angle_deg;
     v.normal_deviation_deg = fields.normal_deviation_deg;
     return v;
   }
   Vec3 lo(INFINITY), hi(-INFINITY);
-  for (const Vec3& p : f.points) lo.minimize(p), hi.maximize(p);
+  for (std::uint32_t i = 0; i < f.vertex_count(); ++i) lo.minimize(point(f, i)), hi.maximize(point(f, i));
   double area = 0;
-  for (std::size_t t = 0; t < nf; ++t) area += geom::triangle_area(f.points[f.tris[3 * t]], f.points[f.tris[3 * t + 1]], f.points[f.tris[3 * t + 2]]);
+  for (std::size_t t = 0; t < nf; ++t) area += geom::triangle_area(point(f, f.triangles[3 * t]), point(f, f.triangles[3 * t + 1]), point(f, f.triangles[3 * t + 2]));
   // A grid of cell h leaves about 2·area / h² faces; coarser until the copy fits.
   double h = std::max(std::sqrt(2 * area / static_cast<double>(max_faces)), (hi - lo).max() / 2e6);
   for (;;) {

@@ -1,30 +1,24 @@
 // The output mesh as VTK PolyData with its per-face quality (vtk_output.h).
 #include "service/vtk_output.h"
 
+#include "pipeline/core/mesh_build.h"
+
 namespace meshprep::service {
 
 io::VtpPolyData mesh_vtp(const Mesh& mesh, const QualityFaceFields& fields) {
+  TriangleSoup soup = to_soup(mesh);  // the non-deleted elements in order: the order of `fields`
   io::VtpPolyData d;
-  std::vector<std::uint32_t> compact(mesh.n_vertices(), ~0u);
+  d.points = std::move(soup.positions);
+  d.triangles = std::move(soup.triangles);
   std::vector<VertexHandle> vertices;
   vertices.reserve(mesh.n_vertices());
-  for (auto v : mesh.vertices()) {
-    compact[static_cast<std::size_t>(v.idx())] = static_cast<std::uint32_t>(vertices.size());
-    vertices.push_back(v);
-    const Vec3& p = mesh.point(v);
-    d.points.insert(d.points.end(), {p[0], p[1], p[2]});
-  }
+  for (auto v : mesh.vertices()) vertices.push_back(v);
   std::vector<FaceHandle> faces;
   faces.reserve(mesh.n_faces());
-  for (auto f : mesh.faces()) {
-    faces.push_back(f);
-    for (auto v : mesh.fv_range(f)) d.triangles.push_back(compact[static_cast<std::size_t>(v.idx())]);
-  }
+  for (auto f : mesh.faces()) faces.push_back(f);
   const std::size_t nf = faces.size();
 
-  std::vector<std::int32_t> region(nf);
-  for (std::size_t i = 0; i < nf; ++i) region[i] = face_region(mesh, faces[i]);
-  d.cell_data.push_back({"region", 1, std::move(region)});
+  d.cell_data.push_back({"region", 1, std::move(soup.face_region)});
   if (fields.normal_deviation_deg.size() == nf) d.cell_data.push_back({"normal_deviation_deg", 1, fields.normal_deviation_deg});
   if (fields.min_angle_deg.size() == nf) d.cell_data.push_back({"min_angle_deg", 1, fields.min_angle_deg});
   if (fields.triangle_quality.size() == nf) d.cell_data.push_back({"triangle_quality", 1, fields.triangle_quality});

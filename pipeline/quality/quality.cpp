@@ -60,19 +60,22 @@ std::vector<float> largest_per_face(const ForwardSamples& forward, std::size_t f
   return out;
 }
 
-void shape_per_face(const FlatMesh& flat, QualityFaceFields& fields) {
-  fields.min_angle_deg.resize(flat.face_count());
-  fields.triangle_quality.resize(flat.face_count());
+// Smallest angle per face (the regions' figure, and a field), and OpenFOAM's quality when asked.
+std::vector<double> min_angle_per_face(const FlatMesh& flat, std::vector<float>* quality) {
+  std::vector<double> angle(flat.face_count());
+  if (quality) quality->resize(flat.face_count());
   parallel_for_each_index(flat.face_count(), [&](std::size_t f) {
     const Vec3 a = flat.corner(f, 0), b = flat.corner(f, 1), c = flat.corner(f, 2);
-    fields.min_angle_deg[f] = static_cast<float>(geom::rad_to_deg(geom::triangle_angles(a, b, c).min()));
-    fields.triangle_quality[f] = static_cast<float>(geom::openfoam_quality(a, b, c));
+    angle[f] = geom::rad_to_deg(geom::triangle_angles(a, b, c).min());
+    if (quality) (*quality)[f] = static_cast<float>(geom::openfoam_quality(a, b, c));
   });
+  return angle;
 }
 
 // Faces and smallest angle per region; `forward` (with a reference): the deviation samples of
 // each region's faces, weighted as the whole report's (before normal_deviation reorders them).
-std::vector<RegionQuality> region_quality(const Mesh& mesh, const FlatMesh& flat, const ForwardSamples* forward) {
+std::vector<RegionQuality> region_quality(const Mesh& mesh, const FlatMesh& flat, const std::vector<double>& min_angle,
+                                          const ForwardSamples* forward) {
   std::vector<int> region;
   region.reserve(flat.face_count());
   int top = -1;
@@ -82,8 +85,7 @@ std::vector<RegionQuality> region_quality(const Mesh& mesh, const FlatMesh& flat
   for (std::size_t f = 0; f < flat.face_count(); ++f) {
     RegionQuality& q = out[static_cast<std::size_t>(region[f])];
     ++q.faces;
-    const Vec3 a = flat.corner(f, 0), b = flat.corner(f, 1), c = flat.corner(f, 2);
-    q.min_angle_deg = std::min(q.min_angle_deg, geom::rad_to_deg(geom::triangle_angles(a, b, c).min()));
+    q.min_angle_deg = std::min(q.min_angle_deg, min_angle[f]);
   }
   for (RegionQuality& q : out)
     if (q.faces == 0) q.min_angle_deg = 0;
@@ -148,7 +150,7 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
   report.normal_jump = normal_jump(mesh, flat, params);
   pass_done("normal jump", 0.08);
   report.triangle_quality = triangle_quality(flat);
-  if (fields) shape_per_face(flat, *fields);
+  const std::vector<double> min_angle = min_angle_per_face(flat, fields ? &fields->triangle_quality : nullptr);
   pass_done("triangle quality", 0.1);
   report.valence = valence(mesh);
   pass_done("valence", 0.15);
@@ -163,7 +165,7 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
     const bool orientation_free = !orientation.oriented();
     ForwardSamples forward = sample_forward(flat, *reference, classes, params, orientation_free);
     if (fields) fields->normal_deviation_deg = largest_per_face(forward, flat.face_count());
-    report.regions = region_quality(mesh, flat, &forward);
+    report.regions = region_quality(mesh, flat, min_angle, &forward);
     pass_done("forward sampling", 0.65);
     report.distance = distance(flat, *reference, forward, params);
     pass_done("backward sampling", 0.9);
@@ -181,7 +183,8 @@ QualityReport compute_quality(const Mesh& mesh, const QualityParams& params, con
                      100 * nd.opposed_area_fraction, nd.reference_orientation);
     pass_done("deviation statistics", 0.95);
   }
-  if (!reference) report.regions = region_quality(mesh, flat, nullptr);
+  if (!reference) report.regions = region_quality(mesh, flat, min_angle, nullptr);
+  if (fields) fields->min_angle_deg.assign(min_angle.begin(), min_angle.end());
   report.time_s = timer.elapsed_s();
   ctx.progress(kStage, 1.0);
   ctx.log().info("quality: {} faces, {} self-intersecting pairs, {:.3f} s", report.topology.faces,
