@@ -179,7 +179,10 @@ constexpr const char* kViewScript = R"JS(
   outline(meta.worst_angle, 0x000000);
   const s = geometry.boundingSphere;
   const camera = new THREE.PerspectiveCamera(35, canvas.clientWidth / canvas.clientHeight, s.radius / 100, s.radius * 100);
-  camera.position.set(s.center.x + 1.6 * s.radius, s.center.y - 2.2 * s.radius, s.center.z + 1.4 * s.radius);
+  // Far enough that the bounding sphere fits the narrower field of view, with a margin.
+  const fov = Math.min(35, 2 * Math.atan(Math.tan(35 * Math.PI / 360) * camera.aspect) * 180 / Math.PI);
+  const away = new THREE.Vector3(1.6, -2.2, 1.4).normalize().multiplyScalar(1.1 * s.radius / Math.sin(fov * Math.PI / 360));
+  camera.position.copy(s.center).add(away);
   camera.up.set(0, 0, 1);
   const light = new THREE.DirectionalLight(0xffffff, 0.75);
   camera.add(light);
